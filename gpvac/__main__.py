@@ -1,0 +1,5 @@
+import sys
+
+from gpvac.cli import main
+
+sys.exit(main())
