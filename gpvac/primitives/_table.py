@@ -1,0 +1,107 @@
+"""Declarative primitive tables: each primitive is defined once, here, with everything the
+rest of gpvac needs (DEAP registration, numba opcode, documentation, robot meaning)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from gpvac.errors import ProgramError
+
+MOTOR, SENSOR, CONTROL, VALUE = "motor", "sensor", "control", "value"
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One primitive of a primitive set.
+
+    ``kind`` is ``motor`` (an action: costs one unit of the action budget), ``sensor``
+    (an if-then-else branch on a reading), ``control`` (sequencing) or ``value``.
+    ``robot`` says what the primitive means on the real Pioneer; the behavior compiler reads it.
+    """
+
+    name: str
+    arity: int
+    opcode: int
+    kind: str
+    doc: str
+    robot: str
+
+
+@dataclass(frozen=True)
+class ConstantSpec:
+    """An ephemeral random constant (Koza's ERC): written ``name(i,j)`` in program text."""
+
+    name: str
+    dims: int
+    low: int
+    high: int  # inclusive
+    opcode: int
+    doc: str
+
+
+@dataclass(frozen=True)
+class PrimitiveSet:
+    """A versioned pool of primitives, e.g. ``vacuum-1``."""
+
+    name: str
+    version: int
+    primitives: tuple[Primitive, ...]
+    doc: str
+    constant: ConstantSpec | None = None
+
+    def __post_init__(self):
+        names = [p.name for p in self.primitives]
+        codes = [p.opcode for p in self.primitives]
+        if self.constant is not None:
+            names.append(self.constant.name)
+            codes.append(self.constant.opcode)
+        if len(set(names)) != len(names) or len(set(codes)) != len(codes):
+            raise ValueError(f"primitive set {self.name}: duplicate names or opcodes")
+        object.__setattr__(self, "_by_name", {p.name: p for p in self.primitives})
+
+    @property
+    def id(self) -> str:
+        return f"{self.name}-{self.version}"
+
+    def __getitem__(self, name: str) -> Primitive:
+        return self._by_name[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._by_name
+
+    @property
+    def terminals(self) -> tuple[Primitive, ...]:
+        return tuple(p for p in self.primitives if p.arity == 0)
+
+    @property
+    def functions(self) -> tuple[Primitive, ...]:
+        return tuple(p for p in self.primitives if p.arity > 0)
+
+    def names(self) -> list[str]:
+        return [p.name for p in self.primitives]
+
+
+_REGISTRY: dict[str, PrimitiveSet] = {}
+
+
+def register(pset: PrimitiveSet) -> PrimitiveSet:
+    _REGISTRY[pset.name] = pset
+    _REGISTRY[pset.id] = pset
+    return pset
+
+
+def get_primitive_set(name: str) -> PrimitiveSet:
+    """Look up a primitive set by name (``vacuum``) or versioned id (``vacuum-1``)."""
+    from gpvac.primitives import lawnmower, vacuum  # noqa: F401  (registers the sets)
+
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        known = sorted({p.id for p in _REGISTRY.values()})
+        raise ProgramError(f"unknown primitive set {name!r}; known: {', '.join(known)}") from None
+
+
+def primitive_set_ids() -> list[str]:
+    from gpvac.primitives import lawnmower, vacuum  # noqa: F401
+
+    return sorted({p.id for p in _REGISTRY.values()})

@@ -1,0 +1,202 @@
+"""A slow, plain-Python reference interpreter and world for the grid kernels.
+
+Written independently of the kernels (a recursive tree walk over program nodes, a dict of
+cleaned cells, no padding) so that the tests comparing the two catch mistakes in either.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from gpvac.primitives.text import Program
+
+_DR = (-1, 0, 1, 0)
+_DC = (0, 1, 0, -1)
+_MASK = 0xFFFFFFFF
+
+
+def _xorshift32(x: int) -> int:
+    x ^= (x << 13) & _MASK
+    x ^= x >> 17
+    x ^= (x << 5) & _MASK
+    return x
+
+
+def reference_case_seed(seed: int, case: int) -> int:
+    z = (seed * 0x9E3779B1 + case * 0x85EBCA77 + 0x165667B1) & _MASK
+    z ^= z >> 15
+    z = (z * 0x2C1B3C6D) & _MASK
+    z ^= z >> 12
+    z = (z * 0x297A2D39) & _MASK
+    z ^= z >> 15
+    return z or 0x6D2B79F5
+
+
+@dataclass
+class ReferenceWorld:
+    """The vacuum world: a bool grid (True = obstacle), the robot cell and heading."""
+
+    grid: list
+    row: int
+    col: int
+    heading: int
+    budget: int
+    noise: float = 0.0
+    rng: int = 1
+    cleaned: set = field(default_factory=set)
+    actions: int = 0
+    bumps: int = 0
+    turns: int = 0
+    auc: int = 0
+    path: list = field(default_factory=list)
+
+    def __post_init__(self):
+        self.cleaned.add((self.row, self.col))
+        self.path.append((self.row, self.col))
+
+    def blocked(self, r: int, c: int) -> bool:
+        if r < 0 or c < 0 or r >= len(self.grid) or c >= len(self.grid[0]):
+            return True
+        return bool(self.grid[r][c])
+
+    def ahead(self, heading: int) -> tuple[int, int]:
+        return self.row + _DR[heading], self.col + _DC[heading]
+
+    def act(self, name: str) -> None:
+        self.actions += 1
+        if name == "forward":
+            r, c = self.ahead(self.heading)
+            if self.blocked(r, c):
+                self.bumps += 1
+            else:
+                self.row, self.col = r, c
+                self.cleaned.add((r, c))
+        elif name == "turn_left":
+            self.heading = (self.heading - 1) % 4
+            self.turns += 1
+        elif name == "turn_right":
+            self.heading = (self.heading + 1) % 4
+            self.turns += 1
+        self.auc += len(self.cleaned)
+        self.path.append((self.row, self.col))
+
+    def sense(self, name: str) -> bool:
+        h = self.heading
+        if name == "if_obstacle_ahead":
+            value = self.blocked(*self.ahead(h))
+        elif name == "if_obstacle_left":
+            value = self.blocked(*self.ahead((h - 1) % 4))
+        elif name == "if_obstacle_right":
+            value = self.blocked(*self.ahead((h + 1) % 4))
+        elif name == "if_cleaned_ahead":
+            value = self.ahead(h) in self.cleaned
+        elif name == "if_passed_obstacle_left":
+            left = (h - 1) % 4
+            back = (h + 2) % 4
+            lr, lc = self.ahead(left)
+            value = (not self.blocked(lr, lc)) and self.blocked(lr + _DR[back], lc + _DC[back])
+        elif name == "if_facing_north":
+            value = h == 0
+        else:
+            raise ValueError(f"not a sensor: {name}")
+        if self.noise > 0.0:
+            self.rng = _xorshift32(self.rng)
+            if self.rng / 2.0**32 < self.noise:
+                value = not value
+        return value
+
+
+def reference_run(program: Program, grid, row: int, col: int, heading: int, budget: int,
+                  noise: float = 0.0, seed: int = 0, case: int = 0) -> ReferenceWorld:
+    """Run a vacuum program with Koza's semantics: repeat the root until the budget is spent
+    or a whole pass makes no move."""
+    world = ReferenceWorld([list(r) for r in grid], row, col, heading, budget, noise,
+                           reference_case_seed(seed & _MASK, case))
+    nodes = program.nodes
+
+    class Spent(Exception):
+        pass
+
+    def run(i: int) -> tuple[int, bool]:
+        """Execute the subtree at ``i``; return (index after it, whether it moved)."""
+        node = nodes[i]
+        if node.arity == 0:
+            if world.actions >= budget:
+                raise Spent
+            world.act(node.name)
+            return i + 1, True
+        if node.name in ("prog2", "prog3"):
+            j, moved = i + 1, False
+            for _ in range(node.arity):
+                j, m = run(j)
+                moved |= m
+            return j, moved
+        then_end = skip(i + 1)
+        else_end = skip(then_end)
+        if world.sense(node.name):
+            _, moved = run(i + 1)
+        else:
+            _, moved = run(then_end)
+        return else_end, moved
+
+    def skip(i: int) -> int:
+        need = 1
+        while need:
+            need += nodes[i].arity - 1
+            i += 1
+        return i
+
+    try:
+        while world.actions < budget:
+            _, moved = run(0)
+            if not moved:
+                break
+    except Spent:
+        pass
+    world.auc += (budget - world.actions) * len(world.cleaned)
+    return world
+
+
+def reference_lawnmower(program: Program, rows: int = 8, cols: int = 8, max_moves: int = 100,
+                        max_turns: int = 100) -> tuple[int, int, int]:
+    """Koza's lawnmower, evaluated recursively. Returns (mowed, moves, turns)."""
+    state = {"r": rows // 2, "c": cols // 2, "h": 0, "moves": 0, "turns": 0}
+    mowed = {(state["r"], state["c"])}
+    nodes = program.nodes
+
+    def stopped() -> bool:
+        return state["moves"] >= max_moves or state["turns"] >= max_turns
+
+    def ev(i: int):
+        node = nodes[i]
+        if node.value is not None:
+            return i + 1, node.value
+        if node.name == "left":
+            if not stopped():
+                state["h"] = (state["h"] - 1) % 4
+                state["turns"] += 1
+            return i + 1, (0, 0)
+        if node.name == "mow":
+            if not stopped():
+                state["r"] = (state["r"] + _DR[state["h"]]) % rows
+                state["c"] = (state["c"] + _DC[state["h"]]) % cols
+                state["moves"] += 1
+                mowed.add((state["r"], state["c"]))
+            return i + 1, (0, 0)
+        if node.name == "frog":
+            j, (x, y) = ev(i + 1)
+            if not stopped():
+                h, hr = state["h"], (state["h"] + 1) % 4
+                state["r"] = (state["r"] + y * _DR[h] + x * _DR[hr]) % rows
+                state["c"] = (state["c"] + y * _DC[h] + x * _DC[hr]) % cols
+                state["moves"] += 1
+                mowed.add((state["r"], state["c"]))
+            return j, (x, y)
+        j, a = ev(i + 1)
+        j, b = ev(j)
+        if node.name == "v8a":
+            return j, ((a[0] + b[0]) % 8, (a[1] + b[1]) % 8)
+        return j, b  # progn2
+
+    ev(0)
+    return len(mowed), state["moves"], state["turns"]
