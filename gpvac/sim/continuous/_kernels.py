@@ -1,0 +1,302 @@
+"""Numba kernels of the continuous world: pure functions over the fine rasters.
+
+Raster convention (all kernels): ``occ[i, j]`` is the fine cell spanning
+x in [j*res, (j+1)*res], y in [i*res, (i+1)*res] -- row 0 is the SOUTH edge here, unlike the
+room grid. Everything outside the raster counts as obstacle. Each kernel has a plain-Python
+twin in ``_reference.py`` (by a different method where one exists) and tests that they agree.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# state vector of :func:`advance` (float64)
+S_X, S_Y, S_TH, S_V, S_W, S_OX, S_OY, S_OTH, S_STALL_L, S_STALL_R, S_DIST, S_COLL = range(12)
+STATE_SIZE = 12
+# body vector: radius, wheel base, max v, max w, accel, rot accel
+# odometry vector: left scale, right scale, random sd per sqrt(metre) of wheel travel
+CONTACT_BISECTIONS = 14
+
+
+@njit(cache=True)
+def _occupied(occ, i, j):
+    return i < 0 or j < 0 or i >= occ.shape[0] or j >= occ.shape[1] or occ[i, j]
+
+
+@njit(cache=True)
+def disc_collides(occ, res, x, y, r):
+    """True when the open disc (centre x, y; radius r) overlaps an obstacle cell."""
+    i0 = int(math.floor((y - r) / res))
+    i1 = int(math.floor((y + r) / res))
+    j0 = int(math.floor((x - r) / res))
+    j1 = int(math.floor((x + r) / res))
+    r2 = r * r
+    for i in range(i0, i1 + 1):
+        lo = i * res
+        cy = min(max(y, lo), lo + res)
+        dy2 = (y - cy) * (y - cy)
+        if dy2 >= r2:
+            continue
+        for j in range(j0, j1 + 1):
+            if not _occupied(occ, i, j):
+                continue
+            lx = j * res
+            cx = min(max(x, lx), lx + res)
+            if (x - cx) * (x - cx) + dy2 < r2:
+                return True
+    return False
+
+
+@njit(cache=True)
+def cast_ray(occ, res, ox, oy, angle, max_range):
+    """Distance from (ox, oy) along ``angle`` to the first obstacle cell, at most ``max_range``.
+
+    Grid traversal (one cell at a time, in the order the ray enters them); 0 when the
+    origin itself is in an obstacle.
+    """
+    j = int(math.floor(ox / res))
+    i = int(math.floor(oy / res))
+    if _occupied(occ, i, j):
+        return 0.0
+    dx = math.cos(angle)
+    dy = math.sin(angle)
+    inf = 1e300
+    if dx > 0:
+        step_j = 1
+        t_max_x = ((j + 1) * res - ox) / dx
+        t_dx = res / dx
+    elif dx < 0:
+        step_j = -1
+        t_max_x = (j * res - ox) / dx
+        t_dx = -res / dx
+    else:
+        step_j = 0
+        t_max_x = inf
+        t_dx = inf
+    if dy > 0:
+        step_i = 1
+        t_max_y = ((i + 1) * res - oy) / dy
+        t_dy = res / dy
+    elif dy < 0:
+        step_i = -1
+        t_max_y = (i * res - oy) / dy
+        t_dy = -res / dy
+    else:
+        step_i = 0
+        t_max_y = inf
+        t_dy = inf
+    while True:
+        if t_max_x < t_max_y:
+            t = t_max_x
+            j += step_j
+            t_max_x += t_dx
+        else:
+            t = t_max_y
+            i += step_i
+            t_max_y += t_dy
+        if t >= max_range:
+            return max_range
+        if _occupied(occ, i, j):
+            return max(t, 0.0)
+
+
+@njit(cache=True)
+def sense(occ, res, x, y, th, poses, max_range, out):
+    """Ray-cast every sensor pose (robot frame rows x, y, theta) from robot pose (x, y, th)."""
+    c = math.cos(th)
+    s = math.sin(th)
+    for k in range(poses.shape[0]):
+        px = x + c * poses[k, 0] - s * poses[k, 1]
+        py = y + s * poses[k, 0] + c * poses[k, 1]
+        out[k] = cast_ray(occ, res, px, py, th + poses[k, 2], max_range)
+
+
+@njit(cache=True)
+def mark_capsule(cleaned, reach, res, x0, y0, x1, y1, r):
+    """Mark cells whose centre is within ``r`` of segment (x0,y0)-(x1,y1).
+
+    Returns how many of the newly marked cells lie on the reachable floor ``reach``.
+    """
+    ny, nx = cleaned.shape
+    i0 = max(int(math.floor((min(y0, y1) - r) / res)), 0)
+    i1 = min(int(math.floor((max(y0, y1) + r) / res)), ny - 1)
+    j0 = max(int(math.floor((min(x0, x1) - r) / res)), 0)
+    j1 = min(int(math.floor((max(x0, x1) + r) / res)), nx - 1)
+    sx = x1 - x0
+    sy = y1 - y0
+    ss = sx * sx + sy * sy
+    r2 = r * r
+    new = 0
+    for i in range(i0, i1 + 1):
+        cy = (i + 0.5) * res
+        for j in range(j0, j1 + 1):
+            if cleaned[i, j]:
+                continue
+            cx = (j + 0.5) * res
+            u = 0.0
+            if ss > 0.0:
+                u = ((cx - x0) * sx + (cy - y0) * sy) / ss
+                u = min(max(u, 0.0), 1.0)
+            ex = cx - (x0 + u * sx)
+            ey = cy - (y0 + u * sy)
+            if ex * ex + ey * ey <= r2:
+                cleaned[i, j] = True
+                if reach[i, j]:
+                    new += 1
+    return new
+
+
+@njit(cache=True)
+def cspace_free(occ, res, r):
+    """Fine cells whose centre can hold the robot disc's centre without overlapping obstacles."""
+    ny, nx = occ.shape
+    free = np.zeros((ny, nx), dtype=np.bool_)
+    for i in range(ny):
+        for j in range(nx):
+            if not occ[i, j]:
+                free[i, j] = not disc_collides(occ, res, (j + 0.5) * res, (i + 0.5) * res, r)
+    return free
+
+
+@njit(cache=True)
+def flood_fill4(free, i0, j0):
+    """Cells of ``free`` 4-connected to (i0, j0)."""
+    ny, nx = free.shape
+    mask = np.zeros((ny, nx), dtype=np.bool_)
+    if not free[i0, j0]:
+        return mask
+    stack = np.empty((ny * nx, 2), dtype=np.int64)
+    stack[0, 0] = i0
+    stack[0, 1] = j0
+    mask[i0, j0] = True
+    n = 1
+    while n > 0:
+        n -= 1
+        i = stack[n, 0]
+        j = stack[n, 1]
+        for d in range(4):
+            ii = i + (d == 0) - (d == 1)
+            jj = j + (d == 2) - (d == 3)
+            if 0 <= ii < ny and 0 <= jj < nx and free[ii, jj] and not mask[ii, jj]:
+                mask[ii, jj] = True
+                stack[n, 0] = ii
+                stack[n, 1] = jj
+                n += 1
+    return mask
+
+
+@njit(cache=True)
+def dilate_disc(mask, occ, res, r):
+    """Free cells whose centre lies within ``r`` of the centre of some ``mask`` cell."""
+    ny, nx = mask.shape
+    out = mask.copy()
+    dummy = np.ones((ny, nx), dtype=np.bool_)
+    for i in range(ny):
+        for j in range(nx):
+            if not mask[i, j]:
+                continue
+            edge = (i == 0 or j == 0 or i == ny - 1 or j == nx - 1 or not mask[i - 1, j]
+                    or not mask[i + 1, j] or not mask[i, j - 1] or not mask[i, j + 1])
+            if edge:
+                cx = (j + 0.5) * res
+                cy = (i + 0.5) * res
+                mark_capsule(out, dummy, res, cx, cy, cx, cy, r)
+    for i in range(ny):
+        for j in range(nx):
+            if occ[i, j]:
+                out[i, j] = False
+    return out
+
+
+@njit(cache=True)
+def _clip(value, lo, hi):
+    return min(max(value, lo), hi)
+
+
+@njit(cache=True)
+def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
+    """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``.
+
+    Per sub-step: velocities move toward the (already clipped) command under the
+    acceleration limits; the pose follows the arc of the mean velocities; a translation
+    that would overlap an obstacle is cut at contact (bisection), the translational speed
+    drops to 0 and the wheels pushing that way stall (rotation is always free for a disc);
+    odometry integrates the wheel travel seen through scale errors and noise
+    (``noise[k, 0..1]`` standard normals for the left/right wheel); the swept capsule is
+    vacuumed. Returns the number of newly vacuumed reachable fine cells.
+    """
+    radius = body[0]
+    base = body[1]
+    acc = body[4]
+    racc = body[5]
+    kl = odo[0]
+    kr = odo[1]
+    sd = odo[2]
+    nsub = noise.shape[0]
+    h = dt / nsub
+    new = 0
+    for k in range(nsub):
+        v0 = state[S_V]
+        w0 = state[S_W]
+        v1 = v0 + _clip(cmd_v - v0, -acc * h, acc * h)
+        w1 = w0 + _clip(cmd_w - w0, -racc * h, racc * h)
+        va = 0.5 * (v0 + v1)
+        wa = 0.5 * (w0 + w1)
+        x0 = state[S_X]
+        y0 = state[S_Y]
+        th0 = state[S_TH]
+        dth = wa * h
+        ds = va * h
+        half = 0.5 * dth
+        chord = ds * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
+        dx = chord * math.cos(th0 + half)
+        dy = chord * math.sin(th0 + half)
+        frac = 1.0
+        blocked = False
+        if ds != 0.0 and disc_collides(occ, res, x0 + dx, y0 + dy, radius):
+            blocked = True
+            lo = 0.0
+            hi = 1.0
+            for _ in range(CONTACT_BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                if disc_collides(occ, res, x0 + mid * dx, y0 + mid * dy, radius):
+                    hi = mid
+                else:
+                    lo = mid
+            frac = lo
+        x1 = x0 + frac * dx
+        y1 = y0 + frac * dy
+        state[S_X] = x1
+        state[S_Y] = y1
+        state[S_TH] = th0 + dth
+        state[S_W] = w1
+        was_stalled = state[S_STALL_L] > 0.5 or state[S_STALL_R] > 0.5
+        if blocked:
+            state[S_V] = 0.0
+            left = va - wa * base * 0.5
+            right = va + wa * base * 0.5
+            state[S_STALL_L] = 1.0 if left * va > 0.0 else 0.0
+            state[S_STALL_R] = 1.0 if right * va > 0.0 else 0.0
+            if not was_stalled:
+                state[S_COLL] += 1.0
+        else:
+            state[S_V] = v1
+            state[S_STALL_L] = 0.0
+            state[S_STALL_R] = 0.0
+        trans = frac * ds
+        dl = trans - dth * base * 0.5
+        dr = trans + dth * base * 0.5
+        ml = kl * dl + sd * math.sqrt(abs(dl)) * noise[k, 0]
+        mr = kr * dr + sd * math.sqrt(abs(dr)) * noise[k, 1]
+        dto = (mr - ml) / base
+        dd = 0.5 * (ml + mr)
+        oth = state[S_OTH]
+        state[S_OX] += dd * math.cos(oth + 0.5 * dto)
+        state[S_OY] += dd * math.sin(oth + 0.5 * dto)
+        state[S_OTH] = oth + dto
+        state[S_DIST] += abs(trans)
+        new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+    return new

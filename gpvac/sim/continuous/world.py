@@ -1,0 +1,286 @@
+"""ContinuousWorld: a disc robot with differential drive in a room at fine resolution.
+
+World frame: x east, y north, metres, origin at the south-west corner of the room grid.
+Room cell (r, c) (row 0 = north) spans x in [c*cs, (c+1)*cs], y in [(rows-1-r)*cs, (rows-r)*cs].
+theta: 0 = east, counter-clockwise positive (grid heading N = pi/2, E = 0, S = -pi/2, W = pi);
+reported angles lie in (-pi, pi].
+
+Models
+------
+- Motion: commands are clipped to the body's limits; actual velocities follow them under the
+  acceleration limits; ``step(dt)`` integrates sub-steps of at most 20 ms (8 mm at full speed).
+- Collisions: a translation that would overlap an obstacle stops at contact; the robot's
+  translational speed drops to 0 and each wheel driving toward the obstacle is *stalled* (the SIP
+  stall bits) while it keeps pushing. Turning in place is always possible (a disc). One stall
+  event (``collisions``) is counted each time the robot goes from no stalled wheel to a stalled one.
+- Sonar: one ray per transducer from its mounting pose; the range is measured from the
+  transducer. Nothing within ``sonar_max_range`` -> exactly ``sonar_max_range``. Seen echoes get
+  relative Gaussian noise ``sonar_noise``. Below ``sonar_min_reliable`` (the paper: sonar is
+  unreliable within about a foot) the echo is lost (reading = max range) with probability
+  ``1 - range / sonar_min_reliable``. Not modelled: beam width, specular reflection, cross-talk.
+- Light sensors: 8 modules, a ray each, bit i of ``lights()`` set when module i has an obstacle
+  within 4 in (``lighting="standard"``) or 12 in (``"half"``) of the robot's edge. Noise-free
+  (comparator outputs).
+- Odometry: the encoders see the true wheel travel (0 on a stalled wheel) through per-wheel scale
+  factors and noise. ``odometry_error = (scale, random, heading)``:
+  ``scale`` -- sd of the common distance scale error e drawn once per world;
+  ``random`` -- sd (m) of each wheel's random error per sqrt(m) of its travel (a random walk);
+  ``heading`` -- sd (rad per metre driven straight) of the heading drift h drawn once per world,
+  realised as unequal wheels: left scale (1+e)(1 - h*b/2), right (1+e)(1 + h*b/2).
+- Vacuum: the disc's swept capsule of every sub-step is marked on the fine raster; coverage is the
+  vacuumed fraction of the reachable floor (see ``_raster.py`` for its definition).
+
+Randomness: one ``SeedSequence(seed)`` spawns independent streams for odometry and sonar, so
+reading the sonar more or less often does not change the odometry. Same seed, same calls ->
+identical floats.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody
+from gpvac.sim.continuous._raster import HEADING_THETA, FloorMap, cell_centre
+from gpvac.sim.room import Room
+
+MAX_SUBSTEP = 0.02
+
+
+def wrap_angle(theta: float) -> float:
+    """An angle in (-pi, pi]."""
+    return math.atan2(math.sin(theta), math.cos(theta))
+
+
+class ContinuousWorld:
+    """One robot in one room; see the module docstring for the models."""
+
+    def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = 0.025,
+                 seed: int = 0, lighting: str = "standard", sonar_noise: float = 0.01,
+                 odometry_error: tuple[float, float, float] = (0.01, 0.005, 0.002),
+                 start: int = 0, start_pose: tuple[float, float, float] | None = None):
+        self.room = room
+        self.body = body
+        self.seed = seed
+        self.lighting = lighting
+        if not (math.isfinite(sonar_noise) and sonar_noise >= 0):
+            raise ValueError(f"sonar_noise must be a relative sd >= 0, got {sonar_noise!r}")
+        self.sonar_noise = float(sonar_noise)
+        if len(odometry_error) != 3 or any(not (math.isfinite(e) and e >= 0) for e in odometry_error):
+            raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
+                             f"heading drift), got {odometry_error!r}")
+        self.odometry_error = tuple(float(e) for e in odometry_error)
+        if start_pose is None:
+            if not 0 <= start < len(room.starts):
+                raise ValueError(f"start must index room {room.name!r}'s {len(room.starts)} start "
+                                 f"poses, got {start!r}")
+            p = room.starts[start]
+            x, y = cell_centre(room, p.row, p.col)
+            theta = HEADING_THETA[p.heading]
+            where = f"start {start} {p}"
+        else:
+            x, y, theta = (float(v) for v in start_pose)
+            where = f"start_pose {start_pose}"
+        self._map = FloorMap(room, body.radius, resolution, (x, y),
+                             explicit=start_pose is not None, where=where)
+        x, y = self._map.start_xy
+        self.resolution = self._map.res
+
+        seq = np.random.SeedSequence(seed)
+        odo_seq, sonar_seq = seq.spawn(2)
+        self._odo_rng = np.random.default_rng(odo_seq)
+        self._sonar_rng = np.random.default_rng(sonar_seq)
+        scale_sd, self._random_sd, heading_sd = self.odometry_error
+        e, hd = self._odo_rng.standard_normal(2) * (scale_sd, heading_sd)
+        half = hd * body.wheel_base / 2
+        self.odometry_bias = (float(e), float(hd))
+        self._odo = np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), self._random_sd])
+        self._body_vec = np.array([body.radius, body.wheel_base, body.max_speed, body.max_rot_speed,
+                                   body.accel, body.rot_accel])
+        self._sonar_poses = np.array(body.sonar_poses, dtype=np.float64).reshape(-1, 3)
+        self._light_poses = np.array(body.light_poses, dtype=np.float64).reshape(-1, 3)
+        self._sonar_out = np.empty(len(self._sonar_poses))
+        self._light_out = np.empty(len(self._light_poses))
+
+        self._state = np.zeros(K.STATE_SIZE)
+        self._state[[K.S_X, K.S_Y, K.S_TH]] = (x, y, theta)
+        self._state[[K.S_OX, K.S_OY, K.S_OTH]] = (x, y, theta)
+        self.start_pose = (x, y, wrap_angle(theta))
+        self._cmd = (0.0, 0.0)
+        self.time = 0.0
+        self._cleaned = np.zeros_like(self._map.occ)
+        self._cleaned_count = K.mark_capsule(self._cleaned, self._map.floor, self.resolution,
+                                             x, y, x, y, body.radius)
+        self._true_rows: list[tuple[float, float, float]] = []
+        self._odom_rows: list[tuple[float, float, float]] = []
+        self._curve: list[tuple[float, float]] = []
+
+    # ----------------------------------------------------------------- settings
+    @property
+    def lighting(self) -> str:
+        return self._lighting
+
+    @lighting.setter
+    def lighting(self, value: str) -> None:
+        if value not in LIGHT_RANGES:
+            raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {value!r}")
+        self._lighting = value
+
+    @property
+    def light_range(self) -> float:
+        return LIGHT_RANGES[self._lighting]
+
+    # ----------------------------------------------------------------- state
+    @property
+    def true_pose(self) -> tuple[float, float, float]:
+        s = self._state
+        return (float(s[K.S_X]), float(s[K.S_Y]), wrap_angle(float(s[K.S_TH])))
+
+    @property
+    def odom_pose(self) -> tuple[float, float, float]:
+        s = self._state
+        return (float(s[K.S_OX]), float(s[K.S_OY]), wrap_angle(float(s[K.S_OTH])))
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        return (float(self._state[K.S_V]), float(self._state[K.S_W]))
+
+    @property
+    def wheel_velocities(self) -> tuple[float, float]:
+        v, w = self.velocity
+        half = w * self.body.wheel_base / 2
+        return (v - half, v + half)
+
+    @property
+    def stalled(self) -> tuple[bool, bool]:
+        return (bool(self._state[K.S_STALL_L] > 0.5), bool(self._state[K.S_STALL_R] > 0.5))
+
+    @property
+    def command(self) -> tuple[float, float]:
+        """The clipped (v, w) command in force."""
+        return self._cmd
+
+    @property
+    def distance(self) -> float:
+        return float(self._state[K.S_DIST])
+
+    @property
+    def collisions(self) -> int:
+        return int(self._state[K.S_COLL])
+
+    # ----------------------------------------------------------------- acting
+    def set_command(self, v: float, w: float) -> None:
+        """Desired translational (m/s) and rotational (rad/s) velocity, clipped to the limits."""
+        v, w = float(v), float(w)
+        if not (math.isfinite(v) and math.isfinite(w)):
+            raise ValueError(f"velocity command must be finite, got v={v!r}, w={w!r}")
+        b = self.body
+        self._cmd = (min(max(v, -b.max_speed), b.max_speed), min(max(w, -b.max_rot_speed), b.max_rot_speed))
+
+    def step(self, dt: float = 0.1) -> None:
+        """Advance simulated time by ``dt`` seconds under the current command."""
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"step dt must be a positive number of seconds, got {dt!r}")
+        nsub = max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
+        noise = self._odo_rng.standard_normal((nsub, 2))
+        m = self._map
+        self._cleaned_count += K.advance(m.occ, m.floor, self._cleaned, self.resolution, self._state,
+                                         self._body_vec, self._odo, self._cmd[0], self._cmd[1], dt, noise)
+        self.time += dt
+        self._true_rows.append(self.true_pose)
+        self._odom_rows.append(self.odom_pose)
+        self._curve.append((self.time, self.coverage))
+
+    # ----------------------------------------------------------------- sensing
+    def true_sonar(self) -> np.ndarray:
+        """Noise-free ranges (m) from each transducer; ``sonar_max_range`` when nothing is seen."""
+        s = self._state
+        K.sense(self._map.occ, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._sonar_poses,
+                self.body.sonar_max_range, self._sonar_out)
+        return self._sonar_out.copy()
+
+    def sonar(self) -> np.ndarray:
+        """One range (m) per sonar pose, with seeded noise and close-range dropouts."""
+        true = self.true_sonar()
+        n = len(true)
+        gauss = self._sonar_rng.standard_normal(n)
+        unif = self._sonar_rng.random(n)
+        b = self.body
+        seen = true < b.sonar_max_range
+        out = np.where(seen, np.clip(true * (1 + self.sonar_noise * gauss), 0.0, b.sonar_max_range),
+                       b.sonar_max_range)
+        if b.sonar_min_reliable > 0:
+            lost = seen & (true < b.sonar_min_reliable) & (unif < 1 - true / b.sonar_min_reliable)
+            out[lost] = b.sonar_max_range
+        return out
+
+    def light_ranges(self) -> np.ndarray:
+        """Distance (m) each light module sees along its axis, capped at its current range."""
+        s = self._state
+        K.sense(self._map.occ, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._light_poses,
+                self.light_range, self._light_out)
+        return self._light_out.copy()
+
+    def lights(self) -> int:
+        """8-bit mask: bit i set when light module i sees an obstacle within its range."""
+        rng = self.light_ranges()
+        mask = 0
+        for i, r in enumerate(rng):
+            if r < self.light_range:
+                mask |= 1 << i
+        return mask
+
+    # ----------------------------------------------------------------- results
+    @property
+    def reachable_floor(self) -> np.ndarray:
+        """Fine raster (row 0 north) of the floor the robot can sweep from its start."""
+        return self._map.to_grid_rows(self._map.floor).copy()
+
+    @property
+    def cleaned_raster(self) -> np.ndarray:
+        """Fine raster (row 0 north) of every vacuumed fine cell."""
+        return self._map.to_grid_rows(self._cleaned).copy()
+
+    @property
+    def obstacle_raster(self) -> np.ndarray:
+        """Fine raster (row 0 north) of obstacles."""
+        return self._map.to_grid_rows(self._map.occ).copy()
+
+    @property
+    def coverage(self) -> float:
+        return self._cleaned_count / self._map.floor_cells
+
+    @property
+    def coverage_curve(self) -> list[tuple[float, float]]:
+        return list(self._curve)
+
+    @property
+    def true_path(self) -> np.ndarray:
+        return np.array(self._true_rows, dtype=float).reshape(-1, 3)
+
+    @property
+    def odom_path(self) -> np.ndarray:
+        return np.array(self._odom_rows, dtype=float).reshape(-1, 3)
+
+    def cleaned_cells(self, cell_size: float | None = None, threshold: float = 0.5) -> np.ndarray:
+        """Bool (rows, cols), row 0 north: cells with at least ``threshold`` of their reachable
+        floor vacuumed (cells with no reachable floor are False). ``cell_size`` defaults to the
+        room's; another size tiles the room from its north-west corner."""
+        k = self._map.k if cell_size is None else max(1, int(round(cell_size / self.resolution)))
+        floor = self._map.to_grid_rows(self._map.floor)
+        done = self._map.to_grid_rows(self._cleaned) & floor
+        ny, nx = floor.shape
+        rows, cols = -(-ny // k), -(-nx // k)
+        pad = ((0, rows * k - ny), (0, cols * k - nx))
+        f = np.pad(floor, pad).reshape(rows, k, cols, k).sum(axis=(1, 3))
+        d = np.pad(done, pad).reshape(rows, k, cols, k).sum(axis=(1, 3))
+        return (f > 0) & (d >= threshold * f)
+
+    def save_trace(self, path_json, path_png=None) -> None:
+        """Write the true path, odometry path and coverage curve as JSON; a picture with Pillow."""
+        from gpvac.sim.continuous._trace import save_trace
+
+        save_trace(self, path_json, path_png)
