@@ -2,11 +2,17 @@
 
 ``load_room(spec)`` accepts a built-in room name (a file stem in ``experiments/rooms``),
 or a path to an ASCII room (``.txt``), a ROS map_server YAML (``.yaml``/``.yml``) or an
-occupancy image (``.png``/``.pgm``).
+occupancy image (``.png``/``.pgm``), and three more forms:
+
+* ``PATH#room=K``        room K (1-based) of a floor plan, cut out with its segmentation
+  image (see :mod:`gpvac.sim._map_ipa`), e.g. ``maps/office_a.png#room=3``;
+* ``ipa:NAME[#room=K]``  a floor plan of the shared IPA maps folder, e.g. ``ipa:lab_ipa#room=2``;
+* ``gen:KIND:SEED[:WxH]`` a generated room (:mod:`gpvac.sim.generate`), e.g. ``gen:home:7``.
 """
 
 from __future__ import annotations
 
+import re
 from difflib import get_close_matches
 from pathlib import Path
 
@@ -34,6 +40,13 @@ def builtin_room_path(name: str) -> Path | None:
     return None
 
 
+def load_map_file_as(path: Path, name: str) -> Room:
+    from gpvac.sim.map_image import load_map_file
+
+    room = load_map_file(path)
+    return Room(name, room.grid, room.starts, room.cell_size, room.source)
+
+
 def load_room_file(path: Path, resolution: float | None = None) -> Room:
     suffix = path.suffix.lower()
     if suffix == ".txt" or suffix == "":
@@ -45,9 +58,35 @@ def load_room_file(path: Path, resolution: float | None = None) -> Room:
     raise RoomError(f"{path}: unknown room file type {suffix!r} (expected one of {', '.join(ROOM_SUFFIXES)})")
 
 
+ROOM_CUT_RE = re.compile(r"^(?P<path>.+)#room=(?P<k>\d+)$")
+
+
 def load_room(spec: str | Path, resolution: float | None = None) -> Room:
-    """Load a room from a built-in name or a file path; a clear error otherwise."""
+    """Load a room from a built-in name, a file path or a room spec; a clear error otherwise."""
     spec_str = str(spec)
+    if spec_str.startswith("gen:"):
+        from gpvac.sim.generate import parse_generated_spec
+
+        return parse_generated_spec(spec_str)
+    cut = ROOM_CUT_RE.match(spec_str)
+    base = cut["path"] if cut else spec_str
+    if "#" in base:
+        raise RoomError(f"{spec_str!r}: to cut out one room write PATH#room=K with K a room number")
+    if base.startswith("ipa:"):
+        from gpvac.sim._map_ipa import ipa_map_path, load_map_room
+
+        path = ipa_map_path(base[4:])
+        if cut:
+            return load_map_room(path, int(cut["k"]), name=spec_str)
+        room = load_map_file_as(path, base)
+        return room
+    if cut:
+        path = Path(base)
+        if not path.is_file():
+            raise RoomError(f"{spec_str!r}: no such map file {base!r}")
+        from gpvac.sim._map_ipa import load_map_room
+
+        return load_map_room(path, int(cut["k"]), resolution=resolution)
     builtin = builtin_room_path(spec_str) if "/" not in spec_str else None
     if builtin is not None:
         return load_room_file(builtin)
@@ -59,4 +98,4 @@ def load_room(spec: str | Path, resolution: float | None = None) -> Room:
     hint = f"; did you mean {', '.join(near)}?" if near else ""
     raise RoomError(
         f"no room {spec_str!r}: not a built-in room name and no such file{hint} "
-        f"(`gpvac rooms list` shows the built-in rooms)")
+        f"(`gpvac rooms list` shows the built-in rooms; `gpvac rooms --help` the other forms)")

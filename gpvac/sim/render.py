@@ -1,0 +1,93 @@
+"""PNG pictures of rooms, vacuumed cells and routes (Pillow only).
+
+Colours: obstacle dark grey, reachable floor white, unreachable floor light red, vacuumed
+cells light blue, the route a dark blue line through cell centres (a green dot where it
+starts, a red dot where it ends), start poses as orange triangles pointing along their
+heading (the chosen ``start`` outlined in black). ASCII pictures: :func:`ascii_picture`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gpvac.errors import GpvacError
+from gpvac.sim.ascii_room import format_ascii_room
+from gpvac.sim.room import DCOL, DROW, Room
+
+OBSTACLE = (60, 60, 60)
+FLOOR = (255, 255, 255)
+UNREACHABLE = (245, 190, 190)
+CLEANED = (160, 205, 245)
+ROUTE = (20, 50, 150)
+START = (240, 140, 20)
+GRID_LINE = (225, 225, 225)
+
+
+def ascii_picture(room: Room, cleaned: np.ndarray | None = None) -> str:
+    """The room as text (``#`` obstacle, ``.`` floor, ``o`` vacuumed, ``^ > v <`` starts)."""
+    return format_ascii_room(room, cleaned)
+
+
+def room_image(room: Room, *, cleaned=None, route=None, start: int = 0, scale: int = 12):
+    """A Pillow RGB image of the room (see the module docstring for the colours)."""
+    from PIL import Image, ImageDraw
+
+    if scale < 2:
+        raise ValueError(f"scale must be at least 2 pixels per cell, got {scale}")
+    rows, cols = room.rows, room.cols
+    colours = np.empty((rows, cols, 3), dtype=np.uint8)
+    reach = room.reachable_mask(start)
+    colours[...] = UNREACHABLE
+    colours[reach] = FLOOR
+    if cleaned is not None:
+        cleaned = np.asarray(cleaned, dtype=bool)
+        if cleaned.shape != (rows, cols):
+            raise ValueError(f"cleaned has shape {cleaned.shape}, the room is {rows}x{cols}")
+        colours[cleaned & ~room.grid] = CLEANED
+    colours[room.grid] = OBSTACLE
+    big = np.repeat(np.repeat(colours, scale, axis=0), scale, axis=1)
+    if scale >= 8:  # faint cell lines on floor make distances countable
+        floor_big = np.repeat(np.repeat(~room.grid, scale, axis=0), scale, axis=1)
+        lines = np.zeros_like(floor_big)
+        lines[::scale, :] = True
+        lines[:, ::scale] = True
+        big[lines & floor_big & (big == FLOOR).all(axis=2)] = GRID_LINE
+    img = Image.fromarray(big, "RGB")
+    draw = ImageDraw.Draw(img)
+
+    def centre(r, c):
+        return (c + 0.5) * scale, (r + 0.5) * scale
+
+    if route is not None:
+        pts = np.asarray(route, dtype=np.int64).reshape(-1, 2)
+        if len(pts):
+            xy = [centre(int(r), int(c)) for r, c in pts]
+            if len(xy) > 1:
+                draw.line(xy, fill=ROUTE, width=max(1, scale // 6), joint="curve")
+            dot = max(2, scale // 4)
+            for (x, y), colour in ((xy[0], (30, 160, 60)), (xy[-1], (200, 30, 30))):
+                draw.ellipse([x - dot, y - dot, x + dot, y + dot], fill=colour)
+    for k, pose in enumerate(room.starts):
+        x, y = centre(pose.row, pose.col)
+        h = scale * 0.42
+        fx, fy = DCOL[pose.heading], DROW[pose.heading]  # forward, in image x/y
+        tip = (x + fx * h, y + fy * h)
+        left = (x - fx * h * 0.7 + fy * h * 0.8, y - fy * h * 0.7 - fx * h * 0.8)
+        right = (x - fx * h * 0.7 - fy * h * 0.8, y - fy * h * 0.7 + fx * h * 0.8)
+        draw.polygon([tip, left, right], fill=START, outline=(0, 0, 0) if k == start else None)
+    return img
+
+
+def render_room_png(room: Room, path: str | Path, *, cleaned=None, route=None,
+                    start: int = 0, scale: int = 12) -> Path:
+    """Write the room picture to ``path`` (PNG); ``cleaned`` is a bool (rows, cols) array,
+    ``route`` an int (n, 2) array of (row, col) cells. Returns the path written."""
+    path = Path(path)
+    img = room_image(room, cleaned=cleaned, route=route, start=start, scale=scale)
+    try:
+        img.save(path, format="PNG")
+    except OSError as err:
+        raise GpvacError(f"{path}: cannot write the PNG: {err}") from err
+    return path
