@@ -1,0 +1,66 @@
+"""``gpvac run``: one program on one room in the grid simulator."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from gpvac.cli import add_command
+
+EXAMPLES = """\
+  gpvac run experiments/programs/north_south.txt --room empty_rectangle
+  gpvac run experiments/programs/north_south.txt --room living_room --png ns.png
+  gpvac run checkpoints/quickstart/best.json --room bedroom --start 1 --json
+  gpvac run my_program.txt --room maps/flat.yaml --budget 4 --noise 0.05 --seed 3
+
+PROGRAM_FILE holds program text such as
+  if_obstacle_ahead(turn_right, forward)
+optionally after a '; primitive-set: vacuum-1' header line, or is a best.json written by
+`gpvac evolve`. The action budget is F x the reachable floor cells (default 2.5).
+"""
+
+
+def register(sub) -> None:
+    p = add_command(sub, "run", help="run one program in the grid simulator",
+                    description="Run one vacuum program on one room and report what it vacuumed.",
+                    examples=EXAMPLES)
+    p.add_argument("program", metavar="PROGRAM_FILE", help="program text file or best.json")
+    p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
+    p.add_argument("--start", type=int, default=0, metavar="K", help="start pose index in the room (default: 0)")
+    p.add_argument("--budget", type=float, default=2.5, metavar="F",
+                   help="action budget as a multiple of the reachable floor cells (default: %(default)s)")
+    p.add_argument("--noise", type=float, default=0.0, metavar="P",
+                   help="probability that a sensor reading is wrong (default: 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default: 0)")
+    p.add_argument("--png", metavar="FILE", help="also draw floor, obstacles, vacuumed cells and the path")
+    p.add_argument("--json", action="store_true", help="print one JSON object for scripts instead of text")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    from gpvac.primitives.files import load_any_program
+    from gpvac.sim.ascii_room import format_ascii_room
+    from gpvac.sim.evaluate import run_program
+    from gpvac.sim.rooms import load_room
+
+    program = load_any_program(args.program)
+    room = load_room(args.room)
+    result = run_program(program, room, start=args.start, budget_factor=args.budget,
+                         noise=args.noise, seed=args.seed)
+    if args.png:
+        from gpvac.sim.render import render_room_png
+
+        render_room_png(room, args.png, cleaned=result.cleaned, route=result.path, start=args.start)
+    if args.json:
+        print(json.dumps(result.as_dict()))
+        return 0
+    print(f"program   {Path(args.program).name}  ({program.pset.id}, {len(program)} nodes)")
+    print(f"room      {room.name}  start {args.start}: {room.starts[args.start]}")
+    print(f"coverage  {result.coverage:.1%}  ({result.cells_cleaned} of {result.reachable_cells} reachable cells)")
+    print(f"actions   {result.actions} of {result.budget}   bumps {result.bumps}   turns {result.turns}")
+    print()
+    print(format_ascii_room(room, result.cleaned))
+    print("\n'o' vacuumed  '.' missed  '#' obstacle")
+    if args.png:
+        print(f"picture written to {args.png}")
+    return 0

@@ -1,0 +1,133 @@
+"""The numba grid kernels against the plain-Python reference interpreter, and determinism."""
+
+import numpy as np
+import pytest
+
+from gpvac.primitives import LAWNMOWER, VACUUM, parse_program
+from gpvac.primitives.encode import encode_programs
+from gpvac.primitives.random_programs import random_program
+from gpvac.sim.ascii_room import parse_ascii_room
+from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for, run_program
+from gpvac.sim.reference import reference_lawnmower, reference_run
+
+ROOMS = [
+    parse_ascii_room("""
+        ##########
+        #........#
+        #..##....#
+        #...#..>.#
+        #^.......#
+        ##########""".replace("        ", ""), name="furnished"),
+    parse_ascii_room("""
+        #######
+        #.....#
+        #.###.#
+        #.#v#.#
+        #.#.#.#
+        #^....#
+        #######""".replace("        ", ""), name="ring"),
+    parse_ascii_room("""
+        ############
+        #....#.....#
+        #....#.....#
+        #..........#
+        #....#..##.#
+        #<...#..##^#
+        ############""".replace("        ", ""), name="two_rooms"),
+]
+
+
+def _reference(prog, case, budget, noise, seed, case_index):
+    p = case.pose
+    return reference_run(prog, case.room.grid, p.row, p.col, p.heading, budget, noise, seed, case_index)
+
+
+def test_kernel_matches_reference_on_2000_random_programs():
+    rng = np.random.default_rng(2024)
+    cases = cases_for(ROOMS)
+    programs = [random_program(VACUUM, rng, max_height=int(rng.integers(1, 9))) for _ in range(2000)]
+    for noise, seed in ((0.0, 0), (0.1, 99)):
+        ev = GridEvaluator(cases, noise=noise, seed=seed)
+        res = ev.evaluate(programs)
+        for k, prog in enumerate(programs):
+            for j, case in enumerate(cases):
+                ref = _reference(prog, case, int(ev.budgets[j]), noise, seed, j)
+                got = (res.cleaned[k, j], res.actions[k, j], res.bumps[k, j], res.turns[k, j], res.auc[k, j])
+                assert got == (len(ref.cleaned), ref.actions, ref.bumps, ref.turns, ref.auc), (str(prog), case.label)
+
+
+def test_recorded_path_matches_reference_path():
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        prog = random_program(VACUUM, rng, max_height=6)
+        for room in ROOMS:
+            for noise in (0.0, 0.2):
+                run = run_program(prog, room, noise=noise, seed=3)
+                ref = _reference(prog, cases_for([room])[0], run.budget, noise, 3, 0)
+                assert [tuple(x) for x in run.path.tolist()] == ref.path
+                assert set(map(tuple, np.argwhere(run.cleaned).tolist())) == ref.cleaned
+                assert run.curve[-1] == len(ref.cleaned)
+
+
+def test_lawnmower_kernel_matches_reference():
+    rng = np.random.default_rng(11)
+    programs = [random_program(LAWNMOWER, rng, max_height=int(rng.integers(1, 10))) for _ in range(2000)]
+    for rows, cols, limit in ((8, 8, 100), (8, 4, 100), (6, 10, 30)):
+        out = LawnEvaluator(rows, cols, limit, limit).evaluate(programs)
+        for k, prog in enumerate(programs):
+            assert tuple(out[k]) == reference_lawnmower(prog, rows, cols, limit, limit), str(prog)
+
+
+def test_batch_split_and_repeat_give_identical_results():
+    rng = np.random.default_rng(1)
+    programs = [random_program(VACUUM, rng, max_height=7) for _ in range(200)]
+    ev = GridEvaluator(cases_for(ROOMS), noise=0.05, seed=42)
+    whole = ev.evaluate(programs)
+    again = ev.evaluate(programs)
+    halves = [ev.evaluate(programs[:77]), ev.evaluate(programs[77:])]
+    assert np.array_equal(whole.cleaned, again.cleaned)
+    assert np.array_equal(whole.auc, np.concatenate([h.auc for h in halves]))
+    assert np.array_equal(whole.bumps, np.concatenate([h.bumps for h in halves]))
+
+
+def test_noise_seed_changes_results_and_zero_noise_ignores_seed():
+    rng = np.random.default_rng(3)
+    programs = [random_program(VACUUM, rng, max_height=7) for _ in range(100)]
+    cases = cases_for(ROOMS)
+    a = GridEvaluator(cases, noise=0.2, seed=1).evaluate(programs)
+    b = GridEvaluator(cases, noise=0.2, seed=2).evaluate(programs)
+    assert not np.array_equal(a.cleaned, b.cleaned)
+    c = GridEvaluator(cases, seed=1).evaluate(programs)
+    d = GridEvaluator(cases, seed=2).evaluate(programs)
+    assert np.array_equal(c.cleaned, d.cleaned)
+
+
+def test_semantics_bump_turn_and_no_motor_pass():
+    room = ROOMS[0]
+    stuck = run_program(parse_program("prog2(turn_left, turn_left)", VACUUM), room, budget_factor=1.0)
+    assert stuck.cells_cleaned == 1 and stuck.turns == stuck.actions == stuck.budget
+    # start 1 faces north at the south-west corner: forward runs into the north wall, then bumps
+    up = run_program(parse_program("forward", VACUUM), room, start=1)
+    assert up.cells_cleaned == 4 and up.bumps == up.budget - 3 and up.actions == up.budget
+    # start 0 faces east two cells from the east wall
+    east = run_program(parse_program("forward", VACUUM), room, start=0)
+    assert east.cells_cleaned == 2 and east.path[-1].tolist() == [3, 8]
+
+
+def test_fitness_functions_rank_early_cleaning_higher():
+    room = ROOMS[0]
+    fast = parse_program("if_obstacle_ahead(turn_right, forward)", VACUUM)
+    slow = parse_program("prog3(turn_left, turn_left, if_obstacle_ahead(turn_right, forward))", VACUUM)
+    res = GridEvaluator(cases_for([room])).evaluate([fast, slow])
+    assert res.fitness("auc")[0] > res.fitness("auc")[1]
+    penalised = res.fitness("coverage", bump_penalty=1.0)
+    assert np.all(penalised <= res.fitness("coverage"))
+    with pytest.raises(Exception, match="unknown fitness function"):
+        res.fitness("speed")
+
+
+def test_encoder_rejects_mixed_sets_and_empty_batches():
+    with pytest.raises(ValueError):
+        encode_programs([])
+    with pytest.raises(ValueError, match="lawnmower-1"):
+        encode_programs([parse_program("forward", VACUUM), parse_program("mow", LAWNMOWER)])
