@@ -294,8 +294,10 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
         dto = (mr - ml) / base
         dd = 0.5 * (ml + mr)
         oth = state[S_OTH]
-        state[S_OX] += dd * math.cos(oth + 0.5 * dto)
-        state[S_OY] += dd * math.sin(oth + 0.5 * dto)
+        ohalf = 0.5 * dto
+        dc = dd * (math.sin(ohalf) / ohalf if abs(ohalf) > 1e-9 else 1.0)
+        state[S_OX] += dc * math.cos(oth + ohalf)
+        state[S_OY] += dc * math.sin(oth + ohalf)
         state[S_OTH] = oth + dto
         state[S_DIST] += abs(trans)
         new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)

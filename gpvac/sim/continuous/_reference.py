@@ -153,8 +153,9 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
         ml = kl * dl + sd * math.sqrt(abs(dl)) * nl
         mr = kr * dr + sd * math.sqrt(abs(dr)) * nr
         dto, dd = (mr - ml) / base, (ml + mr) / 2
-        ox += dd * math.cos(oth + dto / 2)
-        oy += dd * math.sin(oth + dto / 2)
+        dc = dd if abs(dto) <= 2e-9 else 2 * dd * math.sin(dto / 2) / dto
+        ox += dc * math.cos(oth + dto / 2)
+        oy += dc * math.sin(oth + dto / 2)
         oth += dto
         dist += abs(trans)
         new += mark_capsule(cleaned, reach, res, x, y, x_new, y_new, radius)

@@ -1,0 +1,116 @@
+"""The numba kernels of the continuous world agree with their plain-Python twins."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous import _reference as R
+
+RES = 0.05
+
+
+def random_raster(seed, shape=(16, 18), density=0.15):
+    rng = np.random.default_rng(seed)
+    occ = rng.random(shape) < density
+    return occ, rng
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_disc_collision_agrees(seed):
+    occ, rng = random_raster(seed)
+    h, w = occ.shape[0] * RES, occ.shape[1] * RES
+    for _ in range(300):
+        x, y = rng.uniform(-0.1, w + 0.1), rng.uniform(-0.1, h + 0.1)
+        r = rng.uniform(0.01, 0.3)
+        assert K.disc_collides(occ, RES, x, y, r) == R.disc_collides(occ, RES, x, y, r)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_ray_cast_agrees(seed):
+    occ, rng = random_raster(seed, density=0.08)
+    h, w = occ.shape[0] * RES, occ.shape[1] * RES
+    for _ in range(300):
+        x, y = rng.uniform(0, w), rng.uniform(0, h)
+        a = rng.uniform(-math.pi, math.pi)
+        m = rng.uniform(0.05, 1.5)
+        assert K.cast_ray(occ, RES, x, y, a, m) == pytest.approx(R.cast_ray(occ, RES, x, y, a, m), abs=1e-9)
+
+
+def test_ray_cast_axis_aligned_and_outside_is_wall():
+    occ = np.zeros((10, 10), dtype=bool)
+    # from the middle of an empty raster, every direction ends at the raster's edge
+    for a, expect in ((0.0, 0.25), (math.pi / 2, 0.25), (math.pi, 0.25), (-math.pi / 2, 0.25)):
+        assert K.cast_ray(occ, RES, 0.25, 0.25, a, 5.0) == pytest.approx(expect, abs=1e-12)
+    assert K.cast_ray(occ, RES, 0.25, 0.25, 0.0, 0.1) == 0.1
+    occ[5, 5] = True
+    assert K.cast_ray(occ, RES, 0.275, 0.275, 0.3, 5.0) == 0.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_sense_agrees(seed):
+    occ, rng = random_raster(seed, density=0.05)
+    poses = rng.uniform(-0.2, 0.2, size=(7, 3))
+    out_k, out_r = np.empty(7), np.empty(7)
+    for _ in range(30):
+        x, y, th = rng.uniform(0.2, 0.6), rng.uniform(0.2, 0.6), rng.uniform(-4, 4)
+        K.sense(occ, RES, x, y, th, poses, 2.0, out_k)
+        R.sense(occ, RES, x, y, th, poses, 2.0, out_r)
+        np.testing.assert_allclose(out_k, out_r, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_footprint_marking_agrees(seed):
+    occ, rng = random_raster(seed)
+    reach = rng.random(occ.shape) < 0.7
+    ck = rng.random(occ.shape) < 0.1
+    cr = ck.copy()
+    for _ in range(40):
+        x0, y0, x1, y1 = rng.uniform(-0.2, 1.0, size=4)
+        r = rng.uniform(0.02, 0.23)
+        nk = K.mark_capsule(ck, reach, RES, x0, y0, x1, y1, r)
+        nr = R.mark_capsule(cr, reach, RES, x0, y0, x1, y1, r)
+        assert nk == nr
+        assert np.array_equal(ck, cr)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cspace_fill_and_dilation_agree(seed):
+    occ, _ = random_raster(seed, shape=(20, 22), density=0.04)
+    r = 0.12
+    free_k, free_r = K.cspace_free(occ, RES, r), R.cspace_free(occ, RES, r)
+    assert np.array_equal(free_k, free_r)
+    seeds = np.argwhere(free_k)
+    if len(seeds) == 0:
+        pytest.skip("no free c-space in this raster")
+    i0, j0 = seeds[len(seeds) // 2]
+    reach_k, reach_r = K.flood_fill4(free_k, i0, j0), R.flood_fill4(free_r, i0, j0)
+    assert np.array_equal(reach_k, reach_r)
+    assert np.array_equal(K.dilate_disc(reach_k, occ, RES, r), R.dilate_disc(reach_r, occ, RES, r))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_advance_agrees(seed):
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    occ[12:16, 14:18] = True           # a table in the middle
+    reach = ~occ
+    body = np.array([0.22, 0.30, 0.4, math.radians(100), 0.3, math.radians(100)])
+    odo = np.array([1.01, 0.995, 0.005])
+    sk = np.zeros(K.STATE_SIZE)
+    sk[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.4, 0.4, 0.3, 0.4, 0.4, 0.3)
+    sr = sk.copy()
+    ck = np.zeros_like(occ)
+    cr = ck.copy()
+    for _ in range(50):
+        v, w = rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)
+        noise = rng.standard_normal((5, 2))
+        nk = K.advance(occ, reach, ck, RES, sk, body, odo, v, w, 0.1, noise)
+        nr = R.advance(occ, reach, cr, RES, sr, body, odo, v, w, 0.1, noise)
+        assert nk == nr
+        np.testing.assert_allclose(sk, sr, rtol=0, atol=1e-9)
+        assert np.array_equal(ck, cr)
+    assert sk[K.S_DIST] > 0.1
+    assert sk[K.S_COLL] >= 1          # the comparison covered contact and stalls too
