@@ -1,7 +1,7 @@
 """Numba kernels of the grid simulator: pure functions over arrays and scalars.
 
 Strategy: a program is a prefix opcode array with subtree ends; it runs with an explicit
-index stack (prog nodes push their children in reverse, an if pushes one branch). The root
+stack of pending siblings (a prog node goes on into its first child, an if into its branch). The root
 runs again and again until the action budget is spent, or until a whole pass executes no
 motor primitive (Koza's semantics). The grid is padded with one ring of obstacle, so a move
 never leaves the array. Sensor noise flips a reading with probability ``noise``, drawn from
@@ -51,15 +51,27 @@ def case_seed(seed, case):
 
 
 @njit(cache=True, nogil=True)
-def run_vacuum(codes, ends, start, stop, grid, r0, c0, h0, budget, noise, rng,
-               cleaned, record, path, curve):
+def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
+               cleaned, stack, record, path, curve, skip_cycles):
     """Run one program on one fitness case.
 
     ``grid``: uint8 (rows+2, cols+2), 1 = obstacle, padded. ``cleaned``: uint8 scratch of the
-    same shape (zeroed here). ``(r0, c0)`` are padded coordinates. With ``record``, ``path``
-    (budget+1, 2) receives the cell after every action (row 0 = start) and ``curve`` (budget+1,)
-    the cleaned count after every action.
+    same shape (zeroed here). ``stack``: int32 scratch at least as long as the program.
+    ``(r0, c0)`` are padded coordinates. With ``record``, ``path`` (budget+1, 2) receives the
+    cell after every action (row 0 = start) and ``curve`` (budget+1,) the cleaned count.
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve).
+
+    The walk keeps the current node in ``i`` and pushes only pending siblings: a control node
+    continues into its first child, an if into the chosen branch; every leaf is a motor, so
+    the stack is popped only after an action.
+
+    With ``skip_cycles`` (only valid without noise and without ``record``), a run whose
+    passes have fallen into a cycle is fast-forwarded: at the start of a pass the whole state
+    is (cell, heading, cleaned set), and the cleaned set only grows, so the same cell and
+    heading with the same cleaned count as a reference pass means the same state. The passes
+    between then repeat until the budget runs out, so their counts are added in one step and
+    only the last partial cycle is simulated. Brent's doubling moves the reference pass, so
+    any cycle length is found. Results are identical to simulating every action.
     """
     cleaned[:, :] = 0
     r, c, h = r0, c0, h0
@@ -73,17 +85,34 @@ def run_vacuum(codes, ends, start, stop, grid, r0, c0, h0, budget, noise, rng,
         path[0, 0] = r
         path[0, 1] = c
         curve[0] = 1
-    stack = np.empty(stop - start + 2, dtype=np.int32)
-    while actions < budget:
-        motor = False
-        stack[0] = start
-        sp = 1
-        while sp > 0 and actions < budget:
-            sp -= 1
-            i = stack[sp]
+    spent = budget <= 0
+    ref_r, ref_c, ref_h, ref_clean = -1, -1, -1, -1
+    ref_actions, ref_bumps, ref_turns = 0, 0, 0
+    passes, ref_pass, window = 0, 0, 1
+    while not spent:
+        if skip_cycles:
+            if r == ref_r and c == ref_c and h == ref_h and n_clean == ref_clean:
+                period = actions - ref_actions
+                if period > 0:
+                    cycles = (budget - actions) // period
+                    auc += cycles * period * n_clean
+                    bumps += cycles * (bumps - ref_bumps)
+                    turns += cycles * (turns - ref_turns)
+                    actions += cycles * period
+                skip_cycles = False
+                if actions >= budget:
+                    break
+            elif n_clean != ref_clean or passes - ref_pass >= window:
+                window = 1 if n_clean != ref_clean else window * 2
+                ref_r, ref_c, ref_h, ref_clean = r, c, h, n_clean
+                ref_actions, ref_bumps, ref_turns = actions, bumps, turns
+                ref_pass = passes
+        passes += 1
+        i = start
+        sp = 0
+        while True:
             op = codes[i]
             if op <= TURN_RIGHT:
-                motor = True
                 actions += 1
                 if op == FORWARD:
                     nr = r + DROW[h]
@@ -107,18 +136,23 @@ def run_vacuum(codes, ends, start, stop, grid, r0, c0, h0, budget, noise, rng,
                     path[actions, 0] = r
                     path[actions, 1] = c
                     curve[actions] = n_clean
+                if actions >= budget:
+                    spent = True
+                    break
+                if sp == 0:
+                    break
+                sp -= 1
+                i = stack[sp]
             elif op == PROG2:
-                c1 = i + 1
-                stack[sp] = ends[c1]
-                stack[sp + 1] = c1
-                sp += 2
+                stack[sp] = ends[i + 1]
+                sp += 1
+                i += 1
             elif op == PROG3:
-                c1 = i + 1
-                c2 = ends[c1]
+                c2 = ends[i + 1]
                 stack[sp] = ends[c2]
                 stack[sp + 1] = c2
-                stack[sp + 2] = c1
-                sp += 3
+                sp += 2
+                i += 1
             else:
                 if op == IF_AHEAD:
                     cond = grid[r + DROW[h], c + DCOL[h]] != 0
@@ -143,31 +177,34 @@ def run_vacuum(codes, ends, start, stop, grid, r0, c0, h0, budget, noise, rng,
                     if rng[0] * 2.3283064365386963e-10 < noise:
                         cond = not cond
                 if cond:
-                    stack[sp] = i + 1
+                    i += 1
                 else:
-                    stack[sp] = ends[i + 1]
-                sp += 1
-        if not motor:
-            break
+                    i = ends[i + 1]
     auc += (budget - actions) * n_clean
     return n_clean, actions, bumps, turns, auc
 
 
 @njit(cache=True, nogil=True)
 def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, starts,
-                          budgets, noise, seed, out):
+                          budgets, noise, seed, skip_cycles, out):
     """Every program on every fitness case.
 
     ``grids`` holds all padded case grids flattened back to back (``grid_offsets``, ``shapes``
     (n_cases, 2) padded rows/cols); ``starts`` (n_cases, 3) padded row, col, heading;
     ``budgets`` (n_cases,). ``out`` (n_programs, n_cases, 5) int64 receives
-    (cleaned, actions, bumps, turns, auc).
+    (cleaned, actions, bumps, turns, auc). ``skip_cycles`` fast-forwards runs caught in a
+    cycle (see ``run_vacuum``; ignored with noise).
     """
     n_prog = offsets.shape[0] - 1
     n_case = starts.shape[0]
+    skip = skip_cycles and noise == 0.0
     dummy_path = np.zeros((1, 2), dtype=np.int32)
     dummy_curve = np.zeros(1, dtype=np.int32)
     rng = np.zeros(1, dtype=np.int64)
+    longest = 1
+    for k in range(n_prog):
+        longest = max(longest, offsets[k + 1] - offsets[k])
+    stack = np.empty(longest + 1, dtype=np.int32)
     for j in range(n_case):
         rows = shapes[j, 0]
         cols = shapes[j, 1]
@@ -176,7 +213,8 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
         s = case_seed(seed, j)
         for k in range(n_prog):
             rng[0] = s
-            res = run_vacuum(codes, ends, offsets[k], offsets[k + 1], grid, starts[j, 0], starts[j, 1],
-                             starts[j, 2], budgets[j], noise, rng, scratch, False, dummy_path, dummy_curve)
+            res = run_vacuum(codes, ends, offsets[k], grid, starts[j, 0], starts[j, 1],
+                             starts[j, 2], budgets[j], noise, rng, scratch, stack, False, dummy_path, dummy_curve,
+                             skip)
             for q in range(5):
                 out[k, j, q] = res[q]

@@ -99,10 +99,14 @@ def fitness_values(results: GridResults, function: str = "coverage", bump_penalt
 
 
 class GridEvaluator:
-    """Evaluates batches of vacuum programs on fixed fitness cases with the numba kernel."""
+    """Evaluates batches of vacuum programs on fixed fitness cases with the numba kernel.
+
+    ``skip_cycles`` (default on) fast-forwards a noise-free run once its passes repeat a
+    state: identical results, far less work for programs stuck in a loop.
+    """
 
     def __init__(self, cases: Sequence[FitnessCase], budget_factor: float = DEFAULT_BUDGET_FACTOR,
-                 noise: float = 0.0, seed: int = 0):
+                 noise: float = 0.0, seed: int = 0, skip_cycles: bool = True):
         if not cases:
             raise SimError("a GridEvaluator needs at least one fitness case")
         if not 0.0 <= noise < 0.5:
@@ -111,6 +115,7 @@ class GridEvaluator:
             raise SimError(f"budget factor must be positive, got {budget_factor}")
         self.labels = [c.label for c in cases]
         self.noise = float(noise)
+        self.skip_cycles = bool(skip_cycles)
         self.seed = int(seed) & 0xFFFFFFFF
         grids = [padded_grid(c.room) for c in cases]
         self.shapes = np.array([g.shape for g in grids], dtype=np.int64)
@@ -129,7 +134,8 @@ class GridEvaluator:
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(programs)
         out = np.zeros((batch.n_programs, self.n_cases, 5), dtype=np.int64)
         K.evaluate_vacuum_batch(batch.codes, batch.ends, batch.offsets, self.grids, self.grid_offsets,
-                                self.shapes, self.starts, self.budgets, self.noise, self.seed, out)
+                                self.shapes, self.starts, self.budgets, self.noise, self.seed,
+                                self.skip_cycles, out)
         return GridResults(out[:, :, 0], out[:, :, 1], out[:, :, 2], out[:, :, 3], out[:, :, 4],
                            self.reachable, self.budgets)
 
@@ -175,9 +181,10 @@ def run_program(program: Program, room: Room, start: int = 0, budget_factor: flo
     scratch = np.zeros_like(grid)
     rng = np.array([K.case_seed(int(seed) & 0xFFFFFFFF, case_index)], dtype=np.int64)
     p = case.pose
+    stack = np.empty(len(batch.codes) + 1, dtype=np.int32)
     cleaned, actions, bumps, turns, _ = K.run_vacuum(
-        batch.codes, batch.ends, 0, len(batch.codes), grid, p.row + 1, p.col + 1, p.heading,
-        budget, float(noise), rng, scratch, True, path, curve)
+        batch.codes, batch.ends, 0, grid, p.row + 1, p.col + 1, p.heading,
+        budget, float(noise), rng, scratch, stack, True, path, curve, False)
     return RunResult(room.name, case.reachable, int(cleaned), int(actions), int(bumps), int(turns), budget,
                      path[: actions + 1] - 1, curve[: actions + 1].copy(), scratch[1:-1, 1:-1].astype(bool))
 

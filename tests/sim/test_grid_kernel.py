@@ -131,3 +131,13 @@ def test_encoder_rejects_mixed_sets_and_empty_batches():
         encode_programs([])
     with pytest.raises(ValueError, match="lawnmower-1"):
         encode_programs([parse_program("forward", VACUUM), parse_program("mow", LAWNMOWER)])
+
+
+def test_cycle_skip_gives_identical_results_to_full_simulation():
+    rng = np.random.default_rng(77)
+    programs = [random_program(VACUUM, rng, max_height=8) for _ in range(1000)]
+    cases = cases_for(ROOMS)
+    fast = GridEvaluator(cases).evaluate(programs)
+    full = GridEvaluator(cases, skip_cycles=False).evaluate(programs)
+    for name in ("cleaned", "actions", "bumps", "turns", "auc"):
+        assert np.array_equal(getattr(fast, name), getattr(full, name)), name

@@ -1,0 +1,125 @@
+"""Grid simulator speed, measured side by side in one run.
+
+    python benchmarks/bench_grid.py            # full run (about a minute)
+    python benchmarks/bench_grid.py --quick    # smaller samples
+
+1. numba batch evaluator vs the DEAP-standard way (gp.compile closures + Python grid world),
+   same programs, same rooms: evaluations per second and the ratio (target >= 100x).
+2. Robot actions per second on one core: 500 random programs (height <= 8) on a generated
+   15 x 15 m furnished room (target >= 50 M/s).
+3. A fresh process with the numba cache populated: seconds from the end of `import gpvac`
+   to the first finished evaluation (target < 1 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _deap_grid import deap_evaluate  # noqa: E402
+
+from gpvac.primitives import VACUUM  # noqa: E402
+from gpvac.primitives.encode import encode_programs  # noqa: E402
+from gpvac.primitives.random_programs import random_program  # noqa: E402
+from gpvac.sim.evaluate import GridEvaluator, cases_for  # noqa: E402
+from gpvac.sim.generate import generate_room  # noqa: E402
+from gpvac.sim.rooms import load_room  # noqa: E402
+
+FRESH = """
+import time, sys
+t0 = time.perf_counter()
+import gpvac
+from gpvac.primitives import parse_program
+from gpvac.sim.evaluate import GridEvaluator, cases_for
+from gpvac.sim.rooms import load_room
+t1 = time.perf_counter()
+ev = GridEvaluator(cases_for([load_room("empty_rectangle")]))
+res = ev.evaluate([parse_program("if_obstacle_ahead(turn_right, forward)", "vacuum")])
+t2 = time.perf_counter()
+print(f"{t1 - t0:.4f} {t2 - t1:.4f}")
+"""
+
+
+def best_of(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="smaller samples")
+    args = ap.parse_args()
+    rng = np.random.default_rng(12345)
+    print("gpvac grid benchmark (one core, numba kernels warmed up first)\n")
+
+    # 1. numba vs DEAP-standard
+    rooms = [load_room(n) for n in ("empty_rectangle", "living_room", "cluttered_office")]
+    cases = cases_for(rooms)
+    n_prog = 60 if args.quick else 200
+    programs = [random_program(VACUUM, rng, max_height=8, min_height=2) for _ in range(n_prog)]
+    ev = GridEvaluator(cases)
+    plain = GridEvaluator(cases, skip_cycles=False)
+    ev.evaluate(programs[:2])  # compile / load cache
+    numba_cleaned = ev.evaluate(programs).cleaned
+    assert np.array_equal(numba_cleaned, plain.evaluate(programs).cleaned)
+    t_numba = best_of(lambda: ev.evaluate(programs), 5)
+    t_plain = best_of(lambda: plain.evaluate(programs), 5)
+    n_deap = n_prog // 4
+    t = time.perf_counter()
+    deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, ev.budgets))
+    t_deap = time.perf_counter() - t
+    assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
+    evals = len(cases)
+    r_numba = n_prog * evals / t_numba
+    r_deap = n_deap * evals / t_deap
+    print(f"1. evaluations/s, {len(cases)} cases in {len(rooms)} rooms, random programs of height <= 8")
+    print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")
+    r_plain = n_prog * evals / t_plain
+    print(f"   numba, cycle skip off          : {r_plain:12,.0f} evals/s  ratio {r_plain / r_deap:6.0f} x")
+    print(f"   numba batch evaluator (default): {r_numba:12,.0f} evals/s  ratio {r_numba / r_deap:6.0f} x"
+          f"  ({n_prog} programs, incl. encoding)")
+    print("   (target >= 100 x)\n")
+
+    # 2. actions per second on a 15 x 15 m furnished room
+    big = generate_room(7, kind="home", size=15.0)
+    big_cases = cases_for([big])[:1]
+    programs = [random_program(VACUUM, rng, max_height=8, min_height=2) for _ in range(500)]
+    batch = encode_programs(programs)
+    print(f"2. robot actions/s, 500 random programs (height <= 8), generated 15 x 15 m home "
+          f"({big.rows}x{big.cols} cells, {big.reachable_cells()} reachable)")
+    for skip, label in ((False, "every action interpreted (cycle skip off)"),
+                        (True, "default evaluator (cycle skip on), effective")):
+        big_ev = GridEvaluator(big_cases, skip_cycles=skip)
+        big_ev.evaluate(batch)
+        actions = int(big_ev.evaluate(batch).actions.sum())
+        t_big = best_of(lambda: big_ev.evaluate(batch), 3 if args.quick else 5)
+        print(f"   {label:45s}: {actions:,} actions in {t_big * 1000:7.1f} ms = "
+              f"{actions / t_big / 1e6:7.1f} M actions/s")
+    print("   (target >= 50 M/s for the interpreter itself)\n")
+
+    # 3. fresh process, cache populated
+    env = dict(os.environ)
+    samples = []
+    for _ in range(3):
+        out = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True, env=env, check=True)
+        samples.append(tuple(float(x) for x in out.stdout.split()))
+    imp, first = min(samples, key=lambda s: s[1])
+    print("3. fresh process with the numba cache populated (best of 3)")
+    print(f"   import {imp:.2f} s, then first evaluation after {first:.3f} s (target < 1 s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
