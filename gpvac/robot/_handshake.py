@@ -1,0 +1,90 @@
+"""The connection handshake over a pyserial-like port (read/write/reset_input_buffer).
+
+Strategy: the transition table in ``p2os._state`` says what each reply means; this loop only
+sends the next sync step, waits up to ``reply_timeout`` for the answer, retries ``tries``
+times per step, and on a stale session (SIPs already flowing) sends CLOSE, drains the line
+and starts again at SYNC0. Every failure names the port, the baud rate and the step.
+"""
+
+from __future__ import annotations
+
+import time
+
+from gpvac.errors import RobotConnectionError, RobotTimeoutError
+from gpvac.robot.p2os import NEED_DATA, ClientConnection, Cmd, Command, Sip, Sync2Reply
+from gpvac.robot.p2os import _state as st
+
+_NEXT_STEP = {st.UNSYNCED: 0, st.CLOSED: 0, st.SYNCED0: 1, st.SYNCED1: 2}
+_WAITING = {st.WAIT_SYNC0: 0, st.WAIT_SYNC1: 1, st.WAIT_SYNC2: 2}
+MAX_STALE_CLOSES = 3
+
+
+def read_some(port) -> bytes:
+    """Whatever the port has (at least one byte, or b"" after the port's read timeout)."""
+    waiting = port.in_waiting
+    return port.read(waiting if waiting > 0 else 1)
+
+
+def write_all(port, data: bytes) -> None:
+    port.write(data)
+    port.flush()
+
+
+def drain(port, seconds: float) -> None:
+    """Read and discard everything for ``seconds`` (what is in flight after a CLOSE)."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        read_some(port)
+    port.reset_input_buffer()
+
+
+def sync(port, conn: ClientConnection, where: str, tries: int = 3, reply_timeout: float = 0.5,
+         make_conn=None) -> tuple[ClientConnection, Sync2Reply]:
+    """Run SYNC0/1/2 until the connection is SYNCED; returns the (possibly new) connection and
+    the SYNC2 reply. ``where`` is "PORT at BAUD baud" for messages. ``make_conn`` builds a fresh
+    connection after a stale session was closed."""
+    failures = [0, 0, 0]
+    stale = 0
+    sends = 0
+    reply = None
+    while conn.state != st.SYNCED:
+        sends += 1
+        if sends > 6 * tries + MAX_STALE_CLOSES:
+            raise RobotConnectionError(
+                f"no proper handshake with {where}: {sends - 1} sync packets sent, the replies never "
+                f"came in order (SYNC0 echo, SYNC1 echo, SYNC2 strings); is this a Pioneer?")
+        if conn.state == st.STALE:
+            stale += 1
+            if stale > MAX_STALE_CLOSES:
+                raise RobotConnectionError(
+                    f"{where}: the robot keeps sending SIPs after {MAX_STALE_CLOSES} CLOSE commands; "
+                    f"power-cycle it or close the other program using it")
+            write_all(port, conn.send(Command(Cmd.SYNC2)))  # CLOSE the earlier session
+            drain(port, 2 * reply_timeout / 5 + 0.05)
+            conn = make_conn() if make_conn else ClientConnection(conn.supported)
+            continue
+        step = _NEXT_STEP.get(conn.state)
+        if step is None:
+            raise RobotConnectionError(f"{where}: handshake stuck in state {conn.state}")
+        write_all(port, conn.send(Command(Cmd(step))))
+        deadline = time.monotonic() + reply_timeout
+        while conn.state in _WAITING and time.monotonic() < deadline:
+            data = read_some(port)
+            if not data:
+                continue
+            conn.receive_data(data)
+            while (event := conn.next_event()) is not NEED_DATA:
+                if isinstance(event, Sync2Reply):
+                    reply = event
+                if conn.state == st.STALE or isinstance(event, Sip):
+                    break
+            if conn.state not in _WAITING:
+                break
+        if conn.state in _WAITING:
+            failures[step] += 1
+            conn.timeout()
+            if failures[step] >= tries:
+                raise RobotTimeoutError(
+                    f"no reply to SYNC{step} from {where} after {tries} tries; check that the robot "
+                    f"is switched on, the cable or URL is right and the baud rate matches")
+    return conn, reply or Sync2Reply("", "", "")
