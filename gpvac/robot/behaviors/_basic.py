@@ -1,0 +1,247 @@
+"""Basic behaviors: constant speed, turns, heading hold, driving a distance, settling,
+Avoid and Wander. Units: m, m/s, rad, rad/s; headings in the pose-estimate frame
+(0 = east, counter-clockwise)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gpvac.robot.behaviors._behavior import Behavior
+from gpvac.robot.behaviors._desire import NOTHING, Desire
+from gpvac.robot.behaviors._sensing import (clearance_ahead, heading_error, side_pressure, wrap)
+
+#: Cruise speed used by the strategies (m/s); the Pioneer 1 tops out at 0.40.
+CRUISE = 0.30
+#: Rotational speed limit for turning in place (rad/s) and the deceleration assumed (rad/s^2).
+TURN_RATE = 1.2
+TURN_DECEL = 1.2
+#: Translational deceleration assumed when stopping at a point (m/s^2).
+DECEL = 0.25
+#: Creep speed near obstacles and the clearance at which the robot stops (m).
+CREEP = 0.08
+STOP_CLEARANCE = 0.06
+
+
+def turn_rate_for(error: float, rate: float = TURN_RATE) -> float:
+    """Rotational speed that turns ``error`` radians without overshoot (P plus braking curve)."""
+    mag = min(rate, math.sqrt(2 * TURN_DECEL * 0.8 * abs(error)), 4.0 * abs(error))
+    return math.copysign(mag, error)
+
+
+def approach_speed(clearance: float, cruise: float = CRUISE, gain: float = 1.0,
+                   stop: float = STOP_CLEARANCE, creep: float = CREEP) -> float:
+    """Forward speed allowed with ``clearance`` metres free ahead: cruise far away, slowing
+    in proportion, creeping at the end, 0 at ``stop``."""
+    if clearance <= stop:
+        return 0.0
+    return min(cruise, max(creep, gain * (clearance - stop)))
+
+
+def stopping_speed(remaining: float, cruise: float = CRUISE) -> float:
+    """Speed from which the robot can still stop within ``remaining`` metres."""
+    if remaining <= 0:
+        return 0.0
+    return min(cruise, max(0.04, math.sqrt(2 * DECEL * remaining)))
+
+
+class ConstantVelocity(Behavior):
+    """The paper's Constant_Velocity: one value on the speed channel, forever."""
+
+    def __init__(self, speed: float = CRUISE, strength: float = 1.0):
+        self.speed, self.strength = float(speed), float(strength)
+
+    def update(self, state) -> Desire:
+        return Desire(speed=(self.speed, self.strength))
+
+
+class TurnBy(Behavior):
+    """Turn by ``angle`` radians (odometry heading) on the turn channel; finishes when there.
+
+    ``hold_speed`` also commands speed 0 on the speed channel (the paper's Turn90Degrees that
+    "gives commands on the speed channel" and so overrides a lower Constant_Velocity).
+    """
+
+    def __init__(self, angle: float, tolerance: float = 0.03, hold_speed: bool = False,
+                 strength: float = 1.0, rate: float = TURN_RATE):
+        self.angle = float(angle)
+        self.tolerance = tolerance
+        self.hold_speed = hold_speed
+        self.strength = strength
+        self.rate = rate
+        self.target = 0.0
+        self._done = False
+
+    def initialize(self, state) -> None:
+        self.target = wrap(state.pose[2] + self.angle)
+        self._done = False
+
+    def update(self, state) -> Desire:
+        err = heading_error(self.target, state.pose[2])
+        if abs(err) < self.tolerance and abs(state.w) < 0.15:
+            self._done = True
+        w = 0.0 if self._done else turn_rate_for(err, self.rate)
+        speed = (0.0, self.strength) if self.hold_speed else None
+        return Desire(speed=speed, turn=(w, self.strength))
+
+    def is_finished(self) -> bool:
+        return self._done
+
+
+class Turn90Degrees(TurnBy):
+    """The paper's example behavior: a quarter turn to the left (``direction=-1``: right)."""
+
+    def __init__(self, direction: int = 1, hold_speed: bool = False, strength: float = 1.0):
+        super().__init__(math.copysign(math.pi / 2, direction), hold_speed=hold_speed, strength=strength)
+
+
+class TurnTo(TurnBy):
+    """Turn in place to the absolute heading ``heading`` (speed held at 0)."""
+
+    def __init__(self, heading: float, tolerance: float = 0.03, rate: float = TURN_RATE):
+        super().__init__(0.0, tolerance=tolerance, hold_speed=True, rate=rate)
+        self.heading = float(heading)
+
+    def initialize(self, state) -> None:
+        self.target = wrap(self.heading)
+        self._done = False
+
+
+class HoldHeading(Behavior):
+    """Drive at ``speed`` along ``heading`` (a heading servo on the turn channel); never ends."""
+
+    def __init__(self, heading: float, speed: float = CRUISE, gain: float = 2.5):
+        self.heading, self.speed, self.gain = float(heading), float(speed), gain
+
+    def update(self, state) -> Desire:
+        err = heading_error(self.heading, state.pose[2])
+        return Desire(speed=self.speed, turn=max(-TURN_RATE, min(TURN_RATE, self.gain * err)))
+
+
+class DriveDistance(Behavior):
+    """Drive ``distance`` metres straight along ``heading`` (default: the heading at start),
+    slowing for obstacles; finishes when there or when blocked (``blocked`` is then True)."""
+
+    def __init__(self, distance: float, heading: float | None = None, speed: float = CRUISE,
+                 stop_clearance: float = STOP_CLEARANCE, gain: float = 2.5):
+        self.distance = float(distance)
+        self.heading_arg = heading
+        self.speed = speed
+        self.stop_clearance = stop_clearance
+        self.gain = gain
+        self.heading = 0.0
+        self.start = (0.0, 0.0)
+        self.travelled = 0.0
+        self.blocked = False
+        self._done = False
+        self._stuck = 0
+
+    def initialize(self, state) -> None:
+        self.start = (state.pose[0], state.pose[1])
+        self.heading = state.pose[2] if self.heading_arg is None else float(self.heading_arg)
+        self.travelled = 0.0
+        self.blocked = False
+        self._done = False
+        self._stuck = 0
+
+    def update(self, state) -> Desire:
+        x, y, th = state.pose
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        self.travelled = (x - self.start[0]) * c + (y - self.start[1]) * s
+        remaining = self.distance - self.travelled
+        clear = clearance_ahead(state)
+        if remaining <= 0.01:
+            self._done = True
+            return Desire(speed=0.0, turn=0.0)
+        v = min(self.speed, stopping_speed(remaining, self.speed),
+                approach_speed(clear, self.speed, stop=self.stop_clearance))
+        self._stuck = self._stuck + 1 if (v == 0.0 or any(state.stall)) else 0
+        if self._stuck >= 3:
+            self.blocked = True
+            self._done = True
+            v = 0.0
+        err = heading_error(self.heading, th)
+        return Desire(speed=v, turn=max(-TURN_RATE, min(TURN_RATE, self.gain * err)))
+
+    def is_finished(self) -> bool:
+        return self._done
+
+
+class Settle(Behavior):
+    """Stand still (speed and turn 0) for ``cycles`` control cycles."""
+
+    def __init__(self, cycles: int = 2):
+        self.cycles = int(cycles)
+        self._left = self.cycles
+
+    def initialize(self, state) -> None:
+        self._left = self.cycles
+
+    def update(self, state) -> Desire:
+        self._left -= 1
+        return Desire(speed=0.0, turn=0.0)
+
+    def is_finished(self) -> bool:
+        return self._left <= 0
+
+
+class Avoid(Behavior):
+    """Slow down and (with ``turn``) turn away from obstacles ahead before touching them.
+
+    Below ``slow_clearance`` metres free ahead it limits the speed (``max_speed`` channel, so
+    it applies whatever the priorities) to :func:`approach_speed`, and turns toward the freer
+    side with a strength that grows as the clearance shrinks. It keeps turning the same way
+    while the obstacle stays close (no dithering).
+    """
+
+    def __init__(self, slow_clearance: float = 0.45, stop_clearance: float = STOP_CLEARANCE,
+                 cruise: float = CRUISE, turn: bool = True, turn_rate: float = 0.9,
+                 reach: float = 0.9):
+        self.slow_clearance = slow_clearance
+        self.stop_clearance = stop_clearance
+        self.cruise = cruise
+        self.turn = turn
+        self.turn_rate = turn_rate
+        self.reach = reach
+        self.direction = 0
+        self.active = False
+        self.last_active_time = -math.inf
+
+    def update(self, state) -> Desire:
+        clear = clearance_ahead(state)
+        left, right = side_pressure(state, self.reach)
+        close = max(left, right)
+        self.active = clear < self.slow_clearance or (self.turn and close > 0.55)
+        if not self.active:
+            self.direction = 0
+            return NOTHING
+        self.last_active_time = state.time
+        limit = approach_speed(clear, self.cruise, stop=self.stop_clearance)
+        if not self.turn:
+            return Desire(max_speed=limit)
+        if self.direction == 0:
+            self.direction = -1 if left > right else 1
+        span = max(self.slow_clearance - self.stop_clearance, 1e-6)
+        strength = max(min((self.slow_clearance - clear) / span, 1.0), (close - 0.55) / 0.45, 0.0)
+        return Desire(turn=(self.direction * self.turn_rate, strength), max_speed=limit)
+
+
+class Wander(Behavior):
+    """The default behavior: cruise with a slowly changing random turn rate (seeded)."""
+
+    def __init__(self, rng: np.random.Generator, speed: float = CRUISE, turn_sd: float = 0.3,
+                 period: tuple[float, float] = (1.0, 3.0), strength: float = 1.0):
+        self.rng = rng
+        self.speed = speed
+        self.turn_sd = turn_sd
+        self.period = period
+        self.strength = strength
+        self._w = 0.0
+        self._next = -math.inf
+
+    def update(self, state) -> Desire:
+        if state.time >= self._next:
+            self._w = float(self.rng.normal(0.0, self.turn_sd))
+            self._next = state.time + float(self.rng.uniform(*self.period))
+        return Desire(speed=(self.speed, self.strength), turn=(self._w, self.strength))

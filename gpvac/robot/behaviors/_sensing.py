@@ -1,0 +1,125 @@
+"""What the sensors say about the space around the robot, from one :class:`RobotState`.
+
+Frames: robot frame x forward, y left (m). ``state.sonar_recent`` (the minimum of each sonar
+over the last few cycles, see ``gpvac.robot.interface``) is used when present, because a
+sonar loses close echoes now and then (it then reads its maximum range).
+
+Light modules (the seed paper's close-range sensors; bit order of ``state.lights`` as in
+``gpvac.sim.continuous.LIGHT_NAMES``): 0 front-left, 1 front-right, 2 right-front,
+3 right-back, 4 back-right, 5 back-left, 6 left-back, 7 left-front. A lit module means an
+obstacle within about 0.10 m (standard lighting) of the robot's edge.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+LIGHTS_FRONT = 0b00000011
+LIGHTS_RIGHT = 0b00001100
+LIGHTS_BACK = 0b00110000
+LIGHTS_LEFT = 0b11000000
+#: Clearance (m) reported when a light module on that side is lit.
+LIGHT_CLEARANCE = 0.05
+INF = math.inf
+#: A reading at or above this fraction of the maximum range is "no echo" (NaN too).
+ECHO_FRACTION = 0.98
+
+
+def wrap(angle: float) -> float:
+    """An angle in (-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _ranges(state) -> np.ndarray:
+    recent = getattr(state, "sonar_recent", None)
+    return np.asarray(state.sonar if recent is None else recent, dtype=float)
+
+
+def echo_points(state) -> np.ndarray:
+    """Robot-frame (x, y) of every sonar echo (readings below the maximum range)."""
+    ranges = _ranges(state)
+    poses = np.asarray(state.sonar_poses, dtype=float).reshape(-1, 3)
+    n = min(len(ranges), len(poses))
+    ranges, poses = ranges[:n], poses[:n]
+    seen = ranges < state.sonar_max_range * ECHO_FRACTION
+    r = ranges[seen]
+    p = poses[seen]
+    return np.column_stack((p[:, 0] + r * np.cos(p[:, 2]), p[:, 1] + r * np.sin(p[:, 2])))
+
+
+def echo_points_world(state) -> np.ndarray:
+    """World-frame (x, y) of every sonar echo, placed with the pose estimate."""
+    pts = echo_points(state)
+    x, y, th = state.pose
+    c, s = math.cos(th), math.sin(th)
+    return np.column_stack((x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]))
+
+
+def clearance_ahead(state, margin: float = 0.02) -> float:
+    """How far (m) the robot can drive straight ahead before its disc (plus ``margin`` at the
+    sides) meets a seen obstacle; ``inf`` when nothing is seen, small when a front light is
+    lit or a wheel is stalled while driving forward."""
+    best = INF
+    if state.lights & LIGHTS_FRONT:
+        best = LIGHT_CLEARANCE
+    if any(state.stall) and state.v >= -1e-3:
+        best = 0.0
+    half = state.radius + margin
+    pts = echo_points(state)
+    if len(pts):
+        x, y = pts[:, 0], pts[:, 1]
+        near = (x > 0) & (np.abs(y) < half)
+        if near.any():
+            travel = x[near] - np.sqrt(half * half - y[near] ** 2)
+            best = min(best, max(float(travel.min()), 0.0))
+    return best
+
+
+def clearance_side(state, side: int) -> float:
+    """Gap (m) between the robot's edge and the nearest echo beside it (``side`` +1 = left,
+    -1 = right); ``inf`` when nothing is seen, small when a light on that side is lit."""
+    best = INF
+    if state.lights & (LIGHTS_LEFT if side > 0 else LIGHTS_RIGHT):
+        best = LIGHT_CLEARANCE
+    pts = echo_points(state)
+    if len(pts):
+        x, y = pts[:, 0], pts[:, 1] * side
+        beside = (y > 0) & (np.abs(x) <= state.radius)
+        if beside.any():
+            best = min(best, max(float((y[beside] - state.radius).min()), 0.0))
+    return best
+
+
+def side_pressure(state, reach: float = 1.0) -> tuple[float, float]:
+    """(left, right) nearness in [0, 1] of obstacles in front-left / front-right (from the
+    forward-looking sonar and the light modules); 1 = touching, 0 = nothing within ``reach``."""
+    ranges = _ranges(state)
+    poses = np.asarray(state.sonar_poses, dtype=float).reshape(-1, 3)
+    left = right = 0.0
+    for r, (_, _, th) in zip(ranges, poses):
+        if abs(th) >= math.radians(80) or not r < state.sonar_max_range * ECHO_FRACTION:
+            continue
+        near = max(0.0, 1.0 - r / reach)
+        if th > 1e-6:
+            left = max(left, near)
+        elif th < -1e-6:
+            right = max(right, near)
+        else:
+            left = max(left, near * 0.5)
+            right = max(right, near * 0.5)
+    if state.lights & 0b10000001:  # front-left or left-front
+        left = 1.0
+    if state.lights & 0b00000110:  # front-right or right-front
+        right = 1.0
+    return left, right
+
+
+def heading_error(target: float, theta: float) -> float:
+    return wrap(target - theta)
+
+
+def snap_heading(theta: float, quantum: float = math.pi / 2) -> float:
+    """The nearest multiple of ``quantum`` (the room axes for 90 degrees)."""
+    return wrap(round(theta / quantum) * quantum)
