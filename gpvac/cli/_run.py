@@ -26,6 +26,8 @@ def register(sub) -> None:
                     examples=EXAMPLES)
     p.add_argument("program", metavar="PROGRAM_FILE", help="program text file or best.json")
     p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
+    p.add_argument("--resolution", type=float, metavar="M",
+                   help="metres per pixel of a bare PNG/PGM room image (default: 0.05)")
     p.add_argument("--start", type=int, default=0, metavar="K", help="start pose index in the room (default: 0)")
     p.add_argument("--budget", type=float, default=2.5, metavar="F",
                    help="action budget as a multiple of the reachable floor cells (default: %(default)s)")
@@ -44,7 +46,7 @@ def _run(args) -> int:
     from gpvac.sim.rooms import load_room
 
     program = load_any_program(args.program)
-    room = load_room(args.room)
+    room = load_room(args.room, resolution=args.resolution)
     result = run_program(program, room, start=args.start, budget_factor=args.budget,
                          noise=args.noise, seed=args.seed)
     if args.png:

@@ -1,6 +1,8 @@
 """ASCII rooms: ``#`` obstacle, ``.`` floor, ``^ > v <`` a start pose on floor, ``;`` a comment.
 
-Ragged lines are padded with obstacle on the east side. Blank lines (after comments are
+Start poses are numbered from the south-west: the southern-most row first, west to east
+within a row (so start 0 of a room with a start in its south-west corner is that corner,
+where the North/South strategy begins). Ragged lines are padded with obstacle on the east side. Blank lines (after comments are
 removed) at the top and bottom are ignored; a blank line inside the map is an error.
 """
 
@@ -51,6 +53,7 @@ def parse_ascii_room(text: str, name: str = "room", source: str = "<text>",
                     f"(expected '#' obstacle, '.' floor, one of '^ > v <' a start pose, ';' a comment)")
     if not starts:
         raise RoomError(f"{source}: no start pose (mark one floor cell with '^', '>', 'v' or '<')")
+    starts.sort(key=lambda p: (-p.row, p.col))
     room = Room(name, grid, tuple(starts), cell_size, source)
     if room.reachable_cells(0) <= 1:
         raise RoomError(f"{source}: no reachable floor around the start {starts[0]}")

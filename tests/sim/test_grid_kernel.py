@@ -106,11 +106,12 @@ def test_semantics_bump_turn_and_no_motor_pass():
     room = ROOMS[0]
     stuck = run_program(parse_program("prog2(turn_left, turn_left)", VACUUM), room, budget_factor=1.0)
     assert stuck.cells_cleaned == 1 and stuck.turns == stuck.actions == stuck.budget
-    # start 1 faces north at the south-west corner: forward runs into the north wall, then bumps
-    up = run_program(parse_program("forward", VACUUM), room, start=1)
+    # start 0 (the south-west-most) faces north in the corner: forward runs into the north
+    # wall, then bumps
+    up = run_program(parse_program("forward", VACUUM), room, start=0)
     assert up.cells_cleaned == 4 and up.bumps == up.budget - 3 and up.actions == up.budget
-    # start 0 faces east two cells from the east wall
-    east = run_program(parse_program("forward", VACUUM), room, start=0)
+    # start 1 faces east two cells from the east wall
+    east = run_program(parse_program("forward", VACUUM), room, start=1)
     assert east.cells_cleaned == 2 and east.path[-1].tolist() == [3, 8]
 
 
