@@ -113,3 +113,19 @@ def test_cleaned_cells_and_trace(room, tmp_path):
     assert data["coverage"] == pytest.approx(world.coverage)
     with Image.open(tmp_path / "run.png") as img:
         assert img.size[0] > 300 and img.mode == "RGB"
+
+
+def test_reset_odometry_and_pickling(room):
+    import pickle
+
+    world = wander(ContinuousWorld(room, seed=9), 200)
+    assert world.odom_pose != world.true_pose
+    world.reset_odometry()
+    assert world.odom_pose == world.true_pose
+    world.reset_odometry((0.0, 0.0, 0.0))
+    assert world.odom_pose == (0.0, 0.0, 0.0)
+    twin = pickle.loads(pickle.dumps(world))   # whole worlds travel to joblib workers
+    for w in (world, twin):
+        wander(w, 50, seed=3)
+    assert np.array_equal(world.true_path, twin.true_path)
+    assert np.array_equal(world.odom_path, twin.odom_path)

@@ -103,3 +103,24 @@ def test_front_lights_fire_when_pushing_into_a_wall(room):
     for _ in range(10):
         world.step(0.1)
     assert bits(world.lights(), {"right-front", "right-back"})
+
+
+def test_a_sonar_cone_sees_what_the_axis_ray_misses():
+    room = parse_ascii_room("""
+##############
+#............#
+#............#
+#............#
+#.>.......#..#
+#............#
+#............#
+##############
+""")
+    # a pillar (x 4.0..4.4, y 1.2..1.6) whose near face is 2.87 m ahead of the front sonar,
+    # its top edge 0.3 m right of the sonar's axis
+    pose = (1.0, 1.9, 0.0)
+    narrow = ContinuousWorld(room, start_pose=pose)
+    wide = ContinuousWorld(room, start_pose=pose, sonar_cone=math.radians(15))
+    assert narrow.true_sonar()[FRONT] > 3.5
+    assert wide.true_sonar()[FRONT] == pytest.approx(2.87 / math.cos(math.radians(7.5)), abs=1e-6)
+    assert wide.sonar().shape == (7,)

@@ -61,7 +61,7 @@ def render(world, scale: int | None = None):
     cleaned = world.cleaned_raster & ~occ
     ny, nx = occ.shape
     if scale is None:
-        scale = max(1, min(8, 800 // max(ny, nx)))
+        scale = max(1, min(8, 1200 // max(ny, nx)))
     rgb = np.empty((ny, nx, 3), dtype=np.uint8)
     rgb[:] = UNREACHABLE
     rgb[floor] = FLOOR
@@ -79,7 +79,7 @@ def render(world, scale: int | None = None):
     for path, colour in ((world.odom_path, ODOM_PATH), (world.true_path, TRUE_PATH)):
         pts = pixels(path)
         if len(pts) >= 2:
-            draw.line(pts, fill=colour, width=max(1, scale // 2))
+            draw.line(pts, fill=colour, width=max(1, scale // 3))
     return img
 
 

@@ -13,11 +13,12 @@ Models
   translational speed drops to 0 and each wheel driving toward the obstacle is *stalled* (the SIP
   stall bits) while it keeps pushing. Turning in place is always possible (a disc). One stall
   event (``collisions``) is counted each time the robot goes from no stalled wheel to a stalled one.
-- Sonar: one ray per transducer from its mounting pose; the range is measured from the
+- Sonar: one ray per transducer from its mounting pose (or, with ``sonar_cone`` > 0, the
+  nearest of 5 rays spread over +-``sonar_cone`` rad); the range is measured from the
   transducer. Nothing within ``sonar_max_range`` -> exactly ``sonar_max_range``. Seen echoes get
   relative Gaussian noise ``sonar_noise``. Below ``sonar_min_reliable`` (the paper: sonar is
   unreliable within about a foot) the echo is lost (reading = max range) with probability
-  ``1 - range / sonar_min_reliable``. Not modelled: beam width, specular reflection, cross-talk.
+  ``1 - range / sonar_min_reliable``. Not modelled: specular reflection, multiple echoes, cross-talk.
 - Light sensors: 8 modules, a ray each, bit i of ``lights()`` set when module i has an obstacle
   within 4 in (``lighting="standard"``) or 12 in (``"half"``) of the robot's edge. Noise-free
   (comparator outputs).
@@ -49,6 +50,17 @@ from gpvac.sim.room import Room
 MAX_SUBSTEP = 0.02
 
 
+def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
+    """Sensor poses as rows (x, y, theta); with a cone, ``rays`` rows per sensor across it."""
+    poses = np.array(poses, dtype=np.float64).reshape(-1, 3)
+    if cone == 0:
+        return poses
+    spread = np.linspace(-cone, cone, rays)
+    out = np.repeat(poses, rays, axis=0)
+    out[:, 2] += np.tile(spread, len(poses))
+    return out
+
+
 def wrap_angle(theta: float) -> float:
     """An angle in (-pi, pi]."""
     return math.atan2(math.sin(theta), math.cos(theta))
@@ -60,7 +72,8 @@ class ContinuousWorld:
     def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = 0.025,
                  seed: int = 0, lighting: str = "standard", sonar_noise: float = 0.01,
                  odometry_error: tuple[float, float, float] = (0.01, 0.005, 0.002),
-                 start: int = 0, start_pose: tuple[float, float, float] | None = None):
+                 start: int = 0, start_pose: tuple[float, float, float] | None = None,
+                 sonar_cone: float = 0.0):
         self.room = room
         self.body = body
         self.seed = seed
@@ -99,7 +112,11 @@ class ContinuousWorld:
         self._odo = np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), self._random_sd])
         self._body_vec = np.array([body.radius, body.wheel_base, body.max_speed, body.max_rot_speed,
                                    body.accel, body.rot_accel])
-        self._sonar_poses = np.array(body.sonar_poses, dtype=np.float64).reshape(-1, 3)
+        if not (math.isfinite(sonar_cone) and 0 <= sonar_cone < math.pi / 2):
+            raise ValueError(f"sonar_cone must be a half-angle in [0, pi/2) radians, got {sonar_cone!r}")
+        self.sonar_cone = float(sonar_cone)
+        self._n_sonar = len(body.sonar_poses)
+        self._sonar_poses = _cone_poses(body.sonar_poses, self.sonar_cone)
         self._light_poses = np.array(body.light_poses, dtype=np.float64).reshape(-1, 3)
         self._sonar_out = np.empty(len(self._sonar_poses))
         self._light_out = np.empty(len(self._light_poses))
@@ -179,6 +196,11 @@ class ContinuousWorld:
         b = self.body
         self._cmd = (min(max(v, -b.max_speed), b.max_speed), min(max(w, -b.max_rot_speed), b.max_rot_speed))
 
+    def reset_odometry(self, pose: tuple[float, float, float] | None = None) -> None:
+        """Set the dead-reckoning pose (world frame) to ``pose``, or to the true pose."""
+        x, y, th = self.true_pose if pose is None else (float(v) for v in pose)
+        self._state[[K.S_OX, K.S_OY, K.S_OTH]] = (x, y, th)
+
     def step(self, dt: float = 0.1) -> None:
         """Advance simulated time by ``dt`` seconds under the current command."""
         dt = float(dt)
@@ -200,7 +222,7 @@ class ContinuousWorld:
         s = self._state
         K.sense(self._map.occ, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._sonar_poses,
                 self.body.sonar_max_range, self._sonar_out)
-        return self._sonar_out.copy()
+        return self._sonar_out.reshape(self._n_sonar, -1).min(axis=1)
 
     def sonar(self) -> np.ndarray:
         """One range (m) per sonar pose, with seeded noise and close-range dropouts."""
