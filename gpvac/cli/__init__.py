@@ -17,6 +17,8 @@ from gpvac.errors import GpvacError
 COMMAND_MODULES = [
     "_rooms",
     "_run",
+    "_robot",
+    "_emulate",
 ]
 
 EPILOG = """\

@@ -1,0 +1,345 @@
+"""The virtual Pioneer: the P2OS protocol served from the continuous world, on a pty or TCP.
+
+``VirtualPioneer(room, model, seed, speed)`` runs one :class:`ContinuousWorld` and answers on
+the line exactly as the chosen model's firmware does (SYNC echoes, SYNC2 strings, SIP layout
+and units), with the same codec the driver uses (robot side: :class:`ServerConnection`).
+
+- A SIP every 100 ms of simulated time; ``speed`` runs the clock faster than real time.
+- The watchdog stops the motors after 2 s of simulated time without a client packet.
+- CLOSE ends a session and the robot waits for the next client. Over TCP a client that goes
+  away ends its session too. On a pty the line stays open, as a real serial line does: a new
+  client finds SIPs flowing and must CLOSE and sync again (the driver does).
+- ``trace``: the true path, the odometry path and the coverage are written (JSON and PNG) at
+  the end of every session and on shutdown.
+
+Not modelled: serial latency and baud-rate timing, wheel slip beyond the world's odometry
+noise, sonar cross-talk and beam width, SETA/SETRA, the gripper, battery drain (see
+:mod:`gpvac.robot._firmware`).
+
+Run it in a thread for tests::
+
+    emu = VirtualPioneer(room, speed=20)
+    url = emu.start_tcp(port=0)       # or emu.start_pty() -> "/dev/pts/7"
+    ...
+    emu.shutdown()
+"""
+
+from __future__ import annotations
+
+import errno
+import logging
+import os
+import select
+import socket
+import threading
+import time
+import tty
+from collections import Counter
+from pathlib import Path
+
+from gpvac.errors import RobotConnectionError
+from gpvac.robot._firmware import VirtualFirmware
+from gpvac.robot.models import RobotModel, get_model
+from gpvac.robot.p2os import NEED_DATA, ClientCommand, Cmd, Corrupt, ServerConnection, SessionClosed, SessionOpened
+
+log = logging.getLogger("gpvac.emulator")
+
+SIP_PERIOD = 0.1  # s of simulated time
+DEFAULT_TCP_PORT = 8101
+OUTBOX_LIMIT = 8192  # bytes waiting for a slow reader before new packets are dropped
+
+
+class VirtualPioneer:
+    """A simulated Pioneer serving its protocol; see the module docstring."""
+
+    def __init__(self, room, model: "str | RobotModel" = "pioneer1", seed: int = 0, speed: float = 1.0, *,
+                 start: int = 0, lighting: str = "standard", trace: "str | Path | None" = None,
+                 watchdog: float = 2.0, world=None):
+        from gpvac.sim.continuous import ContinuousWorld
+        from gpvac.sim.rooms import load_room
+
+        if not (isinstance(speed, (int, float)) and speed > 0):
+            raise ValueError(f"speed must be a positive factor of real time, got {speed!r}")
+        self.model = get_model(model)
+        self.room = load_room(room) if isinstance(room, (str, Path)) else room
+        self.speed = float(speed)
+        self.world = world or ContinuousWorld(self.room, self.model.body(), seed=seed, lighting=lighting,
+                                              start=start)
+        self.firmware = VirtualFirmware(self.world, self.model, watchdog=watchdog)
+        self.trace = Path(trace) if trace else None
+        self.lock = threading.RLock()  # held while the world changes; hold it to read a consistent world
+        self.sessions = 0
+        self.sips_sent = 0
+        self.dropped_packets = 0
+        self.corrupt_packets = 0
+        self.received: Counter = Counter()  # client commands by name, every session
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._wake_r, self._wake_w = os.pipe()
+        self.url: str | None = None
+        self._new_conn()
+
+    def _new_conn(self) -> None:
+        m = self.model
+        self.conn = ServerConnection(m.sync_name, m.robot_class, m.subclass)
+
+    # ------------------------------------------------------------------ protocol
+    def _on_bytes(self, data: bytes, out: bytearray) -> None:
+        conn = self.conn
+        conn.receive_data(data)
+        with self.lock:
+            while (event := conn.next_event()) is not NEED_DATA:
+                if isinstance(event, ClientCommand):
+                    self.received[event.name] += 1
+                    self.firmware.packet_received()
+                    if conn.serving:
+                        self.firmware.handle(event)
+                        if event.code == Cmd.CONFIG and self.model.has(Cmd.CONFIG):
+                            out += conn.send_config(self.firmware.config_fields())
+                elif isinstance(event, SessionOpened):
+                    self.sessions += 1
+                    self.firmware.open_session()
+                    log.info("session %d opened", self.sessions)
+                elif isinstance(event, SessionClosed):
+                    self.firmware.close_session()
+                    log.info("session closed (%s)", event.reason)
+                    self._save_trace()
+                elif isinstance(event, Corrupt):
+                    self.corrupt_packets += 1
+            out += conn.data_to_send()
+
+    def _tick(self, out: bytearray) -> None:
+        with self.lock:
+            if self.firmware.active:
+                self.firmware.tick(SIP_PERIOD)
+            if self.conn.serving:
+                packet = self.conn.send_sip(self.firmware.sip())
+                if len(out) + len(packet) > OUTBOX_LIMIT:
+                    self.dropped_packets += 1
+                else:
+                    out += packet
+                    self.sips_sent += 1
+
+    def _disconnect(self) -> None:
+        self.conn.disconnect()
+        self._on_bytes(b"", bytearray())
+        self._new_conn()
+
+    def _save_trace(self) -> None:
+        if self.trace is None:
+            return
+        try:
+            self.world.save_trace(self.trace, self.trace.with_suffix(".png"))
+        except Exception as err:  # noqa: BLE001 - a trace must never stop the robot
+            log.warning("could not write the trace %s: %s", self.trace, err)
+
+    # ------------------------------------------------------------------ the loop
+    def _serve(self, readable_fd, read, write, on_idle_fd=None) -> str:
+        """Run until shutdown or the link closes; returns why it stopped ("shutdown" / "eof")."""
+        out = bytearray()
+        period = SIP_PERIOD / self.speed
+        next_tick = time.monotonic()
+        while not self._stop.is_set():
+            now = time.monotonic()
+            wait = max(0.0, next_tick - now)
+            fds = [readable_fd, self._wake_r] + ([on_idle_fd] if on_idle_fd is not None else [])
+            wfds = [readable_fd] if out else []
+            r, w, _ = select.select(fds, wfds, [], wait)
+            if self._wake_r in r:
+                os.read(self._wake_r, 64)
+            if on_idle_fd is not None and on_idle_fd in r:
+                self._refuse_extra(on_idle_fd)
+            if readable_fd in r:
+                data = read()
+                if data is None:
+                    return "eof"
+                if data:
+                    self._on_bytes(data, out)
+            now = time.monotonic()
+            if now >= next_tick:
+                self._tick(out)
+                next_tick += period
+                if now - next_tick > 1.0:  # we fell far behind (debugger, suspended): do not race
+                    next_tick = now + period
+            if out:
+                sent = write(bytes(out))
+                if sent is None:
+                    return "eof"
+                del out[:sent]
+        return "shutdown"
+
+    # ------------------------------------------------------------------ pty
+    def open_pty(self) -> str:
+        """Create the pty pair (raw mode, kept open across clients) and return the slave path."""
+        master, slave = os.openpty()
+        tty.setraw(slave)
+        os.set_blocking(master, False)
+        self._pty = (master, slave)
+        self.url = os.ttyname(slave)
+        return self.url
+
+    def serve_pty(self, announce=print) -> None:
+        """Serve on a new pty until :meth:`shutdown` (blocking); ``announce`` gets the path."""
+        path = self.url if getattr(self, "_pty", None) else self.open_pty()
+        if announce:
+            announce(path)
+        master, slave = self._pty
+
+        def read():
+            try:
+                return os.read(master, 4096)
+            except BlockingIOError:
+                return b""
+            except OSError as err:
+                if err.errno == errno.EIO:
+                    time.sleep(0.01)
+                    return b""
+                raise
+
+        def write(data):
+            try:
+                return os.write(master, data)
+            except BlockingIOError:
+                self.dropped_packets += 1
+                return len(data)  # nobody reads the line: drop, as a serial port would
+            except OSError as err:
+                if err.errno == errno.EIO:
+                    return len(data)
+                raise
+
+        try:
+            self._serve(master, read, write)
+        finally:
+            self._finish()
+            for fd in (master, slave):
+                try:
+                    os.close(fd)
+                except OSError:
+                    pass
+            self._pty = None
+
+    # ------------------------------------------------------------------ tcp
+    def open_tcp(self, port: int = DEFAULT_TCP_PORT, host: str = "127.0.0.1") -> str:
+        """Bind the listening socket (``port=0`` picks a free one); returns the ``socket://`` URL."""
+        if host not in ("127.0.0.1", "localhost", "::1"):
+            raise ValueError(f"the emulator listens on loopback only, got host {host!r}")
+        srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            srv.bind(("127.0.0.1", port))
+        except OSError as err:
+            srv.close()
+            raise RobotConnectionError(f"cannot listen on 127.0.0.1:{port}: {err.strerror or err}; "
+                                       f"is another emulator or MobileSim running? try --tcp {port + 1}") from err
+        srv.listen(4)
+        self._server = srv
+        self.port = srv.getsockname()[1]
+        self.url = f"socket://127.0.0.1:{self.port}"
+        return self.url
+
+    def _refuse_extra(self, srv) -> None:
+        try:
+            extra, _ = srv.accept()
+            extra.close()
+            log.info("refused a second client: one session at a time")
+        except OSError:
+            pass
+
+    def serve_tcp(self, port: int = DEFAULT_TCP_PORT, host: str = "127.0.0.1", announce=print) -> None:
+        """Listen on 127.0.0.1 and serve one client after another until :meth:`shutdown`."""
+        url = self.url if getattr(self, "_server", None) else self.open_tcp(port, host)
+        if announce:
+            announce(url)
+        srv = self._server
+        try:
+            while not self._stop.is_set():
+                r, _, _ = select.select([srv, self._wake_r], [], [], SIP_PERIOD / self.speed)
+                if self._wake_r in r:
+                    os.read(self._wake_r, 64)
+                if srv in r:
+                    client, _ = srv.accept()
+                    self._serve_client(client)
+                elif self.firmware.active:  # a robot left moving keeps coasting to a stop
+                    self._tick(bytearray())
+        finally:
+            self._finish()
+            srv.close()
+            self._server = None
+
+    def _serve_client(self, client: socket.socket) -> None:
+        client.setblocking(False)
+        client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        log.info("client connected")
+
+        def read():
+            try:
+                data = client.recv(4096)
+            except BlockingIOError:
+                return b""
+            except OSError:
+                return None
+            return data if data else None
+
+        def write(data):
+            try:
+                return client.send(data)
+            except BlockingIOError:
+                return 0
+            except OSError:
+                return None
+
+        try:
+            self._serve(client, read, write, on_idle_fd=self._server)
+        finally:
+            client.close()
+            with self.lock:
+                self._disconnect()
+            log.info("client gone; waiting for the next")
+
+    # ------------------------------------------------------------------ threads
+    def start_pty(self) -> str:
+        """Serve a pty in a background thread; returns its path."""
+        path = self.open_pty()
+        self._start(lambda: self.serve_pty(announce=None))
+        return path
+
+    def start_tcp(self, port: int = 0) -> str:
+        """Serve TCP on 127.0.0.1 in a background thread; returns the ``socket://`` URL."""
+        url = self.open_tcp(port)
+        self._start(lambda: self.serve_tcp(announce=None))
+        return url
+
+    def _start(self, target) -> None:
+        self._thread = threading.Thread(target=target, name="virtual-pioneer", daemon=True)
+        self._thread.start()
+
+    def shutdown(self, timeout: float = 5.0) -> None:
+        """Stop serving (from any thread) and wait for the loop to end. Idempotent."""
+        self._stop.set()
+        try:
+            os.write(self._wake_w, b"x")
+        except OSError:
+            pass
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout)
+
+    def _finish(self) -> None:
+        with self.lock:
+            if self.firmware.session:
+                self.firmware.close_session()
+            self._save_trace()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.shutdown()
+        return False
+
+    def summary(self) -> dict:
+        with self.lock:
+            x, y, th = self.world.true_pose
+            return {"model": self.model.name, "room": self.room.name, "sim_time_s": round(self.world.time, 2),
+                    "sessions": self.sessions, "sips_sent": self.sips_sent, "true_pose": [x, y, th],
+                    "distance_m": self.world.distance, "coverage": self.world.coverage,
+                    "collisions": self.world.collisions, "watchdog_trips": self.firmware.watchdog_trips}
