@@ -17,6 +17,7 @@ from gpvac.errors import GpvacError
 COMMAND_MODULES = [
     "_rooms",
     "_run",
+    "_evolve",
     "_robot",
     "_emulate",
 ]

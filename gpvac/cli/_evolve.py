@@ -1,0 +1,81 @@
+"""``gpvac evolve`` and ``gpvac resume``: whole evolution runs and their continuation."""
+
+from __future__ import annotations
+
+from gpvac.cli import add_command
+
+EVOLVE_EXAMPLES = """\
+  gpvac evolve experiments/quickstart.toml            the README's run (under a minute)
+  gpvac evolve experiments/vacuum.toml --workers 2    paper scale
+  gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
+  gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
+  gpvac evolve experiments/quickstart.toml --out /tmp/qs --force
+
+The run folder (default checkpoints/<run name>/) receives config.toml (the resolved config),
+checkpoint-*.json, logbook.csv, best.json, fitness.png and best_<room>.png. --set takes any
+section.key of the config; the value is TOML (3, 0.5, true, ["a","b"]) or a plain string.
+Ctrl-C writes a checkpoint; continue with `gpvac resume RUN_DIR`.
+"""
+
+RESUME_EXAMPLES = """\
+  gpvac resume checkpoints/quickstart
+  gpvac resume checkpoints/vacuum --generations 100   extend a finished run
+  gpvac resume checkpoints/vacuum --workers 1
+
+Continues from the newest valid checkpoint (a corrupt one is skipped with a warning); the
+resumed run ends exactly as the uninterrupted run would, whatever the worker count.
+"""
+
+
+def register(sub) -> None:
+    p = add_command(sub, "evolve", help="evolve a controller from a run config",
+                    description="Run genetic programming from a TOML run config, with checkpoints.",
+                    examples=EVOLVE_EXAMPLES)
+    p.add_argument("config", metavar="CONFIG", help="run config (.toml), e.g. experiments/quickstart.toml")
+    p.add_argument("--out", metavar="DIR", help="run folder (default: <run.output>/<run.name>)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override one config key (repeatable)")
+    p.add_argument("--workers", type=int, metavar="N", help="evaluation processes (= --set parallel.workers=N)")
+    p.add_argument("--seed", type=int, metavar="S", help="run seed (= --set run.seed=S)")
+    p.add_argument("--force", action="store_true", help="overwrite a run folder that holds a different run")
+    p.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
+    p.set_defaults(func=_evolve)
+
+    r = add_command(sub, "resume", help="continue an interrupted or finished run",
+                    description="Continue a run from the newest valid checkpoint in its folder.",
+                    examples=RESUME_EXAMPLES)
+    r.add_argument("run_dir", metavar="RUN_DIR", help="the run folder, e.g. checkpoints/quickstart")
+    r.add_argument("--generations", type=int, metavar="N", help="run until generation N (default: the config's)")
+    r.add_argument("--workers", type=int, metavar="N", help="evaluation processes")
+    r.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
+    r.set_defaults(func=_resume)
+
+
+def _result_line(outcome) -> None:
+    if outcome.best:
+        print(f"best fitness {outcome.best['fitness']:.6g} (generation {outcome.best['generation']}) "
+              f"in {outcome.run_dir}")
+
+
+def _evolve(args) -> int:
+    from gpvac.evolve import evolve, load_config
+
+    overrides = list(args.overrides)
+    if args.workers is not None:
+        overrides.append(f"parallel.workers={args.workers}")
+    if args.seed is not None:
+        overrides.append(f"run.seed={args.seed}")
+    config = load_config(args.config, overrides)
+    outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
+    if args.quiet:
+        _result_line(outcome)
+    return 130 if outcome.interrupted else 0
+
+
+def _resume(args) -> int:
+    from gpvac.evolve import resume
+
+    outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet)
+    if args.quiet:
+        _result_line(outcome)
+    return 130 if outcome.interrupted else 0

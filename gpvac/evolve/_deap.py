@@ -1,0 +1,122 @@
+"""The DEAP boundary: creator classes, DEAP primitive sets, and tree <-> Program conversion.
+
+Rules:
+- This package is the only place in gpvac that imports DEAP.
+- ``creator.create`` runs once, at import time of this module, so worker processes that
+  unpickle an individual find the classes (DEAP issues #57, #92).
+- Trees are never compiled: ``gp.compile`` and ``PrimitiveTree.from_string`` would ``eval``
+  text. A tree becomes a :class:`~gpvac.primitives.Program` by walking its nodes, and a
+  Program (parsed by our own parser) becomes a tree through the DEAP set's ``mapping``.
+- The lawnmower's random constant is a :class:`Vec`, whose ``repr`` is ``vec(i,j)``, so
+  ``str(tree)`` is exactly the program text of :func:`gpvac.primitives.format_program`.
+- Drawing a constant uses Python's ``random`` (as every DEAP operator does); building a tree
+  from text never draws.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Sequence
+
+from deap import base, creator, gp
+
+from gpvac.primitives import Node, Program, PrimitiveSet
+
+FITNESS_CLASS = "GpvacFitnessMax"
+INDIVIDUAL_CLASS = "GpvacIndividual"
+
+if not hasattr(creator, FITNESS_CLASS):
+    creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
+if not hasattr(creator, INDIVIDUAL_CLASS):
+    creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS))
+
+Individual = getattr(creator, INDIVIDUAL_CLASS)
+
+
+class Vec(tuple):
+    """A constant vector; its repr is the program text ``vec(i,j)``."""
+
+    __slots__ = ()
+    name = "vec"
+
+    def __repr__(self) -> str:
+        return f"{self.name}({','.join(str(v) for v in self)})"
+
+
+class _ConstantDrawer:
+    """Draws a random :class:`Vec` with Python's ``random`` (picklable, unlike a lambda)."""
+
+    def __init__(self, dims: int, low: int, high: int):
+        self.dims, self.low, self.high = dims, low, high
+
+    def __call__(self) -> Vec:
+        return Vec(random.randint(self.low, self.high) for _ in range(self.dims))
+
+
+def _never_called(*_args):  # the DEAP context needs an object per name; trees are never compiled
+    raise RuntimeError("gpvac trees are interpreted by the numba kernels, never compiled")
+
+
+class DeapSet:
+    """A DEAP ``PrimitiveSet`` mirroring a gpvac primitive set, with fast node conversion."""
+
+    def __init__(self, pset: PrimitiveSet):
+        self.pset = pset
+        self.deap = gp.PrimitiveSet(pset.id.replace("-", "_"), 0)
+        for prim in pset.primitives:
+            if prim.arity:
+                self.deap.addPrimitive(_never_called, prim.arity, name=prim.name)
+            else:
+                self.deap.addTerminal(_never_called, name=prim.name)
+        self.constant_class = None
+        if pset.constant is not None:
+            c = pset.constant
+            self.deap.addEphemeralConstant(c.name, _ConstantDrawer(c.dims, c.low, c.high))
+            self.constant_class = self.deap.mapping[c.name]
+        # one shared gpvac Node per DEAP node object (constants are built per node)
+        self._nodes = {id(self.deap.mapping[p.name]): Node(p.name, p.arity) for p in pset.primitives}
+
+    def to_program(self, tree) -> Program:
+        nodes = self._nodes
+        out = []
+        for node in tree:
+            n = nodes.get(id(node))
+            if n is None:  # a constant
+                n = Node(node.name, 0, tuple(node.value))
+            out.append(n)
+        return Program(self.pset, tuple(out))
+
+    def to_tree(self, program: Program):
+        """A DEAP individual for ``program`` (no random draws, no eval)."""
+        if program.pset.id != self.pset.id:
+            raise ValueError(f"program is for {program.pset.id}, this set is {self.pset.id}")
+        mapping = self.deap.mapping
+        nodes = []
+        for node in program.nodes:
+            if node.value is not None:
+                term = self.constant_class.__new__(self.constant_class)
+                term.value = Vec(node.value)
+                nodes.append(term)
+            else:
+                nodes.append(mapping[node.name])
+        return Individual(nodes)
+
+    def key(self, tree) -> tuple:
+        """A cheap hashable identity of a tree's structure (equal key <=> equal program)."""
+        return tuple(node.value if node.arity == 0 and type(node) is self.constant_class else node.name
+                     for node in tree)
+
+
+_SETS: dict[str, DeapSet] = {}
+
+
+def deap_set(pset: PrimitiveSet) -> DeapSet:
+    """The (cached) DEAP mirror of ``pset``."""
+    found = _SETS.get(pset.id)
+    if found is None:
+        found = _SETS[pset.id] = DeapSet(pset)
+    return found
+
+
+def tree_texts(trees: Sequence) -> list[str]:
+    return [str(t) for t in trees]

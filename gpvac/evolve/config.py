@@ -1,0 +1,329 @@
+"""Run configs: ``experiments/*.toml`` -> a frozen, fully checked :class:`EvolveConfig`.
+
+Rules:
+- Every section and key is declared once, in ``_schema.py``. An unknown section or key, a
+  value of the wrong type or out of range is a :class:`ConfigError` naming the file (or the
+  ``--set`` override), the section, the key, the value, and the nearest valid key.
+- ``--set section.key=value`` overrides any key; the value is read as TOML (``3``, ``0.5``,
+  ``true``, ``["a", "b"]``) and otherwise taken as a plain string.
+- Room files are resolved against the config file's folder; the resolved config (what
+  :meth:`EvolveConfig.toml_text` writes) holds absolute paths and no defaults left implicit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+import typing
+from dataclasses import dataclass
+from difflib import get_close_matches
+from pathlib import Path
+from typing import Any, Iterable
+
+from gpvac.errors import ConfigError, ProgramError
+from gpvac.evolve import _schema as S
+from gpvac.primitives import get_primitive_set
+
+FUNCTIONS = {"vacuum": ("coverage", "auc"), "lawnmower": ("mowed",)}
+
+
+@dataclass(frozen=True)
+class EvolveConfig:
+    """A whole run configuration (one attribute per section)."""
+
+    run: S.RunSection
+    checkpoint: S.CheckpointSection
+    population: S.PopulationSection
+    selection: S.SelectionSection
+    variation: S.VariationSection
+    elitism: S.ElitismSection
+    fitness: S.FitnessSection
+    lawn: S.LawnSection
+    rooms: S.RoomsSection
+    parallel: S.ParallelSection
+    source: str = "<dict>"
+
+    def to_dict(self) -> dict:
+        """Plain nested dict (sections -> keys -> JSON values); optional keys left unset are absent."""
+        out = {}
+        for name in S.SECTIONS:
+            sec = getattr(self, name)
+            values = {}
+            for f in dataclasses.fields(sec):
+                v = getattr(sec, f.name)
+                if v is None:
+                    continue
+                values[f.name] = list(v) if isinstance(v, tuple) else v
+            out[name] = values
+        return out
+
+    def identity(self) -> dict:
+        """The part of the config that decides the run's results (not workers, output, checkpoints)."""
+        out = self.to_dict()
+        for section, keys in S.NOT_RESULT_KEYS.items():
+            if keys is None:
+                out.pop(section, None)
+            else:
+                for k in keys:
+                    out[section].pop(k, None)
+        return out
+
+    @property
+    def primitive_set(self):
+        return get_primitive_set(self.fitness.primitive_set)
+
+    def replace(self, section: str, **changes) -> "EvolveConfig":
+        """A copy with keys of one section changed (checked like a file value)."""
+        data = self.to_dict()
+        data[section].update(changes)
+        return config_from_dict(data, self.source)
+
+    def toml_text(self, header: str = "") -> str:
+        lines = [f"# {line}" for line in header.splitlines()] if header else []
+        for section, values in self.to_dict().items():
+            if lines:
+                lines.append("")
+            lines.append(f"[{section}]")
+            for k, v in values.items():
+                lines.append(f"{k} = {_toml_value(v)}")
+        return "\n".join(lines) + "\n"
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)  # a JSON string is a valid TOML basic string
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def _nearest(word: str, options: Iterable[str]) -> str:
+    options = list(options)
+    near = get_close_matches(word, options, n=1, cutoff=0.5)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    return f"{hint} (valid: {', '.join(options)})"
+
+
+def _fields(section_cls) -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(section_cls)}
+
+
+_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
+               tuple: "a list"}
+
+
+def _check_value(where: str, section_cls, name: str, value: Any):
+    """The checked (and normalised) value of one key; ConfigError otherwise."""
+    f = _fields(section_cls)[name]
+    hints = typing.get_type_hints(section_cls)
+    typ = hints[name]
+    meta = f.metadata
+    shown = json.dumps(value) if isinstance(value, (str, list, bool, int, float)) else repr(value)
+    if meta["optional"] and (value is None or (isinstance(value, str) and value.lower() == "none")):
+        return None
+    bad = f"{where}: {name} = {shown}: expected {_TYPE_NAMES[typ]}"
+    if typ is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(bad)
+        return value
+    if typ is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(bad)
+    elif typ is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(bad)
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{where}: {name} = {shown}: must be a finite number")
+    elif typ is str:
+        if not isinstance(value, str):
+            raise ConfigError(bad)
+    elif typ is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{bad} (e.g. {name} = [\"a\", \"b\"])")
+        items = meta["items"]
+        for x in value:
+            if not isinstance(x, str):
+                raise ConfigError(f"{where}: {name}: every item must be a string, got {json.dumps(x)}")
+            if isinstance(items, tuple) and x not in items:
+                raise ConfigError(f"{where}: {name}: unknown item {x!r}{_nearest(x, items)}")
+        value = tuple(value)
+    low, high = meta["low"], meta["high"]
+    if low is not None and value < low:
+        raise ConfigError(f"{where}: {name} = {shown}: must be at least {low}")
+    if high is not None and (value >= high if meta["high_open"] else value > high):
+        raise ConfigError(f"{where}: {name} = {shown}: must be {'below' if meta['high_open'] else 'at most'} {high}")
+    if meta["choices"] is not None and value not in meta["choices"]:
+        raise ConfigError(f"{where}: {name} = {shown}: not one of {', '.join(meta['choices'])}"
+                          f"{_nearest(value, meta['choices']).split(' (valid')[0]}")
+    return value
+
+
+def _section_values(source: str, data: dict) -> dict[str, dict[str, Any]]:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a table of sections")
+    out: dict[str, dict[str, Any]] = {name: {} for name in S.SECTIONS}
+    for section, values in data.items():
+        if section not in S.SECTIONS:
+            raise ConfigError(f"{source}: unknown section [{section}]{_nearest(section, S.SECTIONS)}")
+        cls = S.SECTIONS[section]
+        if not isinstance(values, dict):
+            raise ConfigError(f"{source}: {section} must be a section ([{section}]), got {values!r}")
+        fields = _fields(cls)
+        for name, value in values.items():
+            if name not in fields:
+                raise ConfigError(f"{source}: [{section}] unknown key {name!r}{_nearest(name, fields)}")
+            out[section][name] = _check_value(f"{source}: [{section}]", cls, name, value)
+    return out
+
+
+def parse_override(text: str) -> tuple[str, str, Any]:
+    """``section.key=value`` -> (section, key, value); the value read as TOML, else a string."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected section.key=value, e.g. --set population.size=200")
+    lhs, raw = text.split("=", 1)
+    lhs = lhs.strip()
+    if lhs.count(".") != 1:
+        raise ConfigError(f"--set {text!r}: the key must be section.key, e.g. run.seed")
+    section, name = (p.strip() for p in lhs.split("."))
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return section, name, value
+
+
+def _apply_override(values: dict, text: str):
+    section, name, value = parse_override(text)
+    where = f"--set {text}"
+    if section not in S.SECTIONS:
+        raise ConfigError(f"{where}: unknown section {section!r}{_nearest(section, S.SECTIONS)}")
+    cls = S.SECTIONS[section]
+    fields = _fields(cls)
+    if name not in fields:
+        raise ConfigError(f"{where}: [{section}] unknown key {name!r}{_nearest(name, fields)}")
+    if isinstance(value, str) and typing.get_type_hints(cls)[name] is tuple:
+        value = [v.strip() for v in value.split(",") if v.strip()]
+    values[section][name] = _check_value(where, cls, name, value)
+
+
+def _resolve_room(spec: str, base: Path | None) -> str:
+    """A room file path is made absolute against the config's folder; names and specs stay."""
+    if spec.startswith(("gen:", "ipa:")) or ("/" not in spec and not Path(spec).suffix):
+        return spec
+    path_part, sep, cut = spec.partition("#")
+    path = Path(path_part).expanduser()
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    return str(path.resolve()) + (sep + cut)
+
+
+def _build(values: dict, source: str, base: Path | None) -> EvolveConfig:
+    sections = {}
+    for name, cls in S.SECTIONS.items():
+        try:
+            sections[name] = cls(**values[name])
+        except TypeError as err:  # pragma: no cover - the schema checks names first
+            raise ConfigError(f"{source}: [{name}] {err}") from None
+    cfg = EvolveConfig(**sections, source=source)
+    return _cross_checks(cfg, base)
+
+
+def _cross_checks(cfg: EvolveConfig, base: Path | None) -> EvolveConfig:
+    src = cfg.source
+    run, pop, sel, var, eli, fit, rooms = (cfg.run, cfg.population, cfg.selection, cfg.variation,
+                                           cfg.elitism, cfg.fitness, cfg.rooms)
+    try:
+        pset = get_primitive_set(fit.primitive_set)
+    except ProgramError as err:
+        raise ConfigError(f"{src}: [fitness] primitive_set = {fit.primitive_set!r}: {err}") from None
+    functions = FUNCTIONS.get(pset.name, ())
+    function = fit.function if fit.function != "auto" else functions[0]
+    if function not in functions:
+        raise ConfigError(f"{src}: [fitness] function = {fit.function!r} does not apply to primitive set "
+                          f"{pset.id}; choose one of {', '.join(functions)}")
+    fit = dataclasses.replace(fit, primitive_set=pset.id, function=function)
+    if pop.init_min_height > pop.init_max_height:
+        raise ConfigError(f"{src}: [population] init_min_height = {pop.init_min_height} is above "
+                          f"init_max_height = {pop.init_max_height}")
+    if pop.init_max_height > var.max_height:
+        raise ConfigError(f"{src}: [population] init_max_height = {pop.init_max_height} is above "
+                          f"[variation] max_height = {var.max_height}")
+    if eli.elites >= pop.size:
+        raise ConfigError(f"{src}: [elitism] elites = {eli.elites} must be below [population] size = {pop.size}")
+    if sel.tournament_size > pop.size:
+        raise ConfigError(f"{src}: [selection] tournament_size = {sel.tournament_size} is above "
+                          f"[population] size = {pop.size}")
+    if var.mutation_probability > 0 and not var.mutation:
+        raise ConfigError(f"{src}: [variation] mutation is empty but mutation_probability = "
+                          f"{var.mutation_probability}; name at least one operator ({', '.join(S.MUTATIONS)})")
+    if "ephemeral" in var.mutation and pset.constant is None:
+        raise ConfigError(f"{src}: [variation] mutation 'ephemeral' needs a set with constants; "
+                          f"{pset.id} has none")
+    if cfg.parallel.backend == "dask" and not cfg.parallel.address:
+        raise ConfigError(f"{src}: [parallel] backend = \"dask\" needs address = \"tcp://HOST:PORT\" "
+                          f"(the dask scheduler)")
+    if pset.name == "vacuum":
+        if not rooms.train and rooms.generated == 0:
+            raise ConfigError(f"{src}: [rooms] no training rooms: set train = [\"living_room\", ...] "
+                              f"or generated = N")
+        rooms = dataclasses.replace(rooms, train=tuple(_resolve_room(r, base) for r in rooms.train),
+                                    held_out=tuple(_resolve_room(r, base) for r in rooms.held_out))
+    elif rooms.train or rooms.generated or rooms.held_out or rooms.held_out_generated:
+        raise ConfigError(f"{src}: [rooms] does not apply to primitive set {pset.id} (it runs on "
+                          f"the [lawn]); remove the rooms section")
+    if not run.name:
+        stem = Path(src).stem if src not in ("<dict>", "<text>") else "run"
+        run = dataclasses.replace(run, name=stem)
+    if "/" in run.name or run.name in (".", ".."):
+        raise ConfigError(f"{src}: [run] name = {run.name!r}: must be a plain folder name")
+    return dataclasses.replace(cfg, run=run, fitness=fit, rooms=rooms)
+
+
+def config_from_dict(data: dict, source: str = "<dict>", overrides: Iterable[str] = (),
+                     base: Path | None = None) -> EvolveConfig:
+    """Check a nested dict (as TOML gives) and apply ``--set`` overrides."""
+    values = _section_values(source, data)
+    for text in overrides:
+        _apply_override(values, text)
+    return _build(values, source, base)
+
+
+def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EvolveConfig:
+    """Read and check a TOML run config; ``overrides`` are ``section.key=value`` strings."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read the config: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a UTF-8 text file") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{path}: not valid TOML: {err}") from None
+    return config_from_dict(data, str(path), overrides, base=path.resolve().parent)
+
+
+def describe_keys() -> str:
+    """Every section and key with its default and doc (for ``--help`` and docs)."""
+    lines = []
+    for name, cls in S.SECTIONS.items():
+        lines.append(f"[{name}]")
+        for f in dataclasses.fields(cls):
+            lines.append(f"  {f.name} = {_toml_value(f.default) if f.default is not None else '(unset)'}"
+                         f"  # {f.metadata['doc']}")
+    return "\n".join(lines)

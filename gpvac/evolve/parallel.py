@@ -1,0 +1,107 @@
+"""Evaluation in worker processes: joblib (loky) locally, or a dask.distributed cluster.
+
+Strategy:
+- The population is split into one interleaved chunk per worker (program k goes to chunk
+  k mod n), each chunk encoded once in the parent and sent whole: joblib has a ~10 ms floor
+  per call, so a call must carry a lot of work, never one program.
+- Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
+  same array as one in-process call, for any worker count.
+- The loky pool stays open for the whole run (``with EvaluationPool(...)``); workers build
+  their evaluator once (``_worker.py``). Numba code loads from its on-disk cache there.
+- dask: ``distributed.Client(address)``; the spec is scattered to every worker once and the
+  chunks refer to it.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from gpvac.errors import ConfigError, GpvacError
+from gpvac.evolve._worker import evaluate_chunk
+from gpvac.evolve.problem import EvalSpec
+from gpvac.primitives import Program
+from gpvac.primitives.encode import encode_programs
+
+#: Below this many programs per worker a batch is evaluated in this process.
+MIN_PER_WORKER = 8
+
+
+class EvaluationPool:
+    """``evaluate(programs, seed) -> fitness`` over 1..n local processes or a dask cluster."""
+
+    def __init__(self, spec: EvalSpec, workers: int = 1, backend: str = "loky", address: str = ""):
+        if workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
+        self.spec, self.workers, self.backend, self.address = spec, int(workers), backend, address
+        self._local = None
+        self._parallel = None
+        self._client = None
+        self._spec_future = None
+
+    # -- lifetime -------------------------------------------------------------------------
+    def __enter__(self) -> "EvaluationPool":
+        if self.backend == "dask":
+            self._open_dask()
+        elif self.workers > 1:
+            from joblib import Parallel
+
+            self._parallel = Parallel(n_jobs=self.workers, backend="loky", batch_size=1,
+                                      pre_dispatch="all", max_nbytes=None)
+            self._parallel.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        if self._parallel is not None:
+            self._parallel.__exit__(None, None, None)
+            self._parallel = None
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+
+    def _open_dask(self):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ConfigError("[parallel] backend = \"dask\" needs the dask extra: "
+                              "pip install 'gpvac[dask]'") from None
+        try:
+            self._client = Client(self.address, timeout=20)
+        except OSError as err:
+            raise GpvacError(f"[parallel] address = {self.address!r}: cannot reach the dask scheduler "
+                             f"({err}); start one with `dask scheduler` or fix the address") from None
+        self._spec_future = self._client.scatter(self.spec, broadcast=True)
+
+    # -- evaluation -----------------------------------------------------------------------
+    def _local_fitness(self, programs: Sequence[Program], seed: int) -> np.ndarray:
+        if self._local is None:
+            self._local = self.spec.build()
+        return self._local.fitness(encode_programs(programs), seed)
+
+    def evaluate(self, programs: Sequence[Program], seed: int = 0) -> np.ndarray:
+        """Fitness (float64) of each program, in order."""
+        n = len(programs)
+        if n == 0:
+            return np.zeros(0, dtype=np.float64)
+        remote = self._client is not None or self._parallel is not None
+        n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
+        if not remote or n_chunks < 2 and self._client is None:
+            return self._local_fitness(programs, seed)
+        chunks = [programs[k::n_chunks] for k in range(n_chunks)]
+        batches = [encode_programs(c) for c in chunks]
+        if self._client is not None:
+            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
+                       for b in batches]
+            results = self._client.gather(futures)
+        else:
+            from joblib import delayed
+
+            results = self._parallel(delayed(evaluate_chunk)(self.spec, b, int(seed)) for b in batches)
+        out = np.empty(n, dtype=np.float64)
+        for k, res in enumerate(results):
+            out[k::n_chunks] = res
+        return out

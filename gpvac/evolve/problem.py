@@ -1,0 +1,203 @@
+"""The fitness problem of a run: training and held-out cases, and a picklable evaluation spec.
+
+Strategy: the parent process loads the rooms once (built-in names, files, ``gen:`` specs,
+seeded generated rooms, seeded random starts) and packs them into an :class:`EvalSpec`: room
+grids as packed bits plus start poses, a few kilobytes. Workers receive the spec with every
+chunk, build their evaluator from it once (cached by the spec's digest) and never touch a
+room file, so the same spec runs on a remote dask worker. Evaluation is a pure function of
+(spec, programs, seed): the same programs give the same fitness in any split.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from gpvac.errors import ConfigError, GpvacError
+from gpvac.primitives import Program
+from gpvac.primitives.encode import EncodedBatch, encode_programs
+from gpvac.sim.room import Pose, Room
+
+TRAIN, HELD_OUT = 0, 1
+
+
+@dataclass(frozen=True)
+class PackedRoom:
+    name: str
+    rows: int
+    cols: int
+    bits: bytes
+    starts: tuple[tuple[int, int, int], ...]
+    cell_size: float
+
+    @classmethod
+    def pack(cls, room: Room) -> "PackedRoom":
+        return cls(room.name, room.rows, room.cols, np.packbits(room.grid.ravel()).tobytes(),
+                   tuple((p.row, p.col, p.heading) for p in room.starts), float(room.cell_size))
+
+    def unpack(self) -> Room:
+        grid = np.unpackbits(np.frombuffer(self.bits, dtype=np.uint8))[: self.rows * self.cols]
+        return Room(self.name, grid.reshape(self.rows, self.cols).astype(bool),
+                    tuple(Pose(*s) for s in self.starts), self.cell_size, source=self.name)
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """Everything a worker needs to turn encoded programs into fitness values."""
+
+    kind: str                         # "vacuum" or "lawnmower"
+    rooms: tuple[PackedRoom, ...] = ()
+    budget_factor: float = 2.5
+    noise: float = 0.0
+    function: str = "coverage"
+    bump_penalty: float = 0.0
+    lawn: tuple[int, int, int, int] = (8, 8, 100, 100)
+
+    def __post_init__(self):
+        object.__setattr__(self, "digest", hashlib.sha256(repr(self).encode()).hexdigest()[:16])
+
+    def build(self) -> "Fitness":
+        return Fitness(self)
+
+
+class Fitness:
+    """The evaluator a spec describes: ``fitness(batch, seed)`` -> float64 (n_programs,)."""
+
+    def __init__(self, spec: EvalSpec):
+        from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
+
+        self.spec = spec
+        if spec.kind == "vacuum":
+            rooms = [r.unpack() for r in spec.rooms]
+            self.grid = GridEvaluator(cases_for(rooms), budget_factor=spec.budget_factor, noise=spec.noise)
+            self.lawn = None
+        else:
+            rows, cols, moves, turns = spec.lawn
+            self.lawn = LawnEvaluator(rows, cols, moves, turns)
+            self.grid = None
+
+    def fitness(self, batch: EncodedBatch, seed: int = 0) -> np.ndarray:
+        if self.lawn is not None:
+            return self.lawn.evaluate(batch)[:, 0].astype(np.float64)
+        grid = copy.copy(self.grid)  # a cached evaluator may be shared by threads: never mutate it
+        grid.seed = int(seed) & 0xFFFFFFFF
+        results = grid.evaluate(batch)
+        return np.asarray(results.fitness(self.spec.function, self.spec.bump_penalty), dtype=np.float64)
+
+
+def _derived_seed(*words: int) -> int:
+    return int(np.random.SeedSequence([int(w) for w in words]).generate_state(1)[0]) % 1_000_000
+
+
+def _with_random_starts(room: Room, n: int, seed: int, which: int, index: int) -> Room:
+    if n <= 0:
+        return room
+    rng = np.random.default_rng([seed, which, index, 7])
+    return room.with_starts(tuple(room.starts) + tuple(room.random_starts(n, rng)))
+
+
+def _load(spec: str) -> Room:
+    from gpvac.sim.rooms import load_room
+
+    return load_room(spec)
+
+
+def _unique_names(rooms: list[Room]) -> list[Room]:
+    seen: dict[str, int] = {}
+    out = []
+    for room in rooms:
+        k = seen.get(room.name, 0)
+        seen[room.name] = k + 1
+        out.append(room if k == 0 else Room(f"{room.name}~{k + 1}", room.grid, room.starts,
+                                             room.cell_size, room.source))
+    return out
+
+
+def room_specs(config, which: int) -> list[str]:
+    """The room specs of the training (0) or held-out (1) set, generated ones included."""
+    r = config.rooms
+    listed, count = (r.train, r.generated) if which == TRAIN else (r.held_out, r.held_out_generated)
+    kinds = r.generated_kinds or ("home",)
+    generated = [f"gen:{kinds[k % len(kinds)]}:{_derived_seed(r.seed, which, k)}" for k in range(count)]
+    return list(listed) + generated
+
+
+class Problem:
+    """Training and held-out rooms of a config, and the evaluation spec workers use."""
+
+    def __init__(self, config):
+        self.config = config
+        fit = config.fitness
+        self.kind = config.primitive_set.name
+        self.train_rooms: list[Room] = []
+        self.held_out_rooms: list[Room] = []
+        if self.kind == "vacuum":
+            r = config.rooms
+            for which, n_starts, target in ((TRAIN, r.random_starts, self.train_rooms),
+                                            (HELD_OUT, r.held_out_random_starts, self.held_out_rooms)):
+                for k, spec in enumerate(room_specs(config, which)):
+                    try:
+                        room = _load(spec)
+                    except (GpvacError, ValueError) as err:
+                        part = "train" if which == TRAIN else "held_out"
+                        raise ConfigError(f"{config.source}: [rooms] {part}: {err}") from None
+                    target.append(_with_random_starts(room, n_starts, r.seed, which, k))
+            self.train_rooms = _unique_names(self.train_rooms)
+            self.held_out_rooms = _unique_names(self.held_out_rooms)
+            self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
+                                 fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty)
+        else:
+            lawn = config.lawn
+            self.spec = EvalSpec("lawnmower", lawn=(lawn.rows, lawn.cols, lawn.max_moves, lawn.max_turns))
+
+    @property
+    def n_train_cases(self) -> int:
+        return sum(len(r.starts) for r in self.train_rooms)
+
+    def evaluator(self) -> Fitness:
+        return self.spec.build()
+
+    def report(self, program: Program, seed: int = 0) -> dict:
+        """Per-room coverage (vacuum) or mowing counts (lawnmower) of one program."""
+        if self.kind == "lawnmower":
+            from gpvac.sim.evaluate import LawnEvaluator
+
+            lawn = self.config.lawn
+            mowed, moves, turns = (int(v) for v in
+                                   LawnEvaluator(lawn.rows, lawn.cols, lawn.max_moves, lawn.max_turns)
+                                   .evaluate([program])[0])
+            return {"lawn": {"rows": lawn.rows, "cols": lawn.cols, "squares": lawn.rows * lawn.cols,
+                             "mowed": mowed, "moves": moves, "turns": turns}}
+        return {"training": self.room_coverage(program, self.train_rooms, seed),
+                "held_out": self.room_coverage(program, self.held_out_rooms, seed)}
+
+    def room_coverage(self, program: Program, rooms: Sequence[Room], seed: int = 0) -> dict:
+        """{room: {"coverage": mean over its starts, "starts": [...], "bumps": mean}}."""
+        from gpvac.sim.evaluate import GridEvaluator, cases_for
+
+        if not rooms:
+            return {}
+        fit = self.config.fitness
+        ev = GridEvaluator(cases_for(rooms), budget_factor=fit.budget_factor, noise=fit.sensor_noise,
+                           seed=seed)
+        res = ev.evaluate(encode_programs([program]))
+        cov, bumps = res.coverage[0], res.bumps[0]
+        out, j = {}, 0
+        for room in rooms:
+            n = len(room.starts)
+            out[room.name] = {"coverage": round(float(cov[j:j + n].mean()), 6),
+                              "starts": [round(float(v), 6) for v in cov[j:j + n]],
+                              "bumps": round(float(bumps[j:j + n].mean()), 3)}
+            j += n
+        return out
+
+
+def mean_coverage(per_room: dict) -> float | None:
+    """Mean over rooms of their mean coverage (None when there are no rooms)."""
+    if not per_room:
+        return None
+    return float(np.mean([v["coverage"] for v in per_room.values()]))

@@ -1,0 +1,148 @@
+"""What a run leaves in its folder besides checkpoints, and the comparison table it prints.
+
+``logbook.csv`` (one row per generation), ``best.json`` (the best program with its per-room
+coverage), ``fitness.png`` (best and mean fitness over generations, matplotlib's Agg
+backend) and ``best_<room>.png`` (the best program's route in every held-out room).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from pathlib import Path
+
+from gpvac import __version__
+from gpvac.evolve.checkpoint import write_atomic
+from gpvac.evolve.evolver import LOG_COLUMNS
+from gpvac.evolve.problem import Problem, mean_coverage
+from gpvac.paths import programs_dir
+from gpvac.primitives import Program, load_program_file, parse_program
+
+BASELINES = ("north_south", "random_walk")
+
+
+def logbook_csv_text(rows) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(LOG_COLUMNS)
+    for row in rows:
+        writer.writerow([repr(row[c]) if isinstance(row[c], float) else row[c] for c in LOG_COLUMNS])
+    return buf.getvalue()
+
+
+def write_logbook_csv(path: Path, rows) -> None:
+    write_atomic(Path(path), logbook_csv_text(rows))
+
+
+def best_record(state, config, problem: Problem) -> dict:
+    """The content of ``best.json``."""
+    best = state.best
+    pset = config.primitive_set
+    program = parse_program(best["program"], pset)
+    record = {"program": best["program"],
+              "primitive_set": {"name": pset.name, "version": pset.version, "id": pset.id},
+              "fitness": best["fitness"], "fitness_function": config.fitness.function,
+              "generation_found": best["generation"], "generations_run": state.generation,
+              "size": len(program), "height": program.height,
+              "run": config.run.name, "seed": config.run.seed, "gpvac_version": __version__}
+    if state.solved_generation is not None:
+        record["solved_generation"] = state.solved_generation
+    details = problem.report(program, seed=config.run.seed)
+    if "lawn" in details:
+        record["lawn"] = details["lawn"]
+    else:
+        record["training"] = {"mean_coverage": mean_coverage(details["training"]), "rooms": details["training"]}
+        record["held_out"] = {"mean_coverage": mean_coverage(details["held_out"]), "rooms": details["held_out"]}
+    return record
+
+
+def write_best_json(path: Path, record: dict) -> None:
+    write_atomic(Path(path), json.dumps(record, indent=2) + "\n")
+
+
+def plot_fitness(path: Path, rows, title: str = "") -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    gens = [r["gen"] for r in rows]
+    fig = Figure(figsize=(6.4, 4.0), dpi=100)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(gens, [r["best"] for r in rows], label="best", color="tab:blue")
+    ax.plot(gens, [r["mean"] for r in rows], label="mean", color="tab:orange")
+    ax.plot(gens, [r["best_so_far"] for r in rows], label="best so far", color="tab:blue",
+            linestyle=":", linewidth=1)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(str(path), format="png")
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "room"
+
+
+def coverage_pictures(run_dir: Path, program: Program, problem: Problem) -> list[Path]:
+    """``best_<room>.png``: the best program's route from each held-out room's first start."""
+    if problem.kind != "vacuum":
+        return []
+    from gpvac.sim.evaluate import run_program
+    from gpvac.sim.render import render_room_png
+
+    fit = problem.config.fitness
+    written = []
+    for room in problem.held_out_rooms:
+        res = run_program(program, room, 0, budget_factor=fit.budget_factor, noise=fit.sensor_noise,
+                          seed=problem.config.run.seed)
+        written.append(render_room_png(room, Path(run_dir) / f"best_{_safe(room.name)}.png",
+                                       cleaned=res.cleaned, route=res.path, start=0))
+    return written
+
+
+def baseline_programs(pset) -> dict[str, Program]:
+    """The hand-written baselines that exist for this primitive set (name -> program)."""
+    found = {}
+    for name in BASELINES:
+        path = programs_dir() / f"{name}.txt"
+        if path.is_file():
+            try:
+                prog = load_program_file(path)
+            except Exception:  # a broken baseline file must not break a finished run
+                continue
+            if prog.pset.id == pset.id:
+                found[name] = prog
+    return found
+
+
+def comparison_rows(problem: Problem, best: Program) -> list[dict]:
+    """Mean coverage on training and held-out rooms: the best program against the baselines."""
+    seed = problem.config.run.seed
+    rows = []
+    for label, prog in [("evolved best", best)] + list(baseline_programs(best.pset).items()):
+        rows.append({"program": label,
+                     "training": mean_coverage(problem.room_coverage(prog, problem.train_rooms, seed)),
+                     "held_out": mean_coverage(problem.room_coverage(prog, problem.held_out_rooms, seed))})
+    return rows
+
+
+def comparison_table(problem: Problem, best: Program, record: dict) -> str:
+    if problem.kind == "lawnmower":
+        lawn = record["lawn"]
+        return (f"best program: {lawn['mowed']} of {lawn['squares']} squares mowed "
+                f"({lawn['moves']} moves, {lawn['turns']} turns), {record['size']} nodes, "
+                f"found in generation {record['generation_found']}")
+    rows = comparison_rows(problem, best)
+    n_tr = f"training ({len(problem.train_rooms)} rooms, {problem.n_train_cases} starts)"
+    n_ho = f"held-out ({len(problem.held_out_rooms)} rooms)"
+    width = max(len(r["program"]) for r in rows) + 2
+    fmt = lambda v: "-" if v is None else f"{100 * v:6.1f} %"  # noqa: E731
+    lines = ["mean coverage".ljust(width) + f"{n_tr:>34}  {n_ho:>22}"]
+    for r in rows:
+        lines.append(r["program"].ljust(width) + f"{fmt(r['training']):>34}  {fmt(r['held_out']):>22}")
+    return "\n".join(lines)

@@ -1,0 +1,233 @@
+"""Whole runs: ``evolve`` a config into a run folder, ``resume`` a run folder.
+
+Strategy: ask -> evaluate (pool) -> tell, one generation at a time; after every generation
+``logbook.csv`` is rewritten, and every ``checkpoint.every`` generations (and at the end) a
+checkpoint is written atomically. Ctrl-C writes a checkpoint of the last finished generation
+and says how to resume. At the end the folder gets ``best.json``, ``fitness.png`` and route
+pictures, and the comparison table is printed.
+
+The run folder holds one run: ``config.toml`` (the resolved config) decides which. Starting a
+run with the same result-deciding settings in it starts it afresh (the same seed gives the
+same run); a different run is refused unless ``force``.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+from gpvac import __version__
+from gpvac.errors import CheckpointError, ConfigError, ProgramError
+from gpvac.evolve import report
+from gpvac.evolve._progress import Progress
+from gpvac.evolve.checkpoint import (latest_checkpoint, list_checkpoints, save_checkpoint,
+                                     write_atomic)
+from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
+from gpvac.evolve.evolver import Evolver
+from gpvac.evolve.parallel import EvaluationPool
+from gpvac.evolve.problem import Problem
+from gpvac.primitives import parse_program
+
+CONFIG_FILE = "config.toml"
+OUTPUT_FILES = ("logbook.csv", "best.json", "fitness.png", CONFIG_FILE)
+
+
+@dataclass
+class RunOutcome:
+    run_dir: Path
+    generation: int
+    best: dict | None
+    interrupted: bool = False
+    table: str = ""
+
+
+def default_run_dir(config: EvolveConfig) -> Path:
+    return Path(config.run.output) / config.run.name
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def config_differences(a: EvolveConfig, b: EvolveConfig) -> list[str]:
+    """``key: a -> b`` for every result-deciding key that differs."""
+    fa, fb = _flat(a.identity()), _flat(b.identity())
+    return [f"{k}: {fa.get(k)!r} -> {fb.get(k)!r}" for k in sorted(set(fa) | set(fb)) if fa.get(k) != fb.get(k)]
+
+
+def _clear_run_files(run_dir: Path) -> None:
+    for p in list_checkpoints(run_dir):
+        p.unlink()
+    for name in OUTPUT_FILES:
+        (run_dir / name).unlink(missing_ok=True)
+    for p in run_dir.glob("best_*.png"):
+        p.unlink()
+
+
+def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> None:
+    """Make ``run_dir`` ready for a fresh run of ``config``; refuse to overwrite another run."""
+    run_dir = Path(run_dir)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: exists and is not a folder")
+    if run_dir.is_dir():
+        saved = run_dir / CONFIG_FILE
+        holds_run = saved.is_file() or bool(list_checkpoints(run_dir))
+        if holds_run and not force:
+            try:
+                other = load_config(saved)
+                diff = config_differences(other, config)
+            except (ConfigError, ProgramError) as err:
+                diff = [f"its {CONFIG_FILE} does not load ({err})"]
+            if diff:
+                raise ConfigError(
+                    f"{run_dir} holds a different run ({'; '.join(diff[:6])}"
+                    f"{'; ...' if len(diff) > 6 else ''}). Use --force to overwrite it, give this run "
+                    f"another name (--set run.name=NAME) or folder (--out DIR), or continue the old one "
+                    f"with `gpvac resume {run_dir}`")
+        if holds_run:
+            _clear_run_files(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+
+
+def write_config(run_dir: Path, config: EvolveConfig, note: str = "") -> None:
+    header = (f"Resolved config of run {config.run.name!r}, written by gpvac {__version__}.\n"
+              f"From: {config.source}" + (f"\n{note}" if note else "") +
+              "\nStart it again with: gpvac evolve THIS_FILE --force")
+    write_atomic(Path(run_dir) / CONFIG_FILE, config.toml_text(header))
+
+
+def _echo(quiet: bool) -> Callable[[str], None]:
+    return (lambda _msg: None) if quiet else (lambda msg: print(msg, flush=True))
+
+
+def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bool = False,
+           quiet: bool = False, overrides: Iterable[str] = (), progress_bar: bool | None = None) -> RunOutcome:
+    """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
+    run_dir = Path(run_dir) if run_dir is not None else default_run_dir(config)
+    problem = Problem(config)  # room errors surface before anything is written
+    prepare_run_dir(config, run_dir, force)
+    overrides = list(overrides)
+    write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
+    return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
+
+
+def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
+    try:
+        config = config_from_dict(ck.config, source=str(ck.path))
+    except ConfigError as err:
+        raise CheckpointError(f"{ck.path}: its config no longer loads in gpvac {__version__}: {err}") from None
+    if config.primitive_set.id != ck.primitive_set:
+        raise CheckpointError(f"{ck.path}: written for primitive set {ck.primitive_set}, but its config "
+                              f"now resolves to {config.primitive_set.id}; resume it with the gpvac version "
+                              f"that wrote it ({ck.gpvac_version or 'unknown'})")
+    saved = Path(run_dir) / CONFIG_FILE
+    if saved.is_file():
+        try:
+            local = load_config(saved)
+        except (ConfigError, ProgramError) as err:
+            raise CheckpointError(f"{saved}: does not load ({err}); fix it or delete it to resume from "
+                                  f"the checkpoint's own config") from None
+        diff = config_differences(config, local)
+        if diff:
+            raise CheckpointError(
+                f"cannot resume {run_dir}: {CONFIG_FILE} differs from checkpoint {ck.path.name} in "
+                f"{'; '.join(diff[:6])}. A resumed run must keep the primitive set and every other "
+                f"result-deciding setting; start a new run for the new settings (gpvac evolve {saved} --force)")
+        # settings that do not change results (workers, checkpoint interval) come from config.toml
+        data = config.to_dict()
+        local_data = local.to_dict()
+        data["parallel"], data["checkpoint"] = local_data["parallel"], local_data["checkpoint"]
+        config = config_from_dict(data, source=str(saved))
+    return config
+
+
+def resume(run_dir: str | Path, *, generations: int | None = None, workers: int | None = None,
+           quiet: bool = False, progress_bar: bool | None = None) -> RunOutcome:
+    """Continue a run from its newest valid checkpoint (to ``generations`` if given)."""
+    run_dir = Path(run_dir)
+    ck = latest_checkpoint(run_dir)
+    config = _checkpoint_config(ck, run_dir)
+    note = []
+    if generations is not None:
+        if generations < ck.state.generation:
+            raise ConfigError(f"--generations {generations}: the run already reached generation "
+                              f"{ck.state.generation}")
+        config = config.replace("run", generations=generations)
+        note.append(f"resume --generations {generations}")
+    if workers is not None:
+        config = config.replace("parallel", workers=workers)
+    problem = Problem(config)
+    if problem.spec.digest != ck.problem_digest:
+        raise CheckpointError(f"cannot resume {run_dir}: its rooms are not the ones the checkpoint was "
+                              f"evolved on (a room file or the room generator changed)")
+    if note:
+        write_config(run_dir, config, "; ".join(note))
+    evolver = Evolver(config, ck.state)
+    _echo(quiet)(f"resuming {run_dir} after generation {ck.state.generation} ({ck.path.name})")
+    return _drive(evolver, config, problem, run_dir, quiet, progress_bar)
+
+
+def _save(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Problem) -> Path:
+    return save_checkpoint(run_dir, evolver.state, config, problem.spec.digest, keep=config.checkpoint.keep)
+
+
+def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Path, quiet: bool,
+           progress_bar: bool | None) -> RunOutcome:
+    echo = _echo(quiet)
+    progress = Progress(config.run.generations, evolver.generation + 1, quiet=quiet, bar=progress_bar)
+    every = config.checkpoint.every
+    saved_gen = evolver.generation
+    par = config.parallel
+    try:
+        with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
+            while not evolver.done:
+                programs = evolver.ask()
+                fitness = pool.evaluate(programs, evolver.eval_seed)
+                row = evolver.tell(fitness)
+                report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
+                if row["gen"] % every == 0 or evolver.done:
+                    _save(run_dir, evolver, config, problem)
+                    saved_gen = row["gen"]
+                progress.update(row)
+    except KeyboardInterrupt:
+        progress.close()
+        gen = evolver.generation
+        if gen < 0:
+            print(f"gpvac: interrupted before generation 0 finished; nothing to resume "
+                  f"(start again with gpvac evolve)", file=sys.stderr)
+        else:
+            if gen != saved_gen:
+                _save(run_dir, evolver, config, problem)
+            report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
+            print(f"gpvac: interrupted after generation {gen}; checkpoint written. Continue with:\n"
+                  f"  gpvac resume {run_dir}", file=sys.stderr, flush=True)
+        return RunOutcome(Path(run_dir), gen, evolver.best, interrupted=True)
+    progress.close()
+    if saved_gen != evolver.generation:
+        _save(run_dir, evolver, config, problem)
+    return finish(run_dir, evolver, config, problem, echo)
+
+
+def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Problem,
+           echo: Callable[[str], None]) -> RunOutcome:
+    """Write best.json, fitness.png, the route pictures; print the comparison table."""
+    state = evolver.state
+    report.write_logbook_csv(run_dir / "logbook.csv", state.logbook)
+    record = report.best_record(state, config, problem)
+    report.write_best_json(run_dir / "best.json", record)
+    report.plot_fitness(run_dir / "fitness.png", state.logbook, title=config.run.name)
+    best = parse_program(record["program"], config.primitive_set)
+    report.coverage_pictures(run_dir, best, problem)
+    table = report.comparison_table(problem, best, record)
+    echo(table)
+    echo(f"best fitness {record['fitness']:.6g} (generation {record['generation_found']}): "
+         f"{run_dir / 'best.json'}")
+    return RunOutcome(Path(run_dir), state.generation, state.best, table=table)
