@@ -104,6 +104,8 @@ class Pioneer:
             self._port.reset_input_buffer()
             self._conn, reply = sync(self._port, self._conn, self.where, tries, reply_timeout,
                                      make_conn=lambda: ClientConnection(self.model.commands))
+        except (RobotConnectionError, RobotTimeoutError):
+            raise  # both are OSErrors too; they already say what failed
         except self._serial_errors as err:
             raise RobotConnectionError(f"{self.where}: the port failed during the handshake: {err}") from err
         self.name, self.robot_class, self.subclass = reply.name, reply.robot_class, reply.subclass
@@ -219,6 +221,8 @@ class Pioneer:
             self._check()
             try:
                 self._write(commands)
+            except (RobotConnectionError, RobotTimeoutError):
+                raise
             except self._serial_errors as err:
                 self._fail(f"writing to {self.where} failed: {err}")
                 raise self._error from err
