@@ -1,0 +1,8 @@
+"""The robot side of gpvac: the P2OS codec, robot models, the Pioneer driver, the emulator.
+
+Importing this package never imports pyserial (the driver imports it when it opens a port).
+"""
+
+from gpvac.robot.driver import Pioneer
+from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.models import DEFAULT_MODEL, MODELS, RobotModel, get_model
