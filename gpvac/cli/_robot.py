@@ -100,15 +100,15 @@ def _drive(args) -> int:
     fd = sys.stdin.fileno()
     saved = termios.tcgetattr(fd)
     print(DRIVE_EXAMPLES.split("\n\n")[1], file=sys.stderr)
-    with Pioneer(args.port, model=args.model, baud=args.baud) as robot:
-        try:
-            tty.setcbreak(fd)
+    tty.setcbreak(fd, termios.TCSANOW)  # keys typed while connecting are kept
+    try:
+        with Pioneer(args.port, model=args.model, baud=args.baud) as robot:
             last = 0.0
             while True:
                 r, _, _ = select.select([fd], [], [], 0.1)
                 if r:
                     key = _read_key(fd)
-                    if key in ("q", "\x03"):
+                    if key in ("q", "\x03", ""):
                         break
                     if key == " ":
                         v = w = 0.0
@@ -127,11 +127,11 @@ def _drive(args) -> int:
                                      f"th {math.degrees(s.theta):+5.0f}  bat {s.battery:.1f}  sonar {sonar} "
                                      f"in {s.digital_inputs:08b}  ")
                     sys.stderr.flush()
-        except KeyboardInterrupt:
-            pass
-        finally:
-            termios.tcsetattr(fd, termios.TCSADRAIN, saved)
-            sys.stderr.write("\n")
+    except KeyboardInterrupt:
+        pass
+    finally:
+        termios.tcsetattr(fd, termios.TCSADRAIN, saved)
+        sys.stderr.write("\n")
     return 0
 
 

@@ -81,3 +81,41 @@ def test_emulate_refuses_a_busy_port(run_cli, room_file):
         assert out.returncode == 2 and f"cannot listen on 127.0.0.1:{port}" in out.stderr
     finally:
         stop(proc)
+
+
+def test_robot_drive_from_the_keyboard(room_file):
+    """Keys typed on a terminal reach the robot; q stops it and closes the session."""
+    import time
+
+    from gpvac.robot.emulator import VirtualPioneer
+    from gpvac.sim.rooms import load_room
+
+    emu = VirtualPioneer(load_room(room_file), speed=10)
+    url = emu.start_tcp(port=0)
+    master, slave = os.openpty()
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-m", "gpvac", "robot", "drive", "--port", url], stdin=slave,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, cwd=ROOT)
+    os.close(slave)
+    try:
+        end = time.monotonic() + 20
+        while not emu.firmware.session and time.monotonic() < end:
+            time.sleep(0.02)
+        assert emu.firmware.session, "the teleop never connected"
+        os.write(master, b"ww")
+        end = time.monotonic() + 10
+        while emu.world.velocity[0] < 0.05 and time.monotonic() < end:
+            time.sleep(0.02)
+        assert emu.world.velocity[0] > 0.05
+        os.write(master, b"q")
+        assert proc.wait(timeout=10) == 0, proc.stderr.read().decode()
+        assert emu.received["VEL"] >= 3  # two key presses, then the stop on closing
+        end = time.monotonic() + 5
+        while emu.firmware.session and time.monotonic() < end:
+            time.sleep(0.02)
+        assert not emu.firmware.session
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+        emu.shutdown()
