@@ -15,7 +15,7 @@ import pytest
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
 from gpvac.robot.driver import Pioneer
 from gpvac.robot.emulator import VirtualPioneer
-from gpvac.robot.p2os import NEED_DATA, ClientCommand, Cmd, ServerConnection, Sip
+from gpvac.robot.p2os import NEED_DATA, ClientCommand, ServerConnection, Sip
 from gpvac.sim.ascii_room import parse_ascii_room
 
 ROOT = Path(__file__).resolve().parents[2]
