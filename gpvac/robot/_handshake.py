@@ -8,6 +8,7 @@ and starts again at SYNC0. Every failure names the port, the baud rate and the s
 
 from __future__ import annotations
 
+import select
 import time
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
@@ -19,8 +20,18 @@ _WAITING = {st.WAIT_SYNC0: 0, st.WAIT_SYNC1: 1, st.WAIT_SYNC2: 2}
 MAX_STALE_CLOSES = 3
 
 
+POLL_TIMEOUT = 0.02
+
+
 def read_some(port) -> bytes:
-    """Whatever the port has (at least one byte, or b"" after the port's read timeout)."""
+    """Whatever the port has (at least one byte, or b"" after a short wait).
+
+    A port opened non-blocking (``timeout=0``, as the driver does for ``socket://``, whose
+    ``in_waiting`` only says 0 or 1) is polled on its file descriptor and then read in one go.
+    """
+    if port.timeout == 0 and hasattr(port, "fileno"):
+        ready, _, _ = select.select([port.fileno()], [], [], POLL_TIMEOUT)
+        return port.read(65536) if ready else b""
     waiting = port.in_waiting
     return port.read(waiting if waiting > 0 else 1)
 

@@ -89,6 +89,8 @@ class Pioneer:
                 f"cannot open {self.where}: {err}; check the device path or URL (e.g. /dev/ttyUSB0, "
                 f"socket://127.0.0.1:8101) and that no other program holds it") from err
         self._closed = False
+        if self.url.startswith("socket://"):
+            self._port.timeout = 0  # read_some polls the socket itself (in_waiting is only 0/1 there)
         self._conn = ClientConnection(self.model.commands)
         self._tracker = StateTracker(self.model)
         try:
