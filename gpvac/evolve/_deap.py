@@ -25,10 +25,31 @@ from gpvac.primitives import Node, Program, PrimitiveSet
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
 
+
+
+def _copy_individual(self, memo=None):
+    """A fast deep copy: nodes are immutable and shared, the fitness and cached facts copied.
+
+    DEAP deep-copies every individual in ``clone`` and, in ``staticLimit``, every parent of
+    every variation; the generic ``copy.deepcopy`` path was the largest cost of a generation.
+    """
+    cls = type(self)
+    new = list.__new__(cls)
+    list.extend(new, self)
+    state = self.__dict__.copy()
+    fit = state["fitness"]
+    fit_copy = object.__new__(type(fit))
+    fit_copy.wvalues = fit.wvalues
+    state["fitness"] = fit_copy
+    new.__dict__.update(state)
+    return new
+
+
 if not hasattr(creator, FITNESS_CLASS):
     creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
 if not hasattr(creator, INDIVIDUAL_CLASS):
-    creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS))
+    creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS),
+                   __deepcopy__=_copy_individual)
 
 Individual = getattr(creator, INDIVIDUAL_CLASS)
 
@@ -75,6 +96,11 @@ class DeapSet:
             self.constant_class = self.deap.mapping[c.name]
         # one shared gpvac Node per DEAP node object (constants are built per node)
         self._nodes = {id(self.deap.mapping[p.name]): Node(p.name, p.arity) for p in pset.primitives}
+        self._consts: dict[tuple, tuple[Node, str]] = {}
+
+    def _constant(self, value) -> tuple[Node, str]:
+        entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)))
+        return entry
 
     def to_program(self, tree) -> Program:
         nodes = self._nodes
@@ -82,9 +108,43 @@ class DeapSet:
         for node in tree:
             n = nodes.get(id(node))
             if n is None:  # a constant
-                n = Node(node.name, 0, tuple(node.value))
+                n = (self._consts.get(node.value) or self._constant(node.value))[0]
             out.append(n)
         return Program(self.pset, tuple(out))
+
+    def describe(self, tree) -> tuple[Program, str, int]:
+        """One pass over a tree: its Program, its program text (``str(tree)``) and height."""
+        nodes, consts = self._nodes, self._consts
+        out, parts = [], []
+        done: list[int] = []   # per open call: arguments finished so far
+        arity: list[int] = []  # per open call: its arity
+        height = 0
+        for node in tree:
+            n = nodes.get(id(node))
+            if n is None:  # a constant: one shared Node and label per value
+                n, label = consts.get(node.value) or self._constant(node.value)
+            else:
+                label = n.name
+            out.append(n)
+            depth = len(done)
+            if depth > height:
+                height = depth
+            if depth and done[-1]:
+                parts.append(", ")
+            parts.append(label)
+            if n.arity:
+                parts.append("(")
+                done.append(0)
+                arity.append(n.arity)
+                continue
+            while done:
+                done[-1] += 1
+                if done[-1] < arity[-1]:
+                    break
+                parts.append(")")
+                done.pop()
+                arity.pop()
+        return Program(self.pset, tuple(out)), "".join(parts), height
 
     def to_tree(self, program: Program):
         """A DEAP individual for ``program`` (no random draws, no eval)."""

@@ -27,7 +27,7 @@ from deap import algorithms, tools
 
 from gpvac.errors import CheckpointError
 from gpvac.evolve.toolbox import build_toolbox
-from gpvac.primitives import Program, format_program, parse_program
+from gpvac.primitives import Program, parse_program
 
 #: Logbook columns, in order. ``seconds`` is the only one that is not reproducible.
 LOG_COLUMNS = ("gen", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
@@ -205,18 +205,16 @@ class Evolver:
         everything = self.config.fitness.sensor_noise > 0
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
         programs, texts, seen = [], [], set()
+        describe = self.deap_set.describe
         for ind in invalid:
-            if not ind.fitness.valid or not hasattr(ind, "text"):
-                prog = self.deap_set.to_program(ind)
-                ind.text = format_program(prog)
-                ind.tree_height = ind.height
-                ind._program = prog
+            if ind.fitness.valid and hasattr(ind, "text"):
+                prog = None
+            else:
+                prog, ind.text, ind.tree_height = describe(ind)
             if ind.text not in seen:
                 seen.add(ind.text)
                 texts.append(ind.text)
-                programs.append(getattr(ind, "_program", None) or self.deap_set.to_program(ind))
-        for ind in invalid:
-            ind.__dict__.pop("_program", None)
+                programs.append(prog if prog is not None else self.deap_set.to_program(ind))
         self._pending = _Pending(population, programs, texts, invalid, python_after,
                                  gen.bit_generator.state, eval_seed, started)
         return list(programs)

@@ -6,8 +6,11 @@ Strategy:
   per call, so a call must carry a lot of work, never one program.
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
   same array as one in-process call, for any worker count.
-- The loky pool stays open for the whole run (``with EvaluationPool(...)``); workers build
-  their evaluator once (``_worker.py``). Numba code loads from its on-disk cache there.
+- Local workers are joblib's loky processes, driven through loky's reusable executor
+  (``joblib.externals.loky``): futures, no ``Parallel`` polling loop and its ~10 ms floor per
+  call (a generation of the paper-scale run evaluates in well under 100 ms). The workers
+  stay up between generations and runs; each builds its evaluator once (``_worker.py``) and
+  loads the numba code from its on-disk cache.
 - dask: ``distributed.Client(address)``; the spec is scattered to every worker once and the
   chunks refer to it.
 """
@@ -26,6 +29,8 @@ from gpvac.primitives.encode import encode_programs
 
 #: Below this many programs per worker a batch is evaluated in this process.
 MIN_PER_WORKER = 8
+#: Seconds to wait for a dask scheduler before giving up.
+DASK_CONNECT_TIMEOUT = 20
 
 
 class EvaluationPool:
@@ -36,7 +41,7 @@ class EvaluationPool:
             raise ValueError(f"workers must be at least 1, got {workers}")
         self.spec, self.workers, self.backend, self.address = spec, int(workers), backend, address
         self._local = None
-        self._parallel = None
+        self._executor = None
         self._client = None
         self._spec_future = None
 
@@ -45,20 +50,16 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
-            from joblib import Parallel
+            from joblib.externals.loky import get_reusable_executor
 
-            self._parallel = Parallel(n_jobs=self.workers, backend="loky", batch_size=1,
-                                      pre_dispatch="all", max_nbytes=None)
-            self._parallel.__enter__()
+            self._executor = get_reusable_executor(max_workers=self.workers, reuse=True)
         return self
 
     def __exit__(self, *exc):
         self.close()
 
     def close(self):
-        if self._parallel is not None:
-            self._parallel.__exit__(None, None, None)
-            self._parallel = None
+        self._executor = None  # the reusable workers stay up for the next pool (loky's idle timeout ends them)
         if self._client is not None:
             self._client.close()
             self._client = None
@@ -70,7 +71,7 @@ class EvaluationPool:
             raise ConfigError("[parallel] backend = \"dask\" needs the dask extra: "
                               "pip install 'gpvac[dask]'") from None
         try:
-            self._client = Client(self.address, timeout=20)
+            self._client = Client(self.address, timeout=DASK_CONNECT_TIMEOUT)
         except OSError as err:
             raise GpvacError(f"[parallel] address = {self.address!r}: cannot reach the dask scheduler "
                              f"({err}); start one with `dask scheduler` or fix the address") from None
@@ -87,7 +88,7 @@ class EvaluationPool:
         n = len(programs)
         if n == 0:
             return np.zeros(0, dtype=np.float64)
-        remote = self._client is not None or self._parallel is not None
+        remote = self._client is not None or self._executor is not None
         n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
         if not remote or n_chunks < 2 and self._client is None:
             return self._local_fitness(programs, seed)
@@ -98,9 +99,8 @@ class EvaluationPool:
                        for b in batches]
             results = self._client.gather(futures)
         else:
-            from joblib import delayed
-
-            results = self._parallel(delayed(evaluate_chunk)(self.spec, b, int(seed)) for b in batches)
+            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in batches]
+            results = [f.result() for f in futures]
         out = np.empty(n, dtype=np.float64)
         for k, res in enumerate(results):
             out[k::n_chunks] = res
