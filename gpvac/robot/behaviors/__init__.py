@@ -7,7 +7,7 @@ resolves them into one command. :class:`PriorityArbiter` is ARIA's priority reso
 """
 
 from gpvac.robot.behaviors._arbiter import Arbiter, Command, FuzzyArbiter, PriorityArbiter
-from gpvac.robot.behaviors._basic import (CRUISE, Avoid, ConstantVelocity, DriveDistance,
+from gpvac.robot.behaviors._basic import (CRUISE, Avoid, ConstantVelocity, DriveDistance, Escape,
                                           HoldHeading, Settle, Turn90Degrees, TurnBy, TurnTo,
                                           Wander, approach_speed, turn_rate_for)
 from gpvac.robot.behaviors._behavior import Behavior, Parallel, Sequence, Timeout
@@ -17,7 +17,7 @@ from gpvac.robot.behaviors._resolve import fuzzy_blend, resolve_fuzzy, resolve_p
 
 __all__ = [
     "Arbiter", "Command", "FuzzyArbiter", "PriorityArbiter",
-    "CRUISE", "Avoid", "ConstantVelocity", "DriveDistance", "HoldHeading", "Settle",
+    "CRUISE", "Avoid", "ConstantVelocity", "DriveDistance", "Escape", "HoldHeading", "Settle",
     "Turn90Degrees", "TurnBy", "TurnTo", "Wander", "approach_speed", "turn_rate_for",
     "Behavior", "Parallel", "Sequence", "Timeout",
     "AVERAGING_CHANNELS", "CHANNELS", "NOTHING", "OVERRIDE_CHANNELS", "Desire", "Want",

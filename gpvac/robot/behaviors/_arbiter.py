@@ -32,9 +32,8 @@ class Command:
     def from_desire(cls, resolved: Desire, desires=()) -> "Command":
         v = resolved.speed.value if resolved.speed is not None else 0.0
         w = resolved.turn.value if resolved.turn is not None else 0.0
-        if resolved.max_speed is not None:
-            lim = max(resolved.max_speed.value, 0.0)
-            v = min(max(v, -lim), lim)
+        if resolved.max_speed is not None:  # forward speed only, like ARIA's maxVel
+            v = min(v, max(resolved.max_speed.value, 0.0))
         if resolved.max_turn is not None:
             lim = max(resolved.max_turn.value, 0.0)
             w = min(max(w, -lim), lim)

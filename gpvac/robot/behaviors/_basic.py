@@ -10,7 +10,8 @@ import numpy as np
 
 from gpvac.robot.behaviors._behavior import Behavior
 from gpvac.robot.behaviors._desire import NOTHING, Desire
-from gpvac.robot.behaviors._sensing import (clearance_ahead, heading_error, side_pressure, wrap)
+from gpvac.robot.behaviors._sensing import (clearance_ahead, heading_error, keep_off, side_pressure,
+                                            wrap)
 
 #: Cruise speed used by the strategies (m/s); the Pioneer 1 tops out at 0.40.
 CRUISE = 0.30
@@ -44,6 +45,36 @@ def stopping_speed(remaining: float, cruise: float = CRUISE) -> float:
     if remaining <= 0:
         return 0.0
     return min(cruise, max(0.04, math.sqrt(2 * DECEL * remaining)))
+
+
+class StuckWatch:
+    """Notices a robot that wants to move but does not: two stalled cycles in a row, or less
+    than ``min_move`` metres made good over ``window`` cycles of asking for speed (a wheel
+    stall that flickers on and off against a corner the sensors cannot see)."""
+
+    def __init__(self, window: int = 12, min_move: float = 0.03):
+        self.window = window
+        self.min_move = min_move
+        self._trail: list = []
+        self._stalls = 0
+
+    def reset(self) -> None:
+        self._trail.clear()
+        self._stalls = 0
+
+    def update(self, state, wants_to_move: bool) -> bool:
+        self._stalls = self._stalls + 1 if any(state.stall) else 0
+        if self._stalls >= 2:
+            return True
+        if not wants_to_move:
+            return False
+        self._trail.append(state.pose[:2])
+        if len(self._trail) > self.window:
+            del self._trail[0]
+        if len(self._trail) == self.window:
+            (x0, y0), (x1, y1) = self._trail[0], self._trail[-1]
+            return math.hypot(x1 - x0, y1 - y0) < self.min_move
+        return False
 
 
 class ConstantVelocity(Behavior):
@@ -109,13 +140,15 @@ class TurnTo(TurnBy):
 
 
 class HoldHeading(Behavior):
-    """Drive at ``speed`` along ``heading`` (a heading servo on the turn channel); never ends."""
+    """Drive at ``speed`` along ``heading`` (a heading servo on the turn channel); never ends.
+    With ``keep_off`` it steers a little away from a wall that grazes one side."""
 
-    def __init__(self, heading: float, speed: float = CRUISE, gain: float = 2.5):
-        self.heading, self.speed, self.gain = float(heading), float(speed), gain
+    def __init__(self, heading: float, speed: float = CRUISE, gain: float = 2.5, keep_off: bool = True):
+        self.heading, self.speed, self.gain, self.keep_off = float(heading), float(speed), gain, keep_off
 
     def update(self, state) -> Desire:
-        err = heading_error(self.heading, state.pose[2])
+        target = self.heading + (keep_off(state) if self.keep_off else 0.0)
+        err = heading_error(target, state.pose[2])
         return Desire(speed=self.speed, turn=max(-TURN_RATE, min(TURN_RATE, self.gain * err)))
 
 
@@ -135,7 +168,8 @@ class DriveDistance(Behavior):
         self.travelled = 0.0
         self.blocked = False
         self._done = False
-        self._stuck = 0
+        self._stuck = StuckWatch()
+        self._zero = 0
 
     def initialize(self, state) -> None:
         self.start = (state.pose[0], state.pose[1])
@@ -143,7 +177,8 @@ class DriveDistance(Behavior):
         self.travelled = 0.0
         self.blocked = False
         self._done = False
-        self._stuck = 0
+        self._stuck.reset()
+        self._zero = 0
 
     def update(self, state) -> Desire:
         x, y, th = state.pose
@@ -156,12 +191,12 @@ class DriveDistance(Behavior):
             return Desire(speed=0.0, turn=0.0)
         v = min(self.speed, stopping_speed(remaining, self.speed),
                 approach_speed(clear, self.speed, stop=self.stop_clearance))
-        self._stuck = self._stuck + 1 if (v == 0.0 or any(state.stall)) else 0
-        if self._stuck >= 3:
+        self._zero = self._zero + 1 if v == 0.0 else 0
+        if self._stuck.update(state, True) or self._zero >= 3:
             self.blocked = True
             self._done = True
             v = 0.0
-        err = heading_error(self.heading, th)
+        err = heading_error(self.heading + keep_off(state), th)
         return Desire(speed=v, turn=max(-TURN_RATE, min(TURN_RATE, self.gain * err)))
 
     def is_finished(self) -> bool:
@@ -187,18 +222,21 @@ class Settle(Behavior):
 
 
 class Avoid(Behavior):
-    """Slow down and (with ``turn``) turn away from obstacles ahead before touching them.
+    """Slow down for obstacles ahead and (with ``turn``) turn away before touching them.
 
-    Below ``slow_clearance`` metres free ahead it limits the speed (``max_speed`` channel, so
-    it applies whatever the priorities) to :func:`approach_speed`, and turns toward the freer
-    side with a strength that grows as the clearance shrinks. It keeps turning the same way
-    while the obstacle stays close (no dithering).
+    Below ``slow_clearance`` metres free ahead (in the robot's path) it limits the speed
+    (``max_speed`` channel, so it applies whatever the priorities) to :func:`approach_speed`.
+    Below ``turn_clearance`` it also turns toward the freer side, with a strength growing to 1
+    as the clearance shrinks to ``stop_clearance``, and keeps turning the same way while the
+    obstacle stays in the path (no dithering). ``active`` / ``last_active_time`` tell others
+    when it last turned.
     """
 
-    def __init__(self, slow_clearance: float = 0.45, stop_clearance: float = STOP_CLEARANCE,
-                 cruise: float = CRUISE, turn: bool = True, turn_rate: float = 0.9,
-                 reach: float = 0.9):
+    def __init__(self, slow_clearance: float = 0.45, turn_clearance: float = 0.15,
+                 stop_clearance: float = STOP_CLEARANCE, cruise: float = CRUISE, turn: bool = True,
+                 turn_rate: float = 0.9, reach: float = 0.9):
         self.slow_clearance = slow_clearance
+        self.turn_clearance = turn_clearance
         self.stop_clearance = stop_clearance
         self.cruise = cruise
         self.turn = turn
@@ -210,21 +248,71 @@ class Avoid(Behavior):
 
     def update(self, state) -> Desire:
         clear = clearance_ahead(state)
-        left, right = side_pressure(state, self.reach)
-        close = max(left, right)
-        self.active = clear < self.slow_clearance or (self.turn and close > 0.55)
-        if not self.active:
+        self.active = False
+        if clear >= self.slow_clearance:
             self.direction = 0
             return NOTHING
-        self.last_active_time = state.time
         limit = approach_speed(clear, self.cruise, stop=self.stop_clearance)
-        if not self.turn:
+        if not self.turn or clear >= self.turn_clearance:
             return Desire(max_speed=limit)
+        self.active = True
+        self.last_active_time = state.time
         if self.direction == 0:
+            left, right = side_pressure(state, self.reach)
             self.direction = -1 if left > right else 1
-        span = max(self.slow_clearance - self.stop_clearance, 1e-6)
-        strength = max(min((self.slow_clearance - clear) / span, 1.0), (close - 0.55) / 0.45, 0.0)
+        span = max(self.turn_clearance - self.stop_clearance, 1e-6)
+        strength = min(max((self.turn_clearance - clear) / span, 0.2), 1.0)
         return Desire(turn=(self.direction * self.turn_rate, strength), max_speed=limit)
+
+
+class Escape(Behavior):
+    """Get free after touching something the sensors missed (a corner between two sonar
+    beams): when a wheel stalls in 3 of the last 10 cycles, back up ``back`` metres (unless a
+    rear light is lit; at most 2 s) and turn ``angle`` radians away, overriding everything
+    else."""
+
+    def __init__(self, rng: np.random.Generator | None = None, back: float = 0.10,
+                 angle: float = 1.0, speed: float = 0.10):
+        self.rng = rng
+        self.back = back
+        self.angle = angle
+        self.speed = speed
+        self._stalls: list[bool] = []
+        self._phase = ""
+        self._start = (0.0, 0.0)
+        self._target = 0.0
+        self._t0 = 0.0
+        self.escapes = 0
+
+    def update(self, state) -> Desire:
+        x, y, th = state.pose
+        if not self._phase:
+            self._stalls.append(any(state.stall))
+            del self._stalls[:-10]
+            if sum(self._stalls) < 3:
+                return NOTHING
+            self._stalls.clear()
+            self.escapes += 1
+            left, right = side_pressure(state)
+            if left == right and self.rng is not None:
+                sign = 1.0 if self.rng.random() < 0.5 else -1.0
+            else:
+                sign = -1.0 if left > right else 1.0
+            self._phase = "back"
+            self._start = (x, y)
+            self._t0 = state.time
+            self._target = wrap(th + sign * self.angle)
+        if self._phase == "back":
+            if (math.hypot(x - self._start[0], y - self._start[1]) >= self.back
+                    or state.lights & 0b00110000 or state.time - self._t0 > 2.0):
+                self._phase = "turn"
+            else:
+                return Desire(speed=-self.speed, turn=0.0)
+        err = heading_error(self._target, th)
+        if abs(err) < 0.05 or state.time - self._t0 > 6.0:
+            self._phase = ""
+            return Desire(speed=0.0, turn=0.0)
+        return Desire(speed=0.0, turn=turn_rate_for(err))
 
 
 class Wander(Behavior):

@@ -4,7 +4,7 @@ Channels (SI units, robot frame):
 
 - ``speed`` -- translational velocity, m/s (forward positive).        averaging channel
 - ``turn``  -- rotational velocity, rad/s (counter-clockwise positive). averaging channel
-- ``max_speed`` -- a limit on |speed|, m/s.                            override channel (min wins)
+- ``max_speed`` -- a limit on forward speed, m/s (ARIA's maxVel).    override channel (min wins)
 - ``max_turn``  -- a limit on |turn|, rad/s.                           override channel (min wins)
 
 A channel left ``None`` is not commanded. Strengths follow ARIA's ``ArActionDesired``: a

@@ -57,7 +57,7 @@ def echo_points_world(state) -> np.ndarray:
     return np.column_stack((x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]))
 
 
-def clearance_ahead(state, margin: float = 0.02) -> float:
+def clearance_ahead(state, margin: float = 0.0) -> float:
     """How far (m) the robot can drive straight ahead before its disc (plus ``margin`` at the
     sides) meets a seen obstacle; ``inf`` when nothing is seen, small when a front light is
     lit or a wheel is stalled while driving forward."""
@@ -123,3 +123,14 @@ def heading_error(target: float, theta: float) -> float:
 def snap_heading(theta: float, quantum: float = math.pi / 2) -> float:
     """The nearest multiple of ``quantum`` (the room axes for 90 degrees)."""
     return wrap(round(theta / quantum) * quantum)
+
+
+def keep_off(state, angle: float = 0.08) -> float:
+    """Heading offset (rad) that steers away from a wall grazing one side: the front light
+    module of the left side lit (or a left gap under 3 cm) gives ``-angle``, of the right
+    side ``+angle``."""
+    left = bool(state.lights & 0b10000000) or clearance_side(state, 1) < 0.03
+    right = bool(state.lights & 0b00000100) or clearance_side(state, -1) < 0.03
+    if left == right:
+        return 0.0
+    return -angle if left else angle

@@ -1,0 +1,249 @@
+"""Dead-reckoning correction from sonar lines (the seed paper's "Situatedness").
+
+Strategy: every sonar keeps a *track* of its recent echo points while the robot drives
+(not while it turns in place; points placed with the raw odometry; a jump of more than ``gap`` metres starts a new
+track). When a track is long enough, a straight line is fitted to it (total least squares),
+discarding the worst point until the fit is tight; a fit that kept at least ``keep`` of the
+points and spans ``min_length`` metres is taken to be a wall or a furniture side.
+
+- Heading: rooms are rectilinear, so a fitted line within ``axis_tolerance`` of a room axis
+  says how far the heading estimate has turned away; the estimate is rotated (about the
+  robot) by ``heading_gain`` times that angle. Needs no map.
+- Position (only with a room map): the map's obstacle boundaries are cut into straight
+  segments, each with the side its floor lies on. The observed (axis-aligned) line is matched
+  to the nearest segment with the same orientation, facing the robot, overlapping the line,
+  within ``max_offset`` and unambiguous; the estimate moves along the segment's normal by
+  ``position_gain`` times the offset.
+
+The correction is one rigid transform applied to the raw odometry, so stored points stay
+consistent after every correction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from gpvac.robot.behaviors._sensing import ECHO_FRACTION, wrap
+
+
+def fit_line(points: np.ndarray, max_rms: float, keep: float):
+    """Fit a line to ``points`` (n, 2), dropping the worst point until the rms residual is at
+    most ``max_rms``. Returns (centre, unit direction, inlier points) or None when that leaves
+    fewer than ``keep`` of the points."""
+    pts = np.asarray(points, dtype=float)
+    need = max(3, int(math.ceil(keep * len(pts))))
+    while len(pts) >= need:
+        centre = pts.mean(axis=0)
+        d = pts - centre
+        cov = d.T @ d
+        evals, evecs = np.linalg.eigh(cov)
+        direction = evecs[:, 1]
+        normal = evecs[:, 0]
+        resid = d @ normal
+        rms = math.sqrt(float(evals[0]) / len(pts))
+        if rms <= max_rms:
+            return centre, direction, pts
+        pts = np.delete(pts, int(np.argmax(np.abs(resid))), axis=0)
+    return None
+
+
+def map_segments(room) -> list[tuple[int, float, float, float, int]]:
+    """Obstacle boundaries of ``room`` as (axis, position, lo, hi, free_side) in the room frame.
+
+    ``axis`` 0: a horizontal segment at y = position spanning x in [lo, hi]; 1: a vertical one
+    at x = position spanning y. ``free_side`` is +1 when the floor lies on the +y (+x) side.
+    """
+    grid = np.asarray(room.grid, dtype=bool)
+    rows, cols = grid.shape
+    cs = room.cell_size
+    padded = np.ones((rows + 2, cols + 2), dtype=bool)
+    padded[1:-1, 1:-1] = grid
+    out = []
+    # horizontal boundaries: between grid row r-1 (north) and r (south), r = 0..rows
+    for r in range(rows + 1):
+        north, south = padded[r, 1:-1], padded[r + 1, 1:-1]
+        y = (rows - r) * cs
+        for side, mask in ((+1, south & ~north), (-1, north & ~south)):
+            # side +1: the obstacle is south, floor north
+            c = 0
+            while c < cols:
+                if mask[c]:
+                    c0 = c
+                    while c < cols and mask[c]:
+                        c += 1
+                    out.append((0, y, c0 * cs, c * cs, side))
+                else:
+                    c += 1
+    for c in range(cols + 1):
+        west, east = padded[1:-1, c], padded[1:-1, c + 1]
+        x = c * cs
+        for side, mask in ((+1, west & ~east), (-1, east & ~west)):
+            r = 0
+            while r < rows:
+                if mask[r]:
+                    r0 = r
+                    while r < rows and mask[r]:
+                        r += 1
+                    out.append((1, x, (rows - r) * cs, (rows - r0) * cs, side))
+                else:
+                    r += 1
+    return out
+
+
+class Localizer:
+    """Keeps a corrected pose estimate; ``correct(state)`` returns the state with it."""
+
+    def __init__(self, room=None, *, heading: bool = True, position: bool = True,
+                 heading_gain: float = 0.5, position_gain: float = 0.5,
+                 axis_tolerance: float = math.radians(6), max_range: float = 3.0,
+                 gap: float = 0.20, min_points: int = 16, min_length: float = 0.8,
+                 max_points: int = 60, refit_every: int = 8, rms_base: float = 0.004,
+                 rms_per_m: float = 0.008, halves_agree: float = math.radians(4),
+                 keep: float = 0.75, max_offset: float = 0.25, straight_w: float = 0.4):
+        self.room = room
+        self.heading = heading
+        self.position = position and room is not None
+        self.heading_gain = heading_gain
+        self.position_gain = position_gain
+        self.axis_tolerance = axis_tolerance
+        self.max_range = max_range
+        self.gap = gap
+        self.min_points = min_points
+        self.min_length = min_length
+        self.max_points = max_points
+        self.refit_every = refit_every
+        self.rms_base = rms_base
+        self.rms_per_m = rms_per_m
+        self.halves_agree = halves_agree
+        self.keep = keep
+        self.max_offset = max_offset
+        self.straight_w = straight_w
+        self.segments = map_segments(room) if self.position else []
+        # correction: corrected = R(a) raw + t
+        self.a = 0.0
+        self.t = np.zeros(2)
+        self._tracks: dict[int, list] = {}
+        self._fresh: dict[int, int] = {}
+        self.corrections: list[tuple[float, str, float]] = []
+
+    # ------------------------------------------------------------------ transform
+    def _apply(self, x: float, y: float, th: float) -> tuple[float, float, float]:
+        c, s = math.cos(self.a), math.sin(self.a)
+        return (c * x - s * y + self.t[0], s * x + c * y + self.t[1], wrap(th + self.a))
+
+    def _points(self, raw: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.a), math.sin(self.a)
+        return raw @ np.array([[c, s], [-s, c]]) + self.t
+
+    def _rotate_about(self, delta: float, cx: float, cy: float) -> None:
+        c, s = math.cos(delta), math.sin(delta)
+        rot = np.array([[c, -s], [s, c]])
+        centre = np.array([cx, cy])
+        self.a = wrap(self.a + delta)
+        self.t = rot @ (self.t - centre) + centre
+
+    # ------------------------------------------------------------------ per cycle
+    def correct(self, state):
+        raw = state.pose
+        self._observe(state, raw)
+        return replace(state, pose=self._apply(*raw))
+
+    def _observe(self, state, raw) -> None:
+        straight = abs(state.w) < self.straight_w and abs(state.v) > 0.03
+        if not straight:
+            self._tracks.clear()
+            return
+        x, y, th = raw
+        ct, st = math.cos(th), math.sin(th)
+        limit = min(self.max_range, state.sonar_max_range * ECHO_FRACTION)
+        for i, (r, (px, py, pth)) in enumerate(zip(state.sonar, state.sonar_poses)):
+            if not (r < limit) or r < 0.05:
+                continue
+            lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
+            pt = (x + ct * lx - st * ly, y + st * lx + ct * ly)
+            track = self._tracks.setdefault(i, [])
+            if track:
+                last = track[-1]
+                d = math.hypot(pt[0] - last[0], pt[1] - last[1])
+                if d < 0.005:
+                    continue
+                if d > self.gap:
+                    track.clear()
+                    self._fresh[i] = 0
+            track.append((pt[0], pt[1], r))
+            if len(track) > self.max_points:
+                del track[0]
+            self._fresh[i] = self._fresh.get(i, 0) + 1
+            if len(track) >= self.min_points and self._fresh[i] >= self.refit_every:
+                self._fresh[i] = 0
+                self._fit(state, i, track)
+
+    def _fit(self, state, i: int, track: list) -> None:
+        arr = np.array(track)
+        pts = self._points(arr[:, :2])
+        max_rms = self.rms_base + self.rms_per_m * float(arr[:, 2].mean())
+        found = fit_line(pts, max_rms, self.keep)
+        if found is None:
+            return
+        centre, direction, inliers = found
+        along = inliers @ direction
+        if along.max() - along.min() < self.min_length:
+            return
+        order = np.argsort(along)
+        half = len(order) // 2
+        if half >= 6:  # a straight surface, not a corner: both halves point the same way
+            angles = []
+            for part in (inliers[order[:half]], inliers[order[half:]]):
+                d = part - part.mean(axis=0)
+                angles.append(math.atan2(*np.linalg.eigh(d.T @ d)[1][:, 1][::-1]))
+            diff = abs(wrap(2 * (angles[0] - angles[1]))) / 2
+            if diff > self.halves_agree:
+                return
+        phi = math.atan2(direction[1], direction[0])
+        axis_angle = round(phi / (math.pi / 2)) * (math.pi / 2)
+        dev = wrap(phi - axis_angle)
+        if abs(dev) > self.axis_tolerance:
+            return
+        here = self._apply(*state.pose)
+        if self.heading and abs(dev) > 1e-4:
+            delta = -dev * self.heading_gain
+            self._rotate_about(delta, here[0], here[1])
+            self.corrections.append((state.time, "heading", delta))
+            pts = self._points(np.array(track)[:, :2])
+            centre = pts.mean(axis=0)
+            along = pts @ np.array([math.cos(axis_angle), math.sin(axis_angle)])
+        if self.position:
+            self._match(state, here, axis_angle, centre, along.min(), along.max())
+
+    def _match(self, state, here, axis_angle: float, centre, lo: float, hi: float) -> None:
+        horizontal = abs(math.sin(axis_angle)) < 0.5  # the line runs along x
+        axis = 0 if horizontal else 1
+        pos = centre[1] if horizontal else centre[0]
+        robot_pos = here[1] if horizontal else here[0]
+        side = 1 if robot_pos > pos else -1
+        if horizontal and math.cos(axis_angle) < 0 or not horizontal and math.sin(axis_angle) < 0:
+            lo, hi = -hi, -lo
+        best = []
+        for s_axis, s_pos, s_lo, s_hi, s_side in self.segments:
+            if s_axis != axis or s_side != side:
+                continue
+            overlap = min(hi, s_hi) - max(lo, s_lo)
+            if overlap < 0.5 * (hi - lo):
+                continue
+            off = s_pos - pos
+            if abs(off) <= self.max_offset:
+                best.append(off)
+        if not best:
+            return
+        best.sort(key=abs)
+        if len(best) > 1 and abs(best[1] - best[0]) < 0.15:
+            return
+        shift = best[0] * self.position_gain
+        if horizontal:
+            self.t[1] += shift
+        else:
+            self.t[0] += shift
+        self.corrections.append((state.time, "y" if horizontal else "x", shift))
