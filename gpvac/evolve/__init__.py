@@ -1,22 +1,38 @@
 """Evolution runs (the only gpvac package that imports DEAP).
 
 Config (``experiments/*.toml``) -> :class:`Evolver` (ask/tell, elitism, hall of fame) ->
-:class:`EvaluationPool` (joblib/loky or dask) -> checkpoints (JSON, atomic, resumable bit for
-bit) -> ``best.json``, ``logbook.csv``, ``fitness.png``. See ``run.py`` for whole runs.
+:class:`EvaluationPool` (joblib's loky processes or dask) -> checkpoints (JSON, atomic,
+resumable bit for bit) -> ``best.json``, ``logbook.csv``, ``fitness.png``. See ``run.py``.
+
+Names load on first use (PEP 562), so an evaluation worker that unpickles a spec imports
+only the evaluation modules, not DEAP, matplotlib or the run driver.
 """
 
-from gpvac.evolve.checkpoint import latest_checkpoint, list_checkpoints, read_checkpoint, save_checkpoint
-from gpvac.evolve.config import EvolveConfig, config_from_dict, describe_keys, load_config
-from gpvac.evolve.effort import Effort, computational_effort, runs_needed
-from gpvac.evolve.evolver import LOG_COLUMNS, Evolver, RunState
-from gpvac.evolve.parallel import EvaluationPool
-from gpvac.evolve.problem import EvalSpec, Problem
-from gpvac.evolve.run import RunOutcome, default_run_dir, evolve, resume
+from __future__ import annotations
 
-__all__ = [
-    "latest_checkpoint", "list_checkpoints", "read_checkpoint", "save_checkpoint",
-    "EvolveConfig", "config_from_dict", "describe_keys", "load_config",
-    "Effort", "computational_effort", "runs_needed",
-    "LOG_COLUMNS", "Evolver", "RunState", "EvaluationPool", "EvalSpec", "Problem",
-    "RunOutcome", "default_run_dir", "evolve", "resume",
-]
+import importlib
+
+_NAMES = {
+    "latest_checkpoint": "checkpoint", "list_checkpoints": "checkpoint", "read_checkpoint": "checkpoint",
+    "save_checkpoint": "checkpoint",
+    "EvolveConfig": "config", "config_from_dict": "config", "describe_keys": "config", "load_config": "config",
+    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort",
+    "LOG_COLUMNS": "evolver", "Evolver": "evolver", "RunState": "evolver",
+    "EvaluationPool": "parallel", "EvalSpec": "problem", "Problem": "problem",
+    "RunOutcome": "run", "default_run_dir": "run", "evolve": "run", "resume": "run",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str):
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'gpvac.evolve' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"gpvac.evolve.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return __all__

@@ -45,11 +45,36 @@ def _copy_individual(self, memo=None):
     return new
 
 
+#: id(DEAP primitive object) -> arity, for every primitive of every mirrored set (they live forever).
+_PRIMITIVE_ARITY: dict[int, int] = {}
+
+
+def _fast_height(self) -> int:
+    """``PrimitiveTree.height`` (depth of the deepest node), twice as fast: staticLimit asks it
+    of every child of every variation."""
+    arity = _PRIMITIVE_ARITY.get
+    left: list[int] = []
+    best = 0
+    for node in self:
+        a = arity(id(node))
+        if a:
+            left.append(a)
+            if len(left) > best:
+                best = len(left)
+            continue
+        while left:
+            left[-1] -= 1
+            if left[-1]:
+                break
+            left.pop()
+    return best
+
+
 if not hasattr(creator, FITNESS_CLASS):
     creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
 if not hasattr(creator, INDIVIDUAL_CLASS):
     creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS),
-                   __deepcopy__=_copy_individual)
+                   __deepcopy__=_copy_individual, height=property(_fast_height))
 
 Individual = getattr(creator, INDIVIDUAL_CLASS)
 
@@ -89,6 +114,8 @@ class DeapSet:
                 self.deap.addPrimitive(_never_called, prim.arity, name=prim.name)
             else:
                 self.deap.addTerminal(_never_called, name=prim.name)
+        for prim in pset.functions:
+            _PRIMITIVE_ARITY[id(self.deap.mapping[prim.name])] = prim.arity
         self.constant_class = None
         if pset.constant is not None:
             c = pset.constant
@@ -96,10 +123,12 @@ class DeapSet:
             self.constant_class = self.deap.mapping[c.name]
         # one shared gpvac Node per DEAP node object (constants are built per node)
         self._nodes = {id(self.deap.mapping[p.name]): Node(p.name, p.arity) for p in pset.primitives}
-        self._consts: dict[tuple, tuple[Node, str]] = {}
+        # id(DEAP node) -> (Node, its text up to the first argument, arity)
+        self._info = {k: (n, f"{n.name}(" if n.arity else n.name, n.arity) for k, n in self._nodes.items()}
+        self._consts: dict[tuple, tuple[Node, str, int]] = {}
 
-    def _constant(self, value) -> tuple[Node, str]:
-        entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)))
+    def _constant(self, value) -> tuple[Node, str, int]:
+        entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)), 0)
         return entry
 
     def to_program(self, tree) -> Program:
@@ -114,36 +143,30 @@ class DeapSet:
 
     def describe(self, tree) -> tuple[Program, str, int]:
         """One pass over a tree: its Program, its program text (``str(tree)``) and height."""
-        nodes, consts = self._nodes, self._consts
+        info, consts = self._info, self._consts
         out, parts = [], []
-        done: list[int] = []   # per open call: arguments finished so far
-        arity: list[int] = []  # per open call: its arity
+        put, write = out.append, parts.append
+        left: list[int] = []  # per open call: arguments still to finish
         height = 0
         for node in tree:
-            n = nodes.get(id(node))
-            if n is None:  # a constant: one shared Node and label per value
-                n, label = consts.get(node.value) or self._constant(node.value)
-            else:
-                label = n.name
-            out.append(n)
-            depth = len(done)
-            if depth > height:
-                height = depth
-            if depth and done[-1]:
-                parts.append(", ")
-            parts.append(label)
-            if n.arity:
-                parts.append("(")
-                done.append(0)
-                arity.append(n.arity)
+            entry = info.get(id(node))
+            if entry is None:  # a constant: one shared Node and text per value
+                entry = consts.get(node.value) or self._constant(node.value)
+            n, text, arity = entry
+            put(n)
+            if len(left) > height:
+                height = len(left)
+            write(text)
+            if arity:
+                left.append(arity)
                 continue
-            while done:
-                done[-1] += 1
-                if done[-1] < arity[-1]:
+            while left:  # a leaf finishes an argument, maybe a whole call, and so on up
+                left[-1] -= 1
+                if left[-1]:
+                    write(", ")
                     break
-                parts.append(")")
-                done.pop()
-                arity.pop()
+                write(")")
+                left.pop()
         return Program(self.pset, tuple(out)), "".join(parts), height
 
     def to_tree(self, program: Program):

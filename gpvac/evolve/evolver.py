@@ -16,6 +16,7 @@ Rules:
 
 from __future__ import annotations
 
+import heapq
 import operator
 import random
 import time
@@ -32,6 +33,10 @@ from gpvac.primitives import Program, parse_program
 #: Logbook columns, in order. ``seconds`` is the only one that is not reproducible.
 LOG_COLUMNS = ("gen", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
                "height_mean", "height_max", "best_so_far", "seconds")
+
+
+def _wvalues(ind):
+    return ind.fitness.wvalues
 
 
 def python_state_to_json(state) -> list:
@@ -179,7 +184,9 @@ class Evolver:
         if self._generation < 0:
             return tb.population(n=cfg.population.size)
         n_elites = cfg.elitism.elites
-        elites = [tb.clone(ind) for ind in tools.selBest(self._population, n_elites)]
+        # = tools.selBest (same order, ties kept stable), comparing wvalues tuples in C
+        best = heapq.nlargest(n_elites, self._population, key=_wvalues) if n_elites else []
+        elites = [tb.clone(ind) for ind in best]
         offspring = tb.select(self._population, cfg.population.size - n_elites)
         offspring = algorithms.varAnd(offspring, tb, cfg.variation.crossover_probability,
                                       cfg.variation.mutation_probability)

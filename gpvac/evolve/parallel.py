@@ -17,6 +17,7 @@ Strategy:
 
 from __future__ import annotations
 
+import time
 from typing import Sequence
 
 import numpy as np
@@ -44,6 +45,8 @@ class EvaluationPool:
         self._executor = None
         self._client = None
         self._spec_future = None
+        #: Seconds spent so far encoding programs (in this process) and waiting for fitness.
+        self.seconds = {"encode": 0.0, "evaluate": 0.0}
 
     # -- lifetime -------------------------------------------------------------------------
     def __enter__(self) -> "EvaluationPool":
@@ -81,7 +84,13 @@ class EvaluationPool:
     def _local_fitness(self, programs: Sequence[Program], seed: int) -> np.ndarray:
         if self._local is None:
             self._local = self.spec.build()
-        return self._local.fitness(encode_programs(programs), seed)
+        t0 = time.perf_counter()
+        batch = encode_programs(programs)
+        t1 = time.perf_counter()
+        out = self._local.fitness(batch, seed)
+        self.seconds["encode"] += t1 - t0
+        self.seconds["evaluate"] += time.perf_counter() - t1
+        return out
 
     def evaluate(self, programs: Sequence[Program], seed: int = 0) -> np.ndarray:
         """Fitness (float64) of each program, in order."""
@@ -92,8 +101,9 @@ class EvaluationPool:
         n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
         if not remote or n_chunks < 2 and self._client is None:
             return self._local_fitness(programs, seed)
-        chunks = [programs[k::n_chunks] for k in range(n_chunks)]
-        batches = [encode_programs(c) for c in chunks]
+        t0 = time.perf_counter()
+        batches = [encode_programs(programs[k::n_chunks]) for k in range(n_chunks)]
+        t1 = time.perf_counter()
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
                        for b in batches]
@@ -104,4 +114,6 @@ class EvaluationPool:
         out = np.empty(n, dtype=np.float64)
         for k, res in enumerate(results):
             out[k::n_chunks] = res
+        self.seconds["encode"] += t1 - t0
+        self.seconds["evaluate"] += time.perf_counter() - t1
         return out

@@ -29,6 +29,7 @@ def test_tree_text_is_program_text_and_round_trips_without_draws(pset):
         assert ds.to_program(tree) == prog
         back, text, height = ds.describe(tree)
         assert (back, text, height) == (prog, str(tree), tree.height)
+        assert tree.height == gp.PrimitiveTree.height.fget(tree) == prog.height  # the fast height is DEAP's
 
 
 def test_parsed_checkpoint_text_never_reaches_eval():

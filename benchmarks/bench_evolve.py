@@ -1,0 +1,344 @@
+"""Speed of ``gpvac evolve``, side by side in one process run.
+
+1. The paper-scale config (experiments/vacuum.toml): the split of a generation into
+   evaluation and everything else (selection and variation, encoding, bookkeeping:
+   tell, logbook.csv, checkpoint). Target: outside evaluation <= 20 %.
+2. Two workers against one on evaluation alone, on the populations of that run.
+   Target: >= 1.6x (two cores give at most about 1.75-2x).
+3. A whole run against DEAP's stock ``eaSimple`` + ``gp.compile`` + a Python grid world (the
+   pattern of DEAP's ant example: primitives return closures) on the same config, fewer
+   generations. The Python world is checked against the numba kernel on sample programs
+   first, so both sides do the same work. Target: >= 20x.
+
+    .venv/bin/python benchmarks/bench_evolve.py                  # all three (a few minutes)
+    .venv/bin/python benchmarks/bench_evolve.py --stock-generations 1 --json out.json
+
+The stock baseline compiles trees with ``gp.compile`` (eval): it runs only on trees DEAP
+generated here, never on text from a file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import operator
+import random
+import statistics
+import sys
+import tempfile
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, load_config  # noqa: E402
+from gpvac.evolve import report  # noqa: E402
+from gpvac.evolve.checkpoint import save_checkpoint  # noqa: E402
+from gpvac.sim.evaluate import cases_for, padded_grid  # noqa: E402
+
+PAPER = ROOT / "experiments" / "vacuum.toml"
+
+
+# -- 1. the split of a generation ---------------------------------------------------------------
+def generation_split(config, generations: int, workers: int) -> tuple[dict, list]:
+    """Per-generation seconds of each phase, after generation 0 (the warm-up)."""
+    config = config.replace("run", generations=generations).replace("parallel", workers=workers)
+    problem = Problem(config)
+    evolver = Evolver(config)
+    phases = {"variation": 0.0, "encode": 0.0, "evaluate": 0.0, "bookkeeping": 0.0}
+    populations = []
+    with tempfile.TemporaryDirectory() as tmp, EvaluationPool(problem.spec, workers) as pool:
+        run_dir = Path(tmp)
+        while not evolver.done:
+            t0 = time.perf_counter()
+            programs = evolver.ask()
+            t1 = time.perf_counter()
+            before = dict(pool.seconds)
+            fitness = pool.evaluate(programs, evolver.eval_seed)
+            t2 = time.perf_counter()
+            row = evolver.tell(fitness)
+            report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
+            save_checkpoint(run_dir, evolver.state, config, problem.spec.digest, keep=3)
+            t3 = time.perf_counter()
+            populations.append((programs, evolver.logbook[-1]["gen"]))
+            if row["gen"] == 0:
+                continue
+            enc = pool.seconds["encode"] - before["encode"]
+            phases["variation"] += t1 - t0
+            phases["encode"] += enc
+            phases["evaluate"] += (t2 - t1) - enc
+            phases["bookkeeping"] += t3 - t2
+    n = generations
+    per_gen = {k: v / n for k, v in phases.items()}
+    total = sum(per_gen.values())
+    per_gen["total"] = total
+    per_gen["outside_share"] = (total - per_gen["evaluate"]) / total
+    per_gen["programs_per_generation"] = statistics.mean(len(p) for p, _ in populations)
+    per_gen["cases"] = problem.n_train_cases
+    return per_gen, [p for p, _ in populations]
+
+
+# -- 2. two workers against one -----------------------------------------------------------------
+def worker_speedup(config, populations, repeats: int) -> dict:
+    spec = Problem(config).spec
+    times = {}
+    for workers in (1, 2):
+        with EvaluationPool(spec, workers) as pool:
+            pool.evaluate(populations[0], 0)  # start the workers, load the numba cache
+            runs = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                for programs in populations:
+                    pool.evaluate(programs, 0)
+                runs.append(time.perf_counter() - t)
+        times[workers] = statistics.median(runs)
+    return {"one_worker_s": times[1], "two_workers_s": times[2], "speedup": times[1] / times[2],
+            "generations": len(populations)}
+
+
+# -- 3. DEAP stock ------------------------------------------------------------------------------
+DR, DC = (-1, 0, 1, 0), (0, 1, 0, -1)
+
+
+class PythonGridWorld:
+    """The vacuum grid world in plain Python, driven by gp.compile closures (DEAP ant style)."""
+
+    def __init__(self, cases, budget_factor: float):
+        self.cases = []
+        for case in cases:
+            grid = padded_grid(case.room).astype(bool).tolist()
+            p = case.pose
+            reach = case.reachable
+            self.cases.append((grid, p.row + 1, p.col + 1, p.heading, max(1, round(budget_factor * reach)), reach))
+
+    def reset(self, case):
+        self.grid, self.r, self.c, self.h, self.budget, self.reach = case
+        self.cleaned = [[False] * len(row) for row in self.grid]
+        self.cleaned[self.r][self.c] = True
+        self.n_clean, self.actions, self.bumps, self.auc = 1, 0, 0, 0
+
+    def forward(self):
+        if self.actions >= self.budget:
+            return
+        self.actions += 1
+        nr, nc = self.r + DR[self.h], self.c + DC[self.h]
+        if self.grid[nr][nc]:
+            self.bumps += 1
+        else:
+            self.r, self.c = nr, nc
+            if not self.cleaned[nr][nc]:
+                self.cleaned[nr][nc] = True
+                self.n_clean += 1
+        self.auc += self.n_clean
+
+    def turn_left(self):
+        if self.actions < self.budget:
+            self.actions += 1
+            self.h = (self.h + 3) % 4
+            self.auc += self.n_clean
+
+    def turn_right(self):
+        if self.actions < self.budget:
+            self.actions += 1
+            self.h = (self.h + 1) % 4
+            self.auc += self.n_clean
+
+    def _cell(self, heading):
+        return self.r + DR[heading], self.c + DC[heading]
+
+    def ahead(self):
+        r, c = self._cell(self.h)
+        return self.grid[r][c]
+
+    def left(self):
+        r, c = self._cell((self.h + 3) % 4)
+        return self.grid[r][c]
+
+    def right(self):
+        r, c = self._cell((self.h + 1) % 4)
+        return self.grid[r][c]
+
+    def cleaned_ahead(self):
+        r, c = self._cell(self.h)
+        return self.cleaned[r][c]
+
+    def passed_left(self):
+        hb = (self.h + 2) % 4
+        r, c = self._cell((self.h + 3) % 4)
+        return (not self.grid[r][c]) and self.grid[r + DR[hb]][c + DC[hb]]
+
+    def north(self):
+        return self.h == 0
+
+    @staticmethod
+    def _if(cond, a, b):
+        a() if cond() else b()
+
+    @staticmethod
+    def _seq(*parts):
+        for part in parts:
+            part()
+
+    def sensor(self, cond):
+        return lambda a, b: partial(self._if, cond, a, b)
+
+    def seq(self, *parts):
+        return partial(self._seq, *parts)
+
+    def run(self, routine):
+        while self.actions < self.budget:
+            routine()
+
+
+def stock_toolbox(config, world):
+    from deap import algorithms, base, creator, gp, tools  # noqa: F401
+
+    pset = gp.PrimitiveSet("STOCK", 0)
+    for name, cond in (("if_obstacle_ahead", world.ahead), ("if_obstacle_left", world.left),
+                       ("if_obstacle_right", world.right), ("if_cleaned_ahead", world.cleaned_ahead),
+                       ("if_passed_obstacle_left", world.passed_left), ("if_facing_north", world.north)):
+        pset.addPrimitive(world.sensor(cond), 2, name=name)
+    pset.addPrimitive(world.seq, 2, name="prog2")
+    pset.addPrimitive(world.seq, 3, name="prog3")
+    for name in ("forward", "turn_left", "turn_right"):
+        pset.addTerminal(getattr(world, name), name=name)
+    if not hasattr(creator, "StockFitness"):
+        creator.create("StockFitness", base.Fitness, weights=(1.0,))
+        creator.create("StockIndividual", gp.PrimitiveTree, fitness=creator.StockFitness)
+    pop, sel, var, fit = config.population, config.selection, config.variation, config.fitness
+    tb = base.Toolbox()
+    tb.register("expr", gp.genHalfAndHalf, pset=pset, min_=pop.init_min_height, max_=pop.init_max_height)
+    tb.register("individual", tools.initIterate, creator.StockIndividual, tb.expr)
+    tb.register("population", tools.initRepeat, list, tb.individual)
+    if sel.method == "tournament":
+        tb.register("select", tools.selTournament, tournsize=sel.tournament_size)
+    else:
+        tb.register("select", tools.selDoubleTournament, fitness_size=sel.tournament_size,
+                    parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
+    if var.crossover == "one_point":
+        tb.register("mate", gp.cxOnePoint)
+    else:
+        tb.register("mate", gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
+    tb.register("expr_mut", gp.genFull, min_=0, max_=var.mutation_max_height)
+    tb.register("mutate", gp.mutUniform, expr=tb.expr_mut, pset=pset)
+    limit = gp.staticLimit(key=operator.attrgetter("height"), max_value=var.max_height)
+    tb.decorate("mate", limit)
+    tb.decorate("mutate", limit)
+
+    def evaluate(individual):
+        routine = gp.compile(individual, pset)
+        total = 0.0
+        for case in world.cases:
+            world.reset(case)
+            world.run(routine)
+            total += world.auc / (world.budget * world.reach) - fit.bump_penalty * world.bumps / world.reach
+        return (total / len(world.cases),)
+
+    tb.register("evaluate", evaluate)
+    return tb, pset
+
+
+def check_python_world(config, problem, tb, samples: int = 40):
+    """The Python world and the numba kernel agree on random programs (same work, same fitness)."""
+    from gpvac.evolve._deap import deap_set
+
+    random.seed(12345)
+    ours = deap_set(config.primitive_set)
+    trees = [tb.individual() for _ in range(samples)]
+    mine = problem.evaluator()
+    from gpvac.primitives import parse_program
+    from gpvac.primitives.encode import encode_programs
+
+    programs = [parse_program(str(t), config.primitive_set) for t in trees]
+    expected = mine.fitness(encode_programs(programs))
+    got = np.array([tb.evaluate(t)[0] for t in trees])
+    worst = float(np.max(np.abs(expected - got)))
+    assert worst < 1e-9, f"the Python world disagrees with the kernel by {worst}"
+    del ours
+    return worst
+
+
+def stock_run(config, generations: int) -> dict:
+    from deap import algorithms, tools
+
+    problem = Problem(config)
+    world = PythonGridWorld(cases_for(problem.train_rooms), config.fitness.budget_factor)
+    tb, _ = stock_toolbox(config, world)
+    check_python_world(config, problem, tb)
+    random.seed(config.run.seed)
+    t = time.perf_counter()
+    pop = tb.population(n=config.population.size)
+    hof = tools.HallOfFame(config.elitism.hall_of_fame)
+    stats = tools.Statistics(lambda ind: ind.fitness.values[0])
+    stats.register("max", max)
+    _, log = algorithms.eaSimple(pop, tb, config.variation.crossover_probability,
+                                 config.variation.mutation_probability, generations, stats=stats,
+                                 halloffame=hof, verbose=False)
+    wall = time.perf_counter() - t
+    return {"wall_s": wall, "generations": generations, "evaluations": sum(r["nevals"] for r in log),
+            "best": hof[0].fitness.values[0]}
+
+
+def our_run(config, generations: int, workers: int) -> dict:
+    cfg = config.replace("run", generations=generations).replace("parallel", workers=workers)
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        out = evolve(cfg, Path(tmp) / "run", quiet=True)
+        wall = time.perf_counter() - t
+        evals = sum(r["evals"] for r in json.loads(
+            (Path(tmp) / "run" / sorted(p.name for p in (Path(tmp) / "run").glob("checkpoint-*.json"))[-1])
+            .read_text())["logbook"])
+    return {"wall_s": wall, "generations": generations, "evaluations": evals, "best": out.best["fitness"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--config", default=str(PAPER))
+    ap.add_argument("--generations", type=int, default=20, help="generations for the split (default 20)")
+    ap.add_argument("--repeat", type=int, default=5, help="repeats of the worker comparison")
+    ap.add_argument("--stock-generations", type=int, default=2,
+                    help="generations of the DEAP-stock comparison (slow: default 2)")
+    ap.add_argument("--skip-stock", action="store_true")
+    ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    args = ap.parse_args(argv)
+    config = load_config(args.config)
+    results = {"config": args.config}
+
+    split, populations = generation_split(config, args.generations, workers=2)
+    results["split"] = split
+    print(f"1. generation split, {args.config}, 2 workers, {args.generations} generations, "
+          f"{split['programs_per_generation']:.0f} programs x {split['cases']} cases per generation")
+    for k in ("variation", "encode", "evaluate", "bookkeeping", "total"):
+        print(f"   {k:<12} {1000 * split[k]:8.1f} ms")
+    print(f"   outside evaluation: {100 * split['outside_share']:.1f} % (target <= 20 %)")
+
+    speed = worker_speedup(config, populations[1:], args.repeat)
+    results["workers"] = speed
+    print(f"2. evaluation of {speed['generations']} generations: 1 worker {speed['one_worker_s']:.3f} s, "
+          f"2 workers {speed['two_workers_s']:.3f} s -> {speed['speedup']:.2f}x (target >= 1.6x)")
+
+    if not args.skip_stock:
+        g = args.stock_generations
+        stock = stock_run(config, g)
+        mine2 = our_run(config, g, workers=2)
+        mine1 = our_run(config, g, workers=1)
+        results["stock"] = {"deap": stock, "gpvac_2_workers": mine2, "gpvac_1_worker": mine1,
+                            "ratio_2_workers": stock["wall_s"] / mine2["wall_s"],
+                            "ratio_1_worker": stock["wall_s"] / mine1["wall_s"]}
+        print(f"3. whole run, {g} generations after generation 0, population {config.population.size}:")
+        print(f"   DEAP eaSimple + gp.compile + Python world: {stock['wall_s']:8.2f} s "
+              f"({stock['evaluations']} evaluations, {stock['evaluations'] / stock['wall_s']:.0f}/s)")
+        for label, m in (("gpvac evolve, 2 workers", mine2), ("gpvac evolve, 1 worker", mine1)):
+            print(f"   {label:<42} {m['wall_s']:8.2f} s ({m['evaluations']} evaluations, "
+                  f"{m['evaluations'] / m['wall_s']:.0f}/s) -> {stock['wall_s'] / m['wall_s']:.1f}x")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
