@@ -20,6 +20,7 @@ COMMAND_MODULES = [
     "_evolve",
     "_robot",
     "_emulate",
+    "_simulate",
 ]
 
 EPILOG = """\

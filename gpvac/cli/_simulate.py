@@ -1,0 +1,248 @@
+"""``gpvac simulate`` (a strategy or program on SimRobot) and ``gpvac deploy`` (on a robot)."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+from gpvac.cli import add_command
+
+WHAT_HELP = ("north-south, concentric-squares, random-bounce, or a program file / best.json "
+             "written by gpvac evolve")
+
+SIM_EXAMPLES = """\
+  gpvac simulate north-south --room empty_rectangle
+  gpvac simulate concentric-squares --room living_room --minutes 30 --png cs.png
+  gpvac simulate random-bounce --room bedroom --seed 3 --json
+  gpvac simulate checkpoints/quickstart/best.json --room kitchen_island
+
+The robot is the paper's Pioneer 1 in the continuous world (sonar, light sensors, odometry
+drift), driven by the same behaviors, arbiter and control loop as a real robot, stepped in
+lockstep far faster than real time. Coverage is the true swept fraction of the reachable
+floor. --json prints {"coverage", "minutes", "distance_m", "collisions", "coverage_curve":
+[[minute, fraction], ...]} (one point every 10 s).
+"""
+
+DEPLOY_EXAMPLES = """\
+  gpvac deploy north-south --port /dev/ttyUSB0                      a real Pioneer 1
+  gpvac deploy concentric-squares --port socket://127.0.0.1:8101 --room living_room
+  gpvac emulate empty_rectangle --pty --speed 20    (prints /dev/pts/N), then:
+  gpvac deploy random-bounce --port /dev/pts/N --room empty_rectangle --minutes 5
+
+Runs until the time is up (robot time: one 100 ms cycle per SIP) or Ctrl-C, always stops the
+robot at the end, and writes a run log deploy-<what>-<time>.jsonl (commands, poses, sonar) in
+the working folder. Progress shows elapsed time, distance, battery and, when --room is
+given, the coverage estimated from the robot's own pose estimate. The robot must stand at the
+room's start pose (--start K, default 0: the south-west corner facing north): its odometry
+is mapped onto that pose.
+"""
+
+
+def register(sub) -> None:
+    from gpvac.robot.models import DEFAULT_MODEL, MODELS
+
+    p = add_command(sub, "simulate", help="run a strategy or program on the simulated robot",
+                    description="Run a vacuuming strategy or an evolved program on SimRobot (the "
+                                "continuous world) and print coverage over time.",
+                    examples=SIM_EXAMPLES)
+    p.add_argument("what", metavar="WHAT", help=WHAT_HELP)
+    p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
+    p.add_argument("--start", type=int, default=0, metavar="K", help="start pose number in the room (default 0)")
+    p.add_argument("--minutes", type=float, default=20.0, metavar="N", help="simulated minutes (default 20)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the world and the strategy (default 0)")
+    p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
+    p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
+    p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
+    p.add_argument("--png", metavar="FILE", help="draw the true path, the odometry path and the swept floor")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.set_defaults(func=_simulate)
+
+    d = add_command(sub, "deploy", help="run a strategy or program on a robot (real, MobileSim, gpvac emulate)",
+                    description="Connect to a Pioneer, run a strategy or evolved program, show live "
+                                "progress, stop the robot at the end and write a run log.",
+                    examples=DEPLOY_EXAMPLES)
+    d.add_argument("what", metavar="WHAT", help=WHAT_HELP)
+    d.add_argument("--port", required=True, metavar="URL",
+                   help="serial device or pyserial URL: /dev/ttyUSB0, /dev/pts/N, socket://127.0.0.1:8101")
+    d.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
+    d.add_argument("--room", help="the room (built-in name or file): needed by concentric-squares; "
+                                  "enables map-based pose correction and the coverage estimate")
+    d.add_argument("--start", type=int, default=0, metavar="K", help="the room start pose the robot stands at")
+    d.add_argument("--minutes", type=float, default=20.0, metavar="N", help="robot minutes to run (default 20)")
+    d.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the strategy's random choices")
+    d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
+    d.add_argument("--log", metavar="FILE", help="run log path (default deploy-<what>-<time>.jsonl here)")
+    d.add_argument("--quiet", action="store_true", help="no live progress line")
+    d.set_defaults(func=_deploy)
+
+
+def _check_minutes(minutes: float) -> None:
+    from gpvac.errors import ConfigError
+
+    if not (math.isfinite(minutes) and minutes > 0):
+        raise ConfigError(f"--minutes must be a positive number, got {minutes!r}")
+
+
+# ---------------------------------------------------------------------- simulate
+def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: int = 0,
+             model: str = "pioneer1", lighting: str = "standard", localize: bool = True,
+             on_minute=None):
+    """Run ``what`` on SimRobot; return (result dict, robot, plan, loop stats)."""
+    from gpvac.robot.control import run_loop
+    from gpvac.robot.interface import SimRobot
+    from gpvac.robot.models import get_model
+    from gpvac.robot.strategies import build_strategy
+
+    robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting)
+    plan = build_strategy(what, room=room, start_pose=robot.start_pose, start=start, seed=seed,
+                          localize=localize)
+    curve = [[0.0, round(robot.world.coverage, 4)]]
+
+    def on_cycle(state, command):
+        if state.cycle and state.cycle % 100 == 0:  # every 10 s of robot time
+            curve.append([round(state.time / 60.0, 4), round(robot.world.coverage, 4)])
+            if on_minute is not None and state.cycle % 600 == 0:
+                on_minute(state.time / 60.0, robot.world.coverage)
+
+    stats = run_loop(robot, plan.arbiter, duration=minutes * 60.0, localizer=plan.localizer,
+                     on_cycle=on_cycle)
+    w = robot.world
+    if curve[-1][0] < stats.robot_time / 60.0 - 1e-9:
+        curve.append([round(stats.robot_time / 60.0, 4), round(w.coverage, 4)])
+    result = {"coverage": round(w.coverage, 4), "minutes": round(stats.robot_time / 60.0, 4),
+              "distance_m": round(w.distance, 2), "collisions": w.collisions, "coverage_curve": curve}
+    return result, robot, plan, stats
+
+
+def _simulate(args) -> int:
+    from gpvac.sim.rooms import load_room
+
+    _check_minutes(args.minutes)
+    room = load_room(args.room)
+    if not args.json:
+        print(f"simulate  {args.what} in {room.name} (start {args.start}), {args.minutes:g} min, seed {args.seed}")
+        print("  minute  coverage")
+
+    def on_minute(minute, coverage):
+        if not args.json:
+            print(f"  {minute:6.1f}  {coverage:7.1%}", flush=True)
+
+    result, robot, plan, stats = simulate(args.what, room, minutes=args.minutes, seed=args.seed,
+                                          start=args.start, model=args.model, lighting=args.lighting,
+                                          localize=not args.no_localize, on_minute=on_minute)
+    if args.png:
+        json_path = str(Path(args.png).with_suffix(".json"))
+        robot.world.save_trace(json_path, args.png)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"{plan.label}: {result['coverage']:.1%} of the reachable floor in {result['minutes']:g} min, "
+          f"{result['distance_m']:.1f} m driven, {result['collisions']} collisions "
+          f"({stats.speedup:.0f}x real time)")
+    if args.png:
+        print(f"picture written to {args.png}")
+    return 0
+
+
+# ---------------------------------------------------------------------- deploy
+class _Progress:
+    def __init__(self, quiet: bool, stream=sys.stderr):
+        self.quiet = quiet
+        self.stream = stream
+        self.tty = stream.isatty()
+        self._next = 0.0
+
+    def show(self, state, distance: float, coverage, final: bool = False) -> None:
+        if self.quiet or (not final and state.time < self._next):
+            return
+        self._next = state.time + (1.0 if self.tty else 10.0)
+        m, s = divmod(int(state.time), 60)
+        parts = [f"{m:3d}:{s:02d}", f"{distance:7.1f} m"]
+        if state.battery is not None:
+            parts.append(f"{state.battery:4.1f} V")
+        if coverage is not None:
+            parts.append(f"coverage ~{coverage:5.1%}")
+        line = "  ".join(parts)
+        if self.tty and not final:
+            self.stream.write("\r" + line)
+        else:
+            self.stream.write(("\r" if self.tty else "") + line + "\n")
+        self.stream.flush()
+
+
+def _deploy(args) -> int:
+    from gpvac.robot.control import run_loop
+    from gpvac.robot.interface import PioneerRobot, default_start_pose
+    from gpvac.robot.models import get_model
+    from gpvac.robot.runlog import CoverageEstimate, RunLog
+    from gpvac.robot.strategies import build_strategy
+    from gpvac.sim.rooms import load_room
+
+    _check_minutes(args.minutes)
+    room = load_room(args.room) if args.room else None
+    model = get_model(args.model)
+    start_pose = default_start_pose(room, args.start) if room is not None else (0.0, 0.0, math.pi / 2)
+    plan = build_strategy(args.what, room=room, start_pose=start_pose, start=args.start, seed=args.seed,
+                          localize=not args.no_localize)
+    estimate = CoverageEstimate(room, model.body(), args.start) if room is not None else None
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in Path(args.what).stem)
+    log_path = Path(args.log) if args.log else Path(f"deploy-{safe}-{stamp}.jsonl")
+
+    interrupts = {"n": 0}
+
+    def on_sigint(signum, frame):  # the first Ctrl-C ends the run; more are ignored until stopped
+        interrupts["n"] += 1
+        if interrupts["n"] == 1:
+            raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        robot = PioneerRobot(args.port, model=args.model, start_pose=start_pose)
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, old)
+        print("gpvac deploy: interrupted while connecting", file=sys.stderr)
+        return 130
+    progress = _Progress(args.quiet)
+    log = None
+    stats = None
+    try:
+        print(f"deploy  {plan.label} on {robot.driver!r} for {args.minutes:g} min; Ctrl-C stops",
+              file=sys.stderr, flush=True)
+        log = RunLog(log_path, {"what": args.what, "strategy": plan.name, "port": args.port,
+                                "model": model.name, "room": room.name if room else None,
+                                "start_pose": list(start_pose), "minutes": args.minutes, "seed": args.seed})
+        distance = {"m": 0.0, "last": None}
+
+        def on_cycle(state, command):
+            log.cycle(state, command)
+            if distance["last"] is not None:
+                distance["m"] += math.hypot(state.pose[0] - distance["last"][0], state.pose[1] - distance["last"][1])
+            distance["last"] = state.pose[:2]
+            if estimate is not None:
+                estimate.add(state.pose[0], state.pose[1])
+            progress.show(state, distance["m"], estimate.coverage if estimate else None)
+
+        stats = run_loop(robot, plan.arbiter, duration=args.minutes * 60.0, localizer=plan.localizer,
+                         on_cycle=on_cycle)
+        last = robot.state()
+        progress.show(last, stats.distance, estimate.coverage if estimate else None, final=True)
+    finally:
+        robot.close()  # stops the motors, then CLOSE; idempotent
+        signal.signal(signal.SIGINT, old)
+        if log is not None:
+            summary = {"reason": stats.reason if stats else "error",
+                       "robot_time_s": round(stats.robot_time, 2) if stats else None,
+                       "wall_time_s": round(stats.wall_time, 2) if stats else None,
+                       "distance_m": round(stats.distance, 2) if stats else None,
+                       "estimated_coverage": round(estimate.coverage, 4) if estimate else None,
+                       "cycles": stats.cycles if stats else None, "overruns": stats.overruns if stats else None}
+            log.close(summary)
+    cov = f", estimated coverage {estimate.coverage:.1%}" if estimate else ""
+    print(f"stopped ({stats.reason}) after {stats.robot_time / 60:.1f} min, {stats.distance:.1f} m{cov}; "
+          f"run log {log_path}", file=sys.stderr)
+    return 130 if stats.reason == "interrupted" else 0

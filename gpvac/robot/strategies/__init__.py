@@ -1,0 +1,81 @@
+"""The vacuuming strategies, each a composition of behaviors under one arbiter.
+
+- ``north-south`` -- :mod:`~gpvac.robot.strategies.north_south` (the paper's; sensor-driven)
+- ``concentric-squares`` -- :mod:`~gpvac.robot.strategies.concentric_squares` (the paper's;
+  goals from the room map, needs a room)
+- ``random-bounce`` -- :mod:`~gpvac.robot.strategies.random_bounce` (Roomba-like baseline)
+- a program file or ``best.json`` -- :mod:`~gpvac.robot.strategies.evolved`
+
+:func:`build_strategy` turns any of these into a :class:`Plan`: the arbiter plus the pose
+corrector that suits it (North/South and programs without a room: heading only, from
+wall lines; Concentric Squares and programs with a room: heading and position against the
+map; random bounce: none -- it uses no pose).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from gpvac.errors import GpvacError
+
+STRATEGY_NAMES = ("north-south", "concentric-squares", "random-bounce")
+
+
+@dataclass
+class Plan:
+    """What to run: ``arbiter`` (its behaviors), ``localizer`` (or None), a one-line label."""
+
+    name: str
+    arbiter: object
+    localizer: object | None
+    label: str
+    main: object = None  # the strategy's main behavior, for progress and tests
+
+
+def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, seed: int = 0,
+                   localize: bool = True) -> Plan:
+    """A :class:`Plan` for ``what``: a strategy name or a program / best.json path.
+
+    ``start_pose`` (room frame) is where the robot starts; Concentric Squares needs ``room``.
+    """
+    from gpvac.robot.localize import Localizer
+
+    key = str(what).strip().lower().replace("_", "-")
+    if key in ("north-south", "northsouth", "ns"):
+        from gpvac.robot.strategies.north_south import north_south
+
+        arb = north_south()
+        loc = Localizer(None) if localize else None
+        return Plan("north-south", arb, loc, "North/South (the paper's, sensor-driven)", arb.behaviors[-1][0])
+    if key in ("concentric-squares", "concentric", "cs"):
+        if room is None:
+            raise GpvacError("concentric-squares lays its goals out from the room map: give --room ROOM")
+        from gpvac.robot.interface import default_start_pose
+        from gpvac.robot.strategies.concentric_squares import concentric_squares
+
+        pose = start_pose if start_pose is not None else default_start_pose(room, start)
+        arb = concentric_squares(room, pose[:2], start=start, seed=seed)
+        loc = Localizer(room) if localize else None
+        return Plan("concentric-squares", arb, loc, "Concentric Squares (the paper's, goals from the map)",
+                    arb.track)
+    if key in ("random-bounce", "random", "bounce"):
+        from gpvac.robot.strategies.random_bounce import random_bounce
+
+        arb = random_bounce(seed)
+        return Plan("random-bounce", arb, None, "random bounce (Roomba-like baseline)", arb.behaviors[-1][0])
+    path = Path(str(what))
+    if path.suffix.lower() in (".txt", ".json") or path.is_file():
+        from gpvac.primitives.files import load_any_program
+        from gpvac.robot.strategies.evolved import program_strategy
+
+        program = load_any_program(path)
+        arb = program_strategy(program, seed=seed)
+        loc = Localizer(room) if localize else None
+        return Plan(f"program {path.name}", arb, loc,
+                    f"program {path.name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])
+    raise GpvacError(f"unknown strategy {what!r}: use one of {', '.join(STRATEGY_NAMES)}, "
+                     f"or a program file / best.json path")
+
+
+__all__ = ["Plan", "STRATEGY_NAMES", "build_strategy"]
