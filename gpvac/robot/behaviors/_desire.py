@@ -16,7 +16,7 @@ triangular preference around ``value``); the priority resolver ignores it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import NamedTuple
 
 MIN_STRENGTH = 1e-6
@@ -46,6 +46,9 @@ class Want(NamedTuple):
 def _want(item) -> Want | None:
     if item is None:
         return None
+    if type(item) is Want and (item.strength == 0.0 or MIN_STRENGTH <= item.strength <= MAX_STRENGTH) \
+            and math.isfinite(item.value):
+        return item  # already clean: the common case, kept cheap
     if isinstance(item, Want):
         w = item
     elif isinstance(item, (tuple, list)):
@@ -72,8 +75,10 @@ class Desire:
     max_turn: Want | None = None
 
     def __post_init__(self):
-        for f in fields(self):
-            object.__setattr__(self, f.name, _want(getattr(self, f.name)))
+        for name in CHANNELS:
+            item = getattr(self, name)
+            if item is not None:
+                object.__setattr__(self, name, _want(item))
 
     def get(self, channel: str) -> Want | None:
         return getattr(self, channel)

@@ -29,7 +29,8 @@ ECHO_FRACTION = 0.98
 
 def wrap(angle: float) -> float:
     """An angle in (-pi, pi]."""
-    return math.atan2(math.sin(angle), math.cos(angle))
+    a = math.atan2(math.sin(angle), math.cos(angle))
+    return math.pi if a <= -math.pi + 1e-12 else a
 
 
 def _ranges(state) -> np.ndarray:
@@ -37,16 +38,39 @@ def _ranges(state) -> np.ndarray:
     return np.asarray(state.sonar if recent is None else recent, dtype=float)
 
 
+_POSES: dict = {}
+_LAST: list = [None, None]  # the last state seen and its echo points (one cycle's cache)
+
+
+def _pose_table(sonar_poses) -> np.ndarray:
+    """Rows (x, y, cos, sin) of the mountings, computed once per mounting table."""
+    key = id(sonar_poses)
+    hit = _POSES.get(key)
+    if hit is None or hit[0] is not sonar_poses:
+        p = np.asarray(sonar_poses, dtype=float).reshape(-1, 3)
+        hit = (sonar_poses, np.column_stack((p[:, 0], p[:, 1], np.cos(p[:, 2]), np.sin(p[:, 2]))))
+        _POSES[key] = hit
+    return hit[1]
+
+
 def echo_points(state) -> np.ndarray:
-    """Robot-frame (x, y) of every sonar echo (readings below the maximum range)."""
+    """Robot-frame (x, y) of every sonar echo (readings below the maximum range).
+
+    Cached for the last state object, since every behavior of a cycle asks for the same."""
+    if _LAST[0] is state:
+        return _LAST[1]
     ranges = _ranges(state)
-    poses = np.asarray(state.sonar_poses, dtype=float).reshape(-1, 3)
-    n = min(len(ranges), len(poses))
-    ranges, poses = ranges[:n], poses[:n]
+    table = _pose_table(state.sonar_poses)
+    n = min(len(ranges), len(table))
+    ranges, table = ranges[:n], table[:n]
     seen = ranges < state.sonar_max_range * ECHO_FRACTION
     r = ranges[seen]
-    p = poses[seen]
-    return np.column_stack((p[:, 0] + r * np.cos(p[:, 2]), p[:, 1] + r * np.sin(p[:, 2])))
+    t = table[seen]
+    pts = np.empty((len(r), 2))
+    pts[:, 0] = t[:, 0] + r * t[:, 2]
+    pts[:, 1] = t[:, 1] + r * t[:, 3]
+    _LAST[0], _LAST[1] = state, pts
+    return pts
 
 
 def echo_points_world(state) -> np.ndarray:

@@ -11,19 +11,23 @@ The robot starts in the south-west corner facing north. Modes:
   end. Blocked at both ends of a lane means the east wall: the sweep direction flips and the
   robot sweeps back west (an addition: the paper does not say what happens at the far wall).
 - **TraverseObstacle**: during North, when the left side sensors (side sonar, left light
-  modules) have seen an object for at least ``seen_for`` metres and then lose it, the robot
-  has "just passed an object immediately on its left". The paper then says the robot "turns
+  modules) have seen an object within a metre (the side sonar; up to two lanes away) for at least
+  ``seen_for`` metres and then lose it, the robot has "just passed an object immediately on
+  its left". The paper then says the robot "turns
   to face east and follows the top edge of the object on its left", and afterwards vacuums
   "the area of the room that lies north of the piece of furniture". Facing east the object
   (to the west) cannot be on the left, so we implement the intent: the robot moves on until
   its body clears the object's top (north) edge, turns to face **west** (against the sweep
-  direction; the object is then on its left, to the south), follows the top edge until the
-  edge drops off, moves on by one robot radius, turns north and resumes North. The lanes
+  direction; the object is then on its left, to the south), finds and follows the top edge
+  until the edge drops off, moves on by one robot radius, turns north and resumes North. The lanes
   north of the furniture that the earlier lanes could not reach are then swept on the way
   back east. When sweeping west the mirror image holds (the object on the right, facing east).
+  Without a map the robot cannot tell that it has already swept behind an object, and the
+  same object would trigger again on every later pass; so a trigger within ``memory`` (1 m,
+  pose estimate) of an earlier one is ignored -- the one use of a position estimate here.
 
-Sensor-driven: the only pose information used is the odometry heading (to face N/S/E/W) and
-the distance driven within one manoeuvre -- never a map position.
+Sensor-driven: the pose information used is the odometry heading (to face N/S/E/W), the
+distance driven within one manoeuvre, and the trigger memory above -- never a map.
 """
 
 from __future__ import annotations
@@ -42,8 +46,8 @@ LANE = 0.40
 class _Leg(Behavior):
     """Drive along ``heading`` until an obstacle ahead; watch one side for a passed object."""
 
-    def __init__(self, heading: float, speed: float, watch_side: int = 0, near: float = 0.38,
-                 seen_for: float = 0.30, clear_cycles: int = 3):
+    def __init__(self, heading: float, speed: float, watch_side: int = 0, near: float = 1.0,
+                 seen_for: float = 0.30, clear_cycles: int = 6):
         self.hold = HoldHeading(heading, speed)
         self.speed = speed
         self.watch_side = watch_side
@@ -93,38 +97,50 @@ class _Leg(Behavior):
 
 
 class _Follow(Behavior):
-    """Drive along ``heading`` with an object on ``side``; finished when the edge drops off
-    (the side clear for a few cycles) or when blocked ahead (``outcome``)."""
+    """Drive along ``heading`` with an object on ``side``: first find its edge (within
+    ``find_within`` metres, else ``outcome="lost"``), then follow it until the edge drops off
+    (the side clear for a few cycles: ``"dropped"``) or something blocks the way."""
 
     def __init__(self, heading: float, side: int, speed: float, near: float = 0.38,
-                 clear_cycles: int = 3, max_distance: float = 12.0):
+                 clear_cycles: int = 6, find_within: float = 1.2, max_distance: float = 12.0):
         self.leg = _Leg(heading, speed)
         self.side = side
         self.near = near
         self.clear_cycles = clear_cycles
+        self.find_within = find_within
         self.max_distance = max_distance
         self.outcome = ""
         self._clear = 0
+        self._found = 0.0
         self._start = (0.0, 0.0)
+        self._last = (0.0, 0.0)
 
     def initialize(self, state) -> None:
         self.leg.initialize(state)
         self.outcome = ""
         self._clear = 0
-        self._start = state.pose[:2]
+        self._found = 0.0
+        self._start = self._last = state.pose[:2]
 
     def update(self, state) -> Desire:
         d = self.leg.update(state)
         if self.leg.outcome:
             self.outcome = "blocked"
             return d
+        here = state.pose[:2]
+        step = math.hypot(here[0] - self._last[0], here[1] - self._last[1])
+        self._last = here
+        gone = math.hypot(here[0] - self._start[0], here[1] - self._start[1])
         if clearance_side(state, self.side) < self.near:
             self._clear = 0
-        else:
+            self._found += step
+        elif self._found >= 0.2:
             self._clear += 1
             if self._clear >= self.clear_cycles:
                 self.outcome = "dropped"
-        if math.hypot(state.pose[0] - self._start[0], state.pose[1] - self._start[1]) > self.max_distance:
+        elif gone > self.find_within:
+            self.outcome = "lost"
+        if gone > self.max_distance:
             self.outcome = "far"
         return d
 
@@ -137,8 +153,12 @@ class NorthSouth(Behavior):
 
     name = "NorthSouth"
 
-    def __init__(self, lane: float = LANE, speed: float = CRUISE, traverse: bool = True):
+    def __init__(self, lane: float = LANE, speed: float = CRUISE, traverse: bool = True,
+                 memory: float = 1.0):
         self.lane = lane
+        self.memory = memory
+        self.triggers: list[tuple[float, float]] = []
+        self._here = (0.0, 0.0)
         self.speed = speed
         self.traverse = traverse
         self.sweep = EAST        # direction of the shifts
@@ -162,10 +182,10 @@ class NorthSouth(Behavior):
     def _traverse(self, side: int) -> None:
         back = WEST if self.sweep == EAST else EAST
         self._side = side
-        self._plan("TraverseObstacle", [("clear", DriveDistance(0.22, NORTH, self.speed)),
+        self._plan("TraverseObstacle", [("clear", DriveDistance(0.12, NORTH, self.speed)),
                                         ("turn", TurnTo(back)),
                                         ("follow", _Follow(back, side, self.speed)),
-                                        ("past", DriveDistance(0.22, back, self.speed)),
+                                        ("past", DriveDistance(0.12, back, self.speed)),
                                         ("turn2", TurnTo(NORTH))])
 
     def _plan(self, mode: str, steps) -> None:
@@ -178,6 +198,7 @@ class NorthSouth(Behavior):
     def initialize(self, state) -> None:
         self.sweep = EAST
         self.blocked_shifts = 0
+        self.triggers = []
         self.history = []
         self._leg(NORTH)
 
@@ -197,7 +218,8 @@ class NorthSouth(Behavior):
     def _next_mode(self) -> None:
         if self.mode in ("North", "South"):
             leg = self._last
-            if leg.outcome == "passed":
+            if leg.outcome == "passed" and not self._near_old_trigger(self._here):
+                self.triggers.append(self._here)
                 self._traverse(leg.watch_side)
             else:
                 self._shift(SOUTH if self.mode == "North" else NORTH)
@@ -206,7 +228,11 @@ class NorthSouth(Behavior):
         else:  # TraverseObstacle
             self._leg(NORTH)
 
+    def _near_old_trigger(self, here) -> bool:
+        return any(math.hypot(here[0] - x, here[1] - y) < self.memory for x, y in self.triggers)
+
     def update(self, state) -> Desire:
+        self._here = state.pose[:2]
         for _ in range(8):
             self._advance(state)
             d = self.current.update(state)
