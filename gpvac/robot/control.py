@@ -79,7 +79,7 @@ def run_loop(robot, arbiter, *, duration: float | None = None, on_cycle=None, sh
             ep["send"] = max(ep["send"], d - c)
             if d - b > robot.cycle_time:
                 stats.overruns += 1
-                log.warning("control cycle %d overran %.0f ms: behaviors %.1f ms, send %.1f ms",
+                (log.warning if getattr(robot, "realtime", True) else log.debug)("control cycle %d overran %.0f ms: behaviors %.1f ms, send %.1f ms",
                             stats.cycles, robot.cycle_time * 1000, (c - b) * 1000, (d - c) * 1000)
             if on_cycle is not None:
                 on_cycle(state, command)

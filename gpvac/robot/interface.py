@@ -75,6 +75,8 @@ class RobotInterface:
     """Base: the per-cycle state, commands, the sonar window, stop-on-close."""
 
     cycle_time = CYCLE
+    #: False for a simulator stepped in lockstep (a slow cycle cannot hurt it)
+    realtime = True
 
     def __init__(self):
         self._window: deque = deque(maxlen=SONAR_WINDOW)
@@ -145,6 +147,8 @@ class SimRobot(RobotInterface):
     Extra keyword arguments go to :class:`gpvac.sim.continuous.ContinuousWorld`. ``world``
     stays available for the truth (coverage, true pose, collisions).
     """
+
+    realtime = False
 
     def __init__(self, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
                  **world_kwargs):

@@ -29,6 +29,20 @@ import numpy as np
 from gpvac.robot.behaviors._sensing import ECHO_FRACTION, wrap
 
 
+def _principal(pts: np.ndarray):
+    """Centre, direction angle and the smaller second moment of (n, 2) points (closed-form 2x2
+    principal axes, cheaper than a general eigen-solver)."""
+    centre = pts.mean(axis=0)
+    d = pts - centre
+    sxx = float(d[:, 0] @ d[:, 0])
+    syy = float(d[:, 1] @ d[:, 1])
+    sxy = float(d[:, 0] @ d[:, 1])
+    angle = 0.5 * math.atan2(2 * sxy, sxx - syy)
+    half = 0.5 * (sxx + syy)
+    small = half - math.sqrt(max(0.25 * (sxx - syy) ** 2 + sxy * sxy, 0.0))
+    return centre, angle, max(small, 0.0)
+
+
 def fit_line(points: np.ndarray, max_rms: float, keep: float):
     """Fit a line to ``points`` (n, 2), dropping the worst point until the rms residual is at
     most ``max_rms``. Returns (centre, unit direction, inlier points) or None when that leaves
@@ -36,16 +50,12 @@ def fit_line(points: np.ndarray, max_rms: float, keep: float):
     pts = np.asarray(points, dtype=float)
     need = max(3, int(math.ceil(keep * len(pts))))
     while len(pts) >= need:
-        centre = pts.mean(axis=0)
-        d = pts - centre
-        cov = d.T @ d
-        evals, evecs = np.linalg.eigh(cov)
-        direction = evecs[:, 1]
-        normal = evecs[:, 0]
-        resid = d @ normal
-        rms = math.sqrt(float(evals[0]) / len(pts))
+        centre, angle, small = _principal(pts)
+        rms = math.sqrt(small / len(pts))
         if rms <= max_rms:
-            return centre, direction, pts
+            return centre, np.array([math.cos(angle), math.sin(angle)]), pts
+        normal = np.array([-math.sin(angle), math.cos(angle)])
+        resid = (pts - centre) @ normal
         pts = np.delete(pts, int(np.argmax(np.abs(resid))), axis=0)
     return None
 
@@ -100,7 +110,7 @@ class Localizer:
                  heading_gain: float = 0.5, position_gain: float = 0.5,
                  axis_tolerance: float = math.radians(6), max_range: float = 3.0,
                  gap: float = 0.20, min_points: int = 16, min_length: float = 0.8,
-                 max_points: int = 60, refit_every: int = 8, rms_base: float = 0.004,
+                 max_points: int = 60, refit_every: int = 10, rms_base: float = 0.004,
                  rms_per_m: float = 0.008, halves_agree: float = math.radians(4),
                  keep: float = 0.75, max_offset: float = 0.25, straight_w: float = 0.4):
         self.room = room
@@ -195,10 +205,7 @@ class Localizer:
         order = np.argsort(along)
         half = len(order) // 2
         if half >= 6:  # a straight surface, not a corner: both halves point the same way
-            angles = []
-            for part in (inliers[order[:half]], inliers[order[half:]]):
-                d = part - part.mean(axis=0)
-                angles.append(math.atan2(*np.linalg.eigh(d.T @ d)[1][:, 1][::-1]))
+            angles = [_principal(part)[1] for part in (inliers[order[:half]], inliers[order[half:]])]
             diff = abs(wrap(2 * (angles[0] - angles[1]))) / 2
             if diff > self.halves_agree:
                 return

@@ -1,0 +1,126 @@
+"""Deploying on the virtual Pioneer through a pty: the same strategy lands near SimRobot, an
+evolved program from a real (tiny) evolution run vacuums, and `gpvac deploy` stops the robot
+on Ctrl-C (a real subprocess and SIGINT)."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gpvac.cli._simulate import simulate
+from gpvac.robot.control import run_loop
+from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.interface import PioneerRobot, default_start_pose
+from gpvac.robot.runlog import read_run_log
+from gpvac.robot.strategies import build_strategy
+from gpvac.sim.rooms import load_room
+
+REPO = Path(__file__).resolve().parents[2]
+ENV = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+
+@pytest.fixture
+def emulator():
+    emus = []
+
+    def start(room, speed, seed=0):
+        emu = VirtualPioneer(load_room(room), "pioneer1", seed=seed, speed=speed)
+        url = emu.start_pty()
+        emus.append(emu)
+        return emu, url
+
+    yield start
+    for emu in emus:
+        emu.shutdown()
+
+
+def gpvac(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "gpvac", *args], env=ENV, capture_output=True, text=True,
+                          timeout=120, **kw)
+
+
+@pytest.mark.parametrize("what", ["north-south", "random-bounce"])
+def test_the_emulator_lands_within_a_few_percent_of_simrobot(emulator, what):
+    room = load_room("empty_rectangle")
+    minutes = 2.0
+    emu, url = emulator("empty_rectangle", speed=25, seed=0)
+    pose = default_start_pose(room)
+    plan = build_strategy(what, room=room, start_pose=pose, seed=0)
+    with PioneerRobot(url, start_pose=pose) as robot:
+        stats = run_loop(robot, plan.arbiter, duration=minutes * 60, localizer=plan.localizer)
+    with emu.lock:
+        over_emulator = emu.world.coverage
+    sim = simulate(what, room, minutes=minutes, seed=0)[0]["coverage"]
+    assert stats.reason == "time" and stats.robot_time == pytest.approx(minutes * 60, abs=0.2)
+    assert stats.cycles >= 0.9 * minutes * 600  # one cycle per SIP (few missed)
+    assert over_emulator > 0.3
+    assert abs(over_emulator - sim) <= 0.05, (over_emulator, sim)
+
+
+def test_an_evolved_program_from_a_small_run_deploys_and_vacuums(emulator, tmp_path):
+    run = gpvac("evolve", str(REPO / "experiments/quickstart.toml"), "--out", str(tmp_path / "run"),
+                "--force", "--quiet", "--workers", "1", "--set", "population.size=60",
+                "--set", "run.generations=4")
+    assert run.returncode == 0, run.stderr
+    best = tmp_path / "run" / "best.json"
+    assert json.loads(best.read_text())["primitive_set"]["name"] == "vacuum"
+    emu, url = emulator("empty_rectangle", speed=20)
+    log = tmp_path / "deploy.jsonl"
+    out = gpvac("deploy", str(best), "--port", url, "--room", "empty_rectangle", "--minutes", "1",
+                "--log", str(log), "--quiet", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    records = read_run_log(log)
+    assert records[0]["kind"] == "header" and records[0]["strategy"] == "program best.json"
+    summary = records[-1]
+    assert summary["kind"] == "summary" and summary["reason"] == "time"
+    cycles = [r for r in records if r["kind"] == "cycle"]
+    assert len(cycles) >= 540 and len(cycles[0]["sonar"]) == 7
+    with emu.lock:
+        coverage = emu.world.coverage
+        moving = emu.world.velocity
+    assert coverage > 0.08  # it vacuumed: more than the 0.5% under the robot at the start
+    assert abs(summary["estimated_coverage"] - coverage) < 0.08
+    assert moving == pytest.approx((0.0, 0.0), abs=0.05)
+    assert "stopped (time)" in out.stderr
+
+
+def test_deploy_stops_the_robot_on_sigint(emulator, tmp_path):
+    emu, url = emulator("empty_rectangle", speed=1)
+    log = tmp_path / "run.jsonl"
+    proc = subprocess.Popen([sys.executable, "-m", "gpvac", "deploy", "random-bounce", "--port", url,
+                             "--minutes", "10", "--log", str(log), "--quiet"],
+                            env=ENV, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:  # wait until it drives
+            with emu.lock:
+                v = emu.world.velocity[0]
+            if v > 0.1:
+                break
+            time.sleep(0.05)
+        assert v > 0.1, "the robot never started to move"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    with emu.lock:  # the client sent VEL 0 / RVEL 0 and CLOSE on its way out
+        assert emu.firmware.v == 0.0 and emu.firmware.w == 0.0 and not emu.firmware.session
+    time.sleep(0.5)  # the world takes the zero command at its next 100 ms tick
+    with emu.lock:
+        command = emu.world.command
+        trips = emu.firmware.watchdog_trips
+    assert command == (0.0, 0.0)   # the client stopped it ...
+    assert trips == 0              # ... not the firmware's 2 s watchdog
+    time.sleep(1.5)
+    with emu.lock:
+        assert emu.world.velocity[0] == pytest.approx(0.0, abs=1e-6)
+    records = read_run_log(log)
+    assert records[-1]["kind"] == "summary" and records[-1]["reason"] == "interrupted"
+    assert "stopped (interrupted)" in err

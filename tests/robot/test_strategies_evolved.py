@@ -1,0 +1,65 @@
+"""Evolved programs on the robot: the prefix-walk interpreter has the grid semantics, the
+primitive table is fully implemented, and programs vacuum on SimRobot."""
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+from gpvac.errors import ProgramError
+from gpvac.primitives import LAWNMOWER, VACUUM, load_program_file, parse_program
+from gpvac.primitives.random_programs import random_program
+from gpvac.robot.strategies import build_strategy
+from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS, ProgramBehavior, actions
+from gpvac.sim.reference import ReferenceWorld, reference_run
+from gpvac.sim.rooms import load_room
+from gpvac.cli._simulate import simulate
+
+
+def test_every_vacuum_primitive_has_a_robot_meaning_and_an_implementation():
+    names = {p.name for p in VACUUM.primitives}
+    assert names == set(MACROS) | set(SENSORS) | set(CONTROLS)
+    assert all(p.robot for p in VACUUM.primitives)
+
+
+def test_a_lawnmower_program_is_refused():
+    program = parse_program("progn2(mow, left)", LAWNMOWER)
+    with pytest.raises(ProgramError, match="robot cannot run"):
+        ProgramBehavior(program)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_interpreter_walks_programs_with_the_grid_semantics(seed):
+    """Driving the reference grid world with our interpreter gives the reference run."""
+    room = load_room("living_room")
+    p = room.starts[0]
+    program = random_program(VACUUM, np.random.default_rng(seed), max_height=5)
+    budget = 150
+    ref = reference_run(program, room.grid, p.row, p.col, p.heading, budget)
+    world = ReferenceWorld([list(r) for r in room.grid], p.row, p.col, p.heading, budget)
+    for name in itertools.islice(actions(program, world.sense), budget):
+        world.act(name)
+    assert world.path == ref.path
+    assert world.cleaned == ref.cleaned
+
+
+def test_the_grid_north_south_program_vacuums_the_empty_rectangle():
+    result, robot, plan, stats = simulate("experiments/programs/north_south.txt", load_room("empty_rectangle"),
+                                          minutes=4.0, seed=0)
+    assert result["coverage"] >= 0.70
+    behavior = plan.main
+    assert behavior.actions > 40 and behavior.turns > 10
+    assert behavior.bumps >= 1  # it turns at walls
+    assert len(behavior.maps.cleaned) > 40
+
+
+def test_a_best_json_deploys_like_its_program(tmp_path):
+    text = load_program_file("experiments/programs/wall_bounce.txt")
+    best = tmp_path / "best.json"
+    best.write_text(json.dumps({"program": str(text), "primitive_set": {"name": "vacuum", "version": 1}}))
+    plan = build_strategy(str(best), room=load_room("empty_rectangle"))
+    assert plan.name == "program best.json"
+    a = simulate(str(best), load_room("bedroom"), minutes=1.0)[0]
+    b = simulate("experiments/programs/wall_bounce.txt", load_room("bedroom"), minutes=1.0)[0]
+    assert a == b and a["coverage"] > 0.1
