@@ -36,50 +36,41 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, load_config  # noqa: E402
-from gpvac.evolve import report  # noqa: E402
-from gpvac.evolve.checkpoint import save_checkpoint  # noqa: E402
+from gpvac.evolve.run import PHASES  # noqa: E402
 from gpvac.sim.evaluate import cases_for, padded_grid  # noqa: E402
 
 PAPER = ROOT / "experiments" / "vacuum.toml"
 
 
 # -- 1. the split of a generation ---------------------------------------------------------------
-def generation_split(config, generations: int, workers: int) -> tuple[dict, list]:
-    """Per-generation seconds of each phase, after generation 0 (the warm-up)."""
-    config = config.replace("run", generations=generations).replace("parallel", workers=workers)
-    problem = Problem(config)
-    evolver = Evolver(config)
-    phases = {"variation": 0.0, "encode": 0.0, "evaluate": 0.0, "bookkeeping": 0.0}
+def generation_split(config, generations: int, workers: int) -> dict:
+    """Per-generation seconds of each phase of a real ``gpvac evolve`` run (generations 1..)."""
+    cfg = config.replace("run", generations=generations).replace("parallel", workers=workers)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = evolve(cfg, Path(tmp) / "run", quiet=True)
+    ph = dict(out.phases)
+    n = ph.pop("generations")
+    per = {k: v / n for k, v in ph.items()}
+    total = sum(per[k] for k in PHASES)
+    outside = per["variation"] + per["encode"] + per["tell"] + per["bookkeeping_exposed"]
+    per.update(total=total, outside_share=outside / total, generations=n,
+               cases=Problem(cfg).n_train_cases)
+    return per
+
+
+def asked_populations(config, generations: int) -> list:
+    """The programs each generation asks for (to time evaluation alone)."""
+    cfg = config.replace("run", generations=generations).replace("parallel", workers=1)
+    problem, evolver = Problem(cfg), Evolver(cfg)
+    fitness = problem.evaluator()
+    from gpvac.primitives.encode import encode_programs
+
     populations = []
-    with tempfile.TemporaryDirectory() as tmp, EvaluationPool(problem.spec, workers) as pool:
-        run_dir = Path(tmp)
-        while not evolver.done:
-            t0 = time.perf_counter()
-            programs = evolver.ask()
-            t1 = time.perf_counter()
-            before = dict(pool.seconds)
-            fitness = pool.evaluate(programs, evolver.eval_seed)
-            t2 = time.perf_counter()
-            row = evolver.tell(fitness)
-            report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
-            save_checkpoint(run_dir, evolver.state, config, problem.spec.digest, keep=3)
-            t3 = time.perf_counter()
-            populations.append((programs, evolver.logbook[-1]["gen"]))
-            if row["gen"] == 0:
-                continue
-            enc = pool.seconds["encode"] - before["encode"]
-            phases["variation"] += t1 - t0
-            phases["encode"] += enc
-            phases["evaluate"] += (t2 - t1) - enc
-            phases["bookkeeping"] += t3 - t2
-    n = generations
-    per_gen = {k: v / n for k, v in phases.items()}
-    total = sum(per_gen.values())
-    per_gen["total"] = total
-    per_gen["outside_share"] = (total - per_gen["evaluate"]) / total
-    per_gen["programs_per_generation"] = statistics.mean(len(p) for p, _ in populations)
-    per_gen["cases"] = problem.n_train_cases
-    return per_gen, [p for p, _ in populations]
+    while not evolver.done:
+        programs = evolver.ask()
+        populations.append(programs)
+        evolver.tell(fitness.fitness(encode_programs(programs), evolver.eval_seed))
+    return populations
 
 
 # -- 2. two workers against one -----------------------------------------------------------------
@@ -298,7 +289,8 @@ def our_run(config, generations: int, workers: int) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default=str(PAPER))
-    ap.add_argument("--generations", type=int, default=20, help="generations for the split (default 20)")
+    ap.add_argument("--generations", type=int, default=None,
+                    help="generations for the split and the worker comparison (default: the config's)")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of the worker comparison")
     ap.add_argument("--stock-generations", type=int, default=2,
                     help="generations of the DEAP-stock comparison (slow: default 2)")
@@ -306,16 +298,25 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     args = ap.parse_args(argv)
     config = load_config(args.config)
+    if args.generations is None:
+        args.generations = config.run.generations
     results = {"config": args.config}
 
-    split, populations = generation_split(config, args.generations, workers=2)
+    split = generation_split(config, args.generations, workers=2)
     results["split"] = split
-    print(f"1. generation split, {args.config}, 2 workers, {args.generations} generations, "
-          f"{split['programs_per_generation']:.0f} programs x {split['cases']} cases per generation")
-    for k in ("variation", "encode", "evaluate", "bookkeeping", "total"):
-        print(f"   {k:<12} {1000 * split[k]:8.1f} ms")
-    print(f"   outside evaluation: {100 * split['outside_share']:.1f} % (target <= 20 %)")
+    print(f"1. generation split: gpvac evolve {Path(args.config).name}, 2 workers, generations 2..{args.generations} "
+          f"({split['cases']} training cases), per generation:")
+    notes = {"variation": "selection, crossover, mutation, describing new trees (ask)",
+             "encode": "prefix arrays for the workers",
+             "bookkeeping": "logbook.csv + checkpoint of the previous generation, during evaluation",
+             "evaluation": "rest of the wait for the workers", "tell": "statistics, hall of fame"}
+    for k in PHASES:
+        print(f"   {k:<12} {1000 * split[k]:8.1f} ms   {notes[k]}")
+    print(f"   {'total':<12} {1000 * split['total']:8.1f} ms")
+    print(f"   outside evaluation (variation + encode + tell + bookkeeping not hidden "
+          f"{1000 * split['bookkeeping_exposed']:.1f} ms): {100 * split['outside_share']:.1f} % (target <= 20 %)")
 
+    populations = asked_populations(config, args.generations)
     speed = worker_speedup(config, populations[1:], args.repeat)
     results["workers"] = speed
     print(f"2. evaluation of {speed['generations']} generations: 1 worker {speed['one_worker_s']:.3f} s, "

@@ -16,7 +16,7 @@ _NAMES = {
     "latest_checkpoint": "checkpoint", "list_checkpoints": "checkpoint", "read_checkpoint": "checkpoint",
     "save_checkpoint": "checkpoint",
     "EvolveConfig": "config", "config_from_dict": "config", "describe_keys": "config", "load_config": "config",
-    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort",
+    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort", "first_success": "effort",
     "LOG_COLUMNS": "evolver", "Evolver": "evolver", "RunState": "evolver",
     "EvaluationPool": "parallel", "EvalSpec": "problem", "Problem": "problem",
     "RunOutcome": "run", "default_run_dir": "run", "evolve": "run", "resume": "run",

@@ -166,8 +166,9 @@ def _check_value(where: str, section_cls, name: str, value: Any):
     if high is not None and (value >= high if meta["high_open"] else value > high):
         raise ConfigError(f"{where}: {name} = {shown}: must be {'below' if meta['high_open'] else 'at most'} {high}")
     if meta["choices"] is not None and value not in meta["choices"]:
-        raise ConfigError(f"{where}: {name} = {shown}: not one of {', '.join(meta['choices'])}"
-                          f"{_nearest(value, meta['choices']).split(' (valid')[0]}")
+        near = get_close_matches(value, meta["choices"], n=1, cutoff=0.5)
+        raise ConfigError(f"{where}: {name} = {shown}: must be one of {', '.join(meta['choices'])}"
+                          + (f"; did you mean {near[0]!r}?" if near else ""))
     return value
 
 

@@ -68,3 +68,12 @@ def computational_effort(first_success: Sequence[int | None], population_size: i
         if work < best[0]:
             best = (work, i, p, r)
     return Effort(best[0], best[1], best[2], best[3], n, len(hits), tuple(curve))
+
+
+def first_success(run_dir) -> int | None:
+    """The generation a finished run first met its target (``best.json``), None if it never did."""
+    import json
+    from pathlib import Path
+
+    record = json.loads((Path(run_dir) / "best.json").read_text(encoding="utf-8"))
+    return record.get("solved_generation")

@@ -81,39 +81,58 @@ class EvaluationPool:
         self._spec_future = self._client.scatter(self.spec, broadcast=True)
 
     # -- evaluation -----------------------------------------------------------------------
-    def _local_fitness(self, programs: Sequence[Program], seed: int) -> np.ndarray:
-        if self._local is None:
-            self._local = self.spec.build()
-        t0 = time.perf_counter()
-        batch = encode_programs(programs)
-        t1 = time.perf_counter()
-        out = self._local.fitness(batch, seed)
-        self.seconds["encode"] += t1 - t0
-        self.seconds["evaluate"] += time.perf_counter() - t1
-        return out
-
     def evaluate(self, programs: Sequence[Program], seed: int = 0) -> np.ndarray:
         """Fitness (float64) of each program, in order."""
+        return self.submit(programs, seed).result()
+
+    def submit(self, programs: Sequence[Program], seed: int = 0) -> "PendingFitness":
+        """Start evaluating; the caller may work meanwhile, then call ``.result()``.
+
+        Programs are encoded here, in this process; with workers the chunks are on their way
+        when this returns (in-process evaluation happens inside ``result``)."""
+        t0 = time.perf_counter()
         n = len(programs)
-        if n == 0:
-            return np.zeros(0, dtype=np.float64)
         remote = self._client is not None or self._executor is not None
         n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
-        if not remote or n_chunks < 2 and self._client is None:
-            return self._local_fitness(programs, seed)
-        t0 = time.perf_counter()
+        if n == 0 or not remote or (n_chunks < 2 and self._client is None):
+            batch = encode_programs(programs) if n else None
+            self.seconds["encode"] += time.perf_counter() - t0
+            return PendingFitness(self, n, 1, local=(batch, int(seed)))
         batches = [encode_programs(programs[k::n_chunks]) for k in range(n_chunks)]
-        t1 = time.perf_counter()
+        self.seconds["encode"] += time.perf_counter() - t0
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
                        for b in batches]
-            results = self._client.gather(futures)
         else:
             futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in batches]
-            results = [f.result() for f in futures]
-        out = np.empty(n, dtype=np.float64)
+        return PendingFitness(self, n, n_chunks, futures=futures)
+
+
+class PendingFitness:
+    """Fitness on its way from the workers (``result()`` waits and assembles it in order)."""
+
+    def __init__(self, pool: EvaluationPool, n: int, n_chunks: int, futures=None, local=None):
+        self.pool, self.n, self.n_chunks, self.futures, self.local = pool, n, n_chunks, futures, local
+        self.started = time.perf_counter()
+
+    def result(self) -> np.ndarray:
+        pool = self.pool
+        if self.n == 0:
+            return np.zeros(0, dtype=np.float64)
+        if self.local is not None:
+            batch, seed = self.local
+            if pool._local is None:
+                pool._local = pool.spec.build()
+            t = time.perf_counter()
+            out = pool._local.fitness(batch, seed)
+            pool.seconds["evaluate"] += time.perf_counter() - t
+            return out
+        if pool._client is not None:
+            results = pool._client.gather(self.futures)
+        else:
+            results = [f.result() for f in self.futures]
+        out = np.empty(self.n, dtype=np.float64)
         for k, res in enumerate(results):
-            out[k::n_chunks] = res
-        self.seconds["encode"] += t1 - t0
-        self.seconds["evaluate"] += time.perf_counter() - t1
+            out[k::self.n_chunks] = res
+        pool.seconds["evaluate"] += time.perf_counter() - self.started
         return out

@@ -63,13 +63,12 @@ def write_best_json(path: Path, record: dict) -> None:
 
 
 def plot_fitness(path: Path, rows, title: str = "") -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # Agg, without touching pyplot
     from matplotlib.figure import Figure
 
     gens = [r["gen"] for r in rows]
     fig = Figure(figsize=(6.4, 4.0), dpi=100)
+    FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(gens, [r["best"] for r in rows], label="best", color="tab:blue")
     ax.plot(gens, [r["mean"] for r in rows], label="mean", color="tab:orange")

@@ -14,7 +14,8 @@ same run); a different run is refused unless ``force``.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -34,6 +35,13 @@ CONFIG_FILE = "config.toml"
 OUTPUT_FILES = ("logbook.csv", "best.json", "fitness.png", CONFIG_FILE)
 
 
+#: Seconds per phase of a generation, summed over generations 1.. (``RunOutcome.phases``):
+#: variation (ask: selection, variation, describing the new trees), encode, bookkeeping
+#: (writing the previous generation's files, overlapped with evaluation), evaluation (the
+#: rest of the wait for the workers), tell (statistics, hall of fame).
+PHASES = ("variation", "encode", "bookkeeping", "evaluation", "tell")
+
+
 @dataclass
 class RunOutcome:
     run_dir: Path
@@ -41,6 +49,7 @@ class RunOutcome:
     best: dict | None
     interrupted: bool = False
     table: str = ""
+    phases: dict = field(default_factory=dict)
 
 
 def default_run_dir(config: EvolveConfig) -> Path:
@@ -72,8 +81,10 @@ def _clear_run_files(run_dir: Path) -> None:
         p.unlink()
 
 
-def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> None:
-    """Make ``run_dir`` ready for a fresh run of ``config``; refuse to overwrite another run."""
+def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> int | None:
+    """Make ``run_dir`` ready for a fresh run of ``config``; refuse to overwrite another run.
+
+    Returns the newest checkpointed generation of the run it replaces (None if none)."""
     run_dir = Path(run_dir)
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: exists and is not a folder")
@@ -93,8 +104,13 @@ def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) ->
                     f"another name (--set run.name=NAME) or folder (--out DIR), or continue the old one "
                     f"with `gpvac resume {run_dir}`")
         if holds_run:
+            found = list_checkpoints(run_dir)
+            replaced = int(found[0].stem.split("-")[1]) if found else None
             _clear_run_files(run_dir)
+            run_dir.mkdir(parents=True, exist_ok=True)
+            return replaced
     run_dir.mkdir(parents=True, exist_ok=True)
+    return None
 
 
 def write_config(run_dir: Path, config: EvolveConfig, note: str = "") -> None:
@@ -113,7 +129,10 @@ def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bo
     """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(config)
     problem = Problem(config)  # room errors surface before anything is written
-    prepare_run_dir(config, run_dir, force)
+    replaced = prepare_run_dir(config, run_dir, force)
+    if replaced is not None:
+        _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
+                     f"(`gpvac resume {run_dir}` continues a run instead)")
     overrides = list(overrides)
     write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
     return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
@@ -181,39 +200,73 @@ def _save(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Proble
 
 def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Path, quiet: bool,
            progress_bar: bool | None) -> RunOutcome:
+    """The generation loop. The files of generation g (logbook.csv, its checkpoint) are written
+    while the workers evaluate generation g + 1, so bookkeeping costs no generation time."""
     echo = _echo(quiet)
     progress = Progress(config.run.generations, evolver.generation + 1, quiet=quiet, bar=progress_bar)
     every = config.checkpoint.every
-    saved_gen = evolver.generation
+    saved = {"gen": evolver.generation}
+    phases = dict.fromkeys(PHASES, 0.0)
+    phases["bookkeeping_exposed"] = 0.0
+    phases["generations"] = 0
     par = config.parallel
+
+    def write_files():
+        report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
+        gen = evolver.generation
+        if gen != saved["gen"] and (gen % every == 0 or evolver.done):
+            _save(run_dir, evolver, config, problem)
+            saved["gen"] = gen
+
+    files_due = False
+    first = True
     try:
         with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
             while not evolver.done:
+                t0 = time.perf_counter()
                 programs = evolver.ask()
-                fitness = pool.evaluate(programs, evolver.eval_seed)
+                t1 = time.perf_counter()
+                pending = pool.submit(programs, evolver.eval_seed)
+                t2 = time.perf_counter()
+                if files_due:  # the previous generation's files, while the workers evaluate
+                    write_files()
+                    files_due = False
+                t3 = time.perf_counter()
+                fitness = pending.result()
+                t4 = time.perf_counter()
                 row = evolver.tell(fitness)
-                report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
-                if row["gen"] % every == 0 or evolver.done:
-                    _save(run_dir, evolver, config, problem)
-                    saved_gen = row["gen"]
+                files_due = True
+                t5 = time.perf_counter()
+                if not first:  # the first generation of a drive also starts the workers
+                    for name, dt in zip(PHASES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+                        phases[name] += dt
+                    if t4 - t3 < 2e-4:  # fitness was ready before the files were: count them as exposed
+                        phases["bookkeeping_exposed"] += t3 - t2
+                    phases["generations"] += 1
+                first = False
                 progress.update(row)
+            if files_due:
+                write_files()
+                files_due = False
     except KeyboardInterrupt:
         progress.close()
         gen = evolver.generation
         if gen < 0:
-            print(f"gpvac: interrupted before generation 0 finished; nothing to resume "
-                  f"(start again with gpvac evolve)", file=sys.stderr)
+            print("gpvac: interrupted before generation 0 finished; nothing to resume "
+                  "(start again with gpvac evolve)", file=sys.stderr)
         else:
-            if gen != saved_gen:
+            if gen != saved["gen"]:
                 _save(run_dir, evolver, config, problem)
             report.write_logbook_csv(run_dir / "logbook.csv", evolver.logbook)
             print(f"gpvac: interrupted after generation {gen}; checkpoint written. Continue with:\n"
                   f"  gpvac resume {run_dir}", file=sys.stderr, flush=True)
-        return RunOutcome(Path(run_dir), gen, evolver.best, interrupted=True)
+        return RunOutcome(Path(run_dir), gen, evolver.best, interrupted=True, phases=phases)
     progress.close()
-    if saved_gen != evolver.generation:
+    if saved["gen"] != evolver.generation:
         _save(run_dir, evolver, config, problem)
-    return finish(run_dir, evolver, config, problem, echo)
+    outcome = finish(run_dir, evolver, config, problem, echo)
+    outcome.phases = phases
+    return outcome
 
 
 def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Problem,

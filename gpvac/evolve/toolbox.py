@@ -15,7 +15,7 @@ from functools import partial
 
 from deap import base, gp, tools
 
-from gpvac.evolve._deap import DeapSet, Individual, deap_set
+from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
 
 
 def _limited(op, max_height: int, max_size: int):
@@ -58,4 +58,5 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     }
     operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)
+    tb.register("clone", _copy_individual)  # = copy.deepcopy of an individual, minus its dispatch cost
     return tb, ds
