@@ -13,7 +13,8 @@ EVOLVE_EXAMPLES = """\
 
 The run folder (default checkpoints/<run name>/) receives config.toml (the resolved config),
 checkpoint-*.json, logbook.csv, best.json, fitness.png and best_<room>.png. --set takes any
-section.key of the config; the value is TOML (3, 0.5, true, ["a","b"]) or a plain string.
+section.key of the config (--list-keys shows them all); the value is TOML (3, 0.5, true,
+["a","b"]) or a plain string.
 Ctrl-C writes a checkpoint; continue with `gpvac resume RUN_DIR`.
 """
 
@@ -31,7 +32,7 @@ def register(sub) -> None:
     p = add_command(sub, "evolve", help="evolve a controller from a run config",
                     description="Run genetic programming from a TOML run config, with checkpoints.",
                     examples=EVOLVE_EXAMPLES)
-    p.add_argument("config", metavar="CONFIG", help="run config (.toml), e.g. experiments/quickstart.toml")
+    p.add_argument("config", metavar="CONFIG", nargs="?", help="run config (.toml), e.g. experiments/quickstart.toml")
     p.add_argument("--out", metavar="DIR", help="run folder (default: <run.output>/<run.name>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one config key (repeatable)")
@@ -39,6 +40,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, metavar="S", help="run seed (= --set run.seed=S)")
     p.add_argument("--force", action="store_true", help="overwrite a run folder that holds a different run")
     p.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
+    p.add_argument("--list-keys", action="store_true", help="print every config section and key with its default")
     p.set_defaults(func=_evolve)
 
     r = add_command(sub, "resume", help="continue an interrupted or finished run",
@@ -58,7 +60,15 @@ def _result_line(outcome) -> None:
 
 
 def _evolve(args) -> int:
-    from gpvac.evolve import evolve, load_config
+    from gpvac.evolve import describe_keys, evolve, load_config
+
+    if args.list_keys:
+        print(describe_keys())
+        return 0
+    if not args.config:
+        from gpvac.errors import ConfigError
+
+        raise ConfigError("gpvac evolve needs a CONFIG file, e.g. experiments/quickstart.toml")
 
     overrides = list(args.overrides)
     if args.workers is not None:

@@ -206,7 +206,7 @@ class Evolver:
             python_after = random.getstate()
         finally:
             random.setstate(outside)
-        gen = np.random.Generator(np.random.PCG64())
+        gen = np.random.Generator(np.random.PCG64(0))  # its state is replaced next line
         gen.bit_generator.state = self._numpy_random
         eval_seed = int(gen.integers(0, 2**32))
         everything = self.config.fitness.sensor_noise > 0

@@ -58,3 +58,7 @@ def test_cli_refusals_exit_2_with_a_clear_message(tmp_path, capsys):
     assert "double_tournament" in capsys.readouterr().err
     assert main(["resume", str(tmp_path)]) == 2
     assert "no checkpoint" in capsys.readouterr().err
+    assert main(["evolve"]) == 2 and "needs a CONFIG" in capsys.readouterr().err
+    assert main(["evolve", "--list-keys"]) == 0
+    listed = capsys.readouterr().out
+    assert "[variation]" in listed and "max_height = 17" in listed and "[parallel]" in listed
