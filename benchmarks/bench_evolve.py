@@ -10,7 +10,7 @@
    generations. The Python world is checked against the numba kernel on sample programs
    first, so both sides do the same work. Target: >= 20x.
 
-    .venv/bin/python benchmarks/bench_evolve.py                  # all three (a few minutes)
+    .venv/bin/python benchmarks/bench_evolve.py                  # all three (about 5 minutes)
     .venv/bin/python benchmarks/bench_evolve.py --stock-generations 1 --json out.json
 
 The stock baseline compiles trees with ``gp.compile`` (eval): it runs only on trees DEAP
@@ -291,7 +291,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=str(PAPER))
     ap.add_argument("--generations", type=int, default=None,
                     help="generations for the split and the worker comparison (default: the config's)")
-    ap.add_argument("--repeat", type=int, default=5, help="repeats of the worker comparison")
+    ap.add_argument("--repeat", type=int, default=3, help="repeats of the worker comparison (median)")
     ap.add_argument("--stock-generations", type=int, default=2,
                     help="generations of the DEAP-stock comparison (slow: default 2)")
     ap.add_argument("--skip-stock", action="store_true")
