@@ -63,7 +63,8 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
 
     The walk keeps the current node in ``i`` and pushes only pending siblings: a control node
     continues into its first child, an if into the chosen branch; every leaf is a motor, so
-    the stack is popped only after an action.
+    the stack is popped only after an action. Cells are addressed by their flat index in the
+    padded grid, so a move is one addition.
 
     With ``skip_cycles`` (only valid without noise and without ``record``), a run whose
     passes have fallen into a cycle is fast-forwarded: at the start of a pass the whole state
@@ -73,25 +74,34 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
     only the last partial cycle is simulated. Brent's doubling moves the reference pass, so
     any cycle length is found. Results are identical to simulating every action.
     """
-    cleaned[:, :] = 0
-    r, c, h = r0, c0, h0
-    cleaned[r, c] = 1
+    width = grid.shape[1]
+    flat = grid.ravel()
+    seen = cleaned.ravel()
+    seen[:] = 0
+    step = np.empty(4, dtype=np.int64)
+    step[0] = -width
+    step[1] = 1
+    step[2] = width
+    step[3] = -1
+    pos = r0 * width + c0
+    h = h0
+    seen[pos] = 1
     n_clean = 1
     actions = 0
     bumps = 0
     turns = 0
     auc = 0
     if record:
-        path[0, 0] = r
-        path[0, 1] = c
+        path[0, 0] = r0
+        path[0, 1] = c0
         curve[0] = 1
     spent = budget <= 0
-    ref_r, ref_c, ref_h, ref_clean = -1, -1, -1, -1
+    ref_pos, ref_h, ref_clean = -1, -1, -1
     ref_actions, ref_bumps, ref_turns = 0, 0, 0
     passes, ref_pass, window = 0, 0, 1
     while not spent:
         if skip_cycles:
-            if r == ref_r and c == ref_c and h == ref_h and n_clean == ref_clean:
+            if pos == ref_pos and h == ref_h and n_clean == ref_clean:
                 period = actions - ref_actions
                 if period > 0:
                     cycles = (budget - actions) // period
@@ -104,7 +114,7 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                     break
             elif n_clean != ref_clean or passes - ref_pass >= window:
                 window = 1 if n_clean != ref_clean else window * 2
-                ref_r, ref_c, ref_h, ref_clean = r, c, h, n_clean
+                ref_pos, ref_h, ref_clean = pos, h, n_clean
                 ref_actions, ref_bumps, ref_turns = actions, bumps, turns
                 ref_pass = passes
         passes += 1
@@ -115,15 +125,13 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
             if op <= TURN_RIGHT:
                 actions += 1
                 if op == FORWARD:
-                    nr = r + DROW[h]
-                    nc = c + DCOL[h]
-                    if grid[nr, nc]:
+                    nxt = pos + step[h]
+                    if flat[nxt]:
                         bumps += 1
                     else:
-                        r = nr
-                        c = nc
-                        if cleaned[r, c] == 0:
-                            cleaned[r, c] = 1
+                        pos = nxt
+                        if seen[pos] == 0:
+                            seen[pos] = 1
                             n_clean += 1
                 elif op == TURN_LEFT:
                     h = (h + 3) & 3
@@ -133,8 +141,8 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                     turns += 1
                 auc += n_clean
                 if record:
-                    path[actions, 0] = r
-                    path[actions, 1] = c
+                    path[actions, 0] = pos // width
+                    path[actions, 1] = pos % width
                     curve[actions] = n_clean
                 if actions >= budget:
                     spent = True
@@ -155,21 +163,16 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                 i += 1
             else:
                 if op == IF_AHEAD:
-                    cond = grid[r + DROW[h], c + DCOL[h]] != 0
+                    cond = flat[pos + step[h]] != 0
                 elif op == IF_LEFT:
-                    hl = (h + 3) & 3
-                    cond = grid[r + DROW[hl], c + DCOL[hl]] != 0
+                    cond = flat[pos + step[(h + 3) & 3]] != 0
                 elif op == IF_RIGHT:
-                    hr = (h + 1) & 3
-                    cond = grid[r + DROW[hr], c + DCOL[hr]] != 0
+                    cond = flat[pos + step[(h + 1) & 3]] != 0
                 elif op == IF_CLEANED:
-                    cond = cleaned[r + DROW[h], c + DCOL[h]] != 0
+                    cond = seen[pos + step[h]] != 0
                 elif op == IF_PASSED:
-                    hl = (h + 3) & 3
-                    hb = (h + 2) & 3
-                    lr = r + DROW[hl]
-                    lc = c + DCOL[hl]
-                    cond = grid[lr, lc] == 0 and grid[lr + DROW[hb], lc + DCOL[hb]] != 0
+                    left = pos + step[(h + 3) & 3]
+                    cond = flat[left] == 0 and flat[left + step[(h + 2) & 3]] != 0
                 else:  # IF_NORTH
                     cond = h == 0
                 if noise > 0.0:
