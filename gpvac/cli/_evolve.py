@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
+
 from gpvac.cli import add_command
 
 EVOLVE_EXAMPLES = """\
@@ -59,6 +62,24 @@ def _result_line(outcome) -> None:
               f"in {outcome.run_dir}")
 
 
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM (a scheduler stopping the job, `kill PID`) checkpoints and exits like Ctrl-C."""
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _evolve(args) -> int:
     from gpvac.evolve import describe_keys, evolve, load_config
 
@@ -76,7 +97,8 @@ def _evolve(args) -> int:
     if args.seed is not None:
         overrides.append(f"run.seed={args.seed}")
     config = load_config(args.config, overrides)
-    outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
+    with _sigterm_as_interrupt():
+        outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0
@@ -85,7 +107,8 @@ def _evolve(args) -> int:
 def _resume(args) -> int:
     from gpvac.evolve import resume
 
-    outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet)
+    with _sigterm_as_interrupt():
+        outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet)
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0

@@ -94,12 +94,13 @@ def test_sigkill_twice_then_resume_equals_the_run_left_alone(reference, tmp_path
     assert json.loads((run / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
 
 
-def test_ctrl_c_writes_a_checkpoint_and_says_how_to_resume(reference, tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_writes_a_checkpoint_and_says_how_to_resume(reference, tmp_path, sig):
     cfg_path, ref = reference
     run = tmp_path / "run"
     proc = gpvac("evolve", str(cfg_path), "--out", str(run), "--quiet")
     wait_for_generation(run, proc, 10)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted after generation" in err and f"gpvac resume {run}" in err
