@@ -24,13 +24,19 @@ COMMAND_MODULES = [
 ]
 
 EPILOG = """\
-examples:
-  gpvac rooms list                         the built-in rooms
-  gpvac rooms show living_room --png r.png  look at one
-  gpvac run experiments/programs/north_south.txt --room empty_rectangle
-  gpvac evolve experiments/quickstart.toml  a short evolution run
+a first session:
+  gpvac rooms list                                   the built-in rooms
+  gpvac rooms show living_room --png living.png      look at one
+  gpvac run experiments/programs/north_south.txt --room living_room
+  gpvac evolve experiments/quickstart.toml           evolve a controller (seconds)
+  gpvac run checkpoints/quickstart/best.json --room bedroom
+  gpvac simulate checkpoints/quickstart/best.json --room bedroom     on the simulated Pioneer
+  gpvac simulate north-south --room living_room      the paper's hand-made strategies
+  gpvac emulate living_room --pty                    a virtual Pioneer; then, with its /dev/pts/N:
+  gpvac deploy concentric-squares --port /dev/pts/N --room living_room
 
-Every command has its own --help with examples. ROOM is a built-in room name or a path.
+Every command has its own --help with examples. ROOM is a built-in room name, a room
+file (.txt, .yaml, .png), gen:KIND:SEED, or a floor-plan room PLAN.png#room=K.
 """
 
 
