@@ -21,6 +21,7 @@ COMMAND_MODULES = [
     "_robot",
     "_emulate",
     "_simulate",
+    "_compare",
 ]
 
 EPILOG = """\

@@ -88,34 +88,8 @@ def _check_minutes(minutes: float) -> None:
 
 
 # ---------------------------------------------------------------------- simulate
-def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: int = 0,
-             model: str = "pioneer1", lighting: str = "standard", localize: bool = True,
-             on_minute=None):
-    """Run ``what`` on SimRobot; return (result dict, robot, plan, loop stats)."""
-    from gpvac.robot.control import run_loop
-    from gpvac.robot.interface import SimRobot
-    from gpvac.robot.models import get_model
-    from gpvac.robot.strategies import build_strategy
-
-    robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting)
-    plan = build_strategy(what, room=room, start_pose=robot.start_pose, start=start, seed=seed,
-                          localize=localize)
-    curve = [[0.0, round(robot.world.coverage, 4)]]
-
-    def on_cycle(state, command):
-        if state.cycle and state.cycle % 100 == 0:  # every 10 s of robot time
-            curve.append([round(state.time / 60.0, 4), round(robot.world.coverage, 4)])
-            if on_minute is not None and state.cycle % 600 == 0:
-                on_minute(state.time / 60.0, robot.world.coverage)
-
-    stats = run_loop(robot, plan.arbiter, duration=minutes * 60.0, localizer=plan.localizer,
-                     on_cycle=on_cycle)
-    w = robot.world
-    if curve[-1][0] < stats.robot_time / 60.0 - 1e-9:
-        curve.append([round(stats.robot_time / 60.0, 4), round(w.coverage, 4)])
-    result = {"coverage": round(w.coverage, 4), "minutes": round(stats.robot_time / 60.0, 4),
-              "distance_m": round(w.distance, 2), "collisions": w.collisions, "coverage_curve": curve}
-    return result, robot, plan, stats
+# the run itself lives in gpvac.science.simulation (shared with gpvac compare)
+from gpvac.science.simulation import simulate  # noqa: E402,F401
 
 
 def _simulate(args) -> int:

@@ -1,0 +1,165 @@
+"""``gpvac compare`` (strategies x rooms x seeds) and ``gpvac effort`` (Koza's E over runs)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from gpvac.cli import add_command
+
+COMPARE_EXAMPLES = """\
+  gpvac compare experiments/compare.toml                  the mission's comparison (a config)
+  gpvac compare north-south random-bounce --rooms living_room,gen:home:3 --minutes 10 --seeds 2
+  gpvac compare north-south checkpoints/quickstart/best.json --rooms ipa:office_a#room=2
+  gpvac compare experiments/compare.toml --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
+  gpvac compare --grid experiments/programs/north_south.txt checkpoints/quickstart/best.json
+
+Each (strategy, room, seed) is one `gpvac simulate` run (the same numbers as
+`gpvac simulate WHAT --room ROOM --seed S --minutes N --json`), run in --workers loky
+processes. The table shows per strategy and room the mean coverage of the reachable floor
+(± sd over seeds, and min-max), the coverage at the time marks, collisions and distance.
+ROOM is a built-in name, a room file, gen:KIND:SEED or ipa:MAP#room=K (IPA rooms are skipped
+with a note when ../shared/maps/ipa is absent). A config file has one [compare] section with
+the keys strategies, rooms, minutes, seeds, first_seed, start, marks, workers, grid_programs,
+grid_budget; options given on the command line override it.
+--grid compares grid programs (program files / best.json; default experiments/programs/*.txt)
+with the grid simulator from every start pose of each room (fast).
+--csv writes one row per run, --json prints everything (runs, summary, overall).
+"""
+
+EFFORT_EXAMPLES = """\
+  gpvac effort checkpoints/lawnmower-runs/run-*             E over finished run folders
+  gpvac effort --runs 10 experiments/lawnmower.toml --out checkpoints/lawnmower-runs --jobs 2
+  gpvac effort checkpoints/vacuum-* --target 0.9            success = best fitness >= 0.9
+
+A run succeeds at the first generation whose best reaches the run's target_fitness (the
+lawnmower: 64 squares). P(M,i) is the fraction of runs successful by generation i, R(z) =
+ceil(ln(1-z)/ln(1-P)) the runs needed for success with probability z (0.99), I(M,i,z) =
+M (i+1) R the individuals processed, and E = min_i I with its i*. --runs K CONFIG runs K
+seeded runs first (seeds run.seed .. run.seed+K-1 into OUT/run-KK; finished ones are kept,
+so an interrupted batch continues), then reports.
+"""
+
+
+def _csv_list(text: str) -> list[str]:
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def register(sub) -> None:
+    p = add_command(sub, "compare", help="compare strategies across rooms (coverage table)",
+                    description="Run strategies on SimRobot in several rooms with several seeds and "
+                                "tabulate coverage, collisions and distance.",
+                    examples=COMPARE_EXAMPLES)
+    p.add_argument("items", nargs="*", metavar="CONFIG | WHAT",
+                   help="a compare config (.toml), or strategies: north-south, concentric-squares, "
+                        "random-bounce, program files, best.json (default: the three strategies)")
+    p.add_argument("--rooms", type=_csv_list, metavar="R1,R2", help="comma-separated rooms")
+    p.add_argument("--minutes", type=float, metavar="N", help="simulated minutes per run (default 20)")
+    p.add_argument("--seeds", type=int, metavar="S", help="seeds per strategy and room (default 3)")
+    p.add_argument("--first-seed", type=int, metavar="S0", help="first seed (default 0)")
+    p.add_argument("--start", type=int, metavar="K", help="start pose in every room (default 0)")
+    p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
+                   help="minutes at which coverage is also shown (default 5,10)")
+    p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
+    p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
+    p.add_argument("--budget", type=float, metavar="F", help="--grid: action budget x reachable cells (2.5)")
+    p.add_argument("--csv", metavar="FILE", help="write one CSV row per run")
+    p.add_argument("--markdown", metavar="FILE", help="write the table as Markdown")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_compare)
+
+    e = add_command(sub, "effort", help="Koza's computational effort over evolution runs",
+                    description="Read finished run folders (or run K seeded runs first) and print "
+                                "P(M,i), R(z), I(M,i,z) and Koza's computational effort E.",
+                    examples=EFFORT_EXAMPLES)
+    e.add_argument("paths", nargs="+", metavar="RUN_DIR | CONFIG",
+                   help="finished run folders; with --runs, one run config (.toml)")
+    e.add_argument("--runs", type=int, metavar="K", help="first run K seeded runs of CONFIG into --out")
+    e.add_argument("--out", metavar="DIR", help="with --runs: the folder that receives run-00, run-01, ...")
+    e.add_argument("--jobs", type=int, default=1, metavar="J", help="with --runs: runs at once (default 1)")
+    e.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="with --runs: override a config key (repeatable)")
+    e.add_argument("--workers", type=int, metavar="N", help="with --runs: evaluation processes per run")
+    e.add_argument("--target", type=float, metavar="FITNESS",
+                   help="success = best_so_far >= FITNESS in logbook.csv (default: each run's target_fitness)")
+    e.add_argument("--z", type=float, default=0.99, help="success probability wanted (default 0.99)")
+    e.add_argument("--every", action="store_true", help="one table row per generation")
+    e.add_argument("--json", action="store_true", help="print one JSON object")
+    e.set_defaults(func=_effort)
+
+
+def _compare(args) -> int:
+    from gpvac.errors import ConfigError
+    from gpvac.science._compare_config import CompareConfig, load_compare_config
+    from gpvac.science._compare_table import format_csv, format_json, format_markdown, format_text
+
+    items = list(args.items)
+    if items and items[0].lower().endswith(".toml"):
+        if len(items) > 1:
+            raise ConfigError(f"give either a config file or strategies, not both ({' '.join(items)})")
+        config = load_compare_config(items[0])
+        items = []
+    else:
+        config = CompareConfig(source="the command line")
+    changes = {}
+    if items:
+        changes["grid_programs" if args.grid else "strategies"] = items
+    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "marks", "workers"):
+        value = getattr(args, name)
+        if value is not None:
+            changes[name] = value
+    if args.budget is not None:
+        changes["grid_budget"] = args.budget
+    if changes:
+        config = config.replace(**changes)
+    if args.grid:
+        from gpvac.science.compare import run_grid_comparison
+
+        cmp = run_grid_comparison(config)
+    else:
+        from gpvac.science.compare import run_comparison
+
+        cmp = run_comparison(config, progress=False if (args.no_progress or args.json) else None)
+    if args.csv:
+        Path(args.csv).write_text(format_csv(cmp), encoding="utf-8")
+    if args.markdown:
+        Path(args.markdown).write_text(format_markdown(cmp), encoding="utf-8")
+    if args.json:
+        print(format_json(cmp))
+        return 0
+    print(format_text(cmp))
+    for flag, path in (("csv", args.csv), ("markdown", args.markdown)):
+        if path:
+            print(f"{flag} written to {path}")
+    return 0
+
+
+def _effort(args) -> int:
+    from gpvac.errors import ConfigError
+    from gpvac.science.effort_runs import effort_of_runs, format_effort, run_batch
+
+    run_dirs = list(args.paths)
+    if args.runs is not None:
+        if len(run_dirs) != 1 or not run_dirs[0].lower().endswith(".toml"):
+            raise ConfigError("--runs K takes exactly one run config, e.g. "
+                              "gpvac effort --runs 10 experiments/lawnmower.toml --out DIR")
+        if not args.out:
+            raise ConfigError("--runs needs --out DIR: the folder that receives the runs")
+        overrides = list(args.overrides)
+        if args.workers is not None:
+            overrides.append(f"parallel.workers={args.workers}")
+        echo = (lambda _m: None) if args.json else (lambda m: print(m, flush=True))
+        run_dirs = run_batch(run_dirs[0], args.runs, args.out, overrides=overrides, jobs=args.jobs, echo=echo)
+        if not args.json:
+            print()
+    elif args.out or args.overrides or args.workers is not None:
+        raise ConfigError("--out, --set and --workers go with --runs K CONFIG")
+    if not 0.0 < args.z < 1.0:
+        raise ConfigError(f"--z {args.z}: must lie strictly between 0 and 1")
+    result = effort_of_runs(run_dirs, target=args.target, z=args.z)
+    if args.json:
+        print(json.dumps(result.as_dict()))
+    else:
+        print(format_effort(result, every=args.every))
+    return 0

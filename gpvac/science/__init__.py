@@ -1,0 +1,39 @@
+"""Science: compare strategies across rooms, and Koza's computational effort over run folders.
+
+- :mod:`~gpvac.science.simulation` -- :func:`simulate`, one strategy on SimRobot (the run
+  behind ``gpvac simulate`` and ``gpvac compare``)
+- :mod:`~gpvac.science.compare` -- :func:`run_comparison` (continuous world) and
+  :func:`run_grid_comparison` (grid programs), :func:`load_compare_config`
+- :mod:`~gpvac.science.effort_runs` -- :func:`effort_of_runs` over finished run folders and
+  :func:`run_batch` (K seeded runs of one config)
+
+Names load on first use, so a compare worker imports only what it runs.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_NAMES = {
+    "simulate": "simulation",
+    "CompareConfig": "_compare_config", "load_compare_config": "_compare_config",
+    "compare_config_from_dict": "_compare_config",
+    "Comparison": "compare", "run_comparison": "compare", "run_grid_comparison": "compare",
+    "RunsEffort": "effort_runs", "effort_of_runs": "effort_runs", "run_batch": "effort_runs",
+    "format_effort": "effort_runs",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str):
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'gpvac.science' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"gpvac.science.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return __all__
