@@ -9,6 +9,7 @@ from gpvac.cli import add_command
 
 COMPARE_EXAMPLES = """\
   gpvac compare experiments/compare.toml                  the mission's comparison (a config)
+  gpvac compare experiments/compare.toml checkpoints/quickstart/best.json   ... plus a program
   gpvac compare north-south random-bounce --rooms living_room,gen:home:3 --minutes 10 --seeds 2
   gpvac compare north-south checkpoints/quickstart/best.json --rooms ipa:office_a#room=2
   gpvac compare experiments/compare.toml --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
@@ -95,16 +96,18 @@ def _compare(args) -> int:
     from gpvac.science._compare_table import format_csv, format_json, format_markdown, format_text
 
     items = list(args.items)
+    changes = {}
     if items and items[0].lower().endswith(".toml"):
-        if len(items) > 1:
-            raise ConfigError(f"give either a config file or strategies, not both ({' '.join(items)})")
-        config = load_compare_config(items[0])
-        items = []
+        config = load_compare_config(items.pop(0))
+        if items:  # strategies after the config are added to its own
+            key = "grid_programs" if args.grid else "strategies"
+            changes[key] = list(getattr(config, key)) + items
     else:
         config = CompareConfig(source="the command line")
-    changes = {}
-    if items:
-        changes["grid_programs" if args.grid else "strategies"] = items
+        if items:
+            changes["grid_programs" if args.grid else "strategies"] = items
+    if any(i.lower().endswith(".toml") for i in items):
+        raise ConfigError(f"only one config file, and it comes first ({' '.join(args.items)})")
     for name in ("rooms", "minutes", "seeds", "first_seed", "start", "marks", "workers"):
         value = getattr(args, name)
         if value is not None:
