@@ -100,8 +100,11 @@ def _compare(args) -> int:
     if items and items[0].lower().endswith(".toml"):
         config = load_compare_config(items.pop(0))
         if items:  # strategies after the config are added to its own
+            from gpvac.science.compare import default_grid_programs
+
             key = "grid_programs" if args.grid else "strategies"
-            changes[key] = list(getattr(config, key)) + items
+            own = getattr(config, key) or (default_grid_programs() if args.grid else ())
+            changes[key] = list(own) + items
     else:
         config = CompareConfig(source="the command line")
         if items:
