@@ -53,9 +53,12 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
-            from joblib.externals.loky import get_reusable_executor
+            # joblib's own entry to loky's reusable executor: the same worker processes that
+            # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
+            # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
+            from joblib.executor import get_memmapping_executor
 
-            self._executor = get_reusable_executor(max_workers=self.workers, reuse=True)
+            self._executor = get_memmapping_executor(self.workers)
         return self
 
     def __exit__(self, *exc):
