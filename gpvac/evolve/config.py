@@ -22,6 +22,7 @@ from difflib import get_close_matches
 from pathlib import Path
 from typing import Any, Iterable
 
+from gpvac.tomlfile import read_toml
 from gpvac.errors import ConfigError, ProgramError
 from gpvac.evolve import _schema as S
 from gpvac.primitives import get_primitive_set
@@ -306,16 +307,7 @@ def config_from_dict(data: dict, source: str = "<dict>", overrides: Iterable[str
 def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EvolveConfig:
     """Read and check a TOML run config; ``overrides`` are ``section.key=value`` strings."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the config: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a UTF-8 text file") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"{path}: not valid TOML: {err}") from None
+    data = read_toml(path, "config")
     return config_from_dict(data, str(path), overrides, base=path.resolve().parent)
 
 

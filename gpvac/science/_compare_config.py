@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from gpvac.tomlfile import read_toml
 from gpvac.errors import ConfigError
 from gpvac.evolve._schema import key
 from gpvac.evolve.config import _check_value, _nearest, _resolve_room
@@ -104,14 +104,5 @@ def compare_config_from_dict(data: dict, source: str = "<dict>", base: Path | No
 def load_compare_config(path: str | Path) -> CompareConfig:
     """Read and check a comparison config (TOML, one [compare] section)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the comparison config: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a UTF-8 text file") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"{path}: not valid TOML: {err}") from None
+    data = read_toml(path, "comparison config")
     return compare_config_from_dict(data, str(path), base=path.resolve().parent)
