@@ -10,7 +10,7 @@ only the evaluation modules, not DEAP, matplotlib or the run driver.
 
 from __future__ import annotations
 
-import importlib
+from gpvac._lazy import lazy_names
 
 _NAMES = {
     "latest_checkpoint": "checkpoint", "list_checkpoints": "checkpoint", "read_checkpoint": "checkpoint",
@@ -22,17 +22,4 @@ _NAMES = {
     "RunOutcome": "run", "default_run_dir": "run", "evolve": "run", "resume": "run",
 }
 
-__all__ = sorted(_NAMES)
-
-
-def __getattr__(name: str):
-    module = _NAMES.get(name)
-    if module is None:
-        raise AttributeError(f"module 'gpvac.evolve' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gpvac.evolve.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

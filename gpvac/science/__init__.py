@@ -12,7 +12,7 @@ Names load on first use, so a compare worker imports only what it runs.
 
 from __future__ import annotations
 
-import importlib
+from gpvac._lazy import lazy_names
 
 _NAMES = {
     "simulate": "simulation",
@@ -23,17 +23,4 @@ _NAMES = {
     "format_effort": "effort_runs",
 }
 
-__all__ = sorted(_NAMES)
-
-
-def __getattr__(name: str):
-    module = _NAMES.get(name)
-    if module is None:
-        raise AttributeError(f"module 'gpvac.science' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"gpvac.science.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

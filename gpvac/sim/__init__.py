@@ -6,7 +6,7 @@ a simulator is touched).
 
 from __future__ import annotations
 
-import importlib
+from gpvac._lazy import lazy_names
 
 _EXPORTS = {
     "Room": "gpvac.sim.room", "Pose": "gpvac.sim.room", "HEADINGS": "gpvac.sim.room",
@@ -22,11 +22,4 @@ _EXPORTS = {
     "fitness_values": "gpvac.sim.evaluate", "FITNESS_FUNCTIONS": "gpvac.sim.evaluate",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'gpvac.sim' has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
+__getattr__, __dir__, __all__ = lazy_names(__name__, _EXPORTS)
