@@ -116,7 +116,7 @@ def _list(args) -> int:
         print("no built-in rooms found (expected experiments/rooms/*.txt)")
         return 1
     width = max(len(r["room"]) for r in rows)
-    print(f"{'room':<{width}}  {'size m':>11}  {'reach':>5}  starts  description")
+    print(f"{'room':<{width}}  {'floor m':>11}  {'reach':>5}  starts  description")
     for r in rows:
         size = f"{r['size_m'][0]:.1f} x {r['size_m'][1]:.1f}"
         print(f"{r['room']:<{width}}  {size:>11}  {r['reachable_cells']:>5}  {r['starts']:>6}  {r['description']}")
