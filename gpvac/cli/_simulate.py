@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-import signal
 import sys
-import time
 from pathlib import Path
 
 from gpvac.cli import add_command
@@ -149,74 +147,21 @@ class _Progress:
 
 
 def _deploy(args) -> int:
-    from gpvac.robot.control import run_loop
-    from gpvac.robot.interface import PioneerRobot, default_start_pose
-    from gpvac.robot.models import get_model
-    from gpvac.robot.runlog import CoverageEstimate, RunLog
-    from gpvac.robot.strategies import build_strategy
+    from gpvac.robot.deploy import deploy
     from gpvac.sim.rooms import load_room
 
     _check_minutes(args.minutes)
     room = load_room(args.room) if args.room else None
-    model = get_model(args.model)
-    start_pose = default_start_pose(room, args.start) if room is not None else (0.0, 0.0, math.pi / 2)
-    plan = build_strategy(args.what, room=room, start_pose=start_pose, start=args.start, seed=args.seed,
-                          localize=not args.no_localize)
-    estimate = CoverageEstimate(room, model.body(), args.start) if room is not None else None
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in Path(args.what).stem)
-    log_path = Path(args.log) if args.log else Path(f"deploy-{safe}-{stamp}.jsonl")
-
-    interrupts = {"n": 0}
-
-    def on_sigint(signum, frame):  # the first Ctrl-C ends the run; more are ignored until stopped
-        interrupts["n"] += 1
-        if interrupts["n"] == 1:
-            raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGINT, on_sigint)
-    try:
-        robot = PioneerRobot(args.port, model=args.model, start_pose=start_pose)
-    except KeyboardInterrupt:
-        signal.signal(signal.SIGINT, old)
+    progress = _Progress(args.quiet)
+    done = deploy(args.what, args.port, model=args.model, room=room, start=args.start, minutes=args.minutes,
+                  seed=args.seed, localize=not args.no_localize, log_path=args.log,
+                  on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
+                  on_start=lambda line: print(line, file=sys.stderr, flush=True))
+    if done.stats is None:
         print("gpvac deploy: interrupted while connecting", file=sys.stderr)
         return 130
-    progress = _Progress(args.quiet)
-    log = None
-    stats = None
-    try:
-        print(f"deploy  {plan.label} on {robot.driver!r} for {args.minutes:g} min; Ctrl-C stops",
-              file=sys.stderr, flush=True)
-        log = RunLog(log_path, {"what": args.what, "strategy": plan.name, "port": args.port,
-                                "model": model.name, "room": room.name if room else None,
-                                "start_pose": list(start_pose), "minutes": args.minutes, "seed": args.seed})
-        distance = {"m": 0.0, "last": None}
-
-        def on_cycle(state, command):
-            log.cycle(state, command)
-            if distance["last"] is not None:
-                distance["m"] += math.hypot(state.pose[0] - distance["last"][0], state.pose[1] - distance["last"][1])
-            distance["last"] = state.pose[:2]
-            if estimate is not None:
-                estimate.add(state.pose[0], state.pose[1])
-            progress.show(state, distance["m"], estimate.coverage if estimate else None)
-
-        stats = run_loop(robot, plan.arbiter, duration=args.minutes * 60.0, localizer=plan.localizer,
-                         on_cycle=on_cycle)
-        last = robot.state()
-        progress.show(last, stats.distance, estimate.coverage if estimate else None, final=True)
-    finally:
-        robot.close()  # stops the motors, then CLOSE; idempotent
-        signal.signal(signal.SIGINT, old)
-        if log is not None:
-            summary = {"reason": stats.reason if stats else "error",
-                       "robot_time_s": round(stats.robot_time, 2) if stats else None,
-                       "wall_time_s": round(stats.wall_time, 2) if stats else None,
-                       "distance_m": round(stats.distance, 2) if stats else None,
-                       "estimated_coverage": round(estimate.coverage, 4) if estimate else None,
-                       "cycles": stats.cycles if stats else None, "overruns": stats.overruns if stats else None}
-            log.close(summary)
+    stats, estimate = done.stats, done.estimate
     cov = f", estimated coverage {estimate.coverage:.1%}" if estimate else ""
     print(f"stopped ({stats.reason}) after {stats.robot_time / 60:.1f} min, {stats.distance:.1f} m{cov}; "
-          f"run log {log_path}", file=sys.stderr)
-    return 130 if stats.reason == "interrupted" else 0
+          f"run log {done.log_path}", file=sys.stderr)
+    return 130 if done.interrupted else 0

@@ -48,14 +48,16 @@ def gpvac(*args, **kw):
 def test_the_emulator_lands_within_a_few_percent_of_simrobot(emulator, what):
     room = load_room("empty_rectangle")
     minutes = 2.0
-    emu, url = emulator("empty_rectangle", speed=25, seed=0)
+    # SimRobot first: it also loads the world's numba kernels, whose first load would otherwise
+    # stall this process (client and emulator share it) while the emulator's clock runs on.
+    sim = simulate(what, room, minutes=minutes, seed=0)[0]["coverage"]
+    emu, url = emulator("empty_rectangle", speed=20, seed=0)
     pose = default_start_pose(room)
     plan = build_strategy(what, room=room, start_pose=pose, seed=0)
     with PioneerRobot(url, start_pose=pose) as robot:
         stats = run_loop(robot, plan.arbiter, duration=minutes * 60, localizer=plan.localizer)
     with emu.lock:
         over_emulator = emu.world.coverage
-    sim = simulate(what, room, minutes=minutes, seed=0)[0]["coverage"]
     assert stats.reason == "time" and stats.robot_time == pytest.approx(minutes * 60, abs=0.2)
     assert stats.cycles >= 0.9 * minutes * 600  # one cycle per SIP (few missed)
     assert over_emulator > 0.3
