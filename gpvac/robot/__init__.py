@@ -9,3 +9,4 @@ from gpvac.robot.models import DEFAULT_MODEL, MODELS, RobotModel, get_model
 from gpvac.robot.control import LoopStats, run_loop
 from gpvac.robot.interface import PioneerRobot, RobotInterface, SimRobot
 from gpvac.robot.strategies import STRATEGY_NAMES, Plan, build_strategy
+from gpvac.robot.deploy import Deployment, deploy
