@@ -49,6 +49,23 @@ DEFAULT_TCP_PORT = 8101
 OUTBOX_LIMIT = 8192  # bytes waiting for a slow reader before new packets are dropped
 
 
+def _warm_up_world_kernels(room, model) -> None:
+    """Load the continuous world's numba kernels before the clock starts.
+
+    Their first call in a process takes a few hundred milliseconds even from numba's cache;
+    at ``--speed 25`` that is seconds of robot time during which the robot would drive on
+    with stale commands. A throwaway world is stepped, so the served world's state and
+    random streams are untouched.
+    """
+    from gpvac.sim.continuous import ContinuousWorld
+
+    scratch = ContinuousWorld(room, model.body(), seed=0)
+    scratch.set_command(0.1, 0.1)
+    scratch.step(0.1)
+    scratch.sonar()
+    scratch.lights()
+
+
 class VirtualPioneer:
     """A simulated Pioneer serving its protocol; see the module docstring."""
 
@@ -65,6 +82,7 @@ class VirtualPioneer:
         self.speed = float(speed)
         self.world = world or ContinuousWorld(self.room, self.model.body(), seed=seed, lighting=lighting,
                                               start=start)
+        _warm_up_world_kernels(self.room, self.model)
         self.firmware = VirtualFirmware(self.world, self.model, watchdog=watchdog)
         self.trace = Path(trace) if trace else None
         self.lock = threading.RLock()  # held while the world changes; hold it to read a consistent world
