@@ -23,6 +23,7 @@ from gpvac.primitives._table import PrimitiveSet, get_primitive_set
 
 MAX_DEPTH = 200
 _TOKEN = re.compile(r"\s*(?:(;[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(-?\d+)|([(),]))", re.ASCII)
+_SPACE = re.compile(r"\s*")
 _HEADER = re.compile(r"^\s*;\s*primitive-set\s*:\s*([A-Za-z0-9_.-]+)\s*$", re.MULTILINE)
 
 
@@ -69,19 +70,17 @@ class Program:
 
 def _tokens(text: str):
     pos, end = 0, len(text)
-    while pos < end:
+    while True:
+        pos = _SPACE.match(text, pos).end()
+        if pos >= end:
+            return
         m = _TOKEN.match(text, pos)
         if m is None:
-            stripped = len(text) - len(text[pos:].lstrip())
-            if stripped >= end:
-                return
-            raise ProgramError(f"unexpected character {text[stripped]!r}", stripped, text)
+            raise ProgramError(f"unexpected character {text[pos]!r}", pos, text)
         if m.group(1) is None:
             kind = "name" if m.group(2) else "int" if m.group(3) else m.group(4)
             yield kind, m.group(m.lastindex), m.start(m.lastindex)
         pos = m.end()
-        if pos < end and text[pos:].strip() == "":
-            return
 
 
 def parse_program(text: str, pset: PrimitiveSet | str) -> Program:
