@@ -5,12 +5,22 @@ Rules (what a PSOS / P2OS / ARCOS controller does, as far as the emulator models
 - VEL sets the translational setpoint (mm/s), RVEL a rotational one (deg/s); HEAD / DHEAD switch
   the rotation to a heading servo on the *odometry* heading; VEL2 sets both wheels; STOP,
   E_STOP stop; MOVE drives a distance; SETV / SETRV lower the speed limits; SETO resets the
-  odometry origin; DIGOUT sets output bits; SONAR switches the sonar; ENABLE the motors.
+  odometry origin; DIGOUT sets output bits; SONAR switches the sonar; ENABLE the motors;
+  PTUPOS (PSOS) sets the position servo's pulse width.
+- The heading and MOVE servos run once per world sub-step (20 ms), far faster than the SIP
+  cycle as on a real controller, and plan their braking within the model's rotational (or
+  translational) speed and acceleration limits (:mod:`gpvac.sim.continuous.heading`), so a
+  turn stops on its target. Plain VEL / RVEL commands step the world once per SIP cycle.
 - Models with ENABLE start a session with the motors disabled (P2OS); a Pioneer 1 has none.
 - Watchdog: when no client packet came for ``watchdog`` s of simulated time, the setpoints
   go to zero (the robot stops and stays stopped until the client commands again).
 - The SIP reports the encoders' (odometry) pose relative to the odometry origin, in robot
-  units, x/y wrapped to 15 bits; a few new sonar readings per SIP in the polling order.
+  units: x/y wrapped to 15 bits, the heading signed in (-half, half] of a turn
+  (:meth:`RobotModel.heading_raw`); a few new sonar readings per SIP in the polling order.
+- The word after CONTROL: on P2OS / ARCOS the status flags (bit 0 motors enabled, bits 1-4
+  sonar arrays on); on PSOS it is the "PTU, pulse width of position servo" (P1-MAN
+  Appendix B), 0 until a PTUPOS sets it. So ARIA's ``areMotorsEnabled()`` (flags bit 0) is
+  false on a Pioneer 1, as on the real robot; its motors have no software switch.
 Not modelled: latency and serial timing, wheel slip beyond the world's odometry noise, sonar
 cross-talk and beam width, SETA / SETRA (the world's body limits apply), the gripper, the
 battery draining, HOSTBAUD (a pty or TCP link has no baud rate).
@@ -22,9 +32,9 @@ import math
 
 from gpvac.robot.models import RobotModel
 from gpvac.robot.p2os import SIP_MOVING, SIP_STOPPED, ClientCommand, Cmd, Sip, vel2_split
+from gpvac.sim.continuous.heading import SERVO_STEP, servo_speed
 
-HEADING_GAIN = 2.5          # 1/s, proportional heading servo
-HEADING_DEADBAND = math.radians(0.5)
+MOVE_DONE = 0.001  # m: a MOVE this close to its distance, and at rest, is finished
 
 
 def _wrap(theta: float) -> float:
@@ -44,6 +54,7 @@ class VirtualFirmware:
         self._sonar_order = list(range(model.sonar_count))
         self._sonar_cursor = 0
         self.digout = 0
+        self.ptu = 0  # PSOS: the position servo's pulse width, reported in the SIP
         self.session = False
         self.reset_setpoints()
         self.motors_enabled = not model.has(Cmd.ENABLE)
@@ -135,6 +146,8 @@ class VirtualFirmware:
             if not self.motors_enabled:
                 self.v = self.w = 0.0
                 self.heading_target = self.move_left = None
+        elif code == Cmd.PTUPOS:
+            self.ptu = num & 0xFF  # low byte: the pulse width (high byte: the port)
         elif code == Cmd.POLLING and isinstance(arg, bytes):
             order = [b for b in arg if b < m.sonar_count]
             if order:
@@ -142,7 +155,7 @@ class VirtualFirmware:
         # SAY, CONFIG (answered by the emulator), ENCODER, SETA, SETRA, BUMPSTALL, HOSTBAUD: no effect
 
     # ---------------------------------------------------------------- time
-    def _command(self) -> tuple[float, float]:
+    def _command(self, step: float) -> tuple[float, float]:
         if not (self.session and self.motors_enabled):
             return 0.0, 0.0
         if self.world.time - self._last_packet > self.watchdog:
@@ -150,23 +163,29 @@ class VirtualFirmware:
                 self.watchdog_trips += 1
             self.v = self.w = 0.0
             self.heading_target = self.move_left = None
+        m = self.model
+        v_now, w_now = self.world.velocity
         v = self.v
         if self.move_left is not None:
             x0, y0 = self._move_from
             x, y, _ = self.odometry()
-            left = abs(self.move_left) - math.hypot(x - x0, y - y0)
-            if left <= 0.005:
+            left = math.copysign(abs(self.move_left) - math.hypot(x - x0, y - y0), self.move_left)
+            if abs(left) < MOVE_DONE and abs(v_now) <= m.accel * step:
                 self.move_left, v = None, 0.0
             else:
-                v = math.copysign(min(self.max_v, math.sqrt(2 * self.model.accel * left)), self.move_left)
+                v = servo_speed(left, v_now, m.accel, self.max_v, step)
         w = self.w
         if self.heading_target is not None:
             err = _wrap(self.heading_target - self.odometry()[2])
-            w = 0.0 if abs(err) < HEADING_DEADBAND else HEADING_GAIN * err
-            w = math.copysign(min(abs(w), math.sqrt(2 * self.model.rot_accel * abs(err))), w) if w else 0.0
+            w = servo_speed(err, w_now, m.rot_accel, self.max_w, step)
         v = min(max(v, -self.max_v), self.max_v)
         w = min(max(w, -self.max_w), self.max_w)
         return v, w
+
+    @property
+    def servoing(self) -> bool:
+        """Whether a heading or MOVE servo is steering (then the world is stepped per sub-step)."""
+        return self.heading_target is not None or self.move_left is not None
 
     @property
     def active(self) -> bool:
@@ -175,8 +194,15 @@ class VirtualFirmware:
         return self.session or abs(v) > 1e-6 or abs(w) > 1e-6
 
     def tick(self, dt: float) -> None:
-        self.world.set_command(*self._command())
-        self.world.step(dt)
+        """Advance the world by ``dt`` s: in one step under VEL / RVEL, in servo steps under a servo."""
+        if not (self.servoing and self.session and self.motors_enabled):
+            self.world.set_command(*self._command(dt))
+            self.world.step(dt)
+            return
+        n = max(1, int(round(dt / SERVO_STEP)))
+        for _ in range(n):
+            self.world.set_command(*self._command(dt / n))
+            self.world.step(dt / n)
 
     # ---------------------------------------------------------------- SIP
     def sip(self) -> Sip:
@@ -196,9 +222,10 @@ class VirtualFirmware:
             sonar = tuple(picked)
         thpos = m.heading_raw(th)
         control = m.heading_raw(self.heading_target) if self.heading_target is not None else thpos
-        flags = 0
         if m.has(Cmd.ENABLE):
             flags = (1 if self.motors_enabled else 0) | (0b11110 if self.sonar_on else 0)
+        else:
+            flags = self.ptu  # PSOS: this word is the PTU pulse width, not flags
         moving = abs(v) > 1e-3 or abs(w) > 1e-3
         return Sip(
             status=SIP_MOVING if moving else SIP_STOPPED,

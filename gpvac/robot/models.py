@@ -27,7 +27,7 @@ from gpvac.robot.p2os import Cmd
 _BASE = frozenset({Cmd.SYNC0, Cmd.SYNC1, Cmd.SYNC2})
 #: PSOS (Pioneer 1): the commands P2-MAN Table 6 lists with a PSOS version.
 PSOS_COMMANDS = _BASE | {Cmd.POLLING, Cmd.SETV, Cmd.SETO, Cmd.SETRV, Cmd.VEL, Cmd.HEAD, Cmd.DHEAD,
-                         Cmd.SAY, Cmd.RVEL, Cmd.DIGOUT}
+                         Cmd.SAY, Cmd.RVEL, Cmd.DIGOUT, Cmd.PTUPOS}
 #: P2OS (Pioneer 2): everything PSOS has and the P2OS 1.x additions.
 P2OS_COMMANDS = PSOS_COMMANDS | {Cmd.ENABLE, Cmd.SETA, Cmd.MOVE, Cmd.CONFIG, Cmd.ENCODER, Cmd.SETRA,
                                  Cmd.SONAR, Cmd.STOP, Cmd.BUMPSTALL, Cmd.HOSTBAUD, Cmd.E_STOP}
@@ -113,13 +113,27 @@ class RobotModel:
         return int(round(mps * 1000.0 / self.vel_conv))
 
     def heading(self, raw: int) -> float:
-        """Raw heading -> radians in (-pi, pi]."""
+        """Raw heading -> radians in (-pi, pi].
+
+        Reads either form a robot may send: signed (-half, half] of a turn, as the manuals
+        and MobileSim give it, or unsigned 0 .. angle_units - 1. Each reading is converted on
+        its own (nothing is integrated), so crossing the wrap never shifts the heading.
+        """
         th = raw * self.angle_conv
         return math.atan2(math.sin(th), math.cos(th))
 
     def heading_raw(self, rad: float) -> int:
-        """Radians -> raw heading units in 0 .. angle_units - 1 (as the robot reports it)."""
-        return int(round(rad / self.angle_conv)) % self.angle_units
+        """Radians -> the raw heading the firmware reports: signed, in (-half, half] of a turn.
+
+        P1-MAN Appendix B ("Th pos: signed int"), the P2 gripper and TCM2 manuals ("THPOS
+        Sint", "signed integer") and MobileSim (a signed value from a heading in (-180, 180]
+        degrees) agree on a signed value; no source gives 0..4095. ARIA reads it as a signed
+        16-bit value and integrates raw differences, so a signed heading keeps its scale
+        error (AngleConvFactor 0.00153 against 2*pi/4096) under half a degree.
+        """
+        units = self.angle_units
+        raw = int(round(rad / self.angle_conv)) % units
+        return raw - units if raw > units // 2 else raw
 
     def sonar_m(self, raw: int) -> float:
         return raw * self.range_conv / 1000.0

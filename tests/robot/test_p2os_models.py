@@ -39,7 +39,10 @@ def test_conversions_round_trip():
     for m in MODELS.values():
         assert m.position_m(m.position_raw(1.234)) == pytest.approx(1.234, abs=m.dist_conv / 1000)
         assert m.heading(m.heading_raw(-2.0)) == pytest.approx(-2.0, abs=m.angle_conv)
-        assert 0 <= m.heading_raw(-0.1) < m.angle_units
+        half = m.angle_units // 2
+        assert m.heading_raw(-0.1) == -round(0.1 / m.angle_conv)  # signed, as PSOS/P2OS report it
+        assert m.heading_raw(math.pi) == half and m.heading_raw(-math.pi + 1e-9) == half
+        assert all(-half < m.heading_raw(k * 0.37) <= half for k in range(-20, 21))
         assert m.sonar_m(m.sonar_raw(2.0)) == pytest.approx(2.0, abs=m.range_conv / 1000)
         assert m.wheel_speed(m.wheel_speed_raw(0.3)) == pytest.approx(0.3, abs=m.vel_conv / 1000)
 

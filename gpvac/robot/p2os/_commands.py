@@ -49,6 +49,7 @@ class Cmd(IntEnum):
     STOP = 29
     DIGOUT = 30
     VEL2 = 32
+    PTUPOS = 41
     BUMPSTALL = 44
     HOSTBAUD = 50
     E_STOP = 55
@@ -98,6 +99,7 @@ SPECS: dict[int, CommandSpec] = {
     Cmd.STOP: CommandSpec(NONE, doc="stop, motors stay enabled"),
     Cmd.DIGOUT: CommandSpec(INT, 0, 0xFFFF, "high byte mask, low byte values"),
     Cmd.VEL2: CommandSpec(SINT, -32767, 32767, "left (high byte) / right (low byte) wheel velocity"),
+    Cmd.PTUPOS: CommandSpec(INT, 0, 0xFFFF, "position servo: high byte port, low byte pulse width"),
     Cmd.BUMPSTALL: CommandSpec(INT, 0, 3, "stall on bump: 0 off, 1 front, 2 rear, 3 both"),
     Cmd.HOSTBAUD: CommandSpec(INT, 0, 4, "0=9600 1=19200 2=38400 3=57600 4=115200"),
     Cmd.E_STOP: CommandSpec(NONE, doc="emergency stop"),
