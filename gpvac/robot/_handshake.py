@@ -4,6 +4,10 @@ Strategy: the transition table in ``p2os._state`` says what each reply means; th
 sends the next sync step, waits up to ``reply_timeout`` for the answer, retries ``tries``
 times per step, and on a stale session (SIPs already flowing) sends CLOSE, drains the line
 and starts again at SYNC0. Every failure names the port, the baud rate and the step.
+
+A ``gpvac emulate`` that is serving another client answers a newcomer with the text line
+:data:`BUSY_MESSAGE` and closes; the handshake turns that into a RobotConnectionError that
+says the robot is busy (instead of "socket disconnected").
 """
 
 from __future__ import annotations
@@ -14,6 +18,10 @@ import time
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
 from gpvac.robot.p2os import NEED_DATA, ClientConnection, Cmd, Command, Sip, Sync2Reply
 from gpvac.robot.p2os import _state as st
+
+#: What ``gpvac emulate`` sends a TCP client it refuses because another client holds the robot.
+BUSY_MESSAGE = b"gpvac emulate: busy: the robot is serving another client\r\n"
+_BUSY_MARK = b"gpvac emulate: busy"
 
 _NEXT_STEP = {st.UNSYNCED: 0, st.CLOSED: 0, st.SYNCED0: 1, st.SYNCED1: 2}
 _WAITING = {st.WAIT_SYNC0: 0, st.WAIT_SYNC1: 1, st.WAIT_SYNC2: 2}
@@ -49,11 +57,53 @@ def drain(port, seconds: float) -> None:
     port.reset_input_buffer()
 
 
+class _BusyWatch:
+    """Looks for :data:`BUSY_MESSAGE` in the raw bytes read during the handshake."""
+
+    def __init__(self, where: str):
+        self.where = where
+        self.tail = b""
+
+    def error(self) -> RobotConnectionError:
+        return RobotConnectionError(
+            f"{self.where}: the robot is busy with another client (gpvac emulate serves one client "
+            f"at a time); close the other client, or connect again when it has finished")
+
+    def feed(self, data: bytes) -> bytes:
+        self.tail = (self.tail + data)[-2 * len(BUSY_MESSAGE):]
+        if _BUSY_MARK in self.tail:
+            raise self.error()
+        return data
+
+    def read(self, port) -> bytes:
+        try:
+            return self.feed(read_some(port))
+        except RobotConnectionError:
+            raise
+        except Exception:
+            if _BUSY_MARK in self.tail:
+                raise self.error() from None
+            raise
+
+
+def discard_input(port, watch: "_BusyWatch | None" = None) -> None:
+    """Throw away what the port has buffered (a busy message is still noticed on a socket)."""
+    if watch is not None and port.timeout == 0 and hasattr(port, "fileno"):
+        while select.select([port.fileno()], [], [], 0)[0]:
+            if not watch.read(port):
+                break
+        return
+    port.reset_input_buffer()
+
+
 def sync(port, conn: ClientConnection, where: str, tries: int = 3, reply_timeout: float = 0.5,
          make_conn=None) -> tuple[ClientConnection, Sync2Reply]:
     """Run SYNC0/1/2 until the connection is SYNCED; returns the (possibly new) connection and
     the SYNC2 reply. ``where`` is "PORT at BAUD baud" for messages. ``make_conn`` builds a fresh
-    connection after a stale session was closed."""
+    connection after a stale session was closed. Whatever the port had buffered is discarded
+    first."""
+    watch = _BusyWatch(where)
+    discard_input(port, watch)
     failures = [0, 0, 0]
     stale = 0
     sends = 0
@@ -80,7 +130,7 @@ def sync(port, conn: ClientConnection, where: str, tries: int = 3, reply_timeout
         write_all(port, conn.send(Command(Cmd(step))))
         deadline = time.monotonic() + reply_timeout
         while conn.state in _WAITING and time.monotonic() < deadline:
-            data = read_some(port)
+            data = watch.read(port)
             if not data:
                 continue
             conn.receive_data(data)

@@ -103,7 +103,6 @@ class Pioneer:
     # ------------------------------------------------------------------ connecting
     def _connect(self, tries, reply_timeout, enable_motors, sonar, sonar_wait) -> None:
         try:
-            self._port.reset_input_buffer()
             self._conn, reply = sync(self._port, self._conn, self.where, tries, reply_timeout,
                                      make_conn=lambda: ClientConnection(self.model.commands))
         except (RobotConnectionError, RobotTimeoutError):

@@ -6,9 +6,17 @@ and units), with the same codec the driver uses (robot side: :class:`ServerConne
 
 - A SIP every 100 ms of simulated time; ``speed`` runs the clock faster than real time.
 - The watchdog stops the motors after 2 s of simulated time without a client packet.
-- CLOSE ends a session and the robot waits for the next client. Over TCP a client that goes
-  away ends its session too. On a pty the line stays open, as a real serial line does: a new
-  client finds SIPs flowing and must CLOSE and sync again (the driver does).
+- CLOSE ends a session and the robot waits for the next client. On a pty the line stays open,
+  as a real serial line does: a new client finds SIPs flowing and must CLOSE and sync again
+  (the driver does).
+- Over TCP one client holds the robot from its first sync packet until it sends CLOSE or goes
+  away. A client that has sent CLOSE holds nothing, even with its socket left open (ARIA's
+  ``disconnect()`` leaves it open): the next client to connect takes over and the old socket
+  is closed. A newcomer while the robot is held gets :data:`BUSY_MESSAGE` and is closed; the
+  holder keeps working. Before refusing, a pending end-of-file from the holder is read, so a
+  client that reconnects the moment it closed is served, not refused. A client that has not
+  completed a handshake (OPEN) within ``handshake_timeout`` s of connecting or of its CLOSE
+  is dropped.
 - ``trace``: the true path, the odometry path and the coverage are written (JSON and PNG) at
   the end of every session and on shutdown.
 
@@ -39,6 +47,7 @@ from pathlib import Path
 
 from gpvac.errors import RobotConnectionError
 from gpvac.robot._firmware import VirtualFirmware
+from gpvac.robot._handshake import BUSY_MESSAGE
 from gpvac.robot.models import RobotModel, get_model
 from gpvac.robot.p2os import NEED_DATA, ClientCommand, Cmd, Corrupt, ServerConnection, SessionClosed, SessionOpened
 
@@ -47,6 +56,9 @@ log = logging.getLogger("gpvac.emulator")
 SIP_PERIOD = 0.1  # s of simulated time
 DEFAULT_TCP_PORT = 8101
 OUTBOX_LIMIT = 8192  # bytes waiting for a slow reader before new packets are dropped
+HANDSHAKE_TIMEOUT = 3.0  # s of real time a TCP client may take to sync and OPEN
+EOF_GRACE = 0.05  # s to wait for the holder's end-of-file before a newcomer is refused
+REFUSED_LINGER = 2.0  # s a refused client is read (so it sees the message, not a reset)
 
 
 def _warm_up_world_kernels(room, model) -> None:
@@ -71,7 +83,7 @@ class VirtualPioneer:
 
     def __init__(self, room, model: "str | RobotModel" = "pioneer1", seed: int = 0, speed: float = 1.0, *,
                  start: int = 0, lighting: str = "standard", trace: "str | Path | None" = None,
-                 watchdog: float = 2.0, world=None):
+                 watchdog: float = 2.0, world=None, handshake_timeout: float = HANDSHAKE_TIMEOUT):
         from gpvac.sim.continuous import ContinuousWorld
         from gpvac.sim.rooms import load_room
 
@@ -85,12 +97,15 @@ class VirtualPioneer:
         _warm_up_world_kernels(self.room, self.model)
         self.firmware = VirtualFirmware(self.world, self.model, watchdog=watchdog)
         self.trace = Path(trace) if trace else None
+        self.handshake_timeout = float(handshake_timeout)
         self.lock = threading.RLock()  # held while the world changes; hold it to read a consistent world
         self.sessions = 0
         self.sips_sent = 0
         self.dropped_packets = 0
         self.corrupt_packets = 0
         self.received: Counter = Counter()  # client commands by name, every session
+        self.clients = Counter()  # TCP clients: served, replaced, refused, timed_out
+        self._idle_since: float | None = None  # when the TCP client last had no open session
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._wake_r, self._wake_w = os.pipe()
@@ -115,10 +130,12 @@ class VirtualPioneer:
                         if event.code == Cmd.CONFIG and self.model.has(Cmd.CONFIG):
                             out += conn.send_config(self.firmware.config_fields())
                 elif isinstance(event, SessionOpened):
+                    self._idle_since = None
                     self.sessions += 1
                     self.firmware.open_session()
                     log.info("session %d opened", self.sessions)
                 elif isinstance(event, SessionClosed):
+                    self._idle_since = time.monotonic()
                     self.firmware.close_session()
                     log.info("session closed (%s)", event.reason)
                     self._save_trace()
@@ -152,7 +169,7 @@ class VirtualPioneer:
             log.warning("could not write the trace %s: %s", self.trace, err)
 
     # ------------------------------------------------------------------ the loop
-    def _serve(self, readable_fd, read, write, on_idle_fd=None) -> str:
+    def _serve(self, readable_fd, read, write) -> str:
         """Run until shutdown or the link closes; returns why it stopped ("shutdown" / "eof")."""
         out = bytearray()
         period = SIP_PERIOD / self.speed
@@ -160,13 +177,11 @@ class VirtualPioneer:
         while not self._stop.is_set():
             now = time.monotonic()
             wait = max(0.0, next_tick - now)
-            fds = [readable_fd, self._wake_r] + ([on_idle_fd] if on_idle_fd is not None else [])
+            fds = [readable_fd, self._wake_r]
             wfds = [readable_fd] if out else []
             r, w, _ = select.select(fds, wfds, [], wait)
             if self._wake_r in r:
                 os.read(self._wake_r, 64)
-            if on_idle_fd is not None and on_idle_fd in r:
-                self._refuse_extra(on_idle_fd)
             if readable_fd in r:
                 data = read()
                 if data is None:
@@ -255,64 +270,141 @@ class VirtualPioneer:
         self.url = f"socket://127.0.0.1:{self.port}"
         return self.url
 
-    def _refuse_extra(self, srv) -> None:
-        try:
-            extra, _ = srv.accept()
-            extra.close()
-            log.info("refused a second client: one session at a time")
-        except OSError:
-            pass
-
     def serve_tcp(self, port: int = DEFAULT_TCP_PORT, host: str = "127.0.0.1", announce=print) -> None:
         """Listen on 127.0.0.1 and serve one client after another until :meth:`shutdown`."""
         url = self.url if getattr(self, "_server", None) else self.open_tcp(port, host)
         if announce:
             announce(url)
         srv = self._server
+        self._client: socket.socket | None = None
+        self._refused: dict[socket.socket, float] = {}
+        out = bytearray()
+        period = SIP_PERIOD / self.speed
+        next_tick = time.monotonic()
         try:
             while not self._stop.is_set():
-                r, _, _ = select.select([srv, self._wake_r], [], [], SIP_PERIOD / self.speed)
+                client = self._client
+                fds = [srv, self._wake_r] + ([client] if client else []) + list(self._refused)
+                wfds = [client] if client is not None and out else []
+                r, w, _ = select.select(fds, wfds, [], max(0.0, next_tick - time.monotonic()))
                 if self._wake_r in r:
                     os.read(self._wake_r, 64)
+                if client is not None and client in r and not self._read_client(client, out):
+                    self._drop_client("client gone")
+                for sock in [s for s in r if s in self._refused]:
+                    self._drain_refused(sock)
                 if srv in r:
-                    client, _ = srv.accept()
-                    self._serve_client(client)
-                elif self.firmware.active:  # a robot left moving keeps coasting to a stop
-                    self._tick(bytearray())
+                    self._accept(srv, out)
+                now = time.monotonic()
+                if now >= next_tick:
+                    self._tick(out if self._client is not None else bytearray())
+                    next_tick += period
+                    if now - next_tick > 1.0:  # we fell far behind (debugger, suspended): do not race
+                        next_tick = now + period
+                if (self._client is not None and self._idle_since is not None
+                        and now - self._idle_since > self.handshake_timeout):
+                    self.clients["timed_out"] += 1
+                    self._drop_client(f"no handshake within {self.handshake_timeout:g} s")
+                if self._client is None:
+                    out.clear()
+                elif out:
+                    try:
+                        del out[:self._client.send(bytes(out))]
+                    except BlockingIOError:
+                        pass
+                    except OSError:
+                        self._drop_client("client gone")
+                for sock, deadline in list(self._refused.items()):
+                    if now > deadline:
+                        self._close_refused(sock)
         finally:
+            if self._client is not None:
+                self._drop_client("shutdown")
+            for sock in list(self._refused):
+                self._close_refused(sock)
             self._finish()
             srv.close()
             self._server = None
 
-    def _serve_client(self, client: socket.socket) -> None:
-        client.setblocking(False)
-        client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    def _holds_robot(self) -> bool:
+        """Whether the TCP client has begun a handshake or holds an open session (not after CLOSE)."""
+        return self._client is not None and not self.conn.idle
+
+    def _read_client(self, client: socket.socket, out: bytearray) -> bool:
+        """Read what the client sent; False once it has gone away."""
+        try:
+            data = client.recv(4096)
+        except BlockingIOError:
+            return True
+        except OSError:
+            return False
+        if not data:
+            return False
+        self._on_bytes(data, out)
+        return True
+
+    def _accept(self, srv: socket.socket, out: bytearray) -> None:
+        try:
+            newcomer, _ = srv.accept()
+        except OSError:
+            return
+        newcomer.setblocking(False)
+        if self._holds_robot():
+            # the holder may have closed its socket just before this client connected
+            ready, _, _ = select.select([self._client], [], [], EOF_GRACE)
+            if ready and not self._read_client(self._client, out):
+                self._drop_client("client gone")
+        if self._holds_robot():
+            self._refuse(newcomer)
+            return
+        if self._client is not None:
+            self.clients["replaced"] += 1
+            self._drop_client("replaced by a new client (the old one had closed its session)")
+            out.clear()
+        newcomer.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self._client = newcomer
+        self._idle_since = time.monotonic()
+        self.clients["served"] += 1
         log.info("client connected")
 
-        def read():
-            try:
-                data = client.recv(4096)
-            except BlockingIOError:
-                return b""
-            except OSError:
-                return None
-            return data if data else None
-
-        def write(data):
-            try:
-                return client.send(data)
-            except BlockingIOError:
-                return 0
-            except OSError:
-                return None
-
+    def _drop_client(self, why: str) -> None:
+        client, self._client = self._client, None
         try:
-            self._serve(client, read, write, on_idle_fd=self._server)
-        finally:
             client.close()
-            with self.lock:
-                self._disconnect()
-            log.info("client gone; waiting for the next")
+        except OSError:
+            pass
+        with self.lock:
+            self._disconnect()
+        self._idle_since = None
+        log.info("client dropped (%s); waiting for the next", why)
+
+    def _refuse(self, sock: socket.socket) -> None:
+        """Tell a second client the robot is busy, then close it once it has read that."""
+        self.clients["refused"] += 1
+        log.info("refused a second client: one session at a time")
+        try:
+            sock.send(BUSY_MESSAGE)
+            sock.shutdown(socket.SHUT_WR)
+        except OSError:
+            pass
+        self._refused[sock] = time.monotonic() + REFUSED_LINGER
+
+    def _drain_refused(self, sock: socket.socket) -> None:
+        try:
+            data = sock.recv(4096)
+        except BlockingIOError:
+            return
+        except OSError:
+            data = b""
+        if not data:
+            self._close_refused(sock)
+
+    def _close_refused(self, sock: socket.socket) -> None:
+        self._refused.pop(sock, None)
+        try:
+            sock.close()
+        except OSError:
+            pass
 
     # ------------------------------------------------------------------ threads
     def start_pty(self) -> str:

@@ -167,6 +167,11 @@ class ServerConnection:
     def serving(self) -> bool:
         return self.state == st.SERVING
 
+    @property
+    def idle(self) -> bool:
+        """No handshake under way and no session open (never synced, or after CLOSE)."""
+        return self.state == st.IDLE
+
     def receive_data(self, data: bytes) -> None:
         self._frames.feed(data)
 
