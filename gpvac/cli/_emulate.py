@@ -20,7 +20,10 @@ then, in another terminal:
 The first line printed is the URL or device to connect to. The robot answers SYNC0-2, OPEN,
 CLOSE and the motion commands of the chosen model's firmware and sends a SIP every 100 ms of
 simulated time (--speed 10: every 10 ms). Its watchdog stops the motors after 2 s without a
-command. CLOSE ends a session; the emulator then waits for the next client. Ctrl-C stops it.
+command. CLOSE ends a session; the emulator then waits for the next client. Over TCP it
+serves one client at a time: after CLOSE the next client takes over (even if the old socket
+stays open, as ARIA leaves it), a second client meanwhile is told the robot is busy, and a
+client with no handshake within 3 s is dropped. Ctrl-C stops it.
 --trace FILE writes the true path, the odometry path and the coverage (FILE, and a PNG next
 to it) after each session and at the end. Not modelled: line latency, wheel slip beyond the
 odometry noise, sonar cross-talk.

@@ -452,4 +452,5 @@ class VirtualPioneer:
             return {"model": self.model.name, "room": self.room.name, "sim_time_s": round(self.world.time, 2),
                     "sessions": self.sessions, "sips_sent": self.sips_sent, "true_pose": [x, y, th],
                     "distance_m": self.world.distance, "coverage": self.world.coverage,
-                    "collisions": self.world.collisions, "watchdog_trips": self.firmware.watchdog_trips}
+                    "collisions": self.world.collisions, "watchdog_trips": self.firmware.watchdog_trips,
+                    "tcp_clients": dict(self.clients)}
