@@ -127,3 +127,17 @@ def test_pioneer1_reports_the_ptu_pulse_width_where_p2os_reports_flags():
     assert wire(fw).flags == 21
     p2 = firmware("p2dx")
     assert wire(p2).flags & 1 and wire(p2).flags & 0b11110  # motors enabled, sonar on
+
+
+def test_move_drives_its_distance_and_stops_there():
+    fw = firmware("p2dx")  # P2OS has MOVE; the same servo as HEAD, on the translational limits
+    for dist in (400, -300):
+        x0, peak = fw.odometry()[0], 0.0
+        fw.handle(ClientCommand(Cmd.MOVE, dist))
+        for _ in range(50):
+            fw.packet_received()
+            fw.tick(0.1)
+            peak = max(peak, abs(fw.odometry()[0] - x0))
+        moved = fw.odometry()[0] - x0
+        assert moved == pytest.approx(dist / 1000, abs=0.005) and peak <= abs(dist) / 1000 + 0.005
+        assert fw.move_left is None and abs(fw.world.velocity[0]) < 1e-6
