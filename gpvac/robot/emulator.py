@@ -106,6 +106,8 @@ class VirtualPioneer:
         self.received: Counter = Counter()  # client commands by name, every session
         self.clients = Counter()  # TCP clients: served, replaced, refused, timed_out
         self._idle_since: float | None = None  # when the TCP client last had no open session
+        self._client: socket.socket | None = None  # the TCP client being served
+        self._refused: dict[socket.socket, float] = {}  # refused sockets -> when to close them
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._wake_r, self._wake_w = os.pipe()
@@ -276,8 +278,6 @@ class VirtualPioneer:
         if announce:
             announce(url)
         srv = self._server
-        self._client: socket.socket | None = None
-        self._refused: dict[socket.socket, float] = {}
         out = bytearray()
         period = SIP_PERIOD / self.speed
         next_tick = time.monotonic()
