@@ -169,7 +169,7 @@ class VirtualFirmware:
         if self.move_left is not None:
             x0, y0 = self._move_from
             x, y, _ = self.odometry()
-            left = math.copysign(abs(self.move_left) - math.hypot(x - x0, y - y0), self.move_left)
+            left = (abs(self.move_left) - math.hypot(x - x0, y - y0)) * (1.0 if self.move_left > 0 else -1.0)
             if abs(left) < MOVE_DONE and abs(v_now) <= m.accel * step:
                 self.move_left, v = None, 0.0
             else:
