@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from gpvac.errors import ConfigError
@@ -10,14 +9,7 @@ from gpvac.errors import ConfigError
 
 def read_toml(path: str | Path, what: str = "config") -> dict:
     """The parsed TOML of ``path``; a :class:`ConfigError` naming the file otherwise."""
+    from gpvac.inputs import parse_toml, read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the {what}: {err.strerror or err}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a UTF-8 text file") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"{path}: not valid TOML: {err}") from None
+    return parse_toml(read_text(path, what, ConfigError), str(path), what, ConfigError)

@@ -7,6 +7,7 @@ its parser and sets ``func``; add the module's name to ``COMMAND_MODULES`` to ex
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import sys
 
@@ -41,8 +42,17 @@ file (.txt, .yaml, .png), gen:KIND:SEED, or a floor-plan room PLAN.png#room=K.
 """
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with gpvac's error contract: one ``gpvac: error: ...`` line and exit 2."""
+
+    def error(self, message: str):
+        command = self.prog[len("gpvac"):].strip()
+        where = f"{command}: " if command else ""
+        self.exit(2, f"gpvac: error: {where}{message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="gpvac",
         description="Evolve vacuuming-robot controllers by genetic programming and run them "
                     "on a simulated or real ActivMedia Pioneer.",
@@ -67,11 +77,25 @@ def main(argv: list[str] | None = None) -> int:
     except GpvacError as err:
         print(f"gpvac: error: {err}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("gpvac: error: out of memory (the input is too large for this machine; "
+              "GPVAC_MEMORY_LIMIT sets the budget gpvac plans with)", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+    except OSError as err:
+        if err.errno not in _DISK_ERRNOS:
+            raise
+        where = f" writing {err.filename}" if err.filename else ""
+        print(f"gpvac: error: the disk is full{where} ({err.strerror}); nothing half-written was "
+              f"left behind. Free some space and run the command again", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("gpvac: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
+
+
+_DISK_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
 
 
 def add_command(sub, name: str, help: str, description: str, examples: str) -> argparse.ArgumentParser:

@@ -6,6 +6,7 @@ import json
 import logging
 import sys
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 EXAMPLES = """\
@@ -40,17 +41,17 @@ def register(sub) -> None:
     p.add_argument("room", metavar="ROOM", help="built-in room name or room file")
     link = p.add_mutually_exclusive_group()
     link.add_argument("--pty", action="store_true", help="serve on a new pseudo-terminal")
-    link.add_argument("--tcp", type=int, nargs="?", const=8101, default=None, metavar="PORT",
+    link.add_argument("--tcp", type=A.tcp_port(), nargs="?", const=8101, default=None, metavar="PORT",
                       help="serve on 127.0.0.1:PORT (default; PORT 8101 if omitted)")
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
                    help=f"robot model (default {DEFAULT_MODEL}, the paper's Pioneer 1)")
-    p.add_argument("--speed", type=float, default=1.0, metavar="X",
+    p.add_argument("--speed", type=A.number(0, 1000, lo_open=True, what="a factor of real time"), default=1.0, metavar="X",
                    help="simulated time runs X times faster than real time (default 1)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="world seed: odometry and sonar noise")
-    p.add_argument("--start", type=int, default=0, metavar="K", help="the room's start pose number K")
+    p.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="world seed: odometry and sonar noise")
+    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room's start pose number K")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="light-sensor range: standard 4 in, half light 12 in")
-    p.add_argument("--trace", metavar="FILE", help="write the paths and coverage to FILE (JSON) and a PNG")
+    p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON) and a PNG")
     p.add_argument("--verbose", "-v", action="store_true", help="log sessions and clients to stderr")
     p.set_defaults(func=_emulate)
 
@@ -60,9 +61,11 @@ def _emulate(args) -> int:
 
     if args.verbose:
         logging.basicConfig(level=logging.INFO, format="gpvac emulate: %(message)s", stream=sys.stderr)
-    if not args.speed > 0:
-        raise SystemExit("gpvac emulate: error: --speed must be a positive number")
-    emu = VirtualPioneer(args.room, model=args.model, seed=args.seed, speed=args.speed, start=args.start,
+    from gpvac.sim.rooms import load_room
+
+    room = load_room(args.room)
+    room.start_pose(args.start)
+    emu = VirtualPioneer(room, model=args.model, seed=args.seed, speed=args.speed, start=args.start,
                          lighting=args.lighting, trace=args.trace)
     url = emu.open_pty() if args.pty else emu.open_tcp(args.tcp if args.tcp is not None else 8101)
     print(url, flush=True)

@@ -5,10 +5,12 @@ from __future__ import annotations
 import contextlib
 import signal
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 EVOLVE_EXAMPLES = """\
-  gpvac evolve experiments/quickstart.toml            the README's run (under a minute)
+  gpvac evolve quickstart                             the README's run (built-in config, by name)
+  gpvac evolve experiments/quickstart.toml            the same, from the file
   gpvac evolve experiments/vacuum.toml --workers 2    paper scale
   gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
   gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
@@ -35,12 +37,13 @@ def register(sub) -> None:
     p = add_command(sub, "evolve", help="evolve a controller from a run config",
                     description="Run genetic programming from a TOML run config, with checkpoints.",
                     examples=EVOLVE_EXAMPLES)
-    p.add_argument("config", metavar="CONFIG", nargs="?", help="run config (.toml), e.g. experiments/quickstart.toml")
-    p.add_argument("--out", metavar="DIR", help="run folder (default: <run.output>/<run.name>)")
+    p.add_argument("config", metavar="CONFIG", nargs="?",
+                   help="run config (.toml), or a built-in one by name: quickstart, vacuum, lawnmower")
+    p.add_argument("--out", metavar="DIR", type=A.output_dir, help="run folder (default: <run.output>/<run.name>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one config key (repeatable)")
-    p.add_argument("--workers", type=int, metavar="N", help="evaluation processes (= --set parallel.workers=N)")
-    p.add_argument("--seed", type=int, metavar="S", help="run seed (= --set run.seed=S)")
+    p.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes (= --set parallel.workers=N)")
+    p.add_argument("--seed", type=A.seed(), metavar="S", help="run seed (= --set run.seed=S)")
     p.add_argument("--force", action="store_true", help="overwrite a run folder that holds a different run")
     p.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
     p.add_argument("--list-keys", action="store_true", help="print every config section and key with its default")
@@ -50,8 +53,8 @@ def register(sub) -> None:
                     description="Continue a run from the newest valid checkpoint in its folder.",
                     examples=RESUME_EXAMPLES)
     r.add_argument("run_dir", metavar="RUN_DIR", help="the run folder, e.g. checkpoints/quickstart")
-    r.add_argument("--generations", type=int, metavar="N", help="run until generation N (default: the config's)")
-    r.add_argument("--workers", type=int, metavar="N", help="evaluation processes")
+    r.add_argument("--generations", type=A.integer(0, 1_000_000, "a generation number"), metavar="N", help="run until generation N (default: the config's)")
+    r.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes")
     r.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
     r.set_defaults(func=_resume)
 
@@ -96,12 +99,48 @@ def _evolve(args) -> int:
         overrides.append(f"parallel.workers={args.workers}")
     if args.seed is not None:
         overrides.append(f"run.seed={args.seed}")
-    config = load_config(args.config, overrides)
+    config = load_config(_config_path(args.config), overrides)
+    _check_run_dir(args.out, config)
     with _sigterm_as_interrupt():
         outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0
+
+
+def _config_path(spec: str) -> str:
+    """A config file, or the name of a built-in one (``quickstart``: experiments/quickstart.toml)."""
+    import os
+
+    from gpvac.paths import builtin_config_names, builtin_config_path
+
+    if os.path.exists(spec):
+        return spec
+    builtin = builtin_config_path(spec)
+    if builtin is not None:
+        return str(builtin)
+    if "/" not in spec and not spec.endswith(".toml"):
+        from gpvac.errors import ConfigError
+
+        raise ConfigError(f"{spec!r}: no such config file and no built-in config of that name "
+                          f"(built-in: {', '.join(builtin_config_names())})")
+    return spec
+
+
+def _check_run_dir(out: str | None, config) -> None:
+    """The run folder (--out, or run.output/run.name) can be made: checked before any work."""
+    import argparse
+
+    from gpvac.cli import _args as A
+    from gpvac.errors import ConfigError
+    from gpvac.evolve.run import default_run_dir
+
+    if out is not None:
+        return  # checked when the command line was parsed
+    try:
+        A.output_dir(str(default_run_dir(config)))
+    except argparse.ArgumentTypeError as err:
+        raise ConfigError(f"{config.source}: [run] name / output: the run folder {err}") from None
 
 
 def _resume(args) -> int:

@@ -7,6 +7,7 @@ import math
 import sys
 import time
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 INFO_EXAMPLES = """\
@@ -31,7 +32,7 @@ def _common(p) -> None:
                    help="serial device or pyserial URL: /dev/ttyUSB0, /dev/pts/N, socket://HOST:PORT")
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
                    help=f"robot model (default {DEFAULT_MODEL})")
-    p.add_argument("--baud", type=int, default=9600, help="baud rate (default 9600)")
+    p.add_argument("--baud", type=A.integer(50, 4_000_000, "a baud rate"), default=9600, help="baud rate (default 9600)")
 
 
 def register(sub) -> None:
@@ -53,7 +54,7 @@ def register(sub) -> None:
                      description="Keyboard teleoperation; the robot stops when you quit.",
                      examples=DRIVE_EXAMPLES)
     _common(dp)
-    dp.add_argument("--max-speed", type=float, default=0.3, metavar="M_S", help="top speed, m/s (default 0.3)")
+    dp.add_argument("--max-speed", type=A.number(0, 2.0, lo_open=True, what="a speed in m/s"), default=0.3, metavar="M_S", help="top speed, m/s (default 0.3)")
     dp.set_defaults(func=_drive)
 
 
@@ -92,7 +93,9 @@ def _drive(args) -> int:
     from gpvac.robot.driver import Pioneer
 
     if not sys.stdin.isatty():
-        raise SystemExit("gpvac robot drive: error: needs an interactive terminal (stdin is not a tty)")
+        from gpvac.errors import GpvacError
+
+        raise GpvacError("robot drive: needs an interactive terminal (stdin is not a tty)")
     keys = {"w": (1, 0), "\x1b[A": (1, 0), "s": (-1, 0), "\x1b[B": (-1, 0),
             "a": (0, 1), "\x1b[D": (0, 1), "d": (0, -1), "\x1b[C": (0, -1)}
     dv, dw = args.max_speed / 5, math.radians(10)

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 ROOM_FORMS = """\
@@ -63,11 +64,11 @@ def register(sub) -> None:
                                  "starts as orange triangles).",
                      examples=SHOW_EXAMPLES)
     sp.add_argument("room", metavar="ROOM", help="built-in name, file path or room spec (see below)")
-    sp.add_argument("--png", metavar="FILE", help="also write a PNG picture to FILE")
-    sp.add_argument("--scale", type=int, default=12, metavar="PX", help="PNG pixels per cell (default: 12)")
-    sp.add_argument("--start", type=int, default=0, metavar="K",
+    sp.add_argument("--png", metavar="FILE", type=A.output_file, help="also write a PNG picture to FILE")
+    sp.add_argument("--scale", type=A.integer(2, 64, "pixels per cell"), default=12, metavar="PX", help="PNG pixels per cell (default: 12)")
+    sp.add_argument("--start", type=A.start(), default=0, metavar="K",
                     help="start pose whose reachable floor is shown (default: 0)")
-    sp.add_argument("--resolution", type=float, metavar="M",
+    sp.add_argument("--resolution", type=A.resolution, metavar="M",
                     help="metres per pixel of a bare PNG/PGM (default: 0.05)")
     sp.add_argument("--no-picture", action="store_true", help="print only the numbers")
     sp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
@@ -125,14 +126,11 @@ def _list(args) -> int:
 
 
 def _show(args) -> int:
-    from gpvac.errors import RoomError
     from gpvac.sim.ascii_room import format_ascii_room
     from gpvac.sim.rooms import load_room
 
     room = load_room(args.room, resolution=args.resolution)
-    if not 0 <= args.start < len(room.starts):
-        raise RoomError(f"{room.name}: --start {args.start} but the room has {len(room.starts)} "
-                        f"start poses (0..{len(room.starts) - 1})")
+    room.start_pose(args.start)
     info = room.summary()
     info["floor_size_m"] = [round(v, 2) for v in floor_extent_m(room)]
     info["reachable_cells"] = room.reachable_cells(args.start)

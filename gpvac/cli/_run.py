@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 EXAMPLES = """\
@@ -26,15 +27,15 @@ def register(sub) -> None:
                     examples=EXAMPLES)
     p.add_argument("program", metavar="PROGRAM_FILE", help="program text file or best.json")
     p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
-    p.add_argument("--resolution", type=float, metavar="M",
+    p.add_argument("--resolution", type=A.resolution, metavar="M",
                    help="metres per pixel of a bare PNG/PGM room image (default: 0.05)")
-    p.add_argument("--start", type=int, default=0, metavar="K", help="start pose index in the room (default: 0)")
-    p.add_argument("--budget", type=float, default=2.5, metavar="F",
+    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="start pose index in the room (default: 0)")
+    p.add_argument("--budget", type=A.number(0, 1000, lo_open=True, what="a multiple of the reachable cells"), default=2.5, metavar="F",
                    help="action budget as a multiple of the reachable floor cells (default: %(default)s)")
-    p.add_argument("--noise", type=float, default=0.0, metavar="P",
+    p.add_argument("--noise", type=A.number(0, 1, what="a probability"), default=0.0, metavar="P",
                    help="probability that a sensor reading is wrong (default: 0)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default: 0)")
-    p.add_argument("--png", metavar="FILE", help="also draw floor, obstacles, vacuumed cells and the path")
+    p.add_argument("--seed", type=A.seed(), default=0, help="seed of the sensor noise (default: 0)")
+    p.add_argument("--png", metavar="FILE", type=A.output_file, help="also draw floor, obstacles, vacuumed cells and the path")
     p.add_argument("--json", action="store_true", help="print one JSON object for scripts instead of text")
     p.set_defaults(func=_run)
 
@@ -47,6 +48,7 @@ def _run(args) -> int:
 
     program = load_any_program(args.program)
     room = load_room(args.room, resolution=args.resolution)
+    room.start_pose(args.start)
     result = run_program(program, room, start=args.start, budget_factor=args.budget,
                          noise=args.noise, seed=args.seed)
     if args.png:

@@ -7,6 +7,7 @@ import math
 import sys
 from pathlib import Path
 
+from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
 WHAT_HELP = ("north-south, concentric-squares, random-bounce, or a program file / best.json "
@@ -49,13 +50,13 @@ def register(sub) -> None:
                     examples=SIM_EXAMPLES)
     p.add_argument("what", metavar="WHAT", help=WHAT_HELP)
     p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
-    p.add_argument("--start", type=int, default=0, metavar="K", help="start pose number in the room (default 0)")
-    p.add_argument("--minutes", type=float, default=20.0, metavar="N", help="simulated minutes (default 20)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the world and the strategy (default 0)")
+    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="start pose number in the room (default 0)")
+    p.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="simulated minutes (default 20)")
+    p.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the world and the strategy (default 0)")
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
-    p.add_argument("--png", metavar="FILE", help="draw the true path, the odometry path and the swept floor")
+    p.add_argument("--png", metavar="FILE", type=A.output_file, help="draw the true path, the odometry path and the swept floor")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=_simulate)
 
@@ -69,11 +70,11 @@ def register(sub) -> None:
     d.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
     d.add_argument("--room", help="the room (built-in name or file): needed by concentric-squares; "
                                   "enables map-based pose correction and the coverage estimate")
-    d.add_argument("--start", type=int, default=0, metavar="K", help="the room start pose the robot stands at")
-    d.add_argument("--minutes", type=float, default=20.0, metavar="N", help="robot minutes to run (default 20)")
-    d.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the strategy's random choices")
+    d.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room start pose the robot stands at")
+    d.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="robot minutes to run (default 20)")
+    d.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the strategy's random choices")
     d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
-    d.add_argument("--log", metavar="FILE", help="run log path (default deploy-<what>-<time>.jsonl here)")
+    d.add_argument("--log", metavar="FILE", type=A.output_file, help="run log path (default deploy-<what>-<time>.jsonl here)")
     d.add_argument("--quiet", action="store_true", help="no live progress line")
     d.set_defaults(func=_deploy)
 
@@ -95,6 +96,7 @@ def _simulate(args) -> int:
 
     _check_minutes(args.minutes)
     room = load_room(args.room)
+    room.start_pose(args.start)
     if not args.json:
         print(f"simulate  {args.what} in {room.name} (start {args.start}), {args.minutes:g} min, seed {args.seed}")
         print("  minute  coverage")
@@ -152,6 +154,8 @@ def _deploy(args) -> int:
 
     _check_minutes(args.minutes)
     room = load_room(args.room) if args.room else None
+    if room is not None:
+        room.start_pose(args.start)
     progress = _Progress(args.quiet)
     done = deploy(args.what, args.port, model=args.model, room=room, start=args.start, minutes=args.minutes,
                   seed=args.seed, localize=not args.no_localize, log_path=args.log,

@@ -99,11 +99,10 @@ def list_checkpoints(run_dir: Path) -> list[Path]:
 
 def read_checkpoint(path: Path) -> Checkpoint:
     """Read and check one checkpoint; CheckpointError says what is wrong with it."""
+    from gpvac.inputs import CHECKPOINT_LIMIT, load_json
+
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise CheckpointError(f"{path}: not a readable checkpoint ({err})") from None
+    data = load_json(path, "checkpoint", CheckpointError, CHECKPOINT_LIMIT)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not a gpvac checkpoint")
     if data.get("version") != VERSION:

@@ -72,8 +72,12 @@ def computational_effort(first_success: Sequence[int | None], population_size: i
 
 def first_success(run_dir) -> int | None:
     """The generation a finished run first met its target (``best.json``), None if it never did."""
-    import json
     from pathlib import Path
 
-    record = json.loads((Path(run_dir) / "best.json").read_text(encoding="utf-8"))
+    from gpvac.errors import CheckpointError
+    from gpvac.inputs import load_json
+
+    record = load_json(Path(run_dir) / "best.json", "best.json", CheckpointError)
+    if not isinstance(record, dict):
+        raise CheckpointError(f"{Path(run_dir) / 'best.json'}: expected a JSON object (a best.json of gpvac evolve)")
     return record.get("solved_generation")

@@ -93,6 +93,22 @@ def _derived_seed(*words: int) -> int:
     return int(np.random.SeedSequence([int(w) for w in words]).generate_state(1)[0]) % 1_000_000
 
 
+#: Memory per fitness case (a start pose of a room): the pose, its packed form, its slot in
+#: the evaluator's arrays and fitness tables (bytes); the random-starts guard multiplies by it.
+BYTES_PER_CASE = 256
+
+
+def _check_start_memory(config) -> None:
+    from gpvac.inputs import check_memory
+
+    r = config.rooms
+    for key, n, count in (("random_starts", r.random_starts, len(room_specs(config, TRAIN))),
+                          ("held_out_random_starts", r.held_out_random_starts, len(room_specs(config, HELD_OUT)))):
+        check_memory(float(n) * count * BYTES_PER_CASE,
+                     f"{config.source}: [rooms] {key} = {n} (x {count} rooms)",
+                     f"use fewer random starts (each is also one more simulation per program)", ConfigError)
+
+
 def _with_random_starts(room: Room, n: int, seed: int, which: int, index: int) -> Room:
     if n <= 0:
         return room
@@ -137,6 +153,7 @@ class Problem:
         self.held_out_rooms: list[Room] = []
         if self.kind == "vacuum":
             r = config.rooms
+            _check_start_memory(config)
             for which, n_starts, target in ((TRAIN, r.random_starts, self.train_rooms),
                                             (HELD_OUT, r.held_out_random_starts, self.held_out_rooms)):
                 for k, spec in enumerate(room_specs(config, which)):

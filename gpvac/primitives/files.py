@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from gpvac.errors import ProgramError
@@ -18,12 +17,9 @@ def load_any_program(path: str | Path) -> Program:
     path = Path(path)
     if path.suffix.lower() != ".json":
         return load_program_file(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise ProgramError(f"{path}: cannot read: {err.strerror or err}") from err
-    except (ValueError, UnicodeDecodeError) as err:
-        raise ProgramError(f"{path}: not valid JSON ({err})") from err
+    from gpvac.inputs import load_json
+
+    data = load_json(path, "best.json", ProgramError)
     if not isinstance(data, dict) or not isinstance(data.get("program"), str):
         raise ProgramError(f"{path}: expected a JSON object with a 'program' text (a best.json from gpvac evolve)")
     pset = data.get("primitive_set", "vacuum")

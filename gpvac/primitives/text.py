@@ -187,13 +187,10 @@ def program_file_text(program: Program, comment: str | None = None) -> str:
 
 def load_program_file(path: str | Path, pset: PrimitiveSet | str | None = None) -> Program:
     """Read a program file; its header names the primitive set unless ``pset`` is given."""
+    from gpvac.inputs import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ProgramError(f"{path}: cannot read program file: {err.strerror or err}") from err
-    except UnicodeDecodeError as err:
-        raise ProgramError(f"{path}: not a text program file") from err
+    text = read_text(path, "program", ProgramError)
     header = _HEADER.search(text)
     if header:
         named = get_primitive_set(header.group(1))

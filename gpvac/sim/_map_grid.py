@@ -24,14 +24,26 @@ from gpvac.sim.room import Pose, Room
 #: second wall shade). A photo spreads over many. We demand that the 4 most common levels
 #: cover at least this share of the pixels.
 MIN_TOP4_SHARE = 0.5
+#: Largest map image file read (bytes); a larger file is refused before it is opened.
+IMAGE_FILE_LIMIT = 512 << 20
+#: Memory per pixel while an image becomes a free mask and a room (RGBA decode, the float
+#: grey levels, the masks): what the memory guard multiplies the pixel count by.
+BYTES_PER_PIXEL = 32
 
 
 def read_grey_image(path: Path) -> np.ndarray:
     """The image's grey levels (uint8, rows x cols): channel mean, alpha dropped."""
     from PIL import Image, UnidentifiedImageError
 
+    from gpvac.inputs import check_memory, check_regular_file
+
+    check_regular_file(path, "map image", RoomError, IMAGE_FILE_LIMIT)
     try:
         with Image.open(path) as im:
+            # the header's size, before a pixel is decoded: an image too big is refused here
+            w, h = im.size
+            check_memory(float(w) * h * BYTES_PER_PIXEL, f"{path}: the {w}x{h}-pixel map image",
+                         "use a smaller image or a coarser scan of the map", RoomError)
             im.load()
             mode = im.mode
             if mode in ("I", "I;16", "I;16B", "I;16L", "F"):
@@ -44,7 +56,9 @@ def read_grey_image(path: Path) -> np.ndarray:
             arr = np.asarray(im)
     except FileNotFoundError as err:
         raise RoomError(f"{path}: no such image file") from err
-    except (UnidentifiedImageError, OSError, SyntaxError) as err:
+    except Image.DecompressionBombError as err:
+        raise RoomError(f"{path}: too many pixels to be a map ({err})") from None
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as err:
         raise RoomError(f"{path}: cannot read it as an image ({err}); expected a PNG or PGM "
                         f"occupancy map") from err
     if arr.ndim == 2:
@@ -120,6 +134,11 @@ def room_from_free_pixels(free: np.ndarray, *, name: str, source: str, resolutio
     """A :class:`Room` from a bool pixel mask (True = free) at ``resolution`` m/pixel."""
     if resolution <= 0:
         raise RoomError(f"{source}: resolution must be positive, got {resolution}")
+    h, w = free.shape
+    from gpvac.sim.room import check_room_size
+
+    check_room_size(math.ceil(h * resolution / cell_size) + 2, math.ceil(w * resolution / cell_size) + 2,
+                    source)
     if not free.any():
         raise RoomError(f"{source}: no free pixel at all (check 'negate' and the thresholds, "
                         f"or that this is the right image)")

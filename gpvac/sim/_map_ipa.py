@@ -14,6 +14,7 @@ then ``<map dir>/<stem>_gt_segmentation.png`` (for a YAML map: beside its image)
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,7 @@ from gpvac.sim._map_label import label_components
 from gpvac.sim.map_image import BARE_FREE_ABOVE, map_free_pixels
 from gpvac.sim.room import DEFAULT_CELL_SIZE, Room
 
+_IPA_NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 #: Components of the segmentation smaller than this (m^2) are specks, not rooms.
 MIN_ROOM_M2 = 1.0
 
@@ -43,6 +45,9 @@ def ipa_map_path(name: str) -> Path:
     if folder is None:
         raise RoomError(f"ipa:{name}: the IPA maps folder is not available "
                         f"(expected ../shared/maps/ipa beside the project, or set GPVAC_IPA_MAPS)")
+    if not _IPA_NAME_RE.fullmatch(name) or not (folder / f"{name}.png").resolve().is_relative_to(folder.resolve()):
+        raise RoomError(f"ipa:{name}: an IPA map name is a file stem in the maps folder, letters, digits, "
+                        f"'_', '-' and '.' only (maps: {', '.join(ipa_map_names())})")
     path = folder / f"{name}.png"
     if not path.is_file():
         names = ", ".join(ipa_map_names())

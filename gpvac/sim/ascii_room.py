@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from gpvac.errors import RoomError
-from gpvac.sim.room import DEFAULT_CELL_SIZE, Pose, Room
+from gpvac.sim.room import DEFAULT_CELL_SIZE, Pose, Room, check_room_size
 
 START_CHARS = {"^": 0, ">": 1, "v": 2, "<": 3}
 FLOOR = "."
@@ -34,23 +34,23 @@ def parse_ascii_room(text: str, name: str = "room", source: str = "<text>",
     if not lines:
         raise RoomError(f"{source}: no map found (expected lines of '#', '.', and a start '^ > v <')")
     width = max(len(body) for _, body in lines)
-    grid = np.ones((len(lines), width), dtype=bool)
-    starts = []
+    check_room_size(len(lines), width, source)
+    codes = np.full((len(lines), width), ord(OBSTACLE), dtype=np.uint32)
     for r, (lineno, body) in enumerate(lines):
         if not body:
             raise RoomError(f"{source}: line {lineno}: blank line inside the map")
-        for c, ch in enumerate(body):
-            if ch == FLOOR:
-                grid[r, c] = False
-            elif ch == OBSTACLE or ch == " ":
-                pass
-            elif ch in START_CHARS:
-                grid[r, c] = False
-                starts.append(Pose(r, c, START_CHARS[ch]))
-            else:
-                raise RoomError(
-                    f"{source}: line {lineno}, column {c + 1}: unknown character {ch!r} "
-                    f"(expected '#' obstacle, '.' floor, one of '^ > v <' a start pose, ';' a comment)")
+        codes[r, :len(body)] = np.frombuffer(body.encode("utf-32-le"), dtype=np.uint32)
+    known = np.array([ord(ch) for ch in FLOOR + OBSTACLE + " " + "".join(START_CHARS)], dtype=np.uint32)
+    bad = ~np.isin(codes, known)
+    if bad.any():
+        r, c = (int(v) for v in np.argwhere(bad)[0])
+        raise RoomError(
+            f"{source}: line {lines[r][0]}, column {c + 1}: unknown character {chr(codes[r, c])!r} "
+            f"(expected '#' obstacle, '.' floor, one of '^ > v <' a start pose, ';' a comment)")
+    start_codes = np.array([ord(ch) for ch in START_CHARS], dtype=np.uint32)
+    grid = ~((codes == ord(FLOOR)) | np.isin(codes, start_codes))
+    starts = [Pose(int(r), int(c), START_CHARS[chr(codes[r, c])])
+              for r, c in np.argwhere(np.isin(codes, start_codes))]
     if not starts:
         raise RoomError(f"{source}: no start pose (mark one floor cell with '^', '>', 'v' or '<')")
     starts.sort(key=lambda p: (-p.row, p.col))
@@ -61,13 +61,10 @@ def parse_ascii_room(text: str, name: str = "room", source: str = "<text>",
 
 
 def load_ascii_room(path: str | Path, cell_size: float = DEFAULT_CELL_SIZE) -> Room:
+    from gpvac.inputs import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise RoomError(f"{path}: cannot read room file: {err.strerror or err}") from err
-    except UnicodeDecodeError as err:
-        raise RoomError(f"{path}: not a text room file (byte {err.start} is not UTF-8)") from err
+    text = read_text(path, "room", RoomError)
     return parse_ascii_room(text, name=path.stem, source=str(path), cell_size=cell_size)
 
 

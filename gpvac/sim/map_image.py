@@ -40,6 +40,8 @@ from gpvac.sim.room import DEFAULT_CELL_SIZE, Room
 DEFAULT_IMAGE_RESOLUTION = 0.05
 #: Bare images: a pixel is free when its grey level is above this (the IPA benchmark rule).
 BARE_FREE_ABOVE = 250
+#: Accepted map resolutions, m/pixel: 1 mm (a very fine scan) .. 1 m (coarser than a cell).
+RESOLUTION_RANGE = (0.001, 1.0)
 YAML_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 
 
@@ -79,10 +81,20 @@ def image_free_pixels(path: Path, resolution: float | None) -> tuple[np.ndarray,
             warnings.warn(f"{path}: no resolution given; assuming {resolution} m/pixel "
                           f"(use --resolution M_PER_PIXEL)", UserWarning, stacklevel=3)
     else:
-        if not (isinstance(resolution, (int, float)) and math.isfinite(resolution) and resolution > 0):
-            raise RoomError(f"{path}: resolution must be a positive number of m/pixel, got {resolution!r}")
+        check_resolution(resolution, str(path))
         source = f"{path} ({resolution} m/pixel)"
     return grey > BARE_FREE_ABOVE, float(resolution), source
+
+
+def check_resolution(value, where: str) -> float:
+    """``value`` as m/pixel if it lies in :data:`RESOLUTION_RANGE`; RoomError naming ``where``."""
+    lo, hi = RESOLUTION_RANGE
+    ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+          and lo <= value <= hi)
+    if not ok:
+        raise RoomError(f"{where}: resolution must be a number of metres per pixel from {lo:g} to {hi:g} "
+                        f"(ROS maps are usually 0.05), got {value!r}")
+    return float(value)
 
 
 def _in_ipa_folder(path: Path) -> bool:
@@ -99,14 +111,13 @@ def _in_ipa_folder(path: Path) -> bool:
 def _yaml_free_pixels(path: Path) -> tuple[np.ndarray, dict]:
     import yaml
 
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError as err:
-        raise RoomError(f"{path}: no such map YAML file") from err
-    except (OSError, UnicodeDecodeError) as err:
-        raise RoomError(f"{path}: cannot read map YAML: {err}") from err
+    from gpvac.inputs import read_text
+
+    text = read_text(path, "map YAML", RoomError)
     try:
         meta = yaml.safe_load(text)
+    except RecursionError:
+        raise RoomError(f"{path}: the map YAML is nested too deeply") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
@@ -120,8 +131,7 @@ def _yaml_free_pixels(path: Path) -> tuple[np.ndarray, dict]:
     res = _number(meta, "resolution", path)
     occ = _number(meta, "occupied_thresh", path)
     free_t = _number(meta, "free_thresh", path)
-    if res <= 0:
-        raise RoomError(f"{path}: key 'resolution' must be positive m/pixel, got {res}")
+    check_resolution(res, f"{path}: key 'resolution'")
     if not (0 <= free_t <= occ <= 1):
         raise RoomError(f"{path}: keys 'free_thresh' ({free_t}) and 'occupied_thresh' ({occ}) must "
                         f"satisfy 0 <= free_thresh <= occupied_thresh <= 1")

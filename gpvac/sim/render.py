@@ -23,6 +23,8 @@ CLEANED = (160, 205, 245)
 ROUTE = (20, 50, 150)
 START = (240, 140, 20)
 GRID_LINE = (225, 225, 225)
+#: Memory per picture pixel while drawing (the RGB array, its scaled copy, Pillow's image).
+BYTES_PER_PIXEL = 12
 
 
 def ascii_picture(room: Room, cleaned: np.ndarray | None = None) -> str:
@@ -36,6 +38,12 @@ def room_image(room: Room, *, cleaned=None, route=None, start: int = 0, scale: i
 
     if scale < 2:
         raise ValueError(f"scale must be at least 2 pixels per cell, got {scale}")
+    from gpvac.inputs import check_memory
+
+    check_memory(float(room.rows) * room.cols * scale * scale * BYTES_PER_PIXEL,
+                 f"the {room.cols * scale} x {room.rows * scale}-pixel picture of the {room.rows} x "
+                 f"{room.cols}-cell room {room.name!r}", "draw it with a smaller --scale or skip --png",
+                 GpvacError)
     rows, cols = room.rows, room.cols
     colours = np.empty((rows, cols, 3), dtype=np.uint8)
     reach = room.reachable_mask(start)

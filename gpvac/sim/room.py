@@ -23,6 +23,18 @@ HEADINGS = ("N", "E", "S", "W")
 DROW = (-1, 0, 1, 0)
 DCOL = (0, 1, 0, -1)
 DEFAULT_CELL_SIZE = 0.40
+#: Memory per cell of grid work on a room (the grid, the reachable-floor flood fill, the grid
+#: simulator's cleaned and visit maps): the room-size guard multiplies the cell count by it.
+BYTES_PER_CELL = 64
+
+
+def check_room_size(rows: int, cols: int, where: str) -> None:
+    """Refuse a room of ``rows`` x ``cols`` cells whose grid work would not fit in memory."""
+    from gpvac.inputs import check_memory
+
+    check_memory(float(rows) * cols * BYTES_PER_CELL, f"{where}: a {rows} x {cols}-cell room",
+                 "gpvac rooms are buildings, a few hundred cells a side; check the file (or its resolution)",
+                 RoomError)
 
 
 @dataclass(frozen=True)
@@ -82,6 +94,14 @@ class Room:
     def floor_cells(self) -> int:
         return int((~self.grid).sum())
 
+    def start_pose(self, k, option: str = "--start") -> Pose:
+        """Start pose ``k``; RoomError naming ``option`` and the valid numbers otherwise."""
+        n = len(self.starts)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < n:
+            raise RoomError(f"{option} {k}: room {self.name!r} has {n} start pose{'s' if n > 1 else ''}, "
+                            f"numbered 0..{n - 1} (`gpvac rooms show {self.name}` draws them)")
+        return self.starts[int(k)]
+
     def reachable_mask(self, start: int = 0) -> np.ndarray:
         """Free cells 4-connected to start pose ``start`` (a read-only bool array)."""
         if start not in self._reach_cache:
@@ -117,9 +137,18 @@ class Room:
         }
 
 
+#: Rooms with more cells than this are flood-filled by the numba labeller.
+BIG_GRID_CELLS = 200_000
+
+
 def flood_fill(grid: np.ndarray, row: int, col: int) -> np.ndarray:
     """Bool mask of free cells 4-connected to (row, col)."""
     rows, cols = grid.shape
+    if rows * cols > BIG_GRID_CELLS and not grid[row, col]:
+        from gpvac.sim._map_label import label_components  # numba: big rooms in a blink
+
+        labels, _ = label_components(~grid)
+        return labels == labels[row, col]
     mask = np.zeros_like(grid, dtype=bool)
     if grid[row, col]:
         return mask

@@ -35,6 +35,22 @@ def fine_factor(cell_size: float, resolution: float) -> int:
     return k
 
 
+#: Memory per fine cell of a world: obstacle raster, c-space, reachable centres, swept floor,
+#: cleaned map, their temporaries (bytes); the world's memory guard multiplies by it.
+BYTES_PER_FINE_CELL = 12
+
+
+def check_world_memory(room: Room, k: int, where: str = "") -> None:
+    """Refuse a continuous world whose fine rasters would not fit the memory budget."""
+    from gpvac.inputs import check_memory
+
+    fine = float(room.rows) * room.cols * k * k
+    check_memory(fine * BYTES_PER_FINE_CELL,
+                 f"{where + ': ' if where else ''}the continuous world of the {room.rows} x {room.cols}-cell "
+                 f"room {room.name!r} ({k} x {k} fine cells per cell)",
+                 "use a smaller room (or a single room of a floor plan, PLAN#room=K)", SimError)
+
+
 def fine_raster(room: Room, k: int) -> np.ndarray:
     """Obstacle raster (south row first) with ``k`` x ``k`` fine cells per room cell."""
     grid = np.asarray(room.grid, dtype=bool)[::-1]
@@ -69,6 +85,7 @@ class FloorMap:
         self.room = room
         self.k = fine_factor(room.cell_size, resolution)
         self.res = room.cell_size / self.k
+        check_world_memory(room, self.k, where)
         self.occ = fine_raster(room, self.k)
         self.cspace = K.cspace_free(self.occ, self.res, radius)
         x, y = start_xy

@@ -1,0 +1,151 @@
+"""Argument checks shared by every command: numbers in range, ports, resolutions, output paths.
+
+Each function returns an argparse ``type=`` callable. A bad value becomes argparse's error,
+which :class:`gpvac.cli.Parser` prints as one ``gpvac: error: COMMAND: argument --x: ...``
+line (exit 2), naming the option and what it accepts. Output paths are checked here, when
+the command line is parsed, so a bad ``--csv`` is refused before the work, not after it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+#: Seeds: what numpy's SeedSequence and Python's random take, and what a config's run.seed does.
+SEED_MAX = 2**63 - 1
+
+
+def _fmt(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
+           hi_open: bool = False, what: str = "a number"):
+    """A finite float in [lo, hi] (open ends with ``lo_open``/``hi_open``)."""
+    lo_s = "" if lo is None else f"{_fmt(lo)} {'<' if lo_open else '<='} "
+    hi_s = "" if hi is None else f" {'<' if hi_open else '<='} {_fmt(hi)}"
+    rule = f"{what}, {lo_s}value{hi_s}"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; expected {rule}") from None
+        bad = (not math.isfinite(value) or (lo is not None and (value <= lo if lo_open else value < lo))
+               or (hi is not None and (value >= hi if hi_open else value > hi)))
+        if bad:
+            raise argparse.ArgumentTypeError(f"{text}: expected {rule}")
+        return value
+
+    return parse
+
+
+def integer(lo: int | None = None, hi: int | None = None, what: str = "a whole number"):
+    """An int in [lo, hi]."""
+    rule = f"{what} from {lo if lo is not None else '-inf'} to {hi if hi is not None else 'inf'}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text, 10)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number; expected {rule}") from None
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError(f"{text}: expected {rule}")
+        return value
+
+    return parse
+
+
+def seed():
+    return integer(0, SEED_MAX, "a seed")
+
+
+def start():
+    """A start-pose number (its upper bound is checked against the room: Room.start_pose)."""
+    return integer(0, 10_000_000, "a start pose number")
+
+
+def tcp_port():
+    return integer(0, 65535, "a TCP port (0 picks a free one)")
+
+
+def resolution(text: str) -> float:
+    """Metres per pixel of a map image, in gpvac.sim.map_image.RESOLUTION_RANGE."""
+    from gpvac.errors import RoomError
+    from gpvac.sim.map_image import check_resolution
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = text
+    try:
+        return check_resolution(value, text)
+    except RoomError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _check_name(text: str) -> Path:
+    if "\x00" in text:
+        raise argparse.ArgumentTypeError(f"{text!r}: a path cannot contain a NUL character")
+    if not text:
+        raise argparse.ArgumentTypeError("an empty path")
+    path = Path(text)
+    limit = _name_max(path)
+    for part in path.parts:
+        if len(os.fsencode(part)) > limit:
+            raise argparse.ArgumentTypeError(f"{text[:60]}...: the name {part[:40]}... is "
+                                             f"{len(os.fsencode(part))} bytes; names may be at most {limit}")
+    if len(os.fsencode(text)) > 4000:
+        raise argparse.ArgumentTypeError(f"{text[:60]}...: the path is longer than 4000 bytes")
+    return path
+
+
+def _name_max(path: Path) -> int:
+    probe = path.parent
+    while not probe.is_dir() and probe != probe.parent:
+        probe = probe.parent
+    try:
+        return os.pathconf(probe if probe.is_dir() else ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
+
+
+def _first_blocking_file(path: Path) -> Path | None:
+    """The first ancestor of ``path`` that exists and is not a folder (None if none)."""
+    for parent in reversed(path.parents):
+        if parent.exists() and not parent.is_dir():
+            return parent
+    return None
+
+
+def check_output_file(text: str, option: str = "") -> Path:
+    """A file to write: its folder exists, and it is not a folder itself."""
+    path = _check_name(text)
+    blocker = _first_blocking_file(path)
+    if blocker is not None:
+        raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
+    parent = path.parent
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist; create it first")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: is a folder; give a file name")
+    if not os.access(parent, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} is not writable")
+    return path
+
+
+def output_file(text: str) -> str:
+    """argparse type: a file the command will write (see :func:`check_output_file`)."""
+    check_output_file(text)
+    return text
+
+
+def output_dir(text: str) -> str:
+    """argparse type: a folder the command will create or fill; no file may stand in its way."""
+    path = _check_name(text)
+    blocker = path if path.exists() and not path.is_dir() else _first_blocking_file(path)
+    if blocker is not None:
+        raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
+    return text
