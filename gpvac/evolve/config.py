@@ -201,9 +201,13 @@ def parse_override(text: str) -> tuple[str, str, Any]:
         raise ConfigError(f"--set {text!r}: the key must be section.key, e.g. run.seed")
     section, name = (p.strip() for p in lhs.split("."))
     raw = raw.strip()
+    from gpvac.inputs import parse_toml
+
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+        value = parse_toml(f"v = {raw}", f"--set {lhs}", "value", ConfigError)["v"]
+    except ConfigError as err:
+        if "nested" in str(err):
+            raise
         value = raw
     return section, name, value
 

@@ -38,8 +38,13 @@ def read_grey_image(path: Path) -> np.ndarray:
     from gpvac.inputs import check_memory, check_regular_file
 
     check_regular_file(path, "map image", RoomError, IMAGE_FILE_LIMIT)
+    import warnings
+
     try:
-        with Image.open(path) as im:
+        with warnings.catch_warnings():  # the memory guard below is the size check
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            im = Image.open(path)
+        with im:
             # the header's size, before a pixel is decoded: an image too big is refused here
             w, h = im.size
             check_memory(float(w) * h * BYTES_PER_PIXEL, f"{path}: the {w}x{h}-pixel map image",
