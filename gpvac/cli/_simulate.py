@@ -57,6 +57,8 @@ def register(sub) -> None:
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
     p.add_argument("--png", metavar="FILE", type=A.output_file, help="draw the true path, the odometry path and the swept floor")
+    p.add_argument("--trace", metavar="FILE", type=A.output_file,
+                   help="write the true and odometry paths and the coverage curve to FILE (JSON)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=_simulate)
 
@@ -74,7 +76,10 @@ def register(sub) -> None:
     d.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="robot minutes to run (default 20)")
     d.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the strategy's random choices")
     d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
-    d.add_argument("--log", metavar="FILE", type=A.output_file, help="run log path (default deploy-<what>-<time>.jsonl here)")
+    d.add_argument("--log", metavar="FILE", type=A.output_file,
+                   help="run log path (default deploy-<what>-<time>.jsonl here); an existing file "
+                        "is refused unless --force")
+    d.add_argument("--force", action="store_true", help="overwrite an existing --log file")
     d.add_argument("--quiet", action="store_true", help="no live progress line")
     d.set_defaults(func=_deploy)
 
@@ -108,9 +113,8 @@ def _simulate(args) -> int:
     result, robot, plan, stats = simulate(args.what, room, minutes=args.minutes, seed=args.seed,
                                           start=args.start, model=args.model, lighting=args.lighting,
                                           localize=not args.no_localize, on_minute=on_minute)
-    if args.png:
-        json_path = str(Path(args.png).with_suffix(".json"))
-        robot.world.save_trace(json_path, args.png)
+    if args.png or args.trace:  # only the files named: --png never writes a JSON beside it
+        robot.world.save_trace(args.trace, args.png)
     if args.json:
         print(json.dumps(result))
         return 0
@@ -153,6 +157,10 @@ def _deploy(args) -> int:
     from gpvac.sim.rooms import load_room
 
     _check_minutes(args.minutes)
+    if args.log and Path(args.log).exists() and not args.force:
+        from gpvac.errors import GpvacError
+
+        raise GpvacError(f"--log {args.log}: the file exists; give another name, or --force to overwrite it")
     room = load_room(args.room) if args.room else None
     if room is not None:
         room.start_pose(args.start)

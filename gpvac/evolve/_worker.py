@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gpvac.evolve._orphan import watch_parent
+
 _BUILT: dict = {}
 
 
@@ -15,6 +17,7 @@ def evaluate_chunk(spec, batch, seed: int) -> np.ndarray:
     """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``."""
     fitness = _BUILT.get(spec.digest)
     if fitness is None:
+        watch_parent()
         if len(_BUILT) > 4:
             _BUILT.clear()
         fitness = _BUILT[spec.digest] = spec.build()

@@ -14,7 +14,7 @@ import re
 from pathlib import Path
 
 from gpvac import __version__
-from gpvac.evolve.checkpoint import write_atomic
+from gpvac.evolve.checkpoint import write_atomic, write_atomic_with
 from gpvac.evolve.evolver import LOG_COLUMNS
 from gpvac.evolve.problem import Problem, mean_coverage
 from gpvac.paths import programs_dir
@@ -80,7 +80,7 @@ def plot_fitness(path: Path, rows, title: str = "") -> None:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    fig.savefig(str(path), format="png")
+    write_atomic_with(path, lambda tmp: fig.savefig(str(tmp), format="png"))
 
 
 def _safe(name: str) -> str:

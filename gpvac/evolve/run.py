@@ -15,16 +15,17 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
 from gpvac import __version__
 from gpvac.errors import CheckpointError, ConfigError, ProgramError
-from gpvac.evolve import report
+from gpvac.evolve import _runfiles, _verify, report
+from gpvac.evolve._lock import run_lock
 from gpvac.evolve._progress import Progress
-from gpvac.evolve.checkpoint import (latest_checkpoint, list_checkpoints, save_checkpoint,
-                                     write_atomic)
+from gpvac.evolve.checkpoint import list_checkpoints, read_checkpoint, save_checkpoint, write_atomic
 from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
 from gpvac.evolve.evolver import Evolver
 from gpvac.evolve.parallel import EvaluationPool
@@ -73,12 +74,14 @@ def config_differences(a: EvolveConfig, b: EvolveConfig) -> list[str]:
 
 
 def _clear_run_files(run_dir: Path) -> None:
-    for p in list_checkpoints(run_dir):
-        p.unlink()
-    for name in OUTPUT_FILES:
-        (run_dir / name).unlink(missing_ok=True)
-    for p in run_dir.glob("best_*.png"):
-        p.unlink()
+    """Remove what earlier runs wrote here, and only that (see gpvac.evolve._runfiles)."""
+    _runfiles.clear(run_dir)
+
+
+def _record_run_files(run_dir: Path, problem: Problem) -> None:
+    """Record, before writing any, the names of the files this run will write."""
+    pictures = [f"best_{report._safe(room.name)}.png" for room in problem.held_out_rooms]
+    _runfiles.record(run_dir, [*OUTPUT_FILES, *pictures])
 
 
 def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> int | None:
@@ -89,6 +92,7 @@ def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) ->
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: exists and is not a folder")
     if run_dir.is_dir():
+        _runfiles.check_config_is_ours(run_dir)
         saved = run_dir / CONFIG_FILE
         holds_run = saved.is_file() or bool(list_checkpoints(run_dir))
         if holds_run and not force:
@@ -129,13 +133,18 @@ def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bo
     """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(config)
     problem = Problem(config)  # room errors surface before anything is written
-    replaced = prepare_run_dir(config, run_dir, force)
-    if replaced is not None:
-        _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
-                     f"(`gpvac resume {run_dir}` continues a run instead)")
-    overrides = list(overrides)
-    write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
-    return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: exists and is not a folder")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with run_lock(run_dir):
+        replaced = prepare_run_dir(config, run_dir, force)
+        if replaced is not None:
+            _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
+                         f"(`gpvac resume {run_dir}` continues a run instead)")
+        _record_run_files(run_dir, problem)
+        overrides = list(overrides)
+        write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
+        return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
 
 
 def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
@@ -170,28 +179,71 @@ def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
 
 def resume(run_dir: str | Path, *, generations: int | None = None, workers: int | None = None,
            quiet: bool = False, progress_bar: bool | None = None) -> RunOutcome:
-    """Continue a run from its newest valid checkpoint (to ``generations`` if given)."""
+    """Continue a run from its newest valid checkpoint (to ``generations`` if given).
+
+    A checkpoint is valid when it reads, its random states and programs load, and its
+    programs re-score to the fitness it records (:mod:`gpvac.evolve._verify`); an invalid one
+    is skipped with a warning for the next older. Only one process at a time works on a run
+    folder (:mod:`gpvac.evolve._lock`)."""
     run_dir = Path(run_dir)
-    ck = latest_checkpoint(run_dir)
+    if not run_dir.is_dir():
+        raise CheckpointError(f"{run_dir}: no such run folder")
+    with run_lock(run_dir):
+        ck, config, problem, evolver = _valid_checkpoint(run_dir, generations, workers)
+        note = [f"resume --generations {generations}"] if generations is not None else []
+        _record_run_files(run_dir, problem)
+        if note:
+            write_config(run_dir, config, "; ".join(note))
+        _echo(quiet)(f"resuming {run_dir} after generation {ck.state.generation} ({ck.path.name})")
+        return _drive(evolver, config, problem, run_dir, quiet, progress_bar)
+
+
+def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | None):
     config = _checkpoint_config(ck, run_dir)
-    note = []
     if generations is not None:
         if generations < ck.state.generation:
             raise ConfigError(f"--generations {generations}: the run already reached generation "
                               f"{ck.state.generation}")
         config = config.replace("run", generations=generations)
-        note.append(f"resume --generations {generations}")
     if workers is not None:
         config = config.replace("parallel", workers=workers)
     problem = Problem(config)
     if problem.spec.digest != ck.problem_digest:
         raise CheckpointError(f"cannot resume {run_dir}: its rooms are not the ones the checkpoint was "
                               f"evolved on (a room file or the room generator changed)")
-    if note:
-        write_config(run_dir, config, "; ".join(note))
-    evolver = Evolver(config, ck.state)
-    _echo(quiet)(f"resuming {run_dir} after generation {ck.state.generation} ({ck.path.name})")
-    return _drive(evolver, config, problem, run_dir, quiet, progress_bar)
+    return config, problem
+
+
+def _valid_checkpoint(run_dir: Path, generations: int | None, workers: int | None):
+    """(checkpoint, config, problem, evolver) of the newest checkpoint that proves valid."""
+    paths = list_checkpoints(run_dir)
+    if not paths:
+        raise CheckpointError(f"{run_dir}: no checkpoint-*.json here; is it a run folder "
+                              f"(checkpoints/<run name>)?")
+    problems = []
+    for path in paths:
+        try:
+            ck = read_checkpoint(path)
+        except CheckpointError as err:
+            if "format version" in str(err):
+                raise
+            warnings.warn(f"skipping {err}", RuntimeWarning, stacklevel=3)
+            problems.append(str(err))
+            continue
+        config, problem = _resume_config(ck, run_dir, generations, workers)  # folder-wide: no fallback
+        try:
+            _verify.check_shape(ck, config)
+            evolver = Evolver(config, ck.state)
+            par = config.parallel
+            with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
+                _verify.check_fitness(ck, evolver, pool, config)
+        except CheckpointError as err:
+            message = str(err) if str(path) in str(err) else f"{path}: {err}"
+            warnings.warn(f"skipping {message}; trying an older checkpoint", RuntimeWarning, stacklevel=3)
+            problems.append(message)
+            continue
+        return ck, config, problem, evolver
+    raise CheckpointError(f"{run_dir}: no valid checkpoint: " + "; ".join(problems))
 
 
 def _save(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Problem) -> Path:

@@ -36,7 +36,11 @@ class Deployment:
 def default_log_path(what: str) -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in Path(what).stem)
-    return Path(f"deploy-{safe}-{stamp}.jsonl")
+    path, k = Path(f"deploy-{safe}-{stamp}.jsonl"), 1
+    while path.exists():  # two deploys in one second: never the other's log
+        k += 1
+        path = Path(f"deploy-{safe}-{stamp}-{k}.jsonl")
+    return path
 
 
 def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minutes: float = 20.0,

@@ -8,6 +8,8 @@ heading (the chosen ``start`` outlined in black). ASCII pictures: :func:`ascii_p
 
 from __future__ import annotations
 
+import errno
+import os
 from pathlib import Path
 
 import numpy as np
@@ -94,8 +96,13 @@ def render_room_png(room: Room, path: str | Path, *, cleaned=None, route=None,
     ``route`` an int (n, 2) array of (row, col) cells. Returns the path written."""
     path = Path(path)
     img = room_image(room, cleaned=cleaned, route=route, start=start, scale=scale)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
-        img.save(path, format="PNG")
+        img.save(tmp, format="PNG")
+        os.replace(tmp, path)
     except OSError as err:
+        tmp.unlink(missing_ok=True)
+        if err.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise
         raise GpvacError(f"{path}: cannot write the PNG: {err}") from err
     return path

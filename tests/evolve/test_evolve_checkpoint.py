@@ -121,8 +121,9 @@ def test_program_text_in_a_checkpoint_is_parsed_never_run(tmp_path):
     run = tmp_path / "run"
     evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)
     _edit_newest(run, lambda d: d["population"].__setitem__(0, ["__import__('os').system('touch pwned')", 0.5]))
-    with pytest.raises(CheckpointError, match="do not parse"):
-        resume(run, generations=3, quiet=True)
+    # the bad checkpoint is skipped for the older valid one (generation 0)
+    with pytest.warns(RuntimeWarning, match="do not parse"):
+        assert resume(run, generations=3, quiet=True).generation == 3
     assert not (tmp_path / "pwned").exists()
 
 

@@ -48,6 +48,7 @@ def _write_atomic(path: Path, data: bytes) -> None:
         tmp.write_bytes(data)
         os.replace(tmp, path)
     except OSError as err:
+        tmp.unlink(missing_ok=True)
         raise SimError(f"{path}: cannot write the trace: {err.strerror or err}; check the folder "
                        f"exists and is writable") from err
 
@@ -84,9 +85,11 @@ def render(world, scale: int | None = None):
 
 
 def save_trace(world, path_json, path_png=None) -> None:
-    path_json = Path(path_json)
-    text = json.dumps(trace_dict(world), indent=None, separators=(",", ":"))
-    _write_atomic(path_json, text.encode("utf-8"))
+    """Write the trace JSON to ``path_json`` (None: none) and the picture to ``path_png``."""
+    if path_json is not None:
+        path_json = Path(path_json)
+        text = json.dumps(trace_dict(world), indent=None, separators=(",", ":"))
+        _write_atomic(path_json, text.encode("utf-8"))
     if path_png is not None:
         path_png = Path(path_png)
         img = render(world)
@@ -95,4 +98,5 @@ def save_trace(world, path_json, path_png=None) -> None:
             img.save(tmp, format="PNG")
             os.replace(tmp, path_png)
         except OSError as err:
+            tmp.unlink(missing_ok=True)
             raise SimError(f"{path_png}: cannot write the picture: {err.strerror or err}") from err

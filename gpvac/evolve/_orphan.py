@@ -1,0 +1,36 @@
+"""Evaluation workers exit when the run that started them dies.
+
+loky's workers wait on their call queue and notice a parent that died by ``kill -9`` only
+after a long timeout. ``watch_parent()`` (called in each worker with its first chunk) starts
+one daemon thread that checks ``os.getppid()`` twice a second and ends the worker at once
+when the parent is gone (the worker has then been re-parented).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+#: Seconds between two looks at the parent.
+POLL_S = 0.5
+_started = {"pid": None}
+
+
+def _watch(parent: int) -> None:
+    while True:
+        time.sleep(POLL_S)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def watch_parent() -> None:
+    """Start the watcher in this process (once per process; a no-op in the main process)."""
+    pid = os.getpid()
+    if _started["pid"] == pid:
+        return
+    _started["pid"] = pid
+    parent = os.getppid()
+    if parent <= 1:
+        return
+    threading.Thread(target=_watch, args=(parent,), name="gpvac-parent-watch", daemon=True).start()
