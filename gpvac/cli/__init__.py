@@ -68,7 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as stop:  # --help, --version, a bad argument: a return code for callers
+        return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 2)
     if not hasattr(args, "func"):
         parser.print_help()
         return 2

@@ -56,15 +56,15 @@ def register(sub) -> None:
                    help="a compare config (.toml), or strategies: north-south, concentric-squares, "
                         "random-bounce, program files, best.json (default: the three strategies)")
     p.add_argument("--rooms", type=_csv_list, metavar="R1,R2", help="comma-separated rooms")
-    p.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), metavar="N", help="simulated minutes per run (default 20)")
-    p.add_argument("--seeds", type=A.integer(1, 10_000, "a number of seeds"), metavar="S", help="seeds per strategy and room (default 3)")
-    p.add_argument("--first-seed", type=A.seed(), metavar="S0", help="first seed (default 0)")
-    p.add_argument("--start", type=A.start(), metavar="K", help="start pose in every room (default 0)")
-    p.add_argument("--marks", type=lambda t: [A.number(0, 100_000, what="minutes")(x) for x in _csv_list(t)], metavar="M1,M2",
+    p.add_argument("--minutes", type=float, metavar="N", help="simulated minutes per run (default 20)")
+    p.add_argument("--seeds", type=int, metavar="S", help="seeds per strategy and room (default 3)")
+    p.add_argument("--first-seed", type=int, metavar="S0", help="first seed (default 0)")
+    p.add_argument("--start", type=int, metavar="K", help="start pose in every room (default 0)")
+    p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
-    p.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="processes (default 2)")
+    p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
     p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
-    p.add_argument("--budget", type=A.number(0, 1000, lo_open=True, what="a multiple of the reachable cells"), metavar="F", help="--grid: action budget x reachable cells (2.5)")
+    p.add_argument("--budget", type=float, metavar="F", help="--grid: action budget x reachable cells (2.5)")
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
     p.add_argument("--markdown", metavar="FILE", type=A.output_file, help="write the table as Markdown")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")

@@ -128,10 +128,10 @@ def _simulate(args) -> int:
 
 # ---------------------------------------------------------------------- deploy
 class _Progress:
-    def __init__(self, quiet: bool, stream=sys.stderr):
+    def __init__(self, quiet: bool, stream=None):
         self.quiet = quiet
-        self.stream = stream
-        self.tty = stream.isatty()
+        self.stream = stream if stream is not None else sys.stderr  # the one in use now
+        self.tty = self.stream.isatty()
         self._next = 0.0
 
     def show(self, state, distance: float, coverage, final: bool = False) -> None:

@@ -92,7 +92,7 @@ def check_resolution(value, where: str) -> float:
     ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
           and lo <= value <= hi)
     if not ok:
-        raise RoomError(f"{where}: resolution must be a number of metres per pixel from {lo:g} to {hi:g} "
+        raise RoomError(f"{where}: 'resolution' must be positive metres per pixel, from {lo:g} to {hi:g} "
                         f"(ROS maps are usually 0.05), got {value!r}")
     return float(value)
 
@@ -131,7 +131,7 @@ def _yaml_free_pixels(path: Path) -> tuple[np.ndarray, dict]:
     res = _number(meta, "resolution", path)
     occ = _number(meta, "occupied_thresh", path)
     free_t = _number(meta, "free_thresh", path)
-    check_resolution(res, f"{path}: key 'resolution'")
+    check_resolution(res, f"{path}: key")
     if not (0 <= free_t <= occ <= 1):
         raise RoomError(f"{path}: keys 'free_thresh' ({free_t}) and 'occupied_thresh' ({occ}) must "
                         f"satisfy 0 <= free_thresh <= occupied_thresh <= 1")

@@ -98,8 +98,9 @@ class Room:
         """Start pose ``k``; RoomError naming ``option`` and the valid numbers otherwise."""
         n = len(self.starts)
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < n:
-            raise RoomError(f"{option} {k}: room {self.name!r} has {n} start pose{'s' if n > 1 else ''}, "
-                            f"numbered 0..{n - 1} (`gpvac rooms show {self.name}` draws them)")
+            raise RoomError(f"{option} {k}: start {k} does not exist; room {self.name!r} has {n} start "
+                            f"pose{'s' if n > 1 else ''}, numbered 0..{n - 1} (`gpvac rooms show {self.name}` "
+                            f"draws them)")
         return self.starts[int(k)]
 
     def reachable_mask(self, start: int = 0) -> np.ndarray:
