@@ -18,9 +18,12 @@ from __future__ import annotations
 import random
 from typing import Sequence
 
+import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
+from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, batch_from_codes, code_table,
+                                     program_texts, tree_height)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -70,11 +73,39 @@ def _fast_height(self) -> int:
     return best
 
 
+#: id(DEAP node object, or an ephemeral constant's class) -> the DeapSet it belongs to.
+_OWNER: dict[int, "DeapSet"] = {}
+
+
+def tree_facts(tree) -> tuple:
+    """(snapshot, opcodes, height, constant values or None) of a tree as it is now.
+
+    Kept on the tree and reused while its nodes are the same objects as in the snapshot (one
+    C-level list comparison): an elite, a reproduced or a hall-of-fame tree is encoded once,
+    and so is a child whose height the static limit asked for. A variation that changes the
+    tree changes its node list, and the next call encodes it afresh. Clones share the facts.
+    """
+    facts = tree.__dict__.get("_facts")
+    if facts is not None and facts[0] == tree:
+        return facts
+    root = tree[0]
+    ds = _OWNER.get(id(root)) or _OWNER[id(type(root))]
+    codes, consts = ds.codes_of(tree)
+    facts = tree.__dict__["_facts"] = (list(tree), codes, int(tree_height(codes, ds.table.arities)), consts)
+    return facts
+
+
+def _cached_height(self) -> int:
+    """``PrimitiveTree.height``, from the tree's cached encoding (staticLimit asks it of every
+    child of every variation; the encoding it leaves is the one evaluation uses)."""
+    return tree_facts(self)[2]
+
+
 if not hasattr(creator, FITNESS_CLASS):
     creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
 if not hasattr(creator, INDIVIDUAL_CLASS):
     creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS),
-                   __deepcopy__=_copy_individual, height=property(_fast_height))
+                   __deepcopy__=_copy_individual, height=property(_cached_height))
 
 Individual = getattr(creator, INDIVIDUAL_CLASS)
 
@@ -121,6 +152,17 @@ class DeapSet:
             c = pset.constant
             self.deap.addEphemeralConstant(c.name, _ConstantDrawer(c.dims, c.low, c.high))
             self.constant_class = self.deap.mapping[c.name]
+        # opcodes by DEAP node object, for encoding a tree with one C-level pass
+        self.table = code_table(pset)
+        self._code_of = {id(self.deap.mapping[p.name]): p.opcode for p in pset.primitives}
+        self._const_code = pset.constant.opcode if pset.constant is not None else -1
+        ordered = sorted(self._code_of)  # node ids, sorted, and their opcodes: a vector lookup
+        self._id_keys = np.array(ordered, dtype=np.int64)
+        self._id_codes = np.array([self._code_of[k] for k in ordered], dtype=np.int16)
+        for key in self._code_of:
+            _OWNER[key] = self
+        if self.constant_class is not None:
+            _OWNER[id(self.constant_class)] = self
         # one shared gpvac Node per DEAP node object (constants are built per node)
         self._nodes = {id(self.deap.mapping[p.name]): Node(p.name, p.arity) for p in pset.primitives}
         # id(DEAP node) -> (Node, its text up to the first argument, arity)
@@ -130,6 +172,45 @@ class DeapSet:
     def _constant(self, value) -> tuple[Node, str, int]:
         entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)), 0)
         return entry
+
+    def codes_of(self, tree) -> tuple[np.ndarray, np.ndarray | None]:
+        """A tree's opcodes (int16) by table lookup, and its constants' values (sets with one)."""
+        ids = np.fromiter(map(id, tree), np.int64, len(tree))  # the only per-node step, in C
+        pos = self._id_keys.searchsorted(ids)
+        if self._const_code < 0:
+            return self._id_codes[pos], None
+        pos = np.minimum(pos, len(self._id_keys) - 1)
+        codes = self._id_codes[pos]
+        where = np.flatnonzero(self._id_keys[pos] != ids)  # not a primitive: a constant
+        codes[where] = self._const_code
+        if not len(where):
+            return codes, None
+        rows = np.zeros((len(tree), self.pset.constant.dims), dtype=np.int16)
+        for i in where.tolist():
+            rows[i] = tree[i].value
+        return codes, rows
+
+    def encode(self, trees) -> EncodedBatch:
+        """The trees' :class:`EncodedBatch`, from their cached encodings."""
+        facts = [tree_facts(t) for t in trees]
+        return batch_from_codes(self.pset, [f[1] for f in facts],
+                                [f[3] for f in facts] if self._const_code >= 0 else None)
+
+    def describe_batch(self, trees) -> None:
+        """Set ``text`` (= ``str(tree)``) and ``tree_height`` on every tree: one numba pass
+        writes all the texts, heights come with the encodings."""
+        if not trees:
+            return
+        facts = [tree_facts(t) for t in trees]
+        batch = batch_from_codes(self.pset, [f[1] for f in facts],
+                                 [f[3] for f in facts] if self._const_code >= 0 else None)
+        for tree, f, text in zip(trees, facts, program_texts(batch, self.pset)):
+            tree.text = text
+            tree.tree_height = f[2]
+
+    def program_batch(self, trees) -> ProgramBatch:
+        """The trees as a :class:`ProgramBatch` (their encoding, Programs built when read)."""
+        return ProgramBatch(self.pset, self.encode(trees) if len(trees) else None)
 
     def to_program(self, tree) -> Program:
         nodes = self._nodes

@@ -88,7 +88,7 @@ class RunState:
 @dataclass
 class _Pending:
     population: list
-    programs: list[Program]
+    programs: Sequence[Program]
     texts: list[str]
     invalid: list
     python_random: tuple
@@ -192,12 +192,13 @@ class Evolver:
                                       cfg.variation.mutation_probability)
         return elites + offspring
 
-    def ask(self) -> list[Program]:
-        """The distinct programs of the next generation that need a fitness."""
+    def ask(self) -> Sequence[Program]:
+        """The distinct programs of the next generation that need a fitness: a read-only
+        sequence (a :class:`~gpvac.primitives.encode.ProgramBatch`) that carries their encoding."""
         if self.done:
             raise RuntimeError(f"the run is finished (generation {self._generation})")
         if self._pending is not None:
-            return list(self._pending.programs)
+            return self._pending.programs
         started = time.perf_counter()
         outside = random.getstate()
         random.setstate(self._python_random)
@@ -211,20 +212,24 @@ class Evolver:
         eval_seed = int(gen.integers(0, 2**32))
         everything = self.config.fitness.sensor_noise > 0
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
-        programs, texts, seen = [], [], set()
-        describe = self.deap_set.describe
+        ds = self.deap_set
+        fresh = [ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
+        if hasattr(ds, "describe_batch"):  # texts, heights and encodings in batch passes
+            ds.describe_batch(fresh)
+        else:
+            for ind in fresh:
+                _, ind.text, ind.tree_height = ds.describe(ind)
+        chosen, texts, seen = [], [], set()
         for ind in invalid:
-            if ind.fitness.valid and hasattr(ind, "text"):
-                prog = None
-            else:
-                prog, ind.text, ind.tree_height = describe(ind)
             if ind.text not in seen:
                 seen.add(ind.text)
                 texts.append(ind.text)
-                programs.append(prog if prog is not None else self.deap_set.to_program(ind))
+                chosen.append(ind)
+        # a ProgramBatch carries its encoding to the evaluator
+        programs = ds.program_batch(chosen) if hasattr(ds, "program_batch") else [ds.to_program(i) for i in chosen]
         self._pending = _Pending(population, programs, texts, invalid, python_after,
                                  gen.bit_generator.state, eval_seed, started)
-        return list(programs)
+        return programs
 
     def tell(self, fitnesses: Sequence[float]) -> dict:
         """Finish the pending generation with one fitness per asked program; its logbook row."""

@@ -4,17 +4,34 @@ A batch of programs becomes one ``codes`` array (opcodes in prefix order, all pr
 to back), ``offsets`` (program k is ``codes[offsets[k]:offsets[k+1]]``), ``ends`` (for every
 node, the absolute index one past the end of its subtree) and ``consts`` (the constant vector
 of each node, zeros elsewhere).
+
+Strategy (encoding must cost next to nothing beside a millisecond kernel):
+- A node becomes its opcode by one table lookup, done for a whole batch at once by
+  ``np.fromiter`` over C-level ``map`` calls: no Python code runs per node. Only the nodes of
+  an ephemeral constant (the lawnmower's ``vec``) are visited in Python, for their values.
+- The DEAP side (``gpvac.evolve._deap``) keeps each individual's opcode array while its tree
+  is unchanged; :func:`batch_from_codes` joins such arrays with one ``np.concatenate``.
+- Everything per node that is not a lookup (subtree ends, heights, the program text) is one
+  numba pass over the whole batch.
+- :class:`ProgramBatch` is a sequence of Programs that carries its encoding: the Programs
+  themselves are built only when someone reads them, and ``encode_programs`` returns the
+  carried batch as it is.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
+from operator import attrgetter
 from typing import Sequence
 
 import numpy as np
 from numba import njit
 
-from gpvac.primitives.text import Program
+from gpvac.primitives.text import Node, Program
+
+_NAME = attrgetter("name")
+_NODES = attrgetter("nodes")
 
 
 @dataclass(frozen=True)
@@ -27,6 +44,17 @@ class EncodedBatch:
     @property
     def n_programs(self) -> int:
         return len(self.offsets) - 1
+
+    @property
+    def sizes(self) -> np.ndarray:
+        """Nodes per program (int64)."""
+        return np.diff(self.offsets)
+
+    def take(self, start: int, stop: int) -> "EncodedBatch":
+        """Programs ``start..stop-1`` as a batch of their own (contiguous slices, shifted ends)."""
+        a, b = int(self.offsets[start]), int(self.offsets[stop])
+        return EncodedBatch(self.codes[a:b], self.ends[a:b] - np.int32(a),
+                            self.offsets[start:stop + 1] - a, self.consts[a:b])
 
 
 @njit(cache=True)
@@ -51,44 +79,258 @@ def subtree_ends(codes, arities, offsets):
     return ends
 
 
-def _tables(pset):
-    size = max([p.opcode for p in pset.primitives] + ([pset.constant.opcode] if pset.constant else [])) + 1
-    arities = np.zeros(size, dtype=np.int16)
-    lookup = {}
-    for p in pset.primitives:
-        arities[p.opcode] = p.arity
-        lookup[p.name] = p.opcode
-    if pset.constant is not None:
-        lookup[pset.constant.name] = pset.constant.opcode
-    return arities, lookup
+@njit(cache=True, nogil=True)
+def tree_height(codes, arities):
+    """Depth of the deepest node of one prefix program (the root is depth 0, as in DEAP)."""
+    n = codes.shape[0]
+    left = np.empty(n + 1, dtype=np.int32)  # per open call: arguments still to finish
+    sp = 0
+    best = 0
+    for i in range(n):
+        if sp > best:
+            best = sp
+        a = arities[codes[i]]
+        if a > 0:
+            left[sp] = a
+            sp += 1
+        else:
+            while sp > 0:
+                left[sp - 1] -= 1
+                if left[sp - 1] > 0:
+                    break
+                sp -= 1
+    return best
 
 
-_TABLE_CACHE: dict = {}
+@njit(cache=True, nogil=True)
+def batch_heights(codes, arities, offsets):
+    out = np.empty(offsets.shape[0] - 1, dtype=np.int64)
+    for k in range(out.shape[0]):
+        out[k] = tree_height(codes[offsets[k]:offsets[k + 1]], arities)
+    return out
+
+
+@njit(cache=True)
+def _write_int(buf, pos, v):
+    if v < 0:
+        buf[pos] = 45  # '-'
+        pos += 1
+        v = -v
+    digits = 1
+    t = v
+    while t >= 10:
+        t //= 10
+        digits += 1
+    for d in range(digits - 1, -1, -1):
+        buf[pos + d] = 48 + v % 10
+        v //= 10
+    return pos + digits
+
+
+@njit(cache=True)
+def _format_batch(codes, consts, offsets, arities, names, name_starts, const_code, const_dims):
+    """All programs' texts (DEAP's ``str(tree)``) in one ASCII buffer, and where each starts."""
+    n = codes.shape[0]
+    # a node writes its name, at most ", " before it and "(" or ")"s after: bound the buffer
+    longest = 0
+    for c in range(name_starts.shape[0] - 1):
+        longest = max(longest, name_starts[c + 1] - name_starts[c])
+    buf = np.empty(n * (longest + 4 + const_dims * 8) + 1, dtype=np.uint8)
+    starts = np.empty(offsets.shape[0], dtype=np.int64)
+    left = np.empty(n + 1, dtype=np.int32)
+    pos = 0
+    for k in range(offsets.shape[0] - 1):
+        starts[k] = pos
+        sp = 0
+        for i in range(offsets[k], offsets[k + 1]):
+            c = codes[i]
+            for j in range(name_starts[c], name_starts[c + 1]):
+                buf[pos] = names[j]
+                pos += 1
+            if c == const_code:
+                buf[pos] = 40  # '('
+                pos += 1
+                for d in range(const_dims):
+                    if d:
+                        buf[pos] = 44  # ','
+                        pos += 1
+                    pos = _write_int(buf, pos, consts[i, d])
+                buf[pos] = 41  # ')'
+                pos += 1
+            a = arities[c]
+            if a > 0:
+                buf[pos] = 40
+                pos += 1
+                left[sp] = a
+                sp += 1
+                continue
+            while sp > 0:  # a leaf finishes an argument, maybe a whole call, and so on up
+                left[sp - 1] -= 1
+                if left[sp - 1] > 0:
+                    buf[pos] = 44
+                    buf[pos + 1] = 32
+                    pos += 2
+                    break
+                buf[pos] = 41
+                pos += 1
+                sp -= 1
+    starts[offsets.shape[0] - 1] = pos
+    return buf[:pos], starts
+
+
+class CodeTable:
+    """A primitive set's lookup tables: opcode by name, arity and shared Node by opcode."""
+
+    def __init__(self, pset):
+        const = pset.constant
+        size = max([p.opcode for p in pset.primitives] + ([const.opcode] if const else [])) + 1
+        self.pset = pset
+        self.arities = np.zeros(size, dtype=np.int16)
+        self.lookup: dict[str, int] = {}
+        self.nodes: list[Node | None] = [None] * size  # opcode -> the one shared Node
+        for p in pset.primitives:
+            self.arities[p.opcode] = p.arity
+            self.lookup[p.name] = p.opcode
+            self.nodes[p.opcode] = Node(p.name, p.arity)
+        self.const_code = const.opcode if const is not None else -1
+        self.const_dims = const.dims if const is not None else 0
+        if const is not None:
+            self.lookup[const.name] = const.opcode
+        names = [b""] * size
+        for name, code in self.lookup.items():
+            names[code] = name.encode("ascii")
+        self.names = np.frombuffer(b"".join(names) or b"\0", dtype=np.uint8)
+        self.name_starts = np.zeros(size + 1, dtype=np.int64)
+        self.name_starts[1:] = np.cumsum([len(x) for x in names])
+        self._consts: dict[tuple, Node] = {}
+
+    def node(self, code: int, value=None) -> Node:
+        if code != self.const_code:
+            return self.nodes[code]
+        found = self._consts.get(value)
+        if found is None:
+            found = self._consts[value] = Node(self.pset.constant.name, 0, value)
+        return found
+
+
+_TABLES: dict[str, CodeTable] = {}
+
+
+def code_table(pset) -> CodeTable:
+    """The (cached) :class:`CodeTable` of ``pset``."""
+    found = _TABLES.get(pset.id)
+    if found is None:
+        found = _TABLES[pset.id] = CodeTable(pset)
+    return found
+
+
+def _tables(pset):  # the former private API: (arities, name -> opcode)
+    t = code_table(pset)
+    return t.arities, t.lookup
+
+
+def _offsets(lengths) -> np.ndarray:
+    offsets = np.zeros(len(lengths) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=offsets[1:])
+    return offsets
+
+
+def batch_from_codes(pset, code_arrays: Sequence[np.ndarray],
+                     const_rows: Sequence[np.ndarray | None] | None = None) -> EncodedBatch:
+    """An :class:`EncodedBatch` from per-program opcode arrays (int16), with, for sets with a
+    constant, each program's (n_nodes, dims) constant values or None where it has none."""
+    if not len(code_arrays):
+        raise ValueError("a batch needs at least one program")
+    table = code_table(pset)
+    offsets = _offsets(np.fromiter(map(len, code_arrays), np.int64, len(code_arrays)))
+    codes = np.concatenate(code_arrays) if len(code_arrays) > 1 else np.asarray(code_arrays[0])
+    codes = codes.astype(np.int16, copy=False)
+    consts = np.zeros((len(codes), 2), dtype=np.int16)
+    if const_rows is not None:
+        for k, rows in enumerate(const_rows):
+            if rows is not None:
+                consts[offsets[k]:offsets[k + 1], :rows.shape[1]] = rows
+    return EncodedBatch(codes, subtree_ends(codes, table.arities, offsets), offsets, consts)
 
 
 def encode_programs(programs: Sequence[Program]) -> EncodedBatch:
     """Encode programs of one primitive set into an :class:`EncodedBatch`."""
+    carried = getattr(programs, "encoded", None)
+    if carried is not None:  # a ProgramBatch knows its encoding
+        return carried
     if not programs:
         raise ValueError("encode_programs needs at least one program")
     pset = programs[0].pset
-    if pset.id not in _TABLE_CACHE:
-        _TABLE_CACHE[pset.id] = _tables(pset)
-    arities, lookup = _TABLE_CACHE[pset.id]
-    offsets = np.zeros(len(programs) + 1, dtype=np.int64)
-    flat: list[int] = []
-    const_rows: list[tuple[int, tuple]] = []
     for k, prog in enumerate(programs):
         if prog.pset.id != pset.id:
             raise ValueError(f"program {k} is for {prog.pset.id}, the batch is {pset.id}")
-        base = len(flat)
-        for j, node in enumerate(prog.nodes):
-            flat.append(lookup[node.name])
-            if node.value is not None:
-                const_rows.append((base + j, node.value))
-        offsets[k + 1] = len(flat)
-    codes = np.asarray(flat, dtype=np.int16)
-    consts = np.zeros((len(flat), 2), dtype=np.int16)
-    for idx, value in const_rows:
-        consts[idx, : len(value)] = value
-    ends = subtree_ends(codes, arities, offsets)
+    table = code_table(pset)
+    offsets = _offsets(np.fromiter(map(len, programs), np.int64, len(programs)))
+    total = int(offsets[-1])
+    nodes = chain.from_iterable(map(_NODES, programs))
+    codes = np.fromiter(map(table.lookup.__getitem__, map(_NAME, nodes)), np.int16, total)
+    consts = np.zeros((total, 2), dtype=np.int16)
+    if table.const_code >= 0:
+        where = np.flatnonzero(codes == table.const_code)
+        if len(where):
+            flat = list(chain.from_iterable(map(_NODES, programs)))
+            for i in where.tolist():
+                value = flat[i].value
+                consts[i, :len(value)] = value
+    ends = subtree_ends(codes, table.arities, offsets)
     return EncodedBatch(codes, ends, offsets, consts)
+
+
+def program_heights(batch: EncodedBatch, pset) -> np.ndarray:
+    """Height of every program of ``batch`` (int64)."""
+    return batch_heights(batch.codes, code_table(pset).arities, batch.offsets)
+
+
+def program_texts(batch: EncodedBatch, pset) -> list[str]:
+    """The canonical text (:func:`~gpvac.primitives.format_program`) of every program."""
+    t = code_table(pset)
+    buf, starts = _format_batch(batch.codes, batch.consts, batch.offsets, t.arities, t.names,
+                                t.name_starts, t.const_code, t.const_dims)
+    text = buf.tobytes().decode("ascii")
+    bounds = starts.tolist()
+    return [text[a:b] for a, b in zip(bounds, bounds[1:])]
+
+
+def decode_program(batch: EncodedBatch, k: int, pset) -> Program:
+    """Program ``k`` of ``batch`` (shared Node objects; constants read from ``consts``)."""
+    t = code_table(pset)
+    a, b = int(batch.offsets[k]), int(batch.offsets[k + 1])
+    codes = batch.codes[a:b].tolist()
+    if t.const_code < 0:
+        return Program(pset, tuple(map(t.nodes.__getitem__, codes)))
+    dims = t.const_dims
+    rows = batch.consts[a:b, :dims].tolist()
+    return Program(pset, tuple(t.node(c, tuple(r) if c == t.const_code else None) for c, r in zip(codes, rows)))
+
+
+class ProgramBatch(Sequence):
+    """A read-only sequence of Programs that carries their :class:`EncodedBatch`.
+
+    A Program is built the first time it is read; encoding the batch costs nothing."""
+
+    def __init__(self, pset, encoded: EncodedBatch | None):
+        self.pset, self.encoded = pset, encoded  # None: no programs
+        self._built: list[Program | None] = [None] * (encoded.n_programs if encoded is not None else 0)
+
+    def __len__(self) -> int:
+        return len(self._built)
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        prog = self._built[k]
+        if prog is None:
+            prog = self._built[k] = decode_program(self.encoded, range(len(self))[k], self.pset)
+        return prog
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Sequence) and len(self) == len(other) and all(
+            a == b for a, b in zip(self, other))
+
+    def __repr__(self) -> str:
+        return f"ProgramBatch({len(self)} programs of {self.pset.id})"

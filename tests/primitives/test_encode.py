@@ -1,0 +1,91 @@
+"""Encoding: from DEAP trees by table lookup and from Programs give the same arrays; texts,
+heights and the per-tree cache agree with DEAP; chunks split by cost, not count."""
+
+import random
+
+import numpy as np
+import pytest
+from deap import gp
+
+from gpvac.evolve._deap import Individual, deap_set, tree_facts
+from gpvac.evolve.parallel import balanced_chunks
+from gpvac.primitives import LAWNMOWER, VACUUM, format_program, parse_program
+from gpvac.primitives.encode import (ProgramBatch, encode_programs, program_heights,
+                                     program_texts)
+from gpvac.primitives.random_programs import random_program
+from gpvac.sim.room import flood_fill, flood_fill_py
+
+
+def deap_trees(pset, n, seed):
+    ds = deap_set(pset)
+    random.seed(seed)
+    return ds, [Individual(gp.genHalfAndHalf(ds.deap, 1, 7)) for _ in range(n)]
+
+
+@pytest.mark.parametrize("pset", [VACUUM, LAWNMOWER], ids=lambda p: p.id)
+def test_trees_encode_like_their_programs_with_deaps_text_and_height(pset):
+    ds, trees = deap_trees(pset, 300, 3)
+    from_trees = ds.encode(trees)
+    programs = [parse_program(str(t), pset) for t in trees]
+    from_programs = encode_programs(programs)
+    for field in ("codes", "ends", "offsets", "consts"):
+        assert np.array_equal(getattr(from_trees, field), getattr(from_programs, field)), field
+    assert program_texts(from_trees, pset) == [str(t) for t in trees]
+    deap_heights = [gp.PrimitiveTree.height.fget(t) for t in trees]
+    assert program_heights(from_trees, pset).tolist() == deap_heights
+    assert [t.height for t in trees] == deap_heights
+    batch = ds.program_batch(trees)
+    assert isinstance(batch, ProgramBatch) and encode_programs(batch) is batch.encoded
+    assert list(batch) == programs and batch[2:5] == programs[2:5]
+    assert [format_program(p) for p in batch] == [str(t) for t in trees]
+
+
+def test_program_texts_round_trip_random_programs():
+    rng = np.random.default_rng(9)
+    for pset in (VACUUM, LAWNMOWER):
+        programs = [random_program(pset, rng, max_height=8) for _ in range(200)]
+        assert program_texts(encode_programs(programs), pset) == [format_program(p) for p in programs]
+
+
+def test_a_trees_cached_encoding_follows_every_change_of_the_tree():
+    ds, trees = deap_trees(VACUUM, 60, 11)
+    random.seed(4)
+    for tree in trees:
+        before = tree_facts(tree)
+        clone = tree.__deepcopy__()
+        assert tree_facts(clone) is before  # a clone shares the encoding while unchanged
+        op = random.choice([gp.mutShrink, lambda t: gp.mutNodeReplacement(t, ds.deap),
+                            lambda t: gp.mutUniform(t, lambda pset, type_: gp.genFull(pset, 0, 2), ds.deap)])
+        op(clone)
+        after = tree_facts(clone)
+        assert np.array_equal(after[1], encode_programs([parse_program(str(clone), VACUUM)]).codes)
+        assert clone.height == gp.PrimitiveTree.height.fget(clone)
+        assert tree_facts(tree) is before  # the original kept its own
+    a, b = trees[0].__deepcopy__(), trees[1].__deepcopy__()
+    gp.cxOnePoint(a, b)
+    for t in (a, b):
+        assert program_texts(ds.encode([t]), VACUUM) == [str(t)]
+
+
+def test_chunks_are_contiguous_cover_everything_and_balance_cost():
+    rng = np.random.default_rng(2)
+    sizes = np.concatenate([rng.integers(1, 10, 300), rng.integers(200, 300, 100)])  # big ones last
+    for n in (1, 2, 3, 5):
+        chunks = balanced_chunks(sizes, n)
+        assert chunks[0][0] == 0 and chunks[-1][1] == len(sizes) and len(chunks) == n
+        assert all(a < b and b == c for (a, b), (c, _) in zip(chunks, chunks[1:]))
+        costs = [int(sizes[a:b].sum()) for a, b in chunks]
+        assert max(costs) - min(costs) <= 2 * sizes.max()
+    # by count, the first half would hold a sixth of the cost
+    (a, b), _ = balanced_chunks(sizes, 2)
+    assert b > 300 and abs(int(sizes[:b].sum()) - int(sizes[b:].sum())) < 300
+    assert balanced_chunks(np.ones(1), 4) == [(0, 1)]
+
+
+def test_flood_fill_is_its_python_twin():
+    rng = np.random.default_rng(1)
+    for k in range(200):
+        grid = rng.random((int(rng.integers(1, 30)), int(rng.integers(1, 30)))) < rng.random()
+        grid = grid.astype(np.uint8) if k % 2 else grid
+        r, c = int(rng.integers(0, grid.shape[0])), int(rng.integers(0, grid.shape[1]))
+        assert np.array_equal(flood_fill(grid, r, c), flood_fill_py(grid, r, c))
