@@ -1,9 +1,14 @@
 """Evaluation in worker processes: joblib (loky) locally, or a dask.distributed cluster.
 
 Strategy:
-- The population is split into one interleaved chunk per worker (program k goes to chunk
-  k mod n), each chunk encoded once in the parent and sent whole: joblib has a ~10 ms floor
-  per call, so a call must carry a lot of work, never one program.
+- The population is split into one contiguous chunk per worker, balanced by expected cost
+  (program size x the spec's action budget over all cases), not by count; the batch is
+  encoded once in the parent (an evolver's programs arrive encoded) and each chunk is a slice
+  of it, sent whole: joblib has a ~10 ms floor per call, so a call must carry a lot of work,
+  never one program.
+- :func:`start_workers` starts the local workers and loads the numba kernels in them while
+  the parent is still loading rooms and building generation 0; the pool then sends each
+  worker the spec to build its evaluator from, before the first generation is ready.
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
   same array as one in-process call, for any worker count.
 - Local workers are joblib's loky processes, driven through loky's reusable executor
@@ -23,15 +28,46 @@ from typing import Sequence
 import numpy as np
 
 from gpvac.errors import ConfigError, GpvacError
-from gpvac.evolve._worker import evaluate_chunk
+from gpvac.evolve._worker import evaluate_chunk, prepare
 from gpvac.evolve.problem import EvalSpec
 from gpvac.primitives import Program
-from gpvac.primitives.encode import encode_programs
+from gpvac.primitives.encode import EncodedBatch, encode_programs
 
 #: Below this many programs per worker a batch is evaluated in this process.
 MIN_PER_WORKER = 8
 #: Seconds to wait for a dask scheduler before giving up.
 DASK_CONNECT_TIMEOUT = 20
+
+
+def _local_executor(workers: int):
+    # joblib's own entry to loky's reusable executor: the same worker processes that
+    # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
+    # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
+    from joblib.executor import get_memmapping_executor
+
+    return get_memmapping_executor(workers)
+
+
+def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum") -> None:
+    """Start the local worker processes and load ``kind``'s kernels in them, without waiting
+    (nothing to do for one worker or dask). The pool opened later finds them warm."""
+    if backend == "dask" or workers < 2:
+        return
+    executor = _local_executor(int(workers))
+    for _ in range(int(workers)):
+        executor.submit(prepare, None, kind)
+
+
+def balanced_chunks(sizes: np.ndarray, n_chunks: int) -> list[tuple[int, int]]:
+    """Contiguous ``(start, stop)`` ranges of about equal total cost (``sizes``, one per program)."""
+    n = len(sizes)
+    if n_chunks <= 1 or n == 0:
+        return [(0, n)]
+    cum = np.cumsum(np.asarray(sizes, dtype=np.float64))
+    cuts = np.searchsorted(cum, cum[-1] * np.arange(1, n_chunks) / n_chunks, side="left") + 1
+    bounds = [0] + [int(min(max(c, 1), n - 1)) for c in cuts] + [n]
+    bounds = sorted(set(bounds))
+    return list(zip(bounds, bounds[1:]))
 
 
 class EvaluationPool:
@@ -53,12 +89,9 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
-            # joblib's own entry to loky's reusable executor: the same worker processes that
-            # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
-            # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
-            from joblib.executor import get_memmapping_executor
-
-            self._executor = get_memmapping_executor(self.workers)
+            self._executor = _local_executor(self.workers)
+            for _ in range(self.workers):  # each worker builds its evaluator while we breed
+                self._executor.submit(prepare, self.spec, self.spec.kind)
         return self
 
     def __exit__(self, *exc):
@@ -84,11 +117,11 @@ class EvaluationPool:
         self._spec_future = self._client.scatter(self.spec, broadcast=True)
 
     # -- evaluation -----------------------------------------------------------------------
-    def evaluate(self, programs: Sequence[Program], seed: int = 0) -> np.ndarray:
+    def evaluate(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0) -> np.ndarray:
         """Fitness (float64) of each program, in order."""
         return self.submit(programs, seed).result()
 
-    def submit(self, programs: Sequence[Program], seed: int = 0) -> "PendingFitness":
+    def submit(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0) -> "PendingFitness":
         """Start evaluating; the caller may work meanwhile, then call ``.result()``.
 
         Programs are encoded here, in this process; with workers the chunks are on their way
@@ -97,25 +130,29 @@ class EvaluationPool:
         n = len(programs)
         remote = self._client is not None or self._executor is not None
         n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
+        batch = (programs if isinstance(programs, EncodedBatch) else encode_programs(programs)) if n else None
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
-            batch = encode_programs(programs) if n else None
             self.seconds["encode"] += time.perf_counter() - t0
-            return PendingFitness(self, n, 1, local=(batch, int(seed)))
-        batches = [encode_programs(programs[k::n_chunks]) for k in range(n_chunks)]
+            return PendingFitness(self, n, [(0, n)], local=(batch, int(seed)))
+        # expected cost: program size x actions per case, summed over the cases (the same
+        # budget for every program of a spec, so the split follows the sizes)
+        chunks = balanced_chunks(batch.sizes, n_chunks)
+        parts = [batch.take(a, b) for a, b in chunks]
         self.seconds["encode"] += time.perf_counter() - t0
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
-                       for b in batches]
+                       for b in parts]
         else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in batches]
-        return PendingFitness(self, n, n_chunks, futures=futures)
+            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in parts]
+        return PendingFitness(self, n, chunks, futures=futures)
 
 
 class PendingFitness:
     """Fitness on its way from the workers (``result()`` waits and assembles it in order)."""
 
-    def __init__(self, pool: EvaluationPool, n: int, n_chunks: int, futures=None, local=None):
-        self.pool, self.n, self.n_chunks, self.futures, self.local = pool, n, n_chunks, futures, local
+    def __init__(self, pool: EvaluationPool, n: int, chunks: list[tuple[int, int]], futures=None, local=None):
+        self.pool, self.n, self.chunks, self.futures, self.local = pool, n, chunks, futures, local
+        self.n_chunks = len(chunks)
         self.started = time.perf_counter()
 
     def result(self) -> np.ndarray:
@@ -135,7 +172,7 @@ class PendingFitness:
         else:
             results = [f.result() for f in self.futures]
         out = np.empty(self.n, dtype=np.float64)
-        for k, res in enumerate(results):
-            out[k::self.n_chunks] = res
+        for (a, b), res in zip(self.chunks, results):
+            out[a:b] = res
         pool.seconds["evaluate"] += time.perf_counter() - self.started
         return out

@@ -28,7 +28,7 @@ from gpvac.evolve._progress import Progress
 from gpvac.evolve.checkpoint import list_checkpoints, read_checkpoint, save_checkpoint, write_atomic
 from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
 from gpvac.evolve.evolver import Evolver
-from gpvac.evolve.parallel import EvaluationPool
+from gpvac.evolve.parallel import EvaluationPool, start_workers
 from gpvac.evolve.problem import Problem
 from gpvac.primitives import parse_program
 
@@ -124,6 +124,10 @@ def write_config(run_dir: Path, config: EvolveConfig, note: str = "") -> None:
     write_atomic(Path(run_dir) / CONFIG_FILE, config.toml_text(header))
 
 
+def _start_workers(config: EvolveConfig) -> None:
+    start_workers(config.parallel.workers, config.parallel.backend, config.primitive_set.name)
+
+
 def _echo(quiet: bool) -> Callable[[str], None]:
     return (lambda _msg: None) if quiet else (lambda msg: print(msg, flush=True))
 
@@ -132,6 +136,7 @@ def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bo
            quiet: bool = False, overrides: Iterable[str] = (), progress_bar: bool | None = None) -> RunOutcome:
     """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(config)
+    _start_workers(config)  # they start while the rooms load and generation 0 is bred
     problem = Problem(config)  # room errors surface before anything is written
     if run_dir.exists() and not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: exists and is not a folder")
@@ -207,6 +212,7 @@ def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | No
         config = config.replace("run", generations=generations)
     if workers is not None:
         config = config.replace("parallel", workers=workers)
+    _start_workers(config)
     problem = Problem(config)
     if problem.spec.digest != ck.problem_digest:
         raise CheckpointError(f"cannot resume {run_dir}: its rooms are not the ones the checkpoint was "
