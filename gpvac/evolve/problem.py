@@ -151,6 +151,7 @@ class Problem:
         self.kind = config.primitive_set.name
         self.train_rooms: list[Room] = []
         self.held_out_rooms: list[Room] = []
+        self._evaluators: dict = {}
         if self.kind == "vacuum":
             r = config.rooms
             _check_start_memory(config)
@@ -194,23 +195,32 @@ class Problem:
 
     def room_coverage(self, program: Program, rooms: Sequence[Room], seed: int = 0) -> dict:
         """{room: {"coverage": mean over its starts, "starts": [...], "bumps": mean}}."""
+        return self.room_coverages([program], rooms, seed)[0]
+
+    def room_coverages(self, programs: Sequence[Program], rooms: Sequence[Room], seed: int = 0) -> list[dict]:
+        """:meth:`room_coverage` of several programs, scored in one batch."""
         from gpvac.sim.evaluate import GridEvaluator, cases_for
 
         if not rooms:
-            return {}
+            return [{} for _ in programs]
         fit = self.config.fitness
-        ev = GridEvaluator(cases_for(rooms), budget_factor=fit.budget_factor, noise=fit.sensor_noise,
-                           seed=seed)
-        res = ev.evaluate(encode_programs([program]))
-        cov, bumps = res.coverage[0], res.bumps[0]
-        out, j = {}, 0
-        for room in rooms:
-            n = len(room.starts)
-            out[room.name] = {"coverage": round(float(cov[j:j + n].mean()), 6),
-                              "starts": [round(float(v), 6) for v in cov[j:j + n]],
-                              "bumps": round(float(bumps[j:j + n].mean()), 3)}
-            j += n
-        return out
+        key = (tuple(id(r) for r in rooms), int(seed))
+        ev = self._evaluators.get(key)
+        if ev is None:  # kept: the end-of-run report scores several programs on the same rooms
+            ev = self._evaluators[key] = GridEvaluator(cases_for(rooms), budget_factor=fit.budget_factor,
+                                                       noise=fit.sensor_noise, seed=seed)
+        res = ev.evaluate(encode_programs(list(programs)))
+        outs = []
+        for cov, bumps in zip(res.coverage, res.bumps):
+            out, j = {}, 0
+            for room in rooms:
+                n = len(room.starts)
+                out[room.name] = {"coverage": round(float(cov[j:j + n].mean()), 6),
+                                  "starts": [round(float(v), 6) for v in cov[j:j + n]],
+                                  "bumps": round(float(bumps[j:j + n].mean()), 3)}
+                j += n
+            outs.append(out)
+        return outs
 
 
 def mean_coverage(per_room: dict) -> float | None:

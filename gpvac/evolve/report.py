@@ -119,14 +119,26 @@ def baseline_programs(pset) -> dict[str, Program]:
     return found
 
 
-def comparison_rows(problem: Problem, best: Program) -> list[dict]:
-    """Mean coverage on training and held-out rooms: the best program against the baselines."""
+def comparison_rows(problem: Problem, best: Program, record: dict | None = None) -> list[dict]:
+    """Mean coverage on training and held-out rooms: the best program against the baselines.
+
+    With ``record`` (best.json's content) the best program's numbers come from it, not from
+    scoring it again; the baselines are scored together, one batch per room set."""
     seed = problem.config.run.seed
+    labelled = [("evolved best", best)] + list(baseline_programs(best.pset).items())
+    known = record is not None and "training" in record and "held_out" in record
+    todo = labelled[1:] if known else labelled
+    scored = {"training": [None] * len(todo), "held_out": [None] * len(todo)}
+    if todo:
+        progs = [p for _, p in todo]
+        for part, rooms in (("training", problem.train_rooms), ("held_out", problem.held_out_rooms)):
+            scored[part] = [mean_coverage(d) for d in problem.room_coverages(progs, rooms, seed)]
     rows = []
-    for label, prog in [("evolved best", best)] + list(baseline_programs(best.pset).items()):
-        rows.append({"program": label,
-                     "training": mean_coverage(problem.room_coverage(prog, problem.train_rooms, seed)),
-                     "held_out": mean_coverage(problem.room_coverage(prog, problem.held_out_rooms, seed))})
+    if known:
+        rows.append({"program": "evolved best", "training": record["training"]["mean_coverage"],
+                     "held_out": record["held_out"]["mean_coverage"]})
+    for k, (label, _) in enumerate(todo):
+        rows.append({"program": label, "training": scored["training"][k], "held_out": scored["held_out"][k]})
     return rows
 
 
@@ -136,7 +148,7 @@ def comparison_table(problem: Problem, best: Program, record: dict) -> str:
         return (f"best program: {lawn['mowed']} of {lawn['squares']} squares mowed "
                 f"({lawn['moves']} moves, {lawn['turns']} turns), {record['size']} nodes, "
                 f"found in generation {record['generation_found']}")
-    rows = comparison_rows(problem, best)
+    rows = comparison_rows(problem, best, record)
     n_tr = f"training ({len(problem.train_rooms)} rooms, {problem.n_train_cases} starts)"
     n_ho = f"held-out ({len(problem.held_out_rooms)} rooms)"
     width = max(len(r["program"]) for r in rows) + 2

@@ -143,7 +143,19 @@ BIG_GRID_CELLS = 200_000
 
 
 def flood_fill(grid: np.ndarray, row: int, col: int) -> np.ndarray:
-    """Bool mask of free cells 4-connected to (row, col)."""
+    """Bool mask of free cells 4-connected to (row, col) (the numba component labeller; the
+    room generator asks this hundreds of times per run config)."""
+    from gpvac.sim._map_label import label_components
+
+    free = np.asarray(grid) == 0
+    if not free[row, col]:
+        return np.zeros(free.shape, dtype=bool)
+    labels, _ = label_components(free)
+    return labels == labels[row, col]
+
+
+def flood_fill_py(grid: np.ndarray, row: int, col: int) -> np.ndarray:
+    """Plain-Python twin of :func:`flood_fill` (breadth first; for tests)."""
     rows, cols = grid.shape
     if rows * cols > BIG_GRID_CELLS and not grid[row, col]:
         from gpvac.sim._map_label import label_components  # numba: big rooms in a blink
