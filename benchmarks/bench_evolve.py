@@ -2,16 +2,19 @@
 
 1. The paper-scale config (experiments/vacuum.toml): the split of a generation into
    evaluation and everything else (selection and variation, encoding, bookkeeping:
-   tell, logbook.csv, checkpoint). Target: outside evaluation <= 20 %.
-2. Two workers against one on evaluation alone, on the populations of that run.
-   Target: >= 1.6x (two cores give at most about 1.75-2x).
+   tell, logbook.csv, checkpoint). Target: outside evaluation <= 10 %.
+2. Two workers against one: on evaluation alone, on the populations of that run (target
+   >= 1.85x), and on the whole run as a user starts it, ``gpvac evolve CONFIG --workers N``
+   in a fresh process from start to exit, 1 and 2 workers alternately (target >= 1.6x; two
+   cores give at most about 1.75-2x). Each pair's ratio is printed, then the median.
 3. A whole run against DEAP's stock ``eaSimple`` + ``gp.compile`` + a Python grid world (the
    pattern of DEAP's ant example: primitives return closures) on the same config, fewer
    generations. The Python world is checked against the numba kernel on sample programs
-   first, so both sides do the same work. Target: >= 20x.
+   first, so both sides do the same work. Target: >= 150x.
 
     .venv/bin/python benchmarks/bench_evolve.py                  # all three (about 5 minutes)
     .venv/bin/python benchmarks/bench_evolve.py --stock-generations 1 --json out.json
+    .venv/bin/python benchmarks/bench_evolve.py --skip-stock --whole-repeat 5
 
 The stock baseline compiles trees with ``gp.compile`` (eval): it runs only on trees DEAP
 generated here, never on text from a file.
@@ -23,7 +26,9 @@ import argparse
 import json
 import operator
 import random
+import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -89,6 +94,27 @@ def worker_speedup(config, populations, repeats: int) -> dict:
         times[workers] = statistics.median(runs)
     return {"one_worker_s": times[1], "two_workers_s": times[2], "speedup": times[1] / times[2],
             "generations": len(populations)}
+
+
+def whole_run_speedup(config_path: str, generations: int, repeats: int) -> dict:
+    """``gpvac evolve`` in a fresh process, 1 and 2 workers alternately: wall seconds each."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    pairs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        def once(workers: int) -> float:
+            cmd = [sys.executable, "-m", "gpvac", "evolve", config_path, "--out", str(Path(tmp) / f"w{workers}"),
+                   "--force", "--quiet", "--workers", str(workers), "--set", f"run.generations={generations}"]
+            t = time.perf_counter()
+            subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+            return time.perf_counter() - t
+        once(1)  # numba cache, font cache and the like: not part of any pair
+        for k in range(repeats):
+            order = (1, 2) if k % 2 == 0 else (2, 1)
+            got = {w: once(w) for w in order}
+            pairs.append((got[1], got[2]))
+    ratios = [a / b for a, b in pairs]
+    return {"pairs_s": pairs, "ratios": ratios, "speedup": statistics.median(ratios),
+            "generations": generations}
 
 
 # -- 3. DEAP stock ------------------------------------------------------------------------------
@@ -294,6 +320,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="repeats of the worker comparison (median)")
     ap.add_argument("--stock-generations", type=int, default=2,
                     help="generations of the DEAP-stock comparison (slow: default 2)")
+    ap.add_argument("--whole-repeat", type=int, default=3,
+                    help="1-vs-2-worker pairs of whole runs (median; 0 skips them)")
     ap.add_argument("--skip-stock", action="store_true")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     args = ap.parse_args(argv)
@@ -314,13 +342,22 @@ def main(argv=None) -> int:
         print(f"   {k:<12} {1000 * split[k]:8.1f} ms   {notes[k]}")
     print(f"   {'total':<12} {1000 * split['total']:8.1f} ms")
     print(f"   outside evaluation (variation + encode + tell + bookkeeping not hidden "
-          f"{1000 * split['bookkeeping_exposed']:.1f} ms): {100 * split['outside_share']:.1f} % (target <= 20 %)")
+          f"{1000 * split['bookkeeping_exposed']:.1f} ms): {100 * split['outside_share']:.1f} % (target <= 10 %)")
 
     populations = asked_populations(config, args.generations)
     speed = worker_speedup(config, populations[1:], args.repeat)
     results["workers"] = speed
     print(f"2. evaluation of {speed['generations']} generations: 1 worker {speed['one_worker_s']:.3f} s, "
-          f"2 workers {speed['two_workers_s']:.3f} s -> {speed['speedup']:.2f}x (target >= 1.6x)")
+          f"2 workers {speed['two_workers_s']:.3f} s -> {speed['speedup']:.2f}x (target >= 1.85x)")
+    if args.whole_repeat:
+        whole = whole_run_speedup(args.config, args.generations, args.whole_repeat)
+        results["whole_run_workers"] = whole
+        print(f"   whole run, `gpvac evolve {Path(args.config).name}` ({args.generations} generations) in a "
+              f"fresh process, 1 vs 2 workers:")
+        for (a, b), r in zip(whole["pairs_s"], whole["ratios"]):
+            print(f"      1 worker {a:7.2f} s, 2 workers {b:7.2f} s -> {r:.2f}x")
+        print(f"      median {whole['speedup']:.2f}x, spread {min(whole['ratios']):.2f}-{max(whole['ratios']):.2f}x "
+              f"(target >= 1.6x)")
 
     if not args.skip_stock:
         g = args.stock_generations
@@ -336,6 +373,7 @@ def main(argv=None) -> int:
         for label, m in (("gpvac evolve, 2 workers", mine2), ("gpvac evolve, 1 worker", mine1)):
             print(f"   {label:<42} {m['wall_s']:8.2f} s ({m['evaluations']} evaluations, "
                   f"{m['evaluations'] / m['wall_s']:.0f}/s) -> {stock['wall_s'] / m['wall_s']:.1f}x")
+        print("   (target >= 150x)")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))
     return 0

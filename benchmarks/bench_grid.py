@@ -4,7 +4,12 @@
     python benchmarks/bench_grid.py --quick    # smaller samples
 
 1. numba batch evaluator vs the DEAP-standard way (gp.compile closures + Python grid world),
-   same programs, same rooms: evaluations per second and the ratio (target >= 100x).
+   same programs, same rooms (9 cases): evaluations per second and the ratios (targets: at
+   least 200x with cycle skip off, 500x with it on; encoding included).
+1b. The same on one small room (66 reachable cells, one start pose, budget 165), where
+   encoding, not simulation, used to be the cost (target >= 100x, cycle skip off), and the
+   encoding of 400 programs on its own (target < 1 ms): from DEAP trees by table lookup, and
+   from an evolver's cached encodings.
 2. Robot actions per second on one core: 500 random programs (height <= 8) on a generated
    15 x 15 m furnished room (target >= 50 M/s).
 3. A fresh process with the numba cache populated: seconds from the end of `import gpvac`
@@ -31,7 +36,20 @@ from gpvac.primitives.encode import encode_programs  # noqa: E402
 from gpvac.primitives.random_programs import random_program  # noqa: E402
 from gpvac.sim.evaluate import GridEvaluator, cases_for  # noqa: E402
 from gpvac.sim.generate import generate_room  # noqa: E402
+from gpvac.sim.ascii_room import parse_ascii_room  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
+
+#: 12 x 6 floor with a 2 x 3 table: 66 reachable cells, one start; budget 2.5 x 66 = 165.
+SMALL_ROOM = """\
+##############
+#............#
+#...##.......#
+#...##.......#
+#...##.......#
+#............#
+#^...........#
+##############
+"""
 
 FRESH = """
 import time, sys
@@ -55,6 +73,53 @@ def best_of(fn, repeats):
         fn()
         times.append(time.perf_counter() - t)
     return min(times)
+
+
+def small_room(args, rng) -> None:
+    import random
+
+    from deap import gp
+
+    from gpvac.evolve._deap import Individual, deap_set
+
+    room = parse_ascii_room(SMALL_ROOM, name="small_room")
+    cases = cases_for([room])
+    plain = GridEvaluator(cases, skip_cycles=False)
+    assert room.reachable_cells(0) == 66 and int(plain.budgets[0]) == 165
+    n_prog = 400
+    ds = deap_set(VACUUM)
+    random.seed(12345)
+    trees = [Individual(gp.genHalfAndHalf(ds.deap, 2, 8)) for _ in range(n_prog)]
+    programs = [ds.to_program(t) for t in trees]
+    plain.evaluate(programs[:2])
+    numba_cleaned = plain.evaluate(programs).cleaned
+
+    def from_trees():  # a fresh encoding of every tree (nothing cached)
+        for t in trees:
+            t.__dict__.pop("_facts", None)
+        return ds.encode(trees)
+
+    t_trees = best_of(from_trees, 7)
+    t_cached = best_of(lambda: ds.encode(trees), 7)  # what an evolver does for unchanged trees
+    t_programs = best_of(lambda: encode_programs(programs), 7)
+    t_kernel = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
+    n_deap = 100 if args.quick else 200
+    t = time.perf_counter()
+    deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, plain.budgets))
+    t_deap = time.perf_counter() - t
+    assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
+    t_full = best_of(lambda: plain.evaluate(from_trees()), 7)
+    r_deap = n_deap / t_deap
+    nodes = sum(len(t) for t in trees)
+    print(f"1b. one small room: {room.reachable_cells(0)} reachable cells, one start, budget "
+          f"{int(plain.budgets[0])}, cycle skip off; {n_prog} DEAP trees of height 2..8 ({nodes} nodes)")
+    print(f"   encoding {n_prog} programs: from the DEAP trees {1000 * t_trees:6.2f} ms, from cached "
+          f"encodings {1000 * t_cached:6.2f} ms, from Programs {1000 * t_programs:6.2f} ms (target < 1 ms)")
+    print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")
+    for label, dt in (("numba, fresh encoding + kernel", t_full), ("numba, cached encoding + kernel", t_kernel)):
+        r = n_prog / dt
+        print(f"   {label:31s}: {r:12,.0f} evals/s  ratio {r / r_deap:6.0f} x  ({1000 * dt:.2f} ms)")
+    print("   (target >= 100 x)\n")
 
 
 def main() -> int:
@@ -90,7 +155,9 @@ def main() -> int:
     print(f"   numba, cycle skip off          : {r_plain:12,.0f} evals/s  ratio {r_plain / r_deap:6.0f} x")
     print(f"   numba batch evaluator (default): {r_numba:12,.0f} evals/s  ratio {r_numba / r_deap:6.0f} x"
           f"  ({n_prog} programs, incl. encoding)")
-    print("   (target >= 100 x)\n")
+    print("   (targets: >= 200 x cycle skip off, >= 500 x on)\n")
+
+    small_room(args, rng)
 
     # 2. actions per second on a 15 x 15 m furnished room
     big = generate_room(7, kind="home", size=15.0)
