@@ -48,14 +48,23 @@ def _local_executor(workers: int):
     return get_memmapping_executor(workers)
 
 
-def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum") -> None:
+def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):
     """Start the local worker processes and load ``kind``'s kernels in them, without waiting
-    (nothing to do for one worker or dask). The pool opened later finds them warm."""
+    (nothing to do for one worker or dask). The pool opened later finds them warm. Returns
+    what :func:`stop_workers` takes (None when nothing was started)."""
     if backend == "dask" or workers < 2:
-        return
+        return None
     executor = _local_executor(int(workers))
     for _ in range(int(workers)):
         executor.submit(prepare, None, kind)
+    return executor
+
+
+def stop_workers(started) -> None:
+    """End workers :func:`start_workers` started, at once (a run that fails before it begins
+    must not wait for them to finish loading)."""
+    if started is not None:
+        started.shutdown(wait=False, kill_workers=True)
 
 
 def balanced_chunks(sizes: np.ndarray, n_chunks: int) -> list[tuple[int, int]]:

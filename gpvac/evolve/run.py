@@ -28,7 +28,7 @@ from gpvac.evolve._progress import Progress
 from gpvac.evolve.checkpoint import list_checkpoints, read_checkpoint, save_checkpoint, write_atomic
 from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
 from gpvac.evolve.evolver import Evolver
-from gpvac.evolve.parallel import EvaluationPool, start_workers
+from gpvac.evolve.parallel import EvaluationPool, start_workers, stop_workers
 from gpvac.evolve.problem import Problem
 from gpvac.primitives import parse_program
 
@@ -124,8 +124,8 @@ def write_config(run_dir: Path, config: EvolveConfig, note: str = "") -> None:
     write_atomic(Path(run_dir) / CONFIG_FILE, config.toml_text(header))
 
 
-def _start_workers(config: EvolveConfig) -> None:
-    start_workers(config.parallel.workers, config.parallel.backend, config.primitive_set.name)
+def _start_workers(config: EvolveConfig):
+    return start_workers(config.parallel.workers, config.parallel.backend, config.primitive_set.name)
 
 
 def _echo(quiet: bool) -> Callable[[str], None]:
@@ -136,20 +136,24 @@ def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bo
            quiet: bool = False, overrides: Iterable[str] = (), progress_bar: bool | None = None) -> RunOutcome:
     """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
     run_dir = Path(run_dir) if run_dir is not None else default_run_dir(config)
-    _start_workers(config)  # they start while the rooms load and generation 0 is bred
-    problem = Problem(config)  # room errors surface before anything is written
-    if run_dir.exists() and not run_dir.is_dir():
-        raise ConfigError(f"{run_dir}: exists and is not a folder")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    with run_lock(run_dir):
-        replaced = prepare_run_dir(config, run_dir, force)
-        if replaced is not None:
-            _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
-                         f"(`gpvac resume {run_dir}` continues a run instead)")
-        _record_run_files(run_dir, problem)
-        overrides = list(overrides)
-        write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
-        return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
+    started = _start_workers(config)  # they start while the rooms load and generation 0 is bred
+    try:
+        problem = Problem(config)  # room errors surface before anything is written
+        if run_dir.exists() and not run_dir.is_dir():
+            raise ConfigError(f"{run_dir}: exists and is not a folder")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        with run_lock(run_dir):
+            replaced = prepare_run_dir(config, run_dir, force)
+            if replaced is not None:
+                _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
+                             f"(`gpvac resume {run_dir}` continues a run instead)")
+            _record_run_files(run_dir, problem)
+            overrides = list(overrides)
+            write_config(run_dir, config, f"Overrides: {' '.join(overrides)}" if overrides else "")
+            return _drive(Evolver(config), config, problem, run_dir, quiet, progress_bar)
+    except BaseException:
+        stop_workers(started)  # a refused or failed run does not wait for them to load
+        raise
 
 
 def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
@@ -212,11 +216,15 @@ def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | No
         config = config.replace("run", generations=generations)
     if workers is not None:
         config = config.replace("parallel", workers=workers)
-    _start_workers(config)
-    problem = Problem(config)
-    if problem.spec.digest != ck.problem_digest:
-        raise CheckpointError(f"cannot resume {run_dir}: its rooms are not the ones the checkpoint was "
-                              f"evolved on (a room file or the room generator changed)")
+    started = _start_workers(config)
+    try:
+        problem = Problem(config)
+        if problem.spec.digest != ck.problem_digest:
+            raise CheckpointError(f"cannot resume {run_dir}: its rooms are not the ones the checkpoint was "
+                                  f"evolved on (a room file or the room generator changed)")
+    except BaseException:
+        stop_workers(started)
+        raise
     return config, problem
 
 
