@@ -1,8 +1,8 @@
 """What a run leaves in its folder besides checkpoints, and the comparison table it prints.
 
 ``logbook.csv`` (one row per generation), ``best.json`` (the best program with its per-room
-coverage), ``fitness.png`` (best and mean fitness over generations, matplotlib's Agg
-backend) and ``best_<room>.png`` (the best program's route in every held-out room).
+coverage), ``fitness.png`` (best and mean fitness over generations, drawn with Pillow) and
+``best_<room>.png`` (the best program's route in every held-out room).
 """
 
 from __future__ import annotations
@@ -63,24 +63,9 @@ def write_best_json(path: Path, record: dict) -> None:
 
 
 def plot_fitness(path: Path, rows, title: str = "") -> None:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # Agg, without touching pyplot
-    from matplotlib.figure import Figure
+    from gpvac.evolve._plot import plot_fitness_png
 
-    gens = [r["gen"] for r in rows]
-    fig = Figure(figsize=(6.4, 4.0), dpi=100)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    ax.plot(gens, [r["best"] for r in rows], label="best", color="tab:blue")
-    ax.plot(gens, [r["mean"] for r in rows], label="mean", color="tab:orange")
-    ax.plot(gens, [r["best_so_far"] for r in rows], label="best so far", color="tab:blue",
-            linestyle=":", linewidth=1)
-    ax.set_xlabel("generation")
-    ax.set_ylabel("fitness")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
-    fig.tight_layout()
-    write_atomic_with(path, lambda tmp: fig.savefig(str(tmp), format="png"))
+    write_atomic_with(path, lambda tmp: plot_fitness_png(Path(tmp), rows, title))
 
 
 def _safe(name: str) -> str:
