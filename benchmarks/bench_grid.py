@@ -76,11 +76,7 @@ def best_of(fn, repeats):
 
 
 def small_room(args, rng) -> None:
-    import random
-
-    from deap import gp
-
-    from gpvac.evolve._deap import Individual, deap_set
+    from gpvac.evolve._deap import deap_set
 
     room = parse_ascii_room(SMALL_ROOM, name="small_room")
     cases = cases_for([room])
@@ -88,8 +84,8 @@ def small_room(args, rng) -> None:
     assert room.reachable_cells(0) == 66 and int(plain.budgets[0]) == 165
     n_prog = 400
     ds = deap_set(VACUUM)
-    random.seed(12345)
-    trees = [Individual(gp.genHalfAndHalf(ds.deap, 2, 8)) for _ in range(n_prog)]
+    # the same kind of programs as in 1., as the DEAP trees an evolver holds
+    trees = [ds.to_tree(random_program(VACUUM, rng, max_height=8, min_height=2)) for _ in range(n_prog)]
     programs = [ds.to_program(t) for t in trees]
     plain.evaluate(programs[:2])
     numba_cleaned = plain.evaluate(programs).cleaned
@@ -112,7 +108,8 @@ def small_room(args, rng) -> None:
     r_deap = n_deap / t_deap
     nodes = sum(len(t) for t in trees)
     print(f"1b. one small room: {room.reachable_cells(0)} reachable cells, one start, budget "
-          f"{int(plain.budgets[0])}, cycle skip off; {n_prog} DEAP trees of height 2..8 ({nodes} nodes)")
+          f"{int(plain.budgets[0])}, cycle skip off; {n_prog} random programs of height <= 8 as DEAP trees "
+          f"({nodes} nodes)")
     print(f"   encoding {n_prog} programs: from the DEAP trees {1000 * t_trees:6.2f} ms, from cached "
           f"encodings {1000 * t_cached:6.2f} ms, from Programs {1000 * t_programs:6.2f} ms (target < 1 ms)")
     print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")

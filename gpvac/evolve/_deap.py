@@ -23,7 +23,7 @@ from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
 from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, batch_from_codes, code_table,
-                                     program_texts, tree_height)
+                                     codes_from_ids, program_texts)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -90,8 +90,8 @@ def tree_facts(tree) -> tuple:
         return facts
     root = tree[0]
     ds = _OWNER.get(id(root)) or _OWNER[id(type(root))]
-    codes, consts = ds.codes_of(tree)
-    facts = tree.__dict__["_facts"] = (list(tree), codes, int(tree_height(codes, ds.table.arities)), consts)
+    codes, height, consts = ds._encode_one(tree)
+    facts = tree.__dict__["_facts"] = (list(tree), codes, height, consts)
     return facts
 
 
@@ -173,22 +173,24 @@ class DeapSet:
         entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)), 0)
         return entry
 
-    def codes_of(self, tree) -> tuple[np.ndarray, np.ndarray | None]:
-        """A tree's opcodes (int16) by table lookup, and its constants' values (sets with one)."""
+    def _encode_one(self, tree) -> tuple[np.ndarray, int, np.ndarray | None]:
+        """A tree's opcodes (int16) by table lookup, its height, and its constants' values."""
         ids = np.fromiter(map(id, tree), np.int64, len(tree))  # the only per-node step, in C
-        pos = self._id_keys.searchsorted(ids)
+        codes, height = codes_from_ids(ids, self._id_keys, self._id_codes, self._const_code, self.table.arities)
         if self._const_code < 0:
-            return self._id_codes[pos], None
-        pos = np.minimum(pos, len(self._id_keys) - 1)
-        codes = self._id_codes[pos]
-        where = np.flatnonzero(self._id_keys[pos] != ids)  # not a primitive: a constant
-        codes[where] = self._const_code
+            return codes, int(height), None
+        where = np.flatnonzero(codes == self._const_code)  # not a primitive: a constant
         if not len(where):
-            return codes, None
+            return codes, int(height), None
         rows = np.zeros((len(tree), self.pset.constant.dims), dtype=np.int16)
         for i in where.tolist():
             rows[i] = tree[i].value
-        return codes, rows
+        return codes, int(height), rows
+
+    def codes_of(self, tree) -> tuple[np.ndarray, np.ndarray | None]:
+        """A tree's opcodes (int16) by table lookup, and its constants' values (sets with one)."""
+        codes, _, consts = self._encode_one(tree)
+        return codes, consts
 
     def encode(self, trees) -> EncodedBatch:
         """The trees' :class:`EncodedBatch`, from their cached encodings."""

@@ -103,6 +103,26 @@ def tree_height(codes, arities):
 
 
 @njit(cache=True, nogil=True)
+def codes_from_ids(ids, keys, codes_of_keys, other, arities):
+    """Opcodes of one tree given its nodes' ids (``keys`` sorted, ``codes_of_keys`` theirs;
+    an id not among them gets ``other``, the constant's opcode), and the tree's height."""
+    n = ids.shape[0]
+    codes = np.empty(n, dtype=np.int16)
+    m = keys.shape[0]
+    for i in range(n):
+        x = ids[i]
+        lo, hi = 0, m
+        while lo < hi:
+            mid = (lo + hi) >> 1
+            if keys[mid] < x:
+                lo = mid + 1
+            else:
+                hi = mid
+        codes[i] = codes_of_keys[lo] if lo < m and keys[lo] == x else other
+    return codes, tree_height(codes, arities)
+
+
+@njit(cache=True, nogil=True)
 def batch_heights(codes, arities, offsets):
     out = np.empty(offsets.shape[0] - 1, dtype=np.int64)
     for k in range(out.shape[0]):
