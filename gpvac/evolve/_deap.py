@@ -16,14 +16,15 @@ Rules:
 from __future__ import annotations
 
 import random
+from itertools import chain
 from typing import Sequence
 
 import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
-from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, batch_from_codes, code_table,
-                                     codes_from_ids, program_texts)
+from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, batch_from_codes, batch_heights,
+                                     code_table, codes_from_ids, program_texts)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -192,9 +193,25 @@ class DeapSet:
         codes, _, consts = self._encode_one(tree)
         return codes, consts
 
+    def _facts_of(self, trees) -> list[tuple]:
+        """:func:`tree_facts` of every tree; the trees with no valid encoding are encoded in
+        one pass over all their nodes (a new population: no per-tree numpy calls)."""
+        stale = [t for t in trees if not ((f := t.__dict__.get("_facts")) is not None and f[0] == t)]
+        if len(stale) > 8 and self._const_code < 0:
+            lengths = np.fromiter(map(len, stale), np.int64, len(stale))
+            offsets = np.zeros(len(stale) + 1, dtype=np.int64)
+            np.cumsum(lengths, out=offsets[1:])
+            ids = np.fromiter(map(id, chain.from_iterable(stale)), np.int64, int(offsets[-1]))
+            codes, _ = codes_from_ids(ids, self._id_keys, self._id_codes, self._const_code, self.table.arities)
+            heights = batch_heights(codes, self.table.arities, offsets).tolist()
+            bounds = offsets.tolist()
+            for k, t in enumerate(stale):
+                t.__dict__["_facts"] = (list(t), codes[bounds[k]:bounds[k + 1]], heights[k], None)
+        return [tree_facts(t) for t in trees]
+
     def encode(self, trees) -> EncodedBatch:
         """The trees' :class:`EncodedBatch`, from their cached encodings."""
-        facts = [tree_facts(t) for t in trees]
+        facts = self._facts_of(trees)
         return batch_from_codes(self.pset, [f[1] for f in facts],
                                 [f[3] for f in facts] if self._const_code >= 0 else None)
 
@@ -203,7 +220,7 @@ class DeapSet:
         writes all the texts, heights come with the encodings."""
         if not trees:
             return
-        facts = [tree_facts(t) for t in trees]
+        facts = self._facts_of(trees)
         batch = batch_from_codes(self.pset, [f[1] for f in facts],
                                  [f[3] for f in facts] if self._const_code >= 0 else None)
         for tree, f, text in zip(trees, facts, program_texts(batch, self.pset)):
