@@ -28,6 +28,7 @@ def evaluate_chunk(spec, batch, seed: int) -> np.ndarray:
 def prepare(spec, kind: str = "vacuum") -> None:
     """Load ``kind``'s numba kernels (from their on-disk cache) and build ``spec``'s evaluator,
     so that the first chunk finds the worker ready. ``spec`` may be None (kernels only)."""
+    watch_parent()  # this is the worker's first call now: it starts watching its run here
     from gpvac.primitives import get_primitive_set, parse_program
     from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
     from gpvac.sim.room import Pose, Room
