@@ -46,12 +46,19 @@ class PopulationSection:
 
 @dataclass(frozen=True)
 class SelectionSection:
-    method: str = key("tournament", "tournament, or double_tournament (Luke & Panait parsimony).",
-                      choices=("tournament", "double_tournament"))
+    method: str = key("tournament", "tournament, double_tournament (Luke & Panait parsimony), or "
+                                    "fitness_proportionate (Koza's, with greedy over-selection).",
+                      choices=("tournament", "double_tournament", "fitness_proportionate"))
     tournament_size: int = key(7, "Individuals per fitness tournament.", low=1)
     parsimony_size: float = key(1.4, "double_tournament: the smaller of two wins with probability "
                                      "parsimony_size / 2.", low=1.0, high=2.0)
     fitness_first: bool = key(True, "double_tournament: run the fitness tournaments first.")
+    over_selection: str = key("auto", "fitness_proportionate: Koza's greedy over-selection; auto = on "
+                                      "for population size >= 1000.", choices=("auto", "on", "off"))
+    over_selection_top: int = key(320, "fitness_proportionate: group I = the best N individuals "
+                                       "(320 = 32 % of M = 1000).", low=1)
+    over_selection_share: float = key(0.8, "fitness_proportionate: share of selections drawn from "
+                                           "group I.", low=0.0, high=1.0)
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,13 @@ from typing import Any, Iterable
 from gpvac.tomlfile import read_toml
 from gpvac.errors import ConfigError, ProgramError
 from gpvac.evolve import _schema as S
+from gpvac.evolve._adf_config import branches_to_dict, parse_branches
 from gpvac.primitives import get_primitive_set
+from gpvac.primitives.adf import branched_set
 
 FUNCTIONS = {"vacuum": ("coverage", "auc"), "lawnmower": ("mowed",)}
+#: The section of program architecture (ADFs), read by ``_adf_config`` (tables, not keys).
+BRANCHES = "branches"
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ class EvolveConfig:
     rooms: S.RoomsSection
     parallel: S.ParallelSection
     source: str = "<dict>"
+    branches: tuple = ()  # BranchSpec per branch (ADFs, then rpb); () = single-tree programs
 
     def to_dict(self) -> dict:
         """Plain nested dict (sections -> keys -> JSON values); optional keys left unset are absent."""
@@ -58,6 +63,8 @@ class EvolveConfig:
                     continue
                 values[f.name] = list(v) if isinstance(v, tuple) else v
             out[name] = values
+        if self.branches:
+            out["branches"] = branches_to_dict(self.branches)
         return out
 
     def identity(self) -> dict:
@@ -73,7 +80,11 @@ class EvolveConfig:
 
     @property
     def primitive_set(self):
-        return get_primitive_set(self.fitness.primitive_set)
+        """The set programs are written in: the base set, or with [branches] its set with ADFs."""
+        pset = get_primitive_set(self.fitness.primitive_set)
+        if self.branches:
+            return branched_set(pset, [b.arguments for b in self.branches if b.name != "rpb"])
+        return pset
 
     def replace(self, section: str, **changes) -> "EvolveConfig":
         """A copy with keys of one section changed (checked like a file value)."""
@@ -86,6 +97,11 @@ class EvolveConfig:
         for section, values in self.to_dict().items():
             if lines:
                 lines.append("")
+            if values and all(isinstance(v, dict) for v in values.values()):  # [branches.NAME] tables
+                for j, (sub, table) in enumerate(values.items()):
+                    lines += ([""] if j else []) + [f"[{section}.{sub}]"]
+                    lines += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+                continue
             lines.append(f"[{section}]")
             for k, v in values.items():
                 lines.append(f"{k} = {_toml_value(v)}")
@@ -237,7 +253,7 @@ def _resolve_room(spec: str, base: Path | None) -> str:
     return str(path.resolve()) + (sep + cut)
 
 
-def _build(values: dict, source: str, base: Path | None) -> EvolveConfig:
+def _build(values: dict, source: str, base: Path | None, branches=None) -> EvolveConfig:
     sections = {}
     for name, cls in S.SECTIONS.items():
         try:
@@ -245,10 +261,10 @@ def _build(values: dict, source: str, base: Path | None) -> EvolveConfig:
         except TypeError as err:  # pragma: no cover - the schema checks names first
             raise ConfigError(f"{source}: [{name}] {err}") from None
     cfg = EvolveConfig(**sections, source=source)
-    return _cross_checks(cfg, base)
+    return _cross_checks(cfg, base, branches)
 
 
-def _cross_checks(cfg: EvolveConfig, base: Path | None) -> EvolveConfig:
+def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> EvolveConfig:
     src = cfg.source
     run, pop, sel, var, eli, fit, rooms = (cfg.run, cfg.population, cfg.selection, cfg.variation,
                                            cfg.elitism, cfg.fitness, cfg.rooms)
@@ -262,6 +278,7 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None) -> EvolveConfig:
         raise ConfigError(f"{src}: [fitness] function = {fit.function!r} does not apply to primitive set "
                           f"{pset.id}; choose one of {', '.join(functions)}")
     fit = dataclasses.replace(fit, primitive_set=pset.id, function=function)
+    specs = parse_branches(src, branches, pset)
     if pop.init_min_height > pop.init_max_height:
         raise ConfigError(f"{src}: [population] init_min_height = {pop.init_min_height} is above "
                           f"init_max_height = {pop.init_max_height}")
@@ -296,16 +313,19 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None) -> EvolveConfig:
         run = dataclasses.replace(run, name=stem)
     if "/" in run.name or run.name in (".", ".."):
         raise ConfigError(f"{src}: [run] name = {run.name!r}: must be a plain folder name")
-    return dataclasses.replace(cfg, run=run, fitness=fit, rooms=rooms)
+    return dataclasses.replace(cfg, run=run, fitness=fit, rooms=rooms, branches=specs)
 
 
 def config_from_dict(data: dict, source: str = "<dict>", overrides: Iterable[str] = (),
                      base: Path | None = None) -> EvolveConfig:
     """Check a nested dict (as TOML gives) and apply ``--set`` overrides."""
+    branches = data.get(BRANCHES) if isinstance(data, dict) else None
+    if isinstance(data, dict) and BRANCHES in data:
+        data = {k: v for k, v in data.items() if k != BRANCHES}
     values = _section_values(source, data)
     for text in overrides:
         _apply_override(values, text)
-    return _build(values, source, base)
+    return _build(values, source, base, branches)
 
 
 def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EvolveConfig:
@@ -323,4 +343,8 @@ def describe_keys() -> str:
         for f in dataclasses.fields(cls):
             lines.append(f"  {f.name} = {_toml_value(f.default) if f.default is not None else '(unset)'}"
                          f"  # {f.metadata['doc']}")
+    lines += ["[branches.adf0] ... [branches.rpb]  (optional: programs with ADFs, lawnmower only)",
+              "  arguments = 0  # an ADF's arity (not in rpb)",
+              "  functions = [...]  terminals = [...]  calls = [...]  # what the branch grows from",
+              "  (see experiments/lawnmower_adf.toml)"]
     return "\n".join(lines)

@@ -4,6 +4,7 @@ Rules:
 - The static limits (height, Koza's 17; optional size) wrap the variation operators where
   they are defined, ``staticLimit(...)(operator)``, not through ``toolbox.decorate``.
 - Mutation picks one of the configured operators uniformly at random, each limited.
+- ``fitness_proportionate`` is Koza's selection with greedy over-selection (``_koza_select``).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -16,6 +17,7 @@ from functools import partial
 from deap import base, gp, tools
 
 from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
+from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
 
 
 def _limited(op, max_height: int, max_size: int):
@@ -29,33 +31,53 @@ def _mutate_one_of(individual, operators):
     return random.choice(operators)(individual)
 
 
-def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
-    """The toolbox (expr, individual, population, select, mate, mutate) and the DEAP set."""
-    ds = deap_set(config.primitive_set)
-    pset = ds.deap
-    pop, sel, var = config.population, config.selection, config.variation
-    tb = base.Toolbox()
-    tb.register("expr", gp.genHalfAndHalf, pset=pset, min_=pop.init_min_height, max_=pop.init_max_height)
-    tb.register("individual", tools.initIterate, Individual, tb.expr)
-    tb.register("population", tools.initRepeat, list, tb.individual)
+def _register_select(tb: base.Toolbox, config) -> None:
+    sel = config.selection
     if sel.method == "tournament":
         tb.register("select", tools.selTournament, tournsize=sel.tournament_size)
+    elif sel.method == "fitness_proportionate":
+        tb.register("select", select_fitness_proportionate, **overselection(config))
     else:
         tb.register("select", tools.selDoubleTournament, fitness_size=sel.tournament_size,
                     parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
-    if var.crossover == "one_point":
-        mate = gp.cxOnePoint
-    else:
-        mate = partial(gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
-    tb.register("mate", _limited(mate, var.max_height, var.max_size))
-    sub_expr = partial(gp.genFull, min_=0, max_=var.mutation_max_height)
-    table = {
+
+
+def _mutation_table(ds: DeapSet, config) -> dict:
+    pset = ds.deap
+    sub_expr = partial(gp.genFull, min_=0, max_=config.variation.mutation_max_height)
+    return {
         "uniform": partial(gp.mutUniform, expr=sub_expr, pset=pset),
         "node_replacement": partial(gp.mutNodeReplacement, pset=pset),
         "shrink": gp.mutShrink,
         "insert": partial(gp.mutInsert, pset=pset),
         "ephemeral": partial(gp.mutEphemeral, mode="one"),
     }
+
+
+def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
+    """The toolbox (expr, individual, population, select, mate, mutate) and the DEAP set.
+    With [branches] (ADFs) both come from ``_adf``, built from the same pieces."""
+    var = config.variation
+    if config.branches:
+        from gpvac.evolve._adf import build_adf_toolbox
+
+        return build_adf_toolbox(config, lambda op: _limited(op, var.max_height, var.max_size),
+                                 lambda tb: _register_select(tb, config),
+                                 lambda ds: _mutation_table(ds, config))
+    ds = deap_set(config.primitive_set)
+    pset = ds.deap
+    pop = config.population
+    tb = base.Toolbox()
+    tb.register("expr", gp.genHalfAndHalf, pset=pset, min_=pop.init_min_height, max_=pop.init_max_height)
+    tb.register("individual", tools.initIterate, Individual, tb.expr)
+    tb.register("population", tools.initRepeat, list, tb.individual)
+    _register_select(tb, config)
+    if var.crossover == "one_point":
+        mate = gp.cxOnePoint
+    else:
+        mate = partial(gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
+    tb.register("mate", _limited(mate, var.max_height, var.max_size))
+    table = _mutation_table(ds, config)
     operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)
     tb.register("clone", _copy_individual)  # = copy.deepcopy of an individual, minus its dispatch cost

@@ -97,6 +97,11 @@ def get_primitive_set(name: str) -> PrimitiveSet:
     try:
         return _REGISTRY[name]
     except KeyError:
+        from gpvac.primitives.adf import parse_set_id
+
+        branched = parse_set_id(name)  # BASE.adfs.A0.A1...: a set with ADFs
+        if branched is not None:
+            return branched
         known = sorted({p.id for p in _REGISTRY.values()})
         raise ProgramError(f"unknown primitive set {name!r}; known: {', '.join(known)}") from None
 

@@ -24,7 +24,7 @@ def load_any_program(path: str | Path) -> Program:
         raise ProgramError(f"{path}: expected a JSON object with a 'program' text (a best.json from gpvac evolve)")
     pset = data.get("primitive_set", "vacuum")
     if isinstance(pset, dict):
-        pset = f"{pset.get('name')}-{pset.get('version')}"
+        pset = pset.get("id") or f"{pset.get('name')}-{pset.get('version')}"
     version = data.get("primitive_set_version")
     if version is not None and "-" not in str(pset):
         pset = f"{pset}-{version}"

@@ -10,6 +10,8 @@ Rules:
 - Nesting deeper than ``MAX_DEPTH`` (200) is refused, as is any text after the program.
 - ``format_program(parse_program(t))`` is the canonical text; canonical text round-trips exactly.
 - A program file may start with a ``; primitive-set: vacuum-1`` header line.
+- A program with ADFs is one tree, ``branches(adf0 body, ..., result branch)``, over the set
+  ``BASE.adfs.A0.A1...`` (``gpvac.primitives.adf``); the parser also checks its calls.
 """
 
 from __future__ import annotations
@@ -124,9 +126,11 @@ def parse_program(text: str, pset: PrimitiveSet | str) -> Program:
             nodes.append(Node(word, 0, tuple(values)))
             return
         if word not in pset:
+            hint = ("; a program with ADFs needs a header naming its set, e.g. "
+                    "'; primitive-set: lawnmower-1.adfs.0.1'" if word == "branches" else "")
             raise ProgramError(
                 f"unknown primitive {word!r} for primitive set {pset.id} "
-                f"(known: {', '.join(pset.names())})", pos, text)
+                f"(known: {', '.join(pset.names())}){hint}", pos, text)
         prim = pset[word]
         nodes.append(Node(word, prim.arity))
         has_args = i < len(toks) and toks[i][0] == "("
@@ -150,7 +154,11 @@ def parse_program(text: str, pset: PrimitiveSet | str) -> Program:
     expr(0)
     if i != len(toks):
         raise ProgramError(f"unexpected text after the program: {toks[i][1]!r}", toks[i][2], text)
-    return Program(pset, tuple(nodes))
+    program = Program(pset, tuple(nodes))
+    check = getattr(pset, "check_program", None)  # sets with ADFs: calls and arguments in place
+    if check is not None:
+        check(program, text)
+    return program
 
 
 def format_program(program: Program) -> str:

@@ -4,6 +4,7 @@ Strategy: every lawnmower function evaluates all its arguments left to right and
 so a post-order walk is exactly Koza's evaluation order. The walk runs with an explicit
 frame stack (node, next child) and a value stack of vectors. Once the mower has used its
 move limit or its turn limit, every further action is ignored (the mower has stopped).
+A program with ADFs (a ``branches`` root) runs in ``_lawn_adf_kernel``.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import lawnmower as L
+from gpvac.primitives.adf import ROOT_OPCODE as ROOT
+from gpvac.sim._lawn_adf_kernel import run_lawnmower_adf
 
 LEFT, MOW, FROG, V8A, PROGN2, VEC = L.LEFT, L.MOW, L.FROG, L.V8A, L.PROGN2, L.VEC
 # heading 0 = north (row - 1), 1 = east, 2 = south, 3 = west
@@ -104,8 +107,12 @@ def evaluate_lawnmower_batch(codes, ends, consts, offsets, rows, cols, max_moves
     """``out`` (n_programs, 3) int64 receives (mowed, moves, turns)."""
     mowed = np.zeros((rows, cols), dtype=np.uint8)
     for k in range(offsets.shape[0] - 1):
-        res = run_lawnmower(codes, ends, consts, offsets[k], offsets[k + 1], rows, cols,
-                            max_moves, max_turns, mowed)
+        if codes[offsets[k]] == ROOT:  # a program with ADFs
+            res = run_lawnmower_adf(codes, ends, consts, offsets[k], offsets[k + 1], rows, cols,
+                                    max_moves, max_turns, mowed)
+        else:
+            res = run_lawnmower(codes, ends, consts, offsets[k], offsets[k + 1], rows, cols,
+                                max_moves, max_turns, mowed)
         out[k, 0] = res[0]
         out[k, 1] = res[1]
         out[k, 2] = res[2]

@@ -159,7 +159,8 @@ def reference_run(program: Program, grid, row: int, col: int, heading: int, budg
 
 def reference_lawnmower(program: Program, rows: int = 8, cols: int = 8, max_moves: int = 100,
                         max_turns: int = 100) -> tuple[int, int, int]:
-    """Koza's lawnmower, evaluated recursively. Returns (mowed, moves, turns)."""
+    """Koza's lawnmower, evaluated recursively; ADF calls (a ``branches`` root) recurse into the
+    called body with the argument values. Returns (mowed, moves, turns)."""
     state = {"r": rows // 2, "c": cols // 2, "h": 0, "moves": 0, "turns": 0}
     mowed = {(state["r"], state["c"])}
     nodes = program.nodes
@@ -167,10 +168,39 @@ def reference_lawnmower(program: Program, rows: int = 8, cols: int = 8, max_move
     def stopped() -> bool:
         return state["moves"] >= max_moves or state["turns"] >= max_turns
 
+    def skip(i: int) -> int:
+        need = 1
+        while need:
+            need += nodes[i].arity - 1
+            i += 1
+        return i
+
+    bodies: dict[str, int] = {}  # a program with ADFs: where each ADF's body starts
+    args: list[tuple] = [()]      # the arguments of the ADF calls being run, innermost last
+    root = 0
+    if nodes and nodes[0].name == "branches":
+        starts, i = [], 1
+        while i < len(nodes):
+            starts.append(i)
+            i = skip(i)
+        bodies = {f"adf{k}": s for k, s in enumerate(starts[:-1])}
+        root = starts[-1]
+
     def ev(i: int):
         node = nodes[i]
         if node.value is not None:
             return i + 1, node.value
+        if node.name in bodies:  # an ADF call: arguments by value, then the body
+            j, values = i + 1, []
+            for _ in range(node.arity):
+                j, v = ev(j)
+                values.append(v)
+            args.append(tuple(values))
+            _, out = ev(bodies[node.name])
+            args.pop()
+            return j, out
+        if node.name.startswith("arg") and node.name[3:].isdigit():
+            return i + 1, args[-1][int(node.name[3:])]
         if node.name == "left":
             if not stopped():
                 state["h"] = (state["h"] - 1) % 4
@@ -198,5 +228,5 @@ def reference_lawnmower(program: Program, rows: int = 8, cols: int = 8, max_move
             return j, ((a[0] + b[0]) % 8, (a[1] + b[1]) % 8)
         return j, b  # progn2
 
-    ev(0)
+    ev(root)
     return len(mowed), state["moves"], state["turns"]

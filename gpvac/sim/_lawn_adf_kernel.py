@@ -1,0 +1,145 @@
+"""Numba kernel for lawnmower programs with ADFs (a ``branches(...)`` root).
+
+Strategy: the same post-order walk as the single-tree kernel, with ADF calls on the explicit
+stacks. A call node first evaluates its arguments (call by value, left to right, as Koza and
+ECJ's ADF do); then it moves their vectors from the value stack to an argument stack, marks
+its own frame as "in call" and pushes a frame for the body of the called branch. When that
+body's frame finishes, its value is on the value stack; the call frame pops its arguments
+and is done. ``argJ`` reads the argument stack from the base of the innermost call.
+
+No branch calls itself or a later one, so each node is on the frame stack at most once and
+every stack fits in the program's node count. Once the mower has used its move or turn limit
+nothing can change the lawn any more, so the run stops there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from gpvac.primitives import adf as B
+from gpvac.primitives import lawnmower as L
+
+LEFT, MOW, FROG, V8A, PROGN2, VEC = L.LEFT, L.MOW, L.FROG, L.V8A, L.PROGN2, L.VEC
+ROOT, CALL, ARG = B.ROOT_OPCODE, B.CALL_OPCODE, B.ARG_OPCODE
+NCALL, NARG = B.MAX_ADFS, B.MAX_ARGS
+IN_CALL = -1
+DROW = np.array([-1, 0, 1, 0], dtype=np.int64)
+DCOL = np.array([0, 1, 0, -1], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def run_lawnmower_adf(codes, ends, consts, start, stop, rows, cols, max_moves, max_turns, mowed):
+    """Run one ``branches(...)`` program once. Returns (squares mowed, moves, turns)."""
+    mowed[:, :] = 0
+    r = rows // 2
+    c = cols // 2
+    h = 0
+    mowed[r, c] = 1
+    n_mowed = 1
+    moves = 0
+    turns = 0
+    n = stop - start
+    # where each branch body starts: the root's children
+    body = np.empty(NCALL + 1, dtype=np.int64)
+    nb = 0
+    j = start + 1
+    while j < stop and nb <= NCALL:
+        body[nb] = j
+        nb += 1
+        j = ends[j]
+    frame_node = np.empty(n + 1, dtype=np.int64)
+    frame_child = np.empty(n + 1, dtype=np.int64)
+    frame_base = np.empty(n + 1, dtype=np.int64)  # argument base to restore when a call returns
+    vx = np.empty(n + 1, dtype=np.int64)
+    vy = np.empty(n + 1, dtype=np.int64)
+    ax = np.empty(n * NARG + 1, dtype=np.int64)
+    ay = np.empty(n * NARG + 1, dtype=np.int64)
+    vp = 0
+    asp = 0
+    abase = 0
+    frame_node[0] = body[nb - 1]  # the result-producing branch
+    frame_child[0] = body[nb - 1] + 1
+    fp = 1
+    while fp > 0:
+        if moves >= max_moves or turns >= max_turns:
+            break
+        i = frame_node[fp - 1]
+        op = codes[i]
+        nxt = frame_child[fp - 1]
+        if nxt == IN_CALL:  # the called body finished; its value is on top
+            asp = abase
+            abase = frame_base[fp - 1]
+            fp -= 1
+            continue
+        end = ends[i]
+        if op != LEFT and op != MOW and op != VEC and nxt < end:
+            frame_child[fp - 1] = ends[nxt]
+            frame_node[fp] = nxt
+            frame_child[fp] = nxt + 1
+            fp += 1
+            continue
+        if op >= CALL and op < CALL + NCALL:
+            k = op - CALL
+            a = 0  # its arity: the number of its children
+            q = i + 1
+            while q < end:
+                a += 1
+                q = ends[q]
+            frame_base[fp - 1] = abase
+            frame_child[fp - 1] = IN_CALL
+            vp -= a
+            for q in range(a):
+                ax[asp + q] = vx[vp + q]
+                ay[asp + q] = vy[vp + q]
+            abase = asp
+            asp += a
+            b = body[k]
+            frame_node[fp] = b
+            frame_child[fp] = b + 1
+            fp += 1
+            continue
+        fp -= 1
+        if op == LEFT:
+            h = (h + 3) & 3
+            turns += 1
+            vx[vp] = 0
+            vy[vp] = 0
+            vp += 1
+        elif op == MOW:
+            r = (r + DROW[h]) % rows
+            c = (c + DCOL[h]) % cols
+            moves += 1
+            if mowed[r, c] == 0:
+                mowed[r, c] = 1
+                n_mowed += 1
+            vx[vp] = 0
+            vy[vp] = 0
+            vp += 1
+        elif op == VEC:
+            vx[vp] = consts[i, 0]
+            vy[vp] = consts[i, 1]
+            vp += 1
+        elif op >= ARG and op < ARG + NARG:
+            vx[vp] = ax[abase + op - ARG]
+            vy[vp] = ay[abase + op - ARG]
+            vp += 1
+        elif op == FROG:
+            x = vx[vp - 1]
+            y = vy[vp - 1]
+            hr = (h + 1) & 3
+            r = (r + y * DROW[h] + x * DROW[hr]) % rows
+            c = (c + y * DCOL[h] + x * DCOL[hr]) % cols
+            moves += 1
+            if mowed[r, c] == 0:
+                mowed[r, c] = 1
+                n_mowed += 1
+        elif op == V8A:
+            vp -= 1
+            vx[vp - 1] = (vx[vp - 1] + vx[vp]) % 8
+            vy[vp - 1] = (vy[vp - 1] + vy[vp]) % 8
+        else:  # PROGN2: keep the second value
+            vp -= 1
+            vx[vp - 1] = vx[vp]
+            vy[vp - 1] = vy[vp]
+    return n_mowed, moves, turns
