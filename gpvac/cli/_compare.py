@@ -33,6 +33,7 @@ EFFORT_EXAMPLES = """\
   gpvac effort checkpoints/lawnmower-runs/run-*             E over finished run folders
   gpvac effort --runs 10 experiments/lawnmower.toml --out checkpoints/lawnmower-runs --jobs 2
   gpvac effort checkpoints/vacuum-* --target 0.9            success = best fitness >= 0.9
+  gpvac effort runs/noadf/run-* --against runs/adf/run-*    E without / E with ADFs
 
 A run succeeds at the first generation whose best reaches the run's target_fitness (the
 lawnmower: 64 squares). P(M,i) is the fraction of runs successful by generation i, R(z) =
@@ -40,6 +41,12 @@ ceil(ln(1-z)/ln(1-P)) the runs needed for success with probability z (0.99), I(M
 M (i+1) R the individuals processed, and E = min_i I with its i*. --runs K CONFIG runs K
 seeded runs first (seeds run.seed .. run.seed+K-1 into OUT/run-KK; finished ones are kept,
 so an interrupted batch continues), then reports.
+
+E comes with a 95 % percentile bootstrap interval: the runs are resampled with replacement
+(--bootstrap 2000 resamples, --bootstrap-seed 0) and E recomputed each time. E is a minimum
+over i of noisy estimates, so with few runs it is biased low (Christensen & Oppacher, EuroGP
+2002: by 25 % or more at usual run counts); the interval shows the spread, not that bias.
+--against RUN_DIR... also prints E / E_against (e.g. without ADFs / with ADFs) with its interval.
 """
 
 
@@ -87,6 +94,12 @@ def register(sub) -> None:
                    help="success = best_so_far >= FITNESS in logbook.csv (default: each run's target_fitness)")
     e.add_argument("--z", type=A.number(0, 1, lo_open=True, hi_open=True, what="a probability"), default=0.99, help="success probability wanted (default 0.99)")
     e.add_argument("--every", action="store_true", help="one table row per generation")
+    e.add_argument("--bootstrap", type=int, default=2000, metavar="B",
+                   help="resamples of the runs for E's 95%% interval (default 2000; 0: none)")
+    e.add_argument("--bootstrap-seed", type=int, default=0, metavar="S",
+                   help="seed of the resampling (default 0): same runs and seed, same interval")
+    e.add_argument("--against", nargs="+", metavar="RUN_DIR",
+                   help="finished runs of a second configuration: also print E / E_against with its interval")
     e.add_argument("--json", action="store_true", help="print one JSON object")
     e.set_defaults(func=_effort)
 
@@ -144,7 +157,10 @@ def _compare(args) -> int:
 
 def _effort(args) -> int:
     from gpvac.errors import ConfigError
-    from gpvac.science.effort_runs import effort_of_runs, format_effort, run_batch
+    import math
+
+    from gpvac.science.effort_runs import (effort_of_runs, effort_ratio, format_effort,
+                                           format_ratio_interval, run_batch)
 
     run_dirs = list(args.paths)
     if args.runs is not None:
@@ -164,9 +180,29 @@ def _effort(args) -> int:
         raise ConfigError("--out, --set and --workers go with --runs K CONFIG")
     if not 0.0 < args.z < 1.0:
         raise ConfigError(f"--z {args.z}: must lie strictly between 0 and 1")
-    result = effort_of_runs(run_dirs, target=args.target, z=args.z)
+    if args.bootstrap < 0:
+        raise ConfigError(f"--bootstrap {args.bootstrap}: must be 0 (none) or a number of resamples")
+    result = effort_of_runs(run_dirs, target=args.target, z=args.z, bootstrap=args.bootstrap,
+                            bootstrap_seed=args.bootstrap_seed)
+    other = ratio = None
+    if args.against:
+        other = effort_of_runs(args.against, target=args.target, z=args.z, bootstrap=args.bootstrap,
+                               bootstrap_seed=args.bootstrap_seed)
+        ratio = effort_ratio(result, other, args.bootstrap, args.bootstrap_seed)
     if args.json:
-        print(json.dumps(result.as_dict()))
-    else:
-        print(format_effort(result, every=args.every))
+        data = result.as_dict()
+        if other is not None:
+            r = ratio["ratio"]
+            data["against"] = other.as_dict()
+            data["ratio"] = {"value": None if math.isinf(r) else r,
+                             "ci": ratio["ci"].as_dict() if ratio["ci"] is not None else None}
+        print(json.dumps(data))
+        return 0
+    print(format_effort(result, every=args.every))
+    if other is not None:
+        print("\n--against:\n")
+        print(format_effort(other, every=args.every))
+        r = ratio["ratio"]
+        print(f"\nE / E_against = {'inf' if math.isinf(r) else f'{r:.2f}'}"
+              + (f"  {format_ratio_interval(ratio['ci'])}" if ratio["ci"] is not None else ""))
     return 0

@@ -5,8 +5,15 @@ None): P(M,i) is the fraction of runs that succeeded by generation i; R(z) =
 ceil(ln(1-z) / ln(1-P)) runs are needed for success with probability z (1 when P = 1,
 infinite when P = 0); I(M,i,z) = M * (i+1) * R individuals are processed; the effort E is
 the minimum of I over i, with z = 0.99. Generation 0 counts as one generation's work.
-Christensen & Oppacher (2002) show E tends to underestimate the true effort; report the
-number of runs with it.
+
+Uncertainty: E is a minimum over i of noisy estimates, so at small run counts it is biased
+low: Christensen & Oppacher (EuroGP 2002) show it underestimates the true effort, by 25 % or
+more at usual run counts, and reports i* too early. Report the number of runs with it, and
+the bootstrap interval of :func:`bootstrap_effort`: the runs are resampled with replacement
+(a seeded numpy generator) and E is recomputed for each resample; the interval is the
+percentile interval of those E values (its upper end is inf when more than its tail of the
+resamples has no success at all). The bootstrap shows the spread from the run count; it does
+not remove the low bias (each resample's E is a minimum too).
 """
 
 from __future__ import annotations
@@ -14,6 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Sequence
+
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -81,3 +90,66 @@ def first_success(run_dir) -> int | None:
     if not isinstance(record, dict):
         raise CheckpointError(f"{Path(run_dir) / 'best.json'}: expected a JSON object (a best.json of gpvac evolve)")
     return record.get("solved_generation")
+
+
+@dataclass(frozen=True)
+class EffortInterval:
+    low: float
+    high: float
+    level: float
+    resamples: int
+    seed: int
+    no_success: float        # share of resamples without any success (E = inf)
+
+    def as_dict(self) -> dict:
+        def num(x):
+            return None if math.isinf(x) else x
+        return {"low": num(self.low), "high": num(self.high), "level": self.level,
+                "resamples": self.resamples, "seed": self.seed, "no_success_share": self.no_success}
+
+
+def _resampled_efforts(first_success, population_size: int, generations: int, z: float,
+                       resamples: int, rng: np.random.Generator) -> np.ndarray:
+    n = len(first_success)
+    f = np.array([generations if g is None else int(g) for g in first_success], dtype=np.int64)
+    sample = f[rng.integers(0, n, size=(resamples, n))]
+    best = np.full(resamples, np.inf)
+    target = math.log(1.0 - z)
+    for i in range(generations):
+        p = (sample <= i).mean(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(p >= 1.0, 1.0, np.ceil(target / np.log1p(-np.minimum(p, 1.0 - 1e-300))))
+        r = np.where(p <= 0.0, np.inf, r)
+        best = np.minimum(best, population_size * (i + 1) * r)
+    return best
+
+
+def _interval(values: np.ndarray, level: float) -> tuple[float, float]:
+    alpha = (1.0 - level) / 2.0
+    return (float(np.quantile(values, alpha, method="lower")),
+            float(np.quantile(values, 1.0 - alpha, method="higher")))
+
+
+def bootstrap_effort(first_success: Sequence[int | None], population_size: int, generations: int,
+                     z: float = 0.99, resamples: int = 2000, seed: int = 0,
+                     level: float = 0.95) -> EffortInterval:
+    """A percentile bootstrap interval for E, resampling the runs (seeded: same seed, same interval)."""
+    if resamples < 1 or not first_success:
+        raise ValueError("the bootstrap needs at least one run and one resample")
+    values = _resampled_efforts(first_success, population_size, generations, z, resamples,
+                                np.random.default_rng(seed))
+    low, high = _interval(values, level)
+    return EffortInterval(low, high, level, resamples, seed, float(np.isinf(values).mean()))
+
+
+def bootstrap_ratio(first_a, first_b, population_size: int, generations: int, z: float = 0.99,
+                    resamples: int = 2000, seed: int = 0, level: float = 0.95) -> EffortInterval:
+    """A percentile bootstrap interval for E_a / E_b (the runs of a and b resampled separately)."""
+    rng = np.random.default_rng(seed)
+    ea = _resampled_efforts(first_a, population_size, generations, z, resamples, rng)
+    eb = _resampled_efforts(first_b, population_size, generations, z, resamples, rng)
+    with np.errstate(invalid="ignore"):
+        ratio = ea / eb
+    ratio = np.where(np.isnan(ratio), np.inf, ratio)  # inf / inf: neither succeeded; count as unknown-high
+    low, high = _interval(ratio, level)
+    return EffortInterval(low, high, level, resamples, seed, float(np.isinf(eb).mean()))

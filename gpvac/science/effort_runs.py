@@ -41,12 +41,18 @@ class RunsEffort:
     generations: int        # generations considered, 0 .. generations - 1
     z: float
     predicate: str
+    interval: object = None  # gpvac.evolve.effort.EffortInterval, or None without a bootstrap
+
+    @property
+    def first_successes(self) -> list:
+        return [r.first_success for r in self.runs]
 
     def as_dict(self) -> dict:
         e = self.effort
         return {"predicate": self.predicate, "population": self.population, "generations": self.generations,
                 "z": self.z, **{k: (None if isinstance(v, float) and math.isinf(v) else v)
                                 for k, v in e.as_dict().items()},
+                "ci": self.interval.as_dict() if self.interval is not None else None,
                 "curve": [{"generation": i, "P": p, "R": _r(p, self.z), "I": None if math.isinf(w) else w}
                           for i, p, w in e.curve],
                 "runs": [{"run_dir": str(r.run_dir), "seed": r.seed, "first_success": r.first_success,
@@ -99,9 +105,11 @@ def read_run(run_dir, target: float | None = None) -> RunInfo:
     return RunInfo(run_dir, cfg.run.seed, cfg.population.size, cfg.run.generations, last, success)
 
 
-def effort_of_runs(run_dirs: Sequence, target: float | None = None, z: float = 0.99) -> RunsEffort:
-    """P(M,i), R(z), I(M,i,z) and Koza's E over finished runs of one population size."""
-    from gpvac.evolve.effort import computational_effort
+def effort_of_runs(run_dirs: Sequence, target: float | None = None, z: float = 0.99,
+                   bootstrap: int = 2000, bootstrap_seed: int = 0) -> RunsEffort:
+    """P(M,i), R(z), I(M,i,z) and Koza's E over finished runs of one population size, with a
+    95 % bootstrap interval over ``bootstrap`` resamples of the runs (0: none)."""
+    from gpvac.evolve.effort import bootstrap_effort, computational_effort
 
     if not run_dirs:
         raise ConfigError("computational effort needs at least one run folder")
@@ -119,7 +127,36 @@ def effort_of_runs(run_dirs: Sequence, target: float | None = None, z: float = 0
     eff = computational_effort([r.first_success for r in runs], sizes[0], generations=generations, z=z)
     predicate = (f"best_so_far >= {target:g} (--target)" if target is not None
                  else "the run's target_fitness (best.json solved_generation)")
-    return RunsEffort(runs, eff, sizes[0], generations, z, predicate)
+    interval = (bootstrap_effort([r.first_success for r in runs], sizes[0], generations, z, bootstrap,
+                                 bootstrap_seed) if bootstrap > 0 else None)
+    return RunsEffort(runs, eff, sizes[0], generations, z, predicate, interval)
+
+
+def format_interval(ci) -> str:
+    return (f"{ci.level:.0%} bootstrap interval [{_num(ci.low)}, {_num(ci.high)}] ({ci.resamples} "
+            f"resamples of the runs, seed {ci.seed}"
+            + (f"; {ci.no_success:.1%} of them without a success" if ci.no_success else "") + ")")
+
+
+def format_ratio_interval(ci) -> str:
+    def num(x):
+        return "inf" if math.isinf(x) else f"{x:.2f}"
+    return (f"{ci.level:.0%} bootstrap interval [{num(ci.low)}, {num(ci.high)}] ({ci.resamples} resamples "
+            f"of each side's runs, seed {ci.seed})")
+
+
+def effort_ratio(a: RunsEffort, b: RunsEffort, resamples: int = 2000, seed: int = 0) -> dict:
+    """E_a / E_b with a bootstrap interval (each side's runs resampled); runs of one M and G."""
+    from gpvac.evolve.effort import bootstrap_ratio
+
+    if a.population != b.population or a.generations != b.generations:
+        raise ConfigError(f"--against: the two sets of runs differ in M or G ({a.population}/{a.generations} "
+                          f"vs {b.population}/{b.generations}); E ratios compare like with like")
+    ea, eb = a.effort.effort, b.effort.effort
+    ratio = ea / eb if not (math.isinf(ea) and math.isinf(eb)) else math.inf
+    ci = bootstrap_ratio(a.first_successes, b.first_successes, a.population, a.generations, a.z,
+                         resamples, seed) if resamples > 0 else None
+    return {"ratio": ratio, "ci": ci}
 
 
 def _num(x: float) -> str:
@@ -149,6 +186,8 @@ def format_effort(re: RunsEffort, every: bool = False) -> str:
     else:
         lines.append(f"E = {_num(e.effort)} individuals  (i* = {e.generation}, P(M,i*) = {e.probability:.3f}, "
                      f"R = {int(e.runs_needed)}; {e.successes} of {e.runs} runs succeeded)")
+    if re.interval is not None:
+        lines.append(f"    {format_interval(re.interval)}")
     lines += ["", BIAS_NOTE]
     return "\n".join(lines)
 

@@ -87,3 +87,31 @@ def test_refusals(runs, tmp_path, capsys):
     assert "not a run folder" in capsys.readouterr().err
     assert main(["effort", "--runs", "2", str(dirs[0])]) == 2
     assert "exactly one run config" in capsys.readouterr().err
+
+
+def test_bootstrap_resamples_give_koza_e_of_each_resample():
+    import numpy as np
+
+    from gpvac.evolve.effort import _resampled_efforts, computational_effort
+
+    first = [None, None, 3, 7, 7, 12, None, 20, 4, None, 9]
+    for seed in range(20):
+        idx = np.random.default_rng(seed).integers(0, len(first), size=(1, len(first)))[0]
+        want = computational_effort([first[i] for i in idx], 500, generations=25).effort
+        got = _resampled_efforts(first, 500, 25, 0.99, 1, np.random.default_rng(seed))[0]
+        assert got == want
+
+
+def test_effort_prints_a_seeded_bootstrap_interval_and_a_ratio(runs, capsys):
+    out, dirs = runs
+    capsys.readouterr()
+    assert main(["effort", *map(str, dirs), "--json", "--bootstrap", "300", "--bootstrap-seed", "4"]) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main(["effort", *map(str, dirs), "--json", "--bootstrap", "300", "--bootstrap-seed", "4"]) == 0
+    assert json.loads(capsys.readouterr().out) == a  # same runs and seed, same interval
+    ci = a["ci"]
+    assert ci["resamples"] == 300 and ci["low"] <= a["effort"] <= ci["high"]
+    assert main(["effort", str(dirs[0]), "--against", *map(str, dirs), "--bootstrap", "200"]) == 0
+    text = capsys.readouterr().out
+    assert "95% bootstrap interval" in text and "E / E_against = " in text
+    assert "Christensen & Oppacher" in text
