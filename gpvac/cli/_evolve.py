@@ -13,6 +13,7 @@ EVOLVE_EXAMPLES = """\
   gpvac evolve experiments/quickstart.toml            the same, from the file
   gpvac evolve experiments/vacuum.toml --workers 2    paper scale
   gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
+  gpvac evolve experiments/lawnmower_adf.toml         the lawnmower with two ADFs
   gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
   gpvac evolve experiments/quickstart.toml --out /tmp/qs --force
 
