@@ -21,14 +21,12 @@ from __future__ import annotations
 import random
 from functools import partial
 
-from deap import base, gp, tools
+from deap import base, creator, gp, tools
 
 from gpvac.errors import ProgramError
 from gpvac.evolve._deap import FITNESS_CLASS, DeapSet, _fast_height
 from gpvac.primitives import Node, Program
 from gpvac.primitives.adf import ROOT_NAME, branch_spans, branch_subset
-
-from deap import creator
 
 
 class BranchTree(gp.PrimitiveTree):

@@ -305,7 +305,13 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
                               f"or generated = N")
         rooms = dataclasses.replace(rooms, train=tuple(_resolve_room(r, base) for r in rooms.train),
                                     held_out=tuple(_resolve_room(r, base) for r in rooms.held_out))
-    elif rooms.train or rooms.generated or rooms.held_out or rooms.held_out_generated:
+    elif (run.target_fitness is not None and pset.name == "lawnmower"
+          and run.target_fitness > cfg.lawn.rows * cfg.lawn.cols):
+        squares = cfg.lawn.rows * cfg.lawn.cols
+        raise ConfigError(f"{src}: [run] target_fitness = {run.target_fitness:g} is above the lawn's {squares} "
+                          f"squares ([lawn] rows x cols = {cfg.lawn.rows} x {cfg.lawn.cols}): no run could "
+                          f"succeed; set run.target_fitness = {squares}")
+    if pset.name != "vacuum" and (rooms.train or rooms.generated or rooms.held_out or rooms.held_out_generated):
         raise ConfigError(f"{src}: [rooms] does not apply to primitive set {pset.id} (it runs on "
                           f"the [lawn]); remove the rooms section")
     if not run.name:

@@ -177,3 +177,10 @@ def test_koza_selection_run_is_deterministic(tmp_path):
     b = evolve(adf_config(tmp_path, *over), tmp_path / "k2", quiet=True)
     assert a.best == b.best
     assert (tmp_path / "k1" / "logbook.csv").read_text().count("\n") == (tmp_path / "k2" / "logbook.csv").read_text().count("\n")
+
+
+def test_a_lawn_target_above_its_squares_is_refused(tmp_path):
+    with pytest.raises(ConfigError, match=r"target_fitness = 64 is above the lawn's 32 squares.*"
+                                          r"set run.target_fitness = 32"):
+        adf_config(tmp_path, "lawn.cols=4")
+    assert adf_config(tmp_path, "lawn.cols=4", "run.target_fitness=32").lawn.cols == 4
