@@ -14,7 +14,7 @@ Dead reckoning: the kernel does not run the sonar-line pose corrector
 SimRobot run with the localizer off (``gpvac simulate --no-localize``). Measured on SimRobot
 (stop-and-go execution, 10 simulated minutes, living_room / bedroom / kitchen_island x seeds
 0-1): the quickstart's evolved best covers 73.5 % with the corrector and 69.9 % without;
-the grid North/South program 65.4 % and 64.7 % (four runs). Half of the runs are the same
+the grid North/South program 68.2 % and 65.9 %. Half of the runs are the same
 either way (the corrector never fires); where the drift matters it costs a few points, so a
 program evolved here is scored slightly pessimistically against what ``gpvac simulate`` and
 ``gpvac deploy`` (corrector on) give. ``SituatedEvaluator(localize=True)`` runs the Python
