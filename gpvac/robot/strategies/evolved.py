@@ -4,8 +4,9 @@ Rules:
 - The program runs with the grid simulator's semantics: its root runs again and again; each
   motor primitive is one *macro action*; an ``if_*`` primitive reads its sensor at the moment
   the interpreter reaches it (the robot standing still between macros) and runs one branch.
-- The prefix node list is walked by a small interpreter (a generator over node indices);
-  nothing is ever compiled from text, evaluated or imported.
+- The prefix node list is walked by a small resumable interpreter with an explicit stack
+  (:class:`Walk`); nothing is ever compiled from text, evaluated or imported. The situated
+  kernel (``gpvac.sim.situated``) runs the same walk and macros in numba, float for float.
 - What each primitive means on the robot is written once, in the primitive table
   (``Primitive.robot``, :mod:`gpvac.primitives.vacuum`); :data:`MACROS` and :data:`SENSORS`
   below implement exactly those sentences, and a program whose set has a primitive without a
@@ -14,9 +15,18 @@ Rules:
 Macro actions (each a behavior, run under a higher-priority speed guard, Avoid):
 ``forward`` drives one cell (0.40 m) along the nearest room axis with heading hold, stopped
 short by obstacles (a stall or a move under half a cell counts as a bump); ``turn_left`` /
-``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). Every
-macro ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the
-next sensor is read.
+``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). A macro
+ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
+sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
+(``QUICK_SENSORS``: the cleaned-cell map and the heading): then that macro starts at once,
+and a forward that follows a forward with no sensor between them just moves the drive's
+target on by a cell, so the robot drives through without braking (``flow``, the default;
+``ProgramBehavior(flow=False)`` is the stop-and-go execution). With ``predict`` (default) a
+drive half a cell from its end walks on at once, reading the next sensors for the drive's end
+point (the cell maps there; the clearance ahead less the distance still to go; side and
+heading sensors as they read now): a forward then moves the target on (no braking), a turn
+starts as soon as the drive ends. None of this changes the program's grid meaning: the walk
+reads the same sensors at the same nodes, only earlier on the robot.
 
 Sensors: ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front light modules)
 is shorter than ``ahead`` (0.15 m: a forward with less room left still vacuums up to the
@@ -36,7 +46,7 @@ import math
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
-                                   Sequence, Settle, TurnTo)
+                                   Settle, TurnTo)
 from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
                                             snap_heading, wrap)
 
@@ -56,12 +66,75 @@ def check_robot_support(program: Program) -> None:
                            f"{', '.join(missing)} (only the vacuum set runs on the robot)")
 
 
-def _skip(nodes, i: int) -> int:
-    need = 1
-    while need:
-        need += nodes[i].arity - 1
-        i += 1
-    return i
+#: Sensors that read the sonar (their reading wants the robot standing still and a fresh window).
+SONAR_SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_passed_obstacle_left")
+#: Sensors the flow execution reads without stopping first (map and heading only).
+QUICK_SENSORS = tuple(n for n in SENSORS if n not in SONAR_SENSORS)
+
+
+def subtree_ends(nodes) -> list[int]:
+    """For every node, the index one past the end of its subtree (prefix order)."""
+    ends = [0] * len(nodes)
+    stack: list[int] = []
+    for i in range(len(nodes) - 1, -1, -1):
+        a = nodes[i].arity
+        ends[i] = i + 1 if a == 0 else stack[-a]
+        if a:
+            del stack[-a:]
+        stack.append(ends[i])
+    return ends
+
+
+class Walk:
+    """The program walk as a resumable interpreter with an explicit stack.
+
+    The stack holds the node indices still to run, the next on top. :meth:`next` pops until a
+    motor node (pushing a control node's children, reading a sensor node's sensor when it is
+    reached and pushing the chosen branch) and returns its name; when the stack runs dry the
+    root starts again. :meth:`try_next` does the same on a copy and keeps it only when the
+    motor node is reached without reading any sensor outside ``allowed``.
+    """
+
+    def __init__(self, program: Program):
+        self.nodes = program.nodes
+        self.ends = subtree_ends(self.nodes)
+        self.stack: list[int] = []
+
+    def _run(self, stack: list[int], sense, allowed) -> str | None:
+        """Pop to the next motor node; None when a sensor outside ``allowed`` (a collection,
+        or None for every sensor) is reached first."""
+        nodes, ends = self.nodes, self.ends
+        while True:
+            if not stack:
+                stack.append(0)
+            i = stack.pop()
+            node = nodes[i]
+            if node.arity == 0:
+                return node.name
+            if node.name in CONTROLS:
+                child = i + 1
+                kids = []
+                for _ in range(node.arity):
+                    kids.append(child)
+                    child = ends[child]
+                stack.extend(reversed(kids))
+                continue
+            if allowed is not None and node.name not in allowed:
+                return None
+            stack.append(i + 1 if sense(node.name) else ends[i + 1])
+
+    def next(self, sense) -> str:
+        return self._run(self.stack, sense, None)
+
+    def try_next(self, sense, allowed=(), want: str | None = None) -> str | None:
+        """The next motor node if it is reached reading only sensors in ``allowed`` (None: any
+        sensor) and, with ``want``, only when it is that one; the walk moves on only then."""
+        trial = list(self.stack)
+        name = self._run(trial, sense, allowed)
+        if name is None or want is not None and name != want:
+            return None
+        self.stack = trial
+        return name
 
 
 def actions(program: Program, sense):
@@ -69,28 +142,9 @@ def actions(program: Program, sense):
 
     ``sense(name) -> bool`` is called when the walk reaches a sensor node.
     """
-    nodes = program.nodes
-
-    def run(i: int):
-        node = nodes[i]
-        if node.arity == 0:
-            yield node.name
-            return i + 1
-        if node.name in CONTROLS:
-            j = i + 1
-            for _ in range(node.arity):
-                j = yield from run(j)
-            return j
-        then_end = _skip(nodes, i + 1)
-        else_end = _skip(nodes, then_end)
-        if sense(node.name):
-            yield from run(i + 1)
-        else:
-            yield from run(then_end)
-        return else_end
-
+    walk = Walk(program)
     while True:
-        yield from run(0)
+        yield walk.next(sense)
 
 
 class GridMaps:
@@ -118,21 +172,33 @@ class GridMaps:
             cell = self.key(px + (px - x) * k, py + (py - y) * k)
             self.evidence[cell] = self.evidence.get(cell, 0) + 1
 
-    def offset(self, state, forward: float, left: float) -> tuple[int, int]:
-        """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes)."""
-        x, y, th = state.pose
+    def offset(self, pose, forward: float, left: float) -> tuple[int, int]:
+        """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes) of
+        ``pose`` (x, y, theta)."""
+        x, y, th = pose
         h = snap_heading(th)
         c, s = math.cos(h), math.sin(h)
         return self.key(x + self.cell * (forward * c - left * s), y + self.cell * (forward * s + left * c))
 
 
 class ProgramBehavior(Behavior):
-    """A vacuum program as one behavior (see the module docstring)."""
+    """A vacuum program as one behavior (see the module docstring).
+
+    ``flow`` (default) is the execution that keeps the robot moving, with the same program
+    meaning: forwards that follow each other with no sensor between them are one continuous
+    drive (the target moves on by a cell before the braking starts); when the walk reaches
+    the next motor node reading no sonar sensor, that macro starts at once, without the
+    settle (so a turn starts while the robot still rolls its last centimetres). ``predict``
+    (default, with flow) decides the next macro half a cell before a drive ends, from the
+    sensors predicted for its end point (see the module docstring). ``flow=False`` is the
+    stop-and-go execution: every macro ends with a settle.
+    """
 
     name = "Program"
 
     def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE, settle: int = 3,
-                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None):
+                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None,
+                 flow: bool = True, predict: bool = True):
         check_robot_support(program)
         self.program = program
         self.cell = cell
@@ -141,6 +207,8 @@ class ProgramBehavior(Behavior):
         self.ahead = ahead
         self.side = side
         self.max_actions = max_actions
+        self.flow = flow
+        self.predict = predict
         self.maps = GridMaps(cell)
         self.actions = 0
         self.bumps = 0
@@ -148,61 +216,114 @@ class ProgramBehavior(Behavior):
         self.current: Behavior | None = None
         self.last_action = ""
         self._state = None
-        self._walk = None
+        self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
+        self._moving = False
+        self._next: str | None = None
 
     # ------------------------------------------------------------------ sensors
-    def sense(self, name: str) -> bool:
+    def sense(self, name: str, at: tuple[float, float] | None = None, ahead: float | None = None) -> bool:
+        """The sensor ``name`` now; ``at`` reads the maps for that point instead of the pose
+        estimate's and ``ahead`` replaces the obstacle-ahead threshold (the predicted reading
+        for a drive's end point)."""
         s = self._state
+        pose = s.pose if at is None else (at[0], at[1], s.pose[2])
         if name == "if_obstacle_ahead":
-            return clearance_ahead(s) < self.ahead
+            return clearance_ahead(s) < (self.ahead if ahead is None else ahead)
         if name == "if_obstacle_left":
             return clearance_side(s, 1) < self.side
         if name == "if_obstacle_right":
             return clearance_side(s, -1) < self.side
         if name == "if_cleaned_ahead":
-            return self.maps.offset(s, 1, 0) in self.maps.cleaned
+            return self.maps.offset(pose, 1, 0) in self.maps.cleaned
         if name == "if_passed_obstacle_left":
-            return clearance_side(s, 1) >= self.side and self.maps.offset(s, -1, 1) in self.maps.evidence
+            return clearance_side(s, 1) >= self.side and self.maps.offset(pose, -1, 1) in self.maps.evidence
         if name == "if_facing_north":
             return abs(wrap(s.pose[2] - math.pi / 2)) < math.pi / 4
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
-    def _macro(self, name: str, state) -> Behavior:
+    def _budget_left(self) -> bool:
+        return self.max_actions is None or self.actions < self.max_actions
+
+    def _begin(self, name: str, state) -> None:
+        """Start the macro for motor primitive ``name``."""
         h = snap_heading(state.pose[2])
+        self.last_action = name
+        self.actions += 1
         if name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
-            move = self._drive
+            self.current = self._drive
         else:
             self.turns += 1
             self._drive = None
-            move = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
-        return Sequence(move, Settle(self.settle), name=name)
+            self.current = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
+        self._moving = True
+        self._next = None
+        self.current.initialize(state)
+
+    def _extend(self, state) -> None:
+        """Flow, half a cell before the drive's end (before it brakes). With ``predict``: walk
+        on now, reading the sensors for the end point (the maps there, the clearance ahead
+        less the distance still to go); a forward moves the target on by a cell, anything
+        else starts when the drive ends. Without: only a forward reached with no sensor
+        between does that."""
+        d = self._drive
+        x, y, _ = state.pose
+        c, s = math.cos(d.heading), math.sin(d.heading)
+        travelled = (x - d.start[0]) * c + (y - d.start[1]) * s
+        if not (d.distance - travelled <= self.cell / 2 and self._budget_left()):
+            return
+        if self.predict:
+            rem = d.distance - travelled
+            at = (d.start[0] + d.distance * math.cos(d.heading), d.start[1] + d.distance * math.sin(d.heading))
+            name = self._walk.try_next(lambda n: self.sense(n, at=at, ahead=self.ahead + rem), None)
+        else:
+            name = self._walk.try_next(self.sense, (), want="forward")
+        if name == "forward":
+            self.last_action = "forward"
+            self.actions += 1
+            d.distance += self.cell
+        elif name is not None:
+            self._next = name
 
     # ------------------------------------------------------------------ lifecycle
     def initialize(self, state) -> None:
         self._state = state
-        self._walk = actions(self.program, self.sense)
+        self._walk = Walk(self.program)
         self.current = None
+        self._moving = False
         self.maps.observe(state)
 
     def update(self, state) -> Desire:
         self._state = state
         self.maps.observe(state)
         if self.current is None:
-            if self.max_actions is not None and self.actions >= self.max_actions:
+            if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
-            self.last_action = next(self._walk)
-            self.actions += 1
-            self.current = self._macro(self.last_action, state)
-            self.current.initialize(state)
-        desire = self.current.update(state)
-        if self.current.is_finished():
+            self._begin(self._walk.next(self.sense), state)
+        elif self.flow and self._moving and self._drive is not None and self._next is None:
+            self._extend(state)
+        while True:
+            desire = self.current.update(state)
+            if not self.current.is_finished():
+                return desire
             self.current.end(False)
-            if self._drive is not None and (self._drive.blocked or self._drive.travelled < self.cell / 2):
+            if not self._moving:  # the settle is over: the next macro starts next cycle
+                self.current = None
+                return desire
+            d = self._drive
+            if d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
-            self.current = None
-        return desire
+            nxt, self._next = self._next, None
+            if nxt is None and self.flow and self._budget_left():
+                nxt = self._walk.try_next(self.sense, QUICK_SENSORS)
+            if nxt is not None:
+                self._begin(nxt, state)
+            else:
+                self._moving = False
+                self._drive = None
+                self.current = Settle(self.settle)
+                self.current.initialize(state)
 
     def is_finished(self) -> bool:
         return self.max_actions is not None and self.actions >= self.max_actions and self.current is None
