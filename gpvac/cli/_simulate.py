@@ -75,6 +75,8 @@ def register(sub) -> None:
     d.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room start pose the robot stands at")
     d.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="robot minutes to run (default 20)")
     d.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the strategy's random choices")
+    d.add_argument("--lighting", choices=("standard", "half"), default="standard",
+                   help="the room's lighting, which sets the light sensors' range (default standard)")
     d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
     d.add_argument("--log", metavar="FILE", type=A.output_file,
                    help="run log path (default deploy-<what>-<time>.jsonl here); an existing file "
@@ -166,7 +168,7 @@ def _deploy(args) -> int:
         room.start_pose(args.start)
     progress = _Progress(args.quiet)
     done = deploy(args.what, args.port, model=args.model, room=room, start=args.start, minutes=args.minutes,
-                  seed=args.seed, localize=not args.no_localize, log_path=args.log,
+                  seed=args.seed, localize=not args.no_localize, log_path=args.log, lighting=args.lighting,
                   on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
                   on_start=lambda line: print(line, file=sys.stderr, flush=True))
     if done.stats is None:

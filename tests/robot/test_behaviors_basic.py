@@ -26,7 +26,11 @@ def test_clearance_ahead_from_the_front_sonar_and_lights_and_stall():
     s = state([FAR, FAR, FAR, 0.50, FAR, FAR, FAR])
     # the echo is 0.13 + 0.50 m ahead of the centre; the disc front is 0.22 ahead
     assert clearance_ahead(s) == pytest.approx(0.63 - 0.22, abs=1e-6)
-    assert clearance_ahead(state(lights=LIGHTS_FRONT)) < 0.1
+    lit = state(lights=LIGHTS_FRONT)
+    assert clearance_ahead(lit) == pytest.approx(4 * 0.0254)  # standard light: 4 in
+    half = RobotState(**{**lit.__dict__, "light_range": 12 * 0.0254})
+    assert clearance_ahead(half) == pytest.approx(12 * 0.0254)  # half light: 1 ft
+    assert clearance_side(RobotState(**{**half.__dict__, "lights": 0b10000000}), 1) == pytest.approx(0.3048)
     assert clearance_ahead(state(stall=(True, False))) == 0.0
 
 
@@ -83,7 +87,7 @@ def test_turn_to_holds_speed_at_zero():
 
 def test_drive_distance_reports_a_block():
     drive = DriveDistance(0.40, heading=math.pi / 2)
-    s = state([FAR, FAR, FAR, 0.15, FAR, FAR, FAR], lights=LIGHTS_FRONT)
+    s = state([FAR, FAR, FAR, 0.12, FAR, FAR, FAR], lights=LIGHTS_FRONT)
     drive.initialize(s)
     for k in range(5):
         drive.update(s)
