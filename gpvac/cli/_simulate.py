@@ -22,8 +22,11 @@ SIM_EXAMPLES = """\
 The robot is the paper's Pioneer 1 in the continuous world (sonar, light sensors, odometry
 drift), driven by the same behaviors, arbiter and control loop as a real robot, stepped in
 lockstep far faster than real time. Coverage is the true swept fraction of the reachable
-floor. --json prints {"coverage", "minutes", "distance_m", "collisions", "coverage_curve":
-[[minute, fraction], ...]} (one point every 10 s).
+floor. --json prints {"coverage", "minutes", "distance_m", "collisions", "minutes_to_90"
+(null when 90 % is never reached), "overlap" (fraction of the vacuumed floor swept more than
+once), "path_length_m", "rotation_rad", "rotations" (turns over 30 degrees; the IPA benchmark's
+names), "pose_error_m" / "pose_error_mean_m" (true position against the corrected estimate, at
+the end / on average), "coverage_curve": [[minute, fraction], ...]} (one point every 10 s).
 """
 
 DEPLOY_EXAMPLES = """\
@@ -56,9 +59,11 @@ def register(sub) -> None:
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
-    p.add_argument("--png", metavar="FILE", type=A.output_file, help="draw the true path, the odometry path and the swept floor")
+    p.add_argument("--png", metavar="FILE", type=A.output_file,
+                   help="draw the swept floor, the true path (red), the raw odometry (blue) and the corrected "
+                        "estimate (orange)")
     p.add_argument("--trace", metavar="FILE", type=A.output_file,
-                   help="write the true and odometry paths and the coverage curve to FILE (JSON)")
+                   help="write the true and odometry paths, the corrected estimate and the coverage curve to FILE (JSON)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=_simulate)
 
@@ -116,13 +121,17 @@ def _simulate(args) -> int:
                                           start=args.start, model=args.model, lighting=args.lighting,
                                           localize=not args.no_localize, on_minute=on_minute)
     if args.png or args.trace:  # only the files named: --png never writes a JSON beside it
-        robot.world.save_trace(args.trace, args.png)
+        robot.world.save_trace(args.trace, args.png, estimate=robot.estimate_path)
     if args.json:
         print(json.dumps(result))
         return 0
     print(f"{plan.label}: {result['coverage']:.1%} of the reachable floor in {result['minutes']:g} min, "
           f"{result['distance_m']:.1f} m driven, {result['collisions']} collisions "
           f"({stats.speedup:.0f}x real time)")
+    t90 = result["minutes_to_90"]
+    print(f"  90 % after {'never' if t90 is None else f'{t90:g} min'}, overlap {result['overlap']:.0%}, "
+          f"{result['rotations']} rotations ({result['rotation_rad']:.0f} rad), pose error "
+          f"{result['pose_error_m']:.2f} m at the end, {result['pose_error_mean_m']:.2f} m on average")
     if args.png:
         print(f"picture written to {args.png}")
     return 0

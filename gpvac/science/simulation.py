@@ -10,24 +10,33 @@ from __future__ import annotations
 
 def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: int = 0,
              model: str = "pioneer1", lighting: str = "standard", localize: bool = True,
-             on_minute=None):
+             on_minute=None, odometry_error=None):
     """Run ``what`` on SimRobot in ``room``; return (result dict, robot, plan, loop stats).
 
-    The result dict is ``{"coverage", "minutes", "distance_m", "collisions",
-    "coverage_curve": [[minute, fraction], ...]}`` with one curve point every 10 s of robot
-    time (and a last one at the end). ``on_minute(minute, coverage)`` is called every minute.
+    The result dict is ``{"coverage", "minutes", "distance_m", "collisions", "minutes_to_90",
+    "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
+    "pose_error_mean_m", "coverage_curve": [[minute, fraction], ...]}`` (the metrics:
+    :mod:`gpvac.science.metrics`) with one curve point every 10 s of robot time (and a last one
+    at the end). ``on_minute(minute, coverage)`` is called every minute. ``odometry_error``
+    (scale, random, heading; see ``ContinuousWorld``) replaces the world's default.
+    ``robot.estimate_path`` holds the corrected pose estimate, one row per cycle.
     """
     from gpvac.robot.control import run_loop
     from gpvac.robot.interface import SimRobot
     from gpvac.robot.models import get_model
     from gpvac.robot.strategies import build_strategy
+    from gpvac.science.metrics import run_metrics
 
-    robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting)
+    extra = {} if odometry_error is None else {"odometry_error": tuple(odometry_error)}
+    robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting, **extra)
     plan = build_strategy(what, room=room, start_pose=robot.start_pose, start=start, seed=seed,
                           localize=localize)
     curve = [[0.0, round(robot.world.coverage, 4)]]
+    estimate = []  # row k: the corrected estimate after k + 1 world steps (true_path row k)
 
     def on_cycle(state, command):
+        if state.cycle:
+            estimate.append(state.pose)
         if state.cycle and state.cycle % 100 == 0:  # every 10 s of robot time
             curve.append([round(state.time / 60.0, 4), round(robot.world.coverage, 4)])
             if on_minute is not None and state.cycle % 600 == 0:
@@ -39,5 +48,8 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     if curve[-1][0] < stats.robot_time / 60.0 - 1e-9:
         curve.append([round(stats.robot_time / 60.0, 4), round(w.coverage, 4)])
     result = {"coverage": round(w.coverage, 4), "minutes": round(stats.robot_time / 60.0, 4),
-              "distance_m": round(w.distance, 2), "collisions": w.collisions, "coverage_curve": curve}
+              "distance_m": round(w.distance, 2), "collisions": w.collisions}
+    robot.estimate_path = [tuple(p) for p in estimate]
+    result.update(run_metrics(w, [p[:2] for p in estimate]))
+    result["coverage_curve"] = curve
     return result, robot, plan, stats

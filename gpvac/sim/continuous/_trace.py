@@ -17,10 +17,12 @@ FLOOR = (235, 235, 225)
 CLEANED = (160, 215, 160)
 TRUE_PATH = (200, 30, 30)
 ODOM_PATH = (30, 60, 200)
+ESTIMATE_PATH = (230, 140, 0)
 
 
-def trace_dict(world) -> dict:
+def trace_dict(world, estimate=None) -> dict:
     b = world.body
+    extra = {} if estimate is None else {"estimate_path": [list(map(float, p)) for p in estimate]}
     return {
         "room": world.room.name,
         "resolution_m": world.resolution,
@@ -39,6 +41,7 @@ def trace_dict(world) -> dict:
         "true_path": world.true_path.tolist(),
         "odom_path": world.odom_path.tolist(),
         "coverage_curve": [list(p) for p in world.coverage_curve],
+        **extra,
     }
 
 
@@ -53,8 +56,9 @@ def _write_atomic(path: Path, data: bytes) -> None:
                        f"exists and is writable") from err
 
 
-def render(world, scale: int | None = None):
-    """A Pillow image: obstacles, reachable floor, vacuumed floor, true and odometry paths."""
+def render(world, scale: int | None = None, estimate=None):
+    """A Pillow image: obstacles, reachable floor, vacuumed floor, the raw odometry path (blue),
+    the corrected pose estimate (orange, when given: rows x, y[, theta]) and the true path (red)."""
     from PIL import Image, ImageDraw
 
     occ = world.obstacle_raster
@@ -75,24 +79,28 @@ def render(world, scale: int | None = None):
 
     def pixels(path):
         pts = [world.start_pose] + [tuple(p) for p in path]
-        return [(x / res * scale, (height - y) / res * scale) for x, y, _ in pts]
+        return [(p[0] / res * scale, (height - p[1]) / res * scale) for p in pts]
 
-    for path, colour in ((world.odom_path, ODOM_PATH), (world.true_path, TRUE_PATH)):
+    paths = [(world.odom_path, ODOM_PATH)]
+    if estimate is not None:
+        paths.append((estimate, ESTIMATE_PATH))
+    for path, colour in paths + [(world.true_path, TRUE_PATH)]:
         pts = pixels(path)
         if len(pts) >= 2:
             draw.line(pts, fill=colour, width=max(1, scale // 3))
     return img
 
 
-def save_trace(world, path_json, path_png=None) -> None:
-    """Write the trace JSON to ``path_json`` (None: none) and the picture to ``path_png``."""
+def save_trace(world, path_json, path_png=None, estimate=None) -> None:
+    """Write the trace JSON to ``path_json`` (None: none) and the picture to ``path_png``;
+    ``estimate`` (rows x, y, theta) is the robot's corrected pose estimate, drawn and saved too."""
     if path_json is not None:
         path_json = Path(path_json)
-        text = json.dumps(trace_dict(world), indent=None, separators=(",", ":"))
+        text = json.dumps(trace_dict(world, estimate), indent=None, separators=(",", ":"))
         _write_atomic(path_json, text.encode("utf-8"))
     if path_png is not None:
         path_png = Path(path_png)
-        img = render(world)
+        img = render(world, estimate=estimate)
         tmp = path_png.with_name(path_png.name + ".tmp")
         try:
             img.save(tmp, format="PNG")

@@ -301,8 +301,9 @@ class ContinuousWorld:
         d = np.pad(done, pad).reshape(rows, k, cols, k).sum(axis=(1, 3))
         return (f > 0) & (d >= threshold * f)
 
-    def save_trace(self, path_json, path_png=None) -> None:
-        """Write the true path, odometry path and coverage curve as JSON; a picture with Pillow."""
+    def save_trace(self, path_json, path_png=None, estimate=None) -> None:
+        """Write the true path, odometry path and coverage curve as JSON; a picture with Pillow.
+        ``estimate`` (rows x, y, theta; optional) is the robot's corrected pose estimate."""
         from gpvac.sim.continuous._trace import save_trace
 
-        save_trace(self, path_json, path_png)
+        save_trace(self, path_json, path_png, estimate)
