@@ -74,6 +74,7 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
         return Deployment(None, estimate, log_path, plan.label)
     log = None
     stats = None
+    poses, curve = [], []
     try:
         if on_start is not None:
             on_start(f"deploy  {plan.label} on {robot.driver!r} for {minutes:g} min; Ctrl-C stops")
@@ -84,6 +85,9 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
 
         def on_cycle(state, command):
             log.cycle(state, command)
+            poses.append(state.pose)
+            if estimate is not None:
+                curve.append((state.time, estimate.coverage))
             if distance["last"] is not None:
                 distance["m"] += math.hypot(state.pose[0] - distance["last"][0], state.pose[1] - distance["last"][1])
             distance["last"] = state.pose[:2]
@@ -100,7 +104,10 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
         robot.close()  # stops the motors, then CLOSE; idempotent
         signal.signal(signal.SIGINT, old)
         if log is not None:
-            log.close({"reason": stats.reason if stats else "error",
+            from gpvac.science.metrics import estimate_metrics
+
+            metrics = estimate_metrics(poses, robot_model.body().radius, curve)
+            log.close({**metrics,"reason": stats.reason if stats else "error",
                        "robot_time_s": round(stats.robot_time, 2) if stats else None,
                        "wall_time_s": round(stats.wall_time, 2) if stats else None,
                        "distance_m": round(stats.distance, 2) if stats else None,

@@ -109,3 +109,16 @@ def run_metrics(world, estimate_xy=None) -> dict:
     else:
         out["pose_error_m"] = out["pose_error_mean_m"] = None
     return out
+
+
+def estimate_metrics(poses, radius: float, curve=()) -> dict:
+    """The same metrics from the robot's own pose estimate alone (``gpvac deploy``: no truth on
+    a robot): ``poses`` rows (x, y, theta) per cycle, ``curve`` [(seconds, estimated coverage)].
+    The pose errors are None: only a simulator knows the true pose."""
+    p = np.asarray(poses, dtype=float).reshape(-1, 3)
+    length = float(np.hypot(*np.diff(p[:, :2], axis=0).T).sum()) if len(p) > 1 else 0.0
+    total, count = rotation_metrics(p[:, 2])
+    return {"minutes_to_90": minutes_to(curve, 0.9) if len(curve) else None,
+            "overlap": round(overlap_fraction(p[:, :2], radius), 4) if len(p) else 0.0,
+            "path_length_m": round(length, 2), "rotation_rad": round(total, 2), "rotations": count,
+            "pose_error_m": None, "pose_error_mean_m": None}

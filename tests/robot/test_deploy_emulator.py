@@ -87,6 +87,9 @@ def test_an_evolved_program_from_a_small_run_deploys_and_vacuums(emulator, tmp_p
         moving = emu.world.velocity
     assert coverage > 0.08  # it vacuumed: more than the 0.5% under the robot at the start
     assert abs(summary["estimated_coverage"] - coverage) < 0.08
+    # the metrics of simulate --json, from the pose estimate (no truth on a robot)
+    assert summary["path_length_m"] > 1.0 and summary["rotations"] >= 1 and 0 <= summary["overlap"] <= 1
+    assert summary["pose_error_m"] is None and "minutes_to_90" in summary
     assert moving == pytest.approx((0.0, 0.0), abs=0.05)
     assert "stopped (time)" in out.stderr
 
