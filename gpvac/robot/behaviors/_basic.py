@@ -10,8 +10,8 @@ import numpy as np
 
 from gpvac.robot.behaviors._behavior import Behavior
 from gpvac.robot.behaviors._desire import NOTHING, Desire
-from gpvac.robot.behaviors._sensing import (clearance_ahead, heading_error, keep_off, side_pressure,
-                                            wrap)
+from gpvac.robot.behaviors._sensing import (LightMemory, clearance_ahead, heading_error, keep_off,
+                                            side_pressure, wrap)
 
 #: Cruise speed used by the strategies (m/s); the Pioneer 1 tops out at 0.40.
 CRUISE = 0.30
@@ -230,11 +230,16 @@ class Avoid(Behavior):
     as the clearance shrinks to ``stop_clearance``, and keeps turning the same way while the
     obstacle stays in the path (no dithering). ``active`` / ``last_active_time`` tell others
     when it last turned.
+
+    With ``lights`` (default off) the clearance ahead also uses the front light modules'
+    onset (:class:`~gpvac.robot.behaviors._sensing.LightMemory`): the obstacle a light sees
+    comes closer by the distance driven since it came on, so the robot slows, turns and stops
+    before contact where the sonar cannot see (within a foot).
     """
 
     def __init__(self, slow_clearance: float = 0.45, turn_clearance: float = 0.15,
                  stop_clearance: float = STOP_CLEARANCE, cruise: float = CRUISE, turn: bool = True,
-                 turn_rate: float = 0.9, reach: float = 0.9):
+                 turn_rate: float = 0.9, reach: float = 0.9, lights: bool = False):
         self.slow_clearance = slow_clearance
         self.turn_clearance = turn_clearance
         self.stop_clearance = stop_clearance
@@ -245,9 +250,10 @@ class Avoid(Behavior):
         self.direction = 0
         self.active = False
         self.last_active_time = -math.inf
+        self.memory = LightMemory() if lights else None
 
     def update(self, state) -> Desire:
-        clear = clearance_ahead(state)
+        clear = clearance_ahead(state) if self.memory is None else self.memory.clearance(state)
         self.active = False
         if clear >= self.slow_clearance:
             self.direction = 0

@@ -100,6 +100,34 @@ def clearance_ahead(state, margin: float = 0.0) -> float:
     return best
 
 
+class LightMemory:
+    """Clearance ahead that uses what a front light module's onset says.
+
+    A front module that comes on says an obstacle is at most ``state.light_range`` ahead;
+    while it stays on, the obstacle is at most that range less the distance driven forward
+    since (the pose estimate projected on the heading at the onset). :meth:`clearance` is the
+    smaller of that and :func:`clearance_ahead`, so a robot slows and stops before touching
+    what its lights see even where the sonar is blind (within a foot)."""
+
+    def __init__(self):
+        self._onset = None
+
+    def reset(self) -> None:
+        self._onset = None
+
+    def clearance(self, state, margin: float = 0.0) -> float:
+        best = clearance_ahead(state, margin)
+        if not state.lights & LIGHTS_FRONT:
+            self._onset = None
+            return best
+        x, y, th = state.pose
+        if self._onset is None:
+            self._onset = (x, y, math.cos(th), math.sin(th))
+        x0, y0, c, s = self._onset
+        driven = max(0.0, (x - x0) * c + (y - y0) * s)
+        return min(best, max(0.0, state.light_range - driven))
+
+
 def clearance_side(state, side: int) -> float:
     """Gap (m) between the robot's edge and the nearest echo beside it (``side`` +1 = left,
     -1 = right); ``inf`` when nothing is seen, ``state.light_range`` when a light on that side is lit."""

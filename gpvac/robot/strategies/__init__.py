@@ -3,12 +3,14 @@
 - ``north-south`` -- :mod:`~gpvac.robot.strategies.north_south` (the paper's; sensor-driven)
 - ``concentric-squares`` -- :mod:`~gpvac.robot.strategies.concentric_squares` (the paper's;
   goals from the room map, needs a room)
+- ``boustrophedon`` -- :mod:`~gpvac.robot.strategies.boustrophedon` (map-based coverage
+  planner: cellular decomposition, lanes per cell; needs a room)
 - ``random-bounce`` -- :mod:`~gpvac.robot.strategies.random_bounce` (Roomba-like baseline)
 - a program file or ``best.json`` -- :mod:`~gpvac.robot.strategies.evolved`
 
 :func:`build_strategy` turns any of these into a :class:`Plan`: the arbiter plus the pose
 corrector that suits it (North/South and programs without a room: heading only, from
-wall lines; Concentric Squares and programs with a room: heading and position against the
+wall lines; Concentric Squares, boustrophedon and programs with a room: heading and position against the
 map; random bounce: none -- it uses no pose).
 """
 
@@ -19,7 +21,7 @@ from pathlib import Path
 
 from gpvac.errors import GpvacError
 
-STRATEGY_NAMES = ("north-south", "concentric-squares", "random-bounce")
+STRATEGY_NAMES = ("north-south", "concentric-squares", "boustrophedon", "random-bounce")
 
 
 @dataclass
@@ -58,6 +60,17 @@ def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, see
         arb = concentric_squares(room, pose[:2], start=start, seed=seed)
         loc = Localizer(room) if localize else None
         return Plan("concentric-squares", arb, loc, "Concentric Squares (the paper's, goals from the map)",
+                    arb.track)
+    if key in ("boustrophedon", "bcd"):
+        if room is None:
+            raise GpvacError("boustrophedon plans its lanes from the room map: give --room ROOM")
+        from gpvac.robot.interface import default_start_pose
+        from gpvac.robot.strategies.boustrophedon import boustrophedon
+
+        pose = start_pose if start_pose is not None else default_start_pose(room, start)
+        arb = boustrophedon(room, pose[:2], start=start, seed=seed)
+        loc = Localizer(room) if localize else None
+        return Plan("boustrophedon", arb, loc, "boustrophedon (map-based: cell decomposition, lanes per cell)",
                     arb.track)
     if key in ("random-bounce", "random", "bounce"):
         from gpvac.robot.strategies.random_bounce import random_bounce

@@ -1,0 +1,208 @@
+"""The boustrophedon coverage plan: cellular decomposition of the known map, lanes per cell.
+
+Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
+
+1. c-space: the fine cells (5 cm) where the robot's disc, with a small margin, fits without
+   touching an obstacle, 4-connected to the start (:class:`gpvac.sim.continuous._raster.FloorMap`
+   with the planning radius).
+2. Sweep a vertical line west to east, one fine column at a time; each column's c-space is a
+   set of free intervals. An interval that overlaps exactly one interval of the previous column,
+   which overlaps only it, continues that one's cell; any other interval (a split or a merge:
+   the critical events of the decomposition) starts a new cell.
+3. Each cell is covered by north-south lanes at most one lane (0.40 m, the robot's width)
+   apart, the first and last at the cell's west and east edges, swept back and forth (lane
+   ends are the column interval's ends, so a lane reaches the walls north and south of it).
+   Between two lanes the robot crosses at the nearer of the lane ends that all columns between
+   them share.
+4. Cells are visited nearest-first (from where the previous one ended, entering at whichever
+   of the cell's four lane-end corners is nearest); the way between two cells is a shortest
+   4-connected path through the c-space, reduced to the points where it must turn (line of
+   sight on the raster).
+
+Frame: the room frame (x east, y north, m). The result is a list of waypoints.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from gpvac.errors import GpvacError
+
+LANE = 0.40
+RESOLUTION = 0.05
+MARGIN = 0.04
+
+
+class _Cell:
+    __slots__ = ("cols", "intervals")
+
+    def __init__(self):
+        self.cols: list[int] = []
+        self.intervals: list[tuple[int, int]] = []  # per column: first and last free row
+
+
+def _intervals(column: np.ndarray) -> list[tuple[int, int]]:
+    idx = np.flatnonzero(column)
+    if len(idx) == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    starts = np.concatenate(([idx[0]], idx[breaks + 1]))
+    ends = np.concatenate((idx[breaks], [idx[-1]]))
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
+def decompose(free: np.ndarray) -> list[_Cell]:
+    """Boustrophedon cells of the bool raster ``free`` (row 0 south), west to east."""
+    cells: list[_Cell] = []
+    prev: list[tuple[tuple[int, int], int]] = []  # (interval, cell index) of the last column
+    for j in range(free.shape[1]):
+        now = []
+        ivs = _intervals(free[:, j])
+        for iv in ivs:
+            over = [k for k, (p, _) in enumerate(prev) if p[0] <= iv[1] and iv[0] <= p[1]]
+            cell = None
+            if len(over) == 1:
+                p, c = prev[over[0]]
+                back = [q for q in ivs if q[0] <= p[1] and p[0] <= q[1]]
+                if len(back) == 1:
+                    cell = c
+            if cell is None:
+                cells.append(_Cell())
+                cell = len(cells) - 1
+            cells[cell].cols.append(j)
+            cells[cell].intervals.append(iv)
+            now.append((iv, cell))
+        prev = now
+    return cells
+
+
+def _lanes(cell: _Cell, lane_px: float) -> list[int]:
+    """Indices into ``cell.cols`` of its lanes: both edges and evenly between, <= lane apart."""
+    n = len(cell.cols)
+    if n <= 2:
+        return [n // 2]
+    width = n - 1
+    count = int(math.ceil(width / lane_px)) + 1
+    return sorted({int(round(k * width / (count - 1))) for k in range(count)})
+
+
+def _line_clear(free: np.ndarray, a, b) -> bool:
+    (i0, j0), (i1, j1) = a, b
+    n = int(max(abs(i1 - i0), abs(j1 - j0)) * 2) + 1
+    for t in np.linspace(0.0, 1.0, n + 1):
+        i = int(round(i0 + (i1 - i0) * t))
+        j = int(round(j0 + (j1 - j0) * t))
+        if not free[i, j]:
+            return False
+    return True
+
+
+def _path(free: np.ndarray, a, b) -> list[tuple[int, int]]:
+    """Shortest 4-connected raster path from a to b (inclusive), reduced by line of sight."""
+    if a == b:
+        return [a]
+    ny, nx = free.shape
+    prev = {a: None}
+    queue = deque([a])
+    while queue:
+        cur = queue.popleft()
+        if cur == b:
+            break
+        i, j = cur
+        for nb in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
+            if 0 <= nb[0] < ny and 0 <= nb[1] < nx and free[nb] and nb not in prev:
+                prev[nb] = cur
+                queue.append(nb)
+    if b not in prev:
+        return [a, b]
+    cells = [b]
+    while cells[-1] != a:
+        cells.append(prev[cells[-1]])
+    cells.reverse()
+    out = [cells[0]]
+    k = 0
+    while k < len(cells) - 1:
+        far = len(cells) - 1
+        while far > k + 1 and not _line_clear(free, cells[k], cells[far]):
+            far = (k + 1 + far) // 2 if far - k > 8 else far - 1
+        out.append(cells[far])
+        k = far
+    return out
+
+
+def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = LANE,
+         margin: float = MARGIN, resolution: float = RESOLUTION) -> list[tuple[float, float]]:
+    """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc."""
+    from gpvac.errors import SimError
+    from gpvac.sim.continuous._raster import FloorMap
+
+    where = f"boustrophedon in room {room.name!r} (start {start})"
+    try:
+        fm = FloorMap(room, radius + margin, resolution, start_xy, explicit=False, where=where)
+    except SimError:
+        raise GpvacError(f"{where}: the map has no reachable floor: the robot ({2 * radius:.2f} m wide) "
+                         f"fits nowhere within one cell of the start; pick another room or start") from None
+    free = fm.reach_centres
+    res = fm.res
+    if int(free.sum()) < 4:
+        raise GpvacError(f"{where}: the map has no reachable floor beyond the start itself; "
+                         f"pick another room or start")
+    cells = decompose(free)
+    lane_px = lane / res
+
+    def xy(i, j):
+        return ((j + 0.5) * res, (i + 0.5) * res)
+
+    here = (int(math.floor(fm.start_xy[1] / res)), int(math.floor(fm.start_xy[0] / res)))
+    if not free[here]:
+        ii, jj = np.nonzero(free)
+        k = int(np.argmin((ii - here[0]) ** 2 + (jj - here[1]) ** 2))
+        here = (int(ii[k]), int(jj[k]))
+    raster_path = [here]
+    todo = list(range(len(cells)))
+    while todo:
+        best = None
+        for c in todo:
+            cell = cells[c]
+            lanes = _lanes(cell, lane_px)
+            for first in (lanes[0], lanes[-1]):
+                lo, hi = cell.intervals[first]
+                for row in (lo, hi):
+                    d = (row - here[0]) ** 2 + (cell.cols[first] - here[1]) ** 2
+                    if best is None or d < best[0]:
+                        best = (d, c, first == lanes[0], row == lo)
+        _, c, west_first, south_first = best
+        todo.remove(c)
+        cell = cells[c]
+        lanes = _lanes(cell, lane_px)
+        if not west_first:
+            lanes = lanes[::-1]
+        up = south_first
+        sweep = []
+        for n, k in enumerate(lanes):
+            lo, hi = cell.intervals[k]
+            col = cell.cols[k]
+            a, b = ((lo, col), (hi, col)) if up else ((hi, col), (lo, col))
+            if n:
+                # cross from the previous lane end at a row every column between them shares
+                k0 = lanes[n - 1]
+                span = cell.intervals[min(k0, k):max(k0, k) + 1]
+                row = min(hi for _, hi in span) if not up else max(lo for lo, _ in span)
+                prev_col = cell.cols[k0]
+                sweep += [(row, prev_col), (row, col)]
+            sweep += [a, b]
+            up = not up
+        raster_path += _path(free, raster_path[-1], sweep[0])[1:]
+        for p in sweep:
+            if p != raster_path[-1]:
+                raster_path.append(p)
+        here = raster_path[-1]
+    out = [xy(i, j) for i, j in raster_path]
+    clean = [out[0]]
+    for p in out[1:]:
+        if math.dist(p, clean[-1]) > 1e-6:
+            clean.append(p)
+    return clean

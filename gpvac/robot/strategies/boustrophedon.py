@@ -1,0 +1,139 @@
+"""Boustrophedon: a map-based coverage planner, the strong modern baseline.
+
+The plan (:mod:`gpvac.robot.strategies._boustrophedon_plan`) decomposes the known map's
+free space into boustrophedon cells (Choset & Pignon), as the IPA coverage-planning
+benchmark's boustrophedon explorer does, and sweeps each cell with back-and-forth lanes one
+robot width apart; cells are visited nearest-first, joined by shortest paths. It is executed
+like every other strategy: behaviors under one priority arbiter, through the same control
+loop, on SimRobot, the emulator or a Pioneer:
+
+- **Escape** (110): backs off and turns after repeated wheel stalls.
+- **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping short of them.
+- **FollowPath** (50): goal seeking along the waypoints: turns in place toward the next one
+  when facing far off it, otherwise drives on, steering back onto the line between the
+  waypoints (but never toward a side whose light modules are lit: the estimate is off toward
+  that wall) and slowing to stop at each turn. A waypoint counts when reached (within
+  ``reach``), passed along its line, or overdue (blocked); when the list is done it is run
+  again backwards, so what was missed gets another chance.
+
+Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
+from gpvac.robot.behaviors._basic import STOP_CLEARANCE, stopping_speed, turn_rate_for
+from gpvac.robot.behaviors._sensing import LIGHTS_LEFT, LIGHTS_RIGHT, clearance_ahead, wrap
+from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
+
+
+class FollowPath(Behavior):
+    """Drive through ``waypoints`` in order (see the module docstring)."""
+
+    def __init__(self, waypoints, start_xy, cruise: float = CRUISE, reach: float = 0.12,
+                 face: float = 0.35, slack: float = 12.0, repeat: bool = True, line_gain: float = 1.5):
+        self.goals = [tuple(map(float, g)) for g in waypoints]
+        self.previous = tuple(map(float, start_xy))
+        self.index = 0
+        self.cruise = cruise
+        self.reach = reach
+        self.face = face
+        self.slack = slack
+        self.repeat = repeat and len(self.goals) > 1
+        self.line_gain = line_gain
+        self.deadline = math.inf
+        self.skipped = 0
+        self.laps = 0
+        self._blocked = 0
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.goals)
+
+    @property
+    def goal(self):
+        return None if self.done else self.goals[self.index]
+
+    def _arm(self, now: float, here) -> None:
+        if not self.done:
+            d = math.dist(here, self.goal)
+            self.deadline = now + 2.5 * d / self.cruise + self.slack
+
+    def _advance(self, now: float, here) -> None:
+        self.previous = self.goal
+        self.index += 1
+        if self.done and self.repeat:
+            self.goals.reverse()
+            self.index = 1
+            self.laps += 1
+        self._blocked = 0
+        self._arm(now, here)
+
+    def update(self, state) -> Desire:
+        x, y, th = state.pose
+        here = (x, y)
+        if self.deadline == math.inf:
+            self._arm(state.time, here)
+        while not self.done:
+            gx, gy = self.goal
+            px, py = self.previous
+            sx, sy = gx - px, gy - py
+            seg = math.hypot(sx, sy)
+            passed = seg > 1e-6 and ((x - px) * sx + (y - py) * sy) / seg > seg + 0.03
+            if math.dist(here, (gx, gy)) < self.reach or passed:
+                self._advance(state.time, here)
+            elif state.time > self.deadline or self._blocked > 40:
+                self.skipped += 1
+                self._advance(state.time, here)
+            else:
+                break
+        if self.done:
+            return Desire(speed=0.0, turn=0.0)
+        gx, gy = self.goal
+        px, py = self.previous
+        dist = math.dist(here, (gx, gy))
+        err = wrap(math.atan2(gy - y, gx - x) - th)
+        if abs(err) > self.face:
+            self._blocked = 0
+            return Desire(speed=0.0, turn=turn_rate_for(err))
+        # steer back onto the line previous -> goal
+        sx, sy = gx - px, gy - py
+        seg = math.hypot(sx, sy)
+        if seg > 1e-6:
+            cross = ((x - px) * (-sy) + (y - py) * sx) / seg  # + = left of the line
+            want = wrap(math.atan2(sy, sx) - math.atan2(self.line_gain * cross, 0.5))
+            if abs(wrap(want - th)) < 1.2:
+                err = wrap(want - th)
+        # a wall grazing one side (a light module there lit): the estimate is off toward it, so
+        # never steer further into it
+        if state.lights & LIGHTS_LEFT and err > 0:
+            err = -0.05
+        elif state.lights & LIGHTS_RIGHT and err < 0:
+            err = 0.05
+        speed = min(self.cruise, stopping_speed(dist, self.cruise)) * max(0.0, math.cos(err)) ** 2
+        if clearance_ahead(state) <= STOP_CLEARANCE + 0.01 or any(state.stall):
+            self._blocked += 1  # something the map does not show (or a pose error) in the way
+        else:
+            self._blocked = 0
+        return Desire(speed=speed, turn=max(-1.2, min(1.2, turn_rate_for(err) if abs(err) > 0.1 else 2.5 * err)))
+
+    def is_finished(self) -> bool:
+        return self.done
+
+
+def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: float = CRUISE,
+                  lane: float = LANE, radius: float = 0.22, waypoints=None) -> PriorityArbiter:
+    """The arbiter for the boustrophedon planner in ``room`` from ``start_xy`` (room frame).
+
+    Raises :class:`gpvac.errors.GpvacError` when the map has no floor the robot can reach."""
+    if waypoints is None:
+        waypoints = plan(room, start_xy, start=start, radius=radius, lane=lane)
+    follow = FollowPath(waypoints, start_xy, cruise=cruise)
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
+    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True), 100), (follow, 50)])
+    arb.track = follow
+    return arb
