@@ -107,9 +107,11 @@ class LightMemory:
     while it stays on, the obstacle is at most that range less the distance driven forward
     since (the pose estimate projected on the heading at the onset). :meth:`clearance` is the
     smaller of that and :func:`clearance_ahead`, so a robot slows and stops before touching
-    what its lights see even where the sonar is blind (within a foot)."""
+    what its lights see even where the sonar is blind (within a foot). A turn of more than
+    ``turned`` radians since the onset points the lights elsewhere: the count starts again."""
 
-    def __init__(self):
+    def __init__(self, turned: float = 0.3):
+        self.turned = turned
         self._onset = None
 
     def reset(self) -> None:
@@ -121,9 +123,9 @@ class LightMemory:
             self._onset = None
             return best
         x, y, th = state.pose
-        if self._onset is None:
-            self._onset = (x, y, math.cos(th), math.sin(th))
-        x0, y0, c, s = self._onset
+        if self._onset is None or abs(wrap(th - self._onset[4])) > self.turned:
+            self._onset = (x, y, math.cos(th), math.sin(th), th)
+        x0, y0, c, s, _ = self._onset
         driven = max(0.0, (x - x0) * c + (y - y0) * s)
         return min(best, max(0.0, state.light_range - driven))
 

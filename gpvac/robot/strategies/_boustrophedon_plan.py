@@ -11,9 +11,10 @@ Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
    the critical events of the decomposition) starts a new cell.
 3. Each cell is covered by north-south lanes at most one lane (0.40 m, the robot's width)
    apart, the first and last at the cell's west and east edges, swept back and forth (lane
-   ends are the column interval's ends, so a lane reaches the walls north and south of it).
-   Between two lanes the robot crosses at the nearer of the lane ends that all columns between
-   them share.
+   ends are the column interval's ends, run on to ``END_MARGIN`` of the wall ahead, so a
+   lane reaches the walls north and south of it).
+   Between two lanes the robot crosses ``CROSS_INSET`` inside the nearer of the lane ends that
+   all columns between them share.
 4. Cells are visited nearest-first (from where the previous one ended, entering at whichever
    of the cell's four lane-end corners is nearest); the way between two cells is a shortest
    4-connected path through the c-space, reduced to the points where it must turn (line of
@@ -33,7 +34,14 @@ from gpvac.errors import GpvacError
 
 LANE = 0.40
 RESOLUTION = 0.05
-MARGIN = 0.04
+MARGIN = 0.10
+#: Lane ends run on toward the wall ahead until this margin (the front sonar and lights
+#: guard a head-on approach; the wider MARGIN guards the sides, where the estimate's error is
+#: felt as a graze).
+END_MARGIN = 0.03
+#: The crossing from one lane to the next runs this far (m) inside the lane ends, clear of
+#: the obstacle corners there (the pose estimate is off by a few centimetres or more).
+CROSS_INSET = 0.10
 
 
 class _Cell:
@@ -89,6 +97,15 @@ def _lanes(cell: _Cell, lane_px: float) -> list[int]:
     return sorted({int(round(k * width / (count - 1))) for k in range(count)})
 
 
+def _extend(column: np.ndarray, lo: int, hi: int) -> tuple[int, int]:
+    """The interval lo..hi run on along ``column`` while it stays free."""
+    while lo > 0 and column[lo - 1]:
+        lo -= 1
+    while hi < len(column) - 1 and column[hi + 1]:
+        hi += 1
+    return lo, hi
+
+
 def _line_clear(free: np.ndarray, a, b) -> bool:
     (i0, j0), (i1, j1) = a, b
     n = int(max(abs(i1 - i0), abs(j1 - j0)) * 2) + 1
@@ -133,9 +150,27 @@ def _path(free: np.ndarray, a, b) -> list[tuple[int, int]]:
     return out
 
 
+class Router:
+    """Shortest ways through the planning c-space (for a robot that had to give up a waypoint)."""
+
+    def __init__(self, free: np.ndarray, res: float):
+        self.free, self.res = free, res
+        self._ii, self._jj = np.nonzero(free)
+
+    def _cell(self, x: float, y: float) -> tuple[int, int]:
+        k = int(np.argmin((self._ii - y / self.res + 0.5) ** 2 + (self._jj - x / self.res + 0.5) ** 2))
+        return int(self._ii[k]), int(self._jj[k])
+
+    def route(self, a, b) -> list[tuple[float, float]]:
+        """Waypoints from near ``a`` to ``b`` (the turning points of a shortest raster path)."""
+        cells = _path(self.free, self._cell(*a), self._cell(*b))
+        return [((j + 0.5) * self.res, (i + 0.5) * self.res) for i, j in cells[1:-1]] + [tuple(b)]
+
+
 def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = LANE,
-         margin: float = MARGIN, resolution: float = RESOLUTION) -> list[tuple[float, float]]:
-    """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc."""
+         margin: float = MARGIN, resolution: float = RESOLUTION, router: bool = False):
+    """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc.
+    With ``router``, returns (waypoints, :class:`Router`)."""
     from gpvac.errors import SimError
     from gpvac.sim.continuous._raster import FloorMap
 
@@ -147,11 +182,18 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
                          f"fits nowhere within one cell of the start; pick another room or start") from None
     free = fm.reach_centres
     res = fm.res
+    try:
+        tight = FloorMap(room, radius + END_MARGIN, resolution, start_xy, explicit=False,
+                         where=where).reach_centres
+    except SimError:
+        tight = free
+    tight = tight | free
     if int(free.sum()) < 4:
         raise GpvacError(f"{where}: the map has no reachable floor beyond the start itself; "
                          f"pick another room or start")
     cells = decompose(free)
     lane_px = lane / res
+    inset = int(round(CROSS_INSET / res))
 
     def xy(i, j):
         return ((j + 0.5) * res, (i + 0.5) * res)
@@ -185,12 +227,15 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
         for n, k in enumerate(lanes):
             lo, hi = cell.intervals[k]
             col = cell.cols[k]
+            lo, hi = _extend(tight[:, col], lo, hi)
             a, b = ((lo, col), (hi, col)) if up else ((hi, col), (lo, col))
             if n:
                 # cross from the previous lane end at a row every column between them shares
                 k0 = lanes[n - 1]
                 span = cell.intervals[min(k0, k):max(k0, k) + 1]
                 row = min(hi for _, hi in span) if not up else max(lo for lo, _ in span)
+                lo_k, hi_k = cell.intervals[k]
+                row = min(row, hi_k - inset) if not up else max(row, lo_k + inset)
                 prev_col = cell.cols[k0]
                 sweep += [(row, prev_col), (row, col)]
             sweep += [a, b]
@@ -205,4 +250,4 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     for p in out[1:]:
         if math.dist(p, clean[-1]) > 1e-6:
             clean.append(p)
-    return clean
+    return (clean, Router(free, res)) if router else clean

@@ -13,7 +13,8 @@ loop, on SimRobot, the emulator or a Pioneer:
   when facing far off it, otherwise drives on, steering back onto the line between the
   waypoints (but never toward a side whose light modules are lit: the estimate is off toward
   that wall) and slowing to stop at each turn. A waypoint counts when reached (within
-  ``reach``), passed along its line, or overdue (blocked); when the list is done it is run
+  ``reach``), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
+  wheels stalled on the way: the map or the estimate is off there); when the list is done it is run
   again backwards, so what was missed gets another chance.
 
 Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`).
@@ -27,7 +28,7 @@ import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors._basic import STOP_CLEARANCE, stopping_speed, turn_rate_for
-from gpvac.robot.behaviors._sensing import LIGHTS_LEFT, LIGHTS_RIGHT, clearance_ahead, wrap
+from gpvac.robot.behaviors._sensing import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
 
@@ -35,7 +36,10 @@ class FollowPath(Behavior):
     """Drive through ``waypoints`` in order (see the module docstring)."""
 
     def __init__(self, waypoints, start_xy, cruise: float = CRUISE, reach: float = 0.12,
-                 face: float = 0.35, slack: float = 12.0, repeat: bool = True, line_gain: float = 1.5):
+                 face: float = 0.35, slack: float = 12.0, repeat: bool = True, line_gain: float = 1.5,
+                 router=None):
+        self.router = router
+        self.lights = LightMemory()
         self.goals = [tuple(map(float, g)) for g in waypoints]
         self.previous = tuple(map(float, start_xy))
         self.index = 0
@@ -49,6 +53,8 @@ class FollowPath(Behavior):
         self.skipped = 0
         self.laps = 0
         self._blocked = 0
+        self._stalls = 0  # stall cycles on the way to this waypoint: it cannot be reached
+        self._detours = 0  # routed detours in a row (reset when a waypoint is reached)
 
     @property
     def done(self) -> bool:
@@ -71,11 +77,13 @@ class FollowPath(Behavior):
             self.index = 1
             self.laps += 1
         self._blocked = 0
+        self._stalls = 0
         self._arm(now, here)
 
     def update(self, state) -> Desire:
         x, y, th = state.pose
         here = (x, y)
+        self._stalls += any(state.stall)
         if self.deadline == math.inf:
             self._arm(state.time, here)
         while not self.done:
@@ -86,9 +94,18 @@ class FollowPath(Behavior):
             passed = seg > 1e-6 and ((x - px) * sx + (y - py) * sy) / seg > seg + 0.03
             if math.dist(here, (gx, gy)) < self.reach or passed:
                 self._advance(state.time, here)
-            elif state.time > self.deadline or self._blocked > 40:
+                self._detours = 0
+            elif state.time > self.deadline or self._blocked > 40 or self._stalls >= 3:
                 self.skipped += 1
                 self._advance(state.time, here)
+                self.previous = here
+                if self.router is not None and not self.done and self._detours < 3:
+                    # the straight way to the next waypoint may be what failed: go round
+                    way = self.router.route(here, self.goal)
+                    self.goals[self.index:self.index + 1] = way
+                    self._detours += 1
+                    self._arm(state.time, here)
+                break
             else:
                 break
         if self.done:
@@ -110,12 +127,12 @@ class FollowPath(Behavior):
                 err = wrap(want - th)
         # a wall grazing one side (a light module there lit): the estimate is off toward it, so
         # never steer further into it
-        if state.lights & LIGHTS_LEFT and err > 0:
-            err = -0.05
-        elif state.lights & LIGHTS_RIGHT and err < 0:
-            err = 0.05
+        if state.lights & LIGHTS_LEFT and err > -0.2:
+            err = -0.2
+        elif state.lights & LIGHTS_RIGHT and err < 0.2:
+            err = 0.2
         speed = min(self.cruise, stopping_speed(dist, self.cruise)) * max(0.0, math.cos(err)) ** 2
-        if clearance_ahead(state) <= STOP_CLEARANCE + 0.01 or any(state.stall):
+        if self.lights.clearance(state) <= STOP_CLEARANCE + 0.01 or any(state.stall):
             self._blocked += 1  # something the map does not show (or a pose error) in the way
         else:
             self._blocked = 0
@@ -130,9 +147,10 @@ def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: floa
     """The arbiter for the boustrophedon planner in ``room`` from ``start_xy`` (room frame).
 
     Raises :class:`gpvac.errors.GpvacError` when the map has no floor the robot can reach."""
+    router = None
     if waypoints is None:
-        waypoints = plan(room, start_xy, start=start, radius=radius, lane=lane)
-    follow = FollowPath(waypoints, start_xy, cruise=cruise)
+        waypoints, router = plan(room, start_xy, start=start, radius=radius, lane=lane, router=True)
+    follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
     arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True), 100), (follow, 50)])
     arb.track = follow

@@ -4,7 +4,9 @@ The goals (see :mod:`gpvac.robot.strategies._layout`) are the corners of concent
 rectangles one robot width apart, so the straight lines between successive goals sweep the
 room. Four behaviors, resolved by priority:
 
-- **Avoid** (100): slows and turns away from an obstacle ahead before touching it.
+- **Avoid** (100): slows and turns away from an obstacle ahead before touching it (sonar and
+  the front light modules: an obstacle a light sees is that light's range ahead, less what
+  the robot drove since it came on).
 - **Straight** (60): turns the robot back onto the line from the last goal to the current one
   (strength grows with the distance off the line).
 - **Seek** (50): turns toward the current goal, drives on (turning in place at corners) and
@@ -158,7 +160,7 @@ def concentric_squares(room, start_xy, *, start: int = 0, seed: int = 0, lane: f
     if goals is None:
         goals = concentric_goals(room, start_xy, start, lane, inset)
     track = GoalTrack(goals, start_xy, cruise=cruise)
-    avoid = Avoid(cruise=cruise)
+    avoid = Avoid(cruise=cruise, lights=True)
     quiet = _Quiet(avoid, free_time)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xC5]))
     seek = Seek(track, quiet, cruise)
