@@ -15,6 +15,7 @@ COMPARE_EXAMPLES = """\
   gpvac compare north-south checkpoints/quickstart/best.json --rooms ipa:office_a#room=2
   gpvac compare experiments/compare.toml --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
   gpvac compare --grid experiments/programs/north_south.txt checkpoints/quickstart/best.json
+  gpvac compare experiments/sweeps.toml --png sweeps.png    odometry-error and lighting sweeps
 
 Each (strategy, room, seed) is one `gpvac simulate` run (the same numbers as
 `gpvac simulate WHAT --room ROOM --seed S --minutes N --json`), run in --workers loky
@@ -22,8 +23,15 @@ processes. The table shows per strategy and room the mean coverage of the reacha
 (± sd over seeds, and min-max), the coverage at the time marks, collisions and distance.
 ROOM is a built-in name, a room file, gen:KIND:SEED or ipa:MAP#room=K (IPA rooms are skipped
 with a note when ../shared/maps/ipa is absent). A config file has one [compare] section with
-the keys strategies, rooms, minutes, seeds, first_seed, start, marks, workers, grid_programs,
-grid_budget; options given on the command line override it.
+the keys strategies, rooms, minutes, seeds, first_seed, start, starts, marks, workers,
+odometry_error, lighting, grid_programs, grid_budget; options given on the command line
+override it. Sweeps: odometry_error = [0, 1, 2, 4] (multiples of the default odometry error)
+and lighting = ["standard", "half"] run every strategy under each condition (shown as
+"north-south [odometry x2, half light]").
+--starts N makes start poses a dimension (start .. start+N-1). The overall table ends with a
+paired Wilcoxon signed-rank test of each strategy against the best, over room x seed x start.
+--png FILE draws coverage against time: mean and band (min-max) over seeds x starts, one line
+per strategy, a panel per room and an overall panel.
 --grid compares grid programs (program files / best.json; default experiments/programs/*.txt)
 with the grid simulator from every start pose of each room (fast).
 --csv writes one row per run, --json prints everything (runs, summary, overall).
@@ -60,6 +68,8 @@ def register(sub) -> None:
     p.add_argument("--seeds", type=int, metavar="S", help="seeds per strategy and room (default 3)")
     p.add_argument("--first-seed", type=int, metavar="S0", help="first seed (default 0)")
     p.add_argument("--start", type=int, metavar="K", help="start pose in every room (default 0)")
+    p.add_argument("--starts", type=int, metavar="N",
+                   help="start poses per room, a dimension like seeds: start .. start+N-1 (default 1)")
     p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
     p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
@@ -68,6 +78,9 @@ def register(sub) -> None:
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
     p.add_argument("--markdown", metavar="FILE", type=A.output_file, help="write the table as Markdown")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--png", metavar="FILE",
+                   help="draw coverage against time (mean and band over seeds x starts, a panel per room and "
+                        "an overall one); an existing FILE is replaced only if gpvac drew it")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_compare)
 
@@ -112,7 +125,7 @@ def _compare(args) -> int:
             changes["grid_programs" if args.grid else "strategies"] = items
     if any(i.lower().endswith(".toml") for i in items):
         raise ConfigError(f"only one config file, and it comes first ({' '.join(args.items)})")
-    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "marks", "workers"):
+    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "starts", "marks", "workers"):
         value = getattr(args, name)
         if value is not None:
             changes[name] = value
@@ -120,6 +133,12 @@ def _compare(args) -> int:
         changes["grid_budget"] = args.budget
     if changes:
         config = config.replace(**changes)
+    if args.png:
+        from gpvac.science.plot import check_png_target
+
+        if args.grid:
+            raise ConfigError("--png draws coverage against time of SimRobot runs; it does not go with --grid")
+        check_png_target(args.png)
     if args.grid:
         from gpvac.science.compare import run_grid_comparison
 
@@ -132,11 +151,15 @@ def _compare(args) -> int:
         Path(args.csv).write_text(format_csv(cmp), encoding="utf-8")
     if args.markdown:
         Path(args.markdown).write_text(format_markdown(cmp), encoding="utf-8")
+    if args.png:
+        from gpvac.science.plot import plot_comparison
+
+        plot_comparison(cmp, args.png)
     if args.json:
         print(format_json(cmp))
         return 0
     print(format_text(cmp))
-    for flag, path in (("csv", args.csv), ("markdown", args.markdown)):
+    for flag, path in (("csv", args.csv), ("markdown", args.markdown), ("picture", args.png)):
         if path:
             print(f"{flag} written to {path}")
     return 0

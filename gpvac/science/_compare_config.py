@@ -20,7 +20,11 @@ from gpvac.evolve._schema import key
 from gpvac.evolve.config import _check_value, _nearest, _resolve_room
 
 SECTION = "compare"
-DEFAULT_STRATEGIES = ("north-south", "concentric-squares", "random-bounce")
+DEFAULT_STRATEGIES = ("north-south", "concentric-squares", "boustrophedon", "random-bounce")
+#: Lighting settings a sweep may name (gpvac.sim.continuous._body.LIGHT_RANGES).
+LIGHTINGS = ("standard", "half")
+#: The largest odometry-error multiple a sweep may ask for.
+MAX_ODOMETRY_FACTOR = 20.0
 DEFAULT_ROOMS = ("empty_rectangle", "living_room", "l_shaped")
 
 
@@ -32,7 +36,14 @@ class CompareConfig:
     seeds: int = key(3, "Seeds per strategy and room (seeds first_seed .. first_seed + seeds - 1).",
                      low=1, high=10_000)
     first_seed: int = key(0, "The first seed.", low=0, high=2**31 - 1)
-    start: int = key(0, "Start pose number in every room.", low=0)
+    start: int = key(0, "Start pose number in every room (the first, with starts > 1).", low=0)
+    starts: int = key(1, "Start poses per room: start .. start + starts - 1 (a dimension, like seeds).",
+                      low=1, high=1000)
+    odometry_error: tuple = key((1.0,), "Odometry-error sweep: multiples of the world's default error "
+                                "(scale 1 %, random 5 mm per sqrt m, heading 0.002 rad/m); 0 = perfect "
+                                f"odometry, at most {MAX_ODOMETRY_FACTOR:g}.")
+    lighting: tuple = key(("standard",), "Lighting sweep: standard and/or half (the light sensors' range).",
+                          items=LIGHTINGS)
     marks: tuple = key((5.0, 10.0), "Minutes at which coverage is also reported (list of numbers).")
     workers: int = key(2, "Processes running the (strategy, room, seed) jobs.", low=1, high=256)
     grid_programs: tuple = key((), "Programs for --grid (default: experiments/programs/*.txt).")
@@ -62,6 +73,20 @@ def _check_marks(where: str, value) -> tuple[float, ...]:
     return tuple(sorted(set(out)))
 
 
+def _check_factors(where: str, value) -> tuple[float, ...]:
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ConfigError(f"{where}: odometry_error = {value!r}: expected a non-empty list of multiples of the "
+                          f"default odometry error, e.g. odometry_error = [0, 1, 2, 4]")
+    out = []
+    for x in value:
+        if (isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
+                or not 0 <= x <= MAX_ODOMETRY_FACTOR):
+            raise ConfigError(f"{where}: odometry_error: every item must be a number from 0 to "
+                              f"{MAX_ODOMETRY_FACTOR:g} (a multiple of the default error), got {x!r}")
+        out.append(float(x))
+    return tuple(dict.fromkeys(out))
+
+
 def _is_path(text: str) -> bool:
     return "/" in text or Path(text).suffix.lower() in (".txt", ".json")
 
@@ -86,9 +111,11 @@ def compare_config_from_dict(data: dict, source: str = "<dict>", base: Path | No
             raise ConfigError(f"{where} unknown key {name!r}{_nearest(name, fields)}")
         if name == "marks":
             out[name] = _check_marks(where, value)
+        elif name == "odometry_error":
+            out[name] = _check_factors(where, value)
         else:
             out[name] = _check_value(where, CompareConfig, name, value)
-    for name in ("strategies", "rooms"):
+    for name in ("strategies", "rooms", "lighting"):
         if name in out and not out[name]:
             raise ConfigError(f"{where} {name} is empty: name at least one")
     if not checked_paths:

@@ -15,6 +15,9 @@ def _columns(cmp) -> list[tuple[str, str]]:
     cols += [(f"@{m}", f"coverage_at_{m}") for m in cmp.mark_names]
     cols += [(f"coverage {final}", "coverage"), ("min-max", "range"),
              (a, f"{a}_mean"), ("actions" if b == "actions" else "distance m", f"{b}_mean")]
+    if cmp.mode == "sim":
+        cols += [("min to 90%", "t90"), ("overlap", "overlap_mean"), ("rotations", "rotations_mean"),
+                 ("pose err m", "pose_error_mean_m_mean")]
     return cols
 
 
@@ -24,7 +27,18 @@ def _cell(row: dict, key: str) -> str:
         return f"{row['coverage_mean']:.1%}{sd}"
     if key == "range":
         return f"{row['coverage_min']:.1%}-{row['coverage_max']:.1%}"
+    if key == "t90":
+        t, n = row["minutes_to_90_mean"], row["reached_90"]
+        if t is None:
+            return "never"
+        return f"{t:.1f}" + ("" if n == row["runs"] else f" ({n}/{row['runs']})")
     value = row[key]
+    if value is None:
+        return "-"
+    if key == "overlap_mean":
+        return f"{value:.0%}"
+    if key == "pose_error_mean_m_mean":
+        return f"{value:.2f}"
     if key.startswith("coverage_at_"):
         return f"{value:.1%}"
     if isinstance(value, float):
@@ -38,8 +52,14 @@ def _grid(cmp) -> tuple[list[str], list[list[str]]]:
     return [h for h, _ in cols], rows
 
 
+def _p(o: dict) -> str:
+    if o["vs_best_p"] is None:
+        return "(best)" if o["strategy"] == o["vs_best"] else "-"
+    return f"{o['vs_best_diff']:+.1%}, p = {o['vs_best_p']:.3g} (n = {o['pairs']})"
+
+
 def _overall_lines(cmp) -> list[list[str]]:
-    return [[o["strategy"], f"{o['coverage_mean']:.1%}", f"{o['best_in']} of {len(cmp.rooms)}"]
+    return [[o["strategy"], f"{o['coverage_mean']:.1%}", f"{o['best_in']} of {len(cmp.rooms)}", _p(o)]
             for o in cmp.overall()]
 
 
@@ -50,8 +70,10 @@ def _heading(cmp) -> str:
                 f"of each room (spread over starts)")
     seeds = (f"seed {cfg.first_seed}" if cfg.seeds == 1
              else f"seeds {cfg.first_seed}..{cfg.first_seed + cfg.seeds - 1}")
-    return (f"SimRobot (continuous world), {cfg.minutes:g} simulated min, {seeds}, start {cfg.start}; "
-            f"coverage = swept fraction of the reachable floor, mean ± sd over seeds")
+    starts = (f"start {cfg.start}" if cfg.starts == 1
+              else f"starts {cfg.start}..{cfg.start + cfg.starts - 1}")
+    return (f"SimRobot (continuous world), {cfg.minutes:g} simulated min, {seeds}, {starts}; "
+            f"coverage = swept fraction of the reachable floor, mean ± sd over seeds x starts")
 
 
 def format_text(cmp) -> str:
@@ -72,9 +94,11 @@ def format_text(cmp) -> str:
             out.append("")
         last_room = r[0]
         out.append(line(shown))
-    out += ["", "overall (mean over rooms of the mean coverage; rooms where best):"]
-    for s, c, b in _overall_lines(cmp):
-        out.append(f"  {s:<24} {c:>6}   best in {b}")
+    out += ["", "overall (mean over rooms of the mean coverage; rooms where best; paired Wilcoxon "
+                "signed-rank test against the best, over room x seed x start: mean difference, p):"]
+    width = max([24] + [len(o[0]) for o in _overall_lines(cmp)])
+    for s, c, b, p in _overall_lines(cmp):
+        out.append(f"  {s:<{width}} {c:>6}   best in {b:<8}  {p}")
     out += [f"note: {n}" for n in cmp.notes]
     return "\n".join(out)
 
@@ -84,24 +108,30 @@ def format_markdown(cmp) -> str:
     out = [f"_{_heading(cmp)}_", "", "| " + " | ".join(header) + " |",
            "|" + "|".join("---" if i in (0, 2) else "---:" for i in range(len(header))) + "|"]
     out += ["| " + " | ".join(r) + " |" for r in rows]
-    out += ["", "| strategy | mean coverage over rooms | best in |", "|---|---:|---:|"]
-    out += [f"| {s} | {c} | {b} |" for s, c, b in _overall_lines(cmp)]
+    out += ["", "| strategy | mean coverage over rooms | best in | vs the best: mean difference, Wilcoxon p |",
+            "|---|---:|---:|---|"]
+    out += [f"| {s} | {c} | {b} | {p} |" for s, c, b, p in _overall_lines(cmp)]
     out += [f"\nNote: {n}" for n in cmp.notes]
     return "\n".join(out) + "\n"
 
 
 def format_csv(cmp) -> str:
     """One row per run (not the summary), so that any statistic can be recomputed."""
+    from gpvac.science.compare import METRICS
+
     a, b = cmp.count_names
-    which = "start" if cmp.mode == "grid" else "seed"
+    which = ["start"] if cmp.mode == "grid" else ["seed", "start", "odometry_error", "lighting"]
     extra = ["minutes"] if cmp.mode == "sim" else []
-    header = ["strategy", "room", which, "coverage", *extra, a, b] + [f"coverage_at_{m}" for m in cmp.mark_names]
+    metrics = list(METRICS) if cmp.mode == "sim" else []
+    header = (["strategy", "room", *which, "coverage", *extra, a, b] + [f"coverage_at_{m}" for m in cmp.mark_names]
+              + metrics)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
     for r in cmp.runs:
-        w.writerow([r["strategy"], r["room"], r[which], r["coverage"], *(r[k] for k in extra), r[a], r[b]]
-                   + [r["marks"][m] for m in cmp.mark_names])
+        w.writerow([r["strategy"], r["room"], *(r[k] for k in which), r["coverage"], *(r[k] for k in extra),
+                    r[a], r[b]] + [r["marks"][m] for m in cmp.mark_names]
+                   + ["" if r[k] is None else r[k] for k in metrics])
     return buf.getvalue()
 
 

@@ -62,11 +62,15 @@ class Comparison:
                     row[f"coverage_at_{m}"] = round(statistics.fmean(r["marks"][m] for r in cell), 4)
                 row[f"{a}_mean"] = round(statistics.fmean(r[a] for r in cell), 2)
                 row[f"{b}_mean"] = round(statistics.fmean(r[b] for r in cell), 2)
+                if self.mode == "sim":
+                    row.update(_metric_means(cell))
                 rows.append(row)
         return rows
 
     def overall(self) -> list[dict]:
-        """Per strategy: mean coverage over rooms, and in how many rooms it was best."""
+        """Per strategy: mean coverage over rooms, in how many rooms it was best, and (sim) a
+        paired Wilcoxon signed-rank test of its final coverage against the best strategy's,
+        over every room x seed x start both ran (``vs_best_p``; None for the best itself)."""
         rows = self.summary()
         out = []
         for strategy in self.strategies:
@@ -81,6 +85,11 @@ class Comparison:
             out.append({"strategy": strategy, "rooms": len(mine),
                         "coverage_mean": round(statistics.fmean(r["coverage_mean"] for r in mine), 4),
                         "best_in": wins})
+        if out:
+            best = max(out, key=lambda o: o["coverage_mean"])["strategy"]
+            which = "start" if self.mode == "grid" else ("seed", "start")
+            for o in out:
+                o.update(paired_vs(self.runs, o["strategy"], best, which))
         return out
 
     def as_dict(self) -> dict:
@@ -89,10 +98,43 @@ class Comparison:
         if self.mode == "grid":
             settings["budget"] = cfg.grid_budget
         else:
-            settings.update(minutes=cfg.minutes, seeds=cfg.seeds, first_seed=cfg.first_seed)
+            settings.update(minutes=cfg.minutes, seeds=cfg.seeds, first_seed=cfg.first_seed, starts=cfg.starts,
+                            odometry_error=list(cfg.odometry_error), lighting=list(cfg.lighting))
         return {"settings": settings, "strategies": self.strategies, "rooms": self.rooms,
                 "runs": self.runs, "summary": self.summary(), "overall": self.overall(),
                 "notes": self.notes}
+
+
+def _metric_means(cell: list[dict]) -> dict:
+    """Means of the per-run metrics over a summary cell; minutes_to_90 over the runs that got
+    there (``reached_90`` says how many; None when none did)."""
+    out = {}
+    t90 = [r["minutes_to_90"] for r in cell if r.get("minutes_to_90") is not None]
+    out["reached_90"] = len(t90)
+    out["minutes_to_90_mean"] = round(statistics.fmean(t90), 2) if t90 else None
+    for k in METRICS[1:]:
+        vals = [r[k] for r in cell if r.get(k) is not None]
+        out[f"{k}_mean"] = round(statistics.fmean(vals), 4) if vals else None
+    return out
+
+
+def paired_vs(runs: list[dict], strategy: str, best: str, which) -> dict:
+    """Wilcoxon signed-rank test of ``strategy``'s coverage against ``best``'s, paired by room
+    and ``which`` (seed and start): {"vs_best": best, "pairs", "vs_best_diff" (mean difference),
+    "vs_best_p" (two-sided exact p; None for the best itself or without pairs)}."""
+    from gpvac.science.stats import wilcoxon_signed_rank
+
+    keys = (which,) if isinstance(which, str) else tuple(which)
+
+    def index(name):
+        return {(r["room"],) + tuple(r[k] for k in keys): r["coverage"] for r in runs if r["strategy"] == name}
+
+    mine, theirs = index(strategy), index(best)
+    common = sorted(set(mine) & set(theirs), key=str)
+    diffs = [mine[k] - theirs[k] for k in common]
+    p = None if strategy == best or not diffs else round(wilcoxon_signed_rank(diffs), 4)
+    return {"vs_best": best, "pairs": len(diffs),
+            "vs_best_diff": round(statistics.fmean(diffs), 4) if diffs else None, "vs_best_p": p}
 
 
 GRID_MARKS = (0.5, 1.0)  # grid coverage also reported after 0.5x and 1x the reachable cells
@@ -142,6 +184,10 @@ def _rooms_to_run(config: CompareConfig, notes: list[str]) -> list[dict]:
         if not 0 <= config.start < len(room.starts):
             raise ConfigError(f"{config.source}: start = {config.start}: room {spec} has only "
                               f"{len(room.starts)} start poses (0..{len(room.starts) - 1})")
+        if config.start + config.starts > len(room.starts):
+            raise ConfigError(f"{config.source}: starts = {config.starts} (from start {config.start}): room "
+                              f"{spec} has only {len(room.starts)} start poses (0..{len(room.starts) - 1}); "
+                              f"use starts <= {len(room.starts) - config.start}")
         area = room.reachable_cells(config.start) * room.cell_size ** 2
         rooms.append({"room": label, "spec": spec, "area_m2": round(area, 1)})
     if not rooms:
@@ -175,18 +221,44 @@ def coverage_at(curve, minute: float) -> float:
     return value
 
 
+#: Per-run metrics carried from ``simulate`` into every record (gpvac.science.metrics).
+METRICS = ("minutes_to_90", "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
+           "pose_error_mean_m")
+#: The world's default odometry error (scale, random, heading), which a sweep multiplies.
+DEFAULT_ODOMETRY_ERROR = (0.01, 0.005, 0.002)
+
+
 def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start: int,
-             marks: tuple[float, ...]) -> tuple[int, dict]:
+             marks: tuple[float, ...], odometry: float = 1.0, lighting: str = "standard") -> tuple[int, dict]:
     from gpvac.science.simulation import simulate
 
-    result, _robot, _plan, _stats = simulate(what, _room(spec), minutes=minutes, seed=seed, start=start)
-    record = {k: result[k] for k in ("coverage", "minutes", "distance_m", "collisions")}
+    odo = None if odometry == 1.0 else tuple(e * odometry for e in DEFAULT_ODOMETRY_ERROR)
+    result, _robot, _plan, _stats = simulate(what, _room(spec), minutes=minutes, seed=seed, start=start,
+                                             lighting=lighting, odometry_error=odo)
+    record = {k: result[k] for k in ("coverage", "minutes", "distance_m", "collisions") + METRICS}
     record["marks"] = {f"{m:g}min": coverage_at(result["coverage_curve"], m) for m in marks}
+    record["curve"] = result["coverage_curve"]
     return index, record
 
 
+def conditions(config: CompareConfig) -> list[tuple[float, str, str]]:
+    """(odometry multiple, lighting, label suffix) of every sweep condition of ``config``."""
+    odo, light = config.odometry_error, config.lighting
+    out = []
+    for f in odo:
+        for li in light:
+            parts = []
+            if len(odo) > 1 or f != 1.0:
+                parts.append(f"odometry x{f:g}")
+            if len(light) > 1 or li != "standard":
+                parts.append(f"{li} light")
+            out.append((f, li, f" [{', '.join(parts)}]" if parts else ""))
+    return out
+
+
 def _run_jobs(jobs: list[tuple], workers: int, progress: bool | None):
-    """Run ``_sim_job(*job)`` for every job; yield results as they finish."""
+    """Run ``_sim_job(*job)`` for every job; yield results as they finish (the order differs
+    between runs, never the results)."""
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
     if show:
@@ -214,14 +286,20 @@ def run_comparison(config: CompareConfig, progress: bool | None = None) -> Compa
     """Every strategy x room x seed of ``config`` on SimRobot (in ``config.workers`` processes)."""
     notes: list[str] = []
     rooms = _rooms_to_run(config, notes)
-    labels = _check_strategies(config, _room(rooms[0]["spec"]))
+    names = _check_strategies(config, _room(rooms[0]["spec"]))
     marks = tuple(m for m in config.marks if m < config.minutes)
+    conds = conditions(config)
+    labels = [name + suffix for name in names for _, _, suffix in conds]
     meta, jobs = [], []
     for room in rooms:
-        for what, label in zip(config.strategies, labels):
-            for seed in range(config.first_seed, config.first_seed + config.seeds):
-                meta.append({"strategy": label, "room": room["room"], "seed": seed, "start": config.start})
-                jobs.append((len(jobs), what, room["spec"], seed, config.minutes, config.start, marks))
+        for what, name in zip(config.strategies, names):
+            for odo, light, suffix in conds:
+                for start in range(config.start, config.start + config.starts):
+                    for seed in range(config.first_seed, config.first_seed + config.seeds):
+                        meta.append({"strategy": name + suffix, "room": room["room"], "seed": seed,
+                                     "start": start, "odometry_error": odo, "lighting": light})
+                        jobs.append((len(jobs), what, room["spec"], seed, config.minutes, start, marks,
+                                     odo, light))
     records = [None] * len(jobs)
     for index, record in _run_jobs(jobs, config.workers, progress):
         records[index] = {**meta[index], **record}
