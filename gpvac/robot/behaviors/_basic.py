@@ -234,12 +234,16 @@ class Avoid(Behavior):
     With ``lights`` (default off) the clearance ahead also uses the front light modules'
     onset (:class:`~gpvac.robot.behaviors._sensing.LightMemory`): the obstacle a light sees
     comes closer by the distance driven since it came on, so the robot slows, turns and stops
-    before contact where the sonar cannot see (within a foot).
+    before contact where the sonar cannot see (within a foot). With ``bumps`` (default off)
+    a wheel stall while driving forward leaves an obstacle where the robot touched it: the
+    way ahead reads as blocked until the robot has turned ``bump_turn`` radians away or moved
+    ``bump_reach`` metres, so it does not drive into the same corner again and again.
     """
 
     def __init__(self, slow_clearance: float = 0.45, turn_clearance: float = 0.15,
                  stop_clearance: float = STOP_CLEARANCE, cruise: float = CRUISE, turn: bool = True,
-                 turn_rate: float = 0.9, reach: float = 0.9, lights: bool = False):
+                 turn_rate: float = 0.9, reach: float = 0.9, lights: bool = False, bumps: bool = False,
+                 bump_turn: float = 0.7, bump_reach: float = 0.25):
         self.slow_clearance = slow_clearance
         self.turn_clearance = turn_clearance
         self.stop_clearance = stop_clearance
@@ -251,9 +255,25 @@ class Avoid(Behavior):
         self.active = False
         self.last_active_time = -math.inf
         self.memory = LightMemory() if lights else None
+        self.bumps = bumps
+        self.bump_turn = bump_turn
+        self.bump_reach = bump_reach
+        self._bump = None
+
+    def _bumped(self, state) -> bool:
+        x, y, th = state.pose
+        if any(state.stall) and state.v >= -1e-3:
+            self._bump = (x, y, th)
+        if self._bump is not None:
+            bx, by, bth = self._bump
+            if math.hypot(x - bx, y - by) > self.bump_reach or abs(wrap(th - bth)) > self.bump_turn:
+                self._bump = None
+        return self._bump is not None
 
     def update(self, state) -> Desire:
         clear = clearance_ahead(state) if self.memory is None else self.memory.clearance(state)
+        if self.bumps and self._bumped(state):
+            clear = 0.0
         self.active = False
         if clear >= self.slow_clearance:
             self.direction = 0

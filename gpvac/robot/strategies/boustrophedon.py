@@ -152,6 +152,6 @@ def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: floa
         waypoints, router = plan(room, start_xy, start=start, radius=radius, lane=lane, router=True)
     follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
-    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True), 100), (follow, 50)])
+    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True), 100), (follow, 50)])
     arb.track = follow
     return arb

@@ -160,7 +160,7 @@ def concentric_squares(room, start_xy, *, start: int = 0, seed: int = 0, lane: f
     if goals is None:
         goals = concentric_goals(room, start_xy, start, lane, inset)
     track = GoalTrack(goals, start_xy, cruise=cruise)
-    avoid = Avoid(cruise=cruise, lights=True)
+    avoid = Avoid(cruise=cruise, lights=True, bumps=True)
     quiet = _Quiet(avoid, free_time)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xC5]))
     seek = Seek(track, quiet, cruise)

@@ -315,5 +315,5 @@ class NorthSouth(Behavior):
 
 def north_south(lane: float = LANE, speed: float = CRUISE, traverse: bool = True) -> PriorityArbiter:
     """The arbiter for North/South: a speed guard above the NorthSouth behavior."""
-    return PriorityArbiter([(Avoid(turn=False, cruise=max(speed, CRUISE), lights=True), 100),
+    return PriorityArbiter([(Avoid(turn=False, cruise=max(speed, CRUISE), lights=True, bumps=True), 100),
                             (NorthSouth(lane, speed, traverse), 50)])
