@@ -62,7 +62,7 @@ def register(sub) -> None:
                     examples=COMPARE_EXAMPLES)
     p.add_argument("items", nargs="*", metavar="CONFIG | WHAT",
                    help="a compare config (.toml), or strategies: north-south, concentric-squares, "
-                        "random-bounce, program files, best.json (default: the three strategies)")
+                        "boustrophedon, random-bounce, program files, best.json (default: those four)")
     p.add_argument("--rooms", type=_csv_list, metavar="R1,R2", help="comma-separated rooms")
     p.add_argument("--minutes", type=float, metavar="N", help="simulated minutes per run (default 20)")
     p.add_argument("--seeds", type=int, metavar="S", help="seeds per strategy and room (default 3)")

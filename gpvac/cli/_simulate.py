@@ -10,7 +10,7 @@ from pathlib import Path
 from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
-WHAT_HELP = ("north-south, concentric-squares, random-bounce, or a program file / best.json "
+WHAT_HELP = ("north-south, concentric-squares, boustrophedon, random-bounce, or a program file / best.json "
              "written by gpvac evolve")
 
 SIM_EXAMPLES = """\

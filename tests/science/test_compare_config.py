@@ -15,7 +15,7 @@ def _write(tmp_path, text):
 
 def test_the_shipped_config_loads():
     cfg = load_compare_config("experiments/compare.toml")
-    assert set(cfg.strategies) == {"north-south", "concentric-squares", "random-bounce"}
+    assert set(cfg.strategies) == {"north-south", "concentric-squares", "boustrophedon", "random-bounce"}
     assert sum(r.startswith("ipa:") for r in cfg.rooms) >= 2
     assert sum(r.startswith("gen:") for r in cfg.rooms) >= 1
     assert cfg.minutes == 20.0 and cfg.seeds == 3
@@ -31,6 +31,12 @@ def test_the_shipped_config_loads():
     ("[compare]\nrooms = []\n", ["rooms is empty"]),
     ("[compare]\nmarks = [5, -1]\n", ["marks", "positive number"]),
     ("[compare]\nminutes = 3\nminutes = 4\n", ["not valid TOML"]),
+    ("[compare]\nodometry_error = [1, 25]\n", ["odometry_error", "from 0 to 20", "25"]),
+    ("[compare]\nodometry_error = [-1]\n", ["odometry_error", "from 0 to 20"]),
+    ("[compare]\nodometry_error = []\n", ["odometry_error", "non-empty list"]),
+    ("[compare]\nlighting = [\"standard\", \"dim\"]\n", ["lighting", "unknown item 'dim'", "half"]),
+    ("[compare]\nlighting = []\n", ["lighting is empty"]),
+    ("[compare]\nstarts = 0\n", ["starts = 0", "at least 1"]),
 ])
 def test_bad_keys_and_values_are_refused_naming_file_and_key(tmp_path, body, words):
     path = _write(tmp_path, body)
