@@ -91,3 +91,43 @@ def test_grid_comparison_equals_gpvac_run(capsys):
         assert main(["run", prog, "--room", "living_room", "--start", str(r["start"]), "--json"]) == 0
         ref = json.loads(capsys.readouterr().out)
         assert r["coverage"] == round(ref["coverage"], 4) and r["bumps"] == ref["bumps"]
+
+
+def test_png_starts_and_the_paired_test(tmp_path, capsys):
+    png = tmp_path / "cmp.png"
+    args = ["compare", "north-south", "random-bounce", "--rooms", "empty_rectangle", "--seeds", "1",
+            "--starts", "2", "--minutes", "0.3", "--workers", "1", "--no-progress"]
+    assert main(args + ["--png", str(png), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert {r["start"] for r in data["runs"]} == {0, 1} and data["settings"]["starts"] == 2
+    assert all(k in data["runs"][0] for k in ("minutes_to_90", "overlap", "pose_error_mean_m", "rotations"))
+    best = max(data["overall"], key=lambda o: o["coverage_mean"])
+    other = [o for o in data["overall"] if o is not best][0]
+    assert best["vs_best_p"] is None and other["pairs"] == 2 and 0 < other["vs_best_p"] <= 1
+    assert png.read_bytes().startswith(b"\x89PNG")
+    assert main(args + ["--png", str(png)]) == 0  # its own picture may be replaced
+    capsys.readouterr()
+    photo = tmp_path / "photo.png"
+    photo.write_bytes(b"not a picture gpvac drew")
+    assert main(args + ["--png", str(photo)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gpvac: error: --png") and "not a PNG picture gpvac drew" in err
+    assert photo.read_bytes() == b"not a picture gpvac drew"
+
+
+def test_starts_beyond_a_rooms_poses_are_refused(capsys):
+    assert main(["compare", "north-south", "--rooms", "two_rooms_door", "--starts", "3", "--minutes", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "starts = 3" in err and "two_rooms_door has only 2 start poses" in err
+
+
+def test_sweeps_run_every_strategy_under_every_condition(tmp_path, capsys):
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text('[compare]\nstrategies = ["random-bounce"]\nrooms = ["empty_rectangle"]\nminutes = 0.2\n'
+                   'seeds = 1\nodometry_error = [0, 3]\nlighting = ["standard", "half"]\nworkers = 1\n')
+    assert main(["compare", str(cfg), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["strategies"] == ["random-bounce [odometry x0, standard light]", "random-bounce [odometry x0, half light]",
+                                  "random-bounce [odometry x3, standard light]", "random-bounce [odometry x3, half light]"]
+    assert {(r["odometry_error"], r["lighting"]) for r in data["runs"]} == {
+        (0.0, "standard"), (0.0, "half"), (3.0, "standard"), (3.0, "half")}
