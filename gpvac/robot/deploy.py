@@ -44,13 +44,14 @@ def default_log_path(what: str) -> Path:
 
 
 def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minutes: float = 20.0,
-           seed: int = 0, localize: bool = True, log_path: Path | None = None,
+           seed: int = 0, localize: bool = True, log_path: Path | None = None, lighting: str = "standard",
            on_progress: Callable | None = None, on_start: Callable[[str], None] | None = None) -> Deployment:
     """Connect to the robot at ``port``, run ``what`` for ``minutes`` of robot time or until
     Ctrl-C, stop the robot, and write a JSON-lines run log (commands, poses, sonar).
 
     ``on_progress(state, distance_m, coverage_or_None, final)`` is called every cycle. The
     robot must stand at the room's start pose ``start`` (its odometry is mapped onto it).
+    ``lighting`` ("standard" / "half") tells the behaviors the light sensors' range.
     A Ctrl-C while connecting returns a Deployment with ``stats=None``.
     """
     robot_model = get_model(model)
@@ -67,22 +68,26 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
 
     old = signal.signal(signal.SIGINT, on_sigint)
     try:
-        robot = PioneerRobot(port, model=model, start_pose=start_pose)
+        robot = PioneerRobot(port, model=model, start_pose=start_pose, lighting=lighting)
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, old)
         return Deployment(None, estimate, log_path, plan.label)
     log = None
     stats = None
+    poses, curve = [], []
     try:
         if on_start is not None:
             on_start(f"deploy  {plan.label} on {robot.driver!r} for {minutes:g} min; Ctrl-C stops")
         log = RunLog(log_path, {"what": what, "strategy": plan.name, "port": port, "model": robot_model.name,
                                 "room": room.name if room else None, "start_pose": list(start_pose),
-                                "minutes": minutes, "seed": seed})
+                                "minutes": minutes, "seed": seed, "lighting": lighting})
         distance = {"m": 0.0, "last": None}
 
         def on_cycle(state, command):
             log.cycle(state, command)
+            poses.append(state.pose)
+            if estimate is not None:
+                curve.append((state.time, estimate.coverage))
             if distance["last"] is not None:
                 distance["m"] += math.hypot(state.pose[0] - distance["last"][0], state.pose[1] - distance["last"][1])
             distance["last"] = state.pose[:2]
@@ -99,7 +104,10 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
         robot.close()  # stops the motors, then CLOSE; idempotent
         signal.signal(signal.SIGINT, old)
         if log is not None:
-            log.close({"reason": stats.reason if stats else "error",
+            from gpvac.science.metrics import estimate_metrics
+
+            metrics = estimate_metrics(poses, robot_model.body().radius, curve)
+            log.close({**metrics,"reason": stats.reason if stats else "error",
                        "robot_time_s": round(stats.robot_time, 2) if stats else None,
                        "wall_time_s": round(stats.wall_time, 2) if stats else None,
                        "distance_m": round(stats.distance, 2) if stats else None,
