@@ -41,7 +41,9 @@ class RobotState:
     holds the latest range per transducer (m; ``sonar_max_range`` or NaN = no echo),
     ``sonar_poses`` their mountings (x forward, y left, heading) in m/rad. ``lights`` is the
     8-bit light-sensor mask, ``stall`` the (left, right) wheel stall flags, ``radius`` the
-    robot's radius (m), ``battery`` volts when known.
+    robot's radius (m), ``battery`` volts when known. ``light_range`` is the detection range
+    (m, from the robot's edge) of a light module under the current lighting
+    (``gpvac.sim.continuous._body.LIGHT_RANGES``: 4 in standard, 12 in half).
     """
 
     time: float
@@ -57,6 +59,7 @@ class RobotState:
     battery: float | None = None
     sonar_recent: np.ndarray | None = None
     cycle: int = 0
+    light_range: float = 4 * 0.0254
 
 
 def _rigid(frm: tuple[float, float, float], to: tuple[float, float, float]):
@@ -177,7 +180,7 @@ class SimRobot(RobotInterface):
             time=round(self._cycle * self.cycle_time, 9), pose=w.odom_pose, v=v, w=rot,
             sonar=w.sonar(), sonar_poses=self.body.sonar_poses, lights=w.lights(),
             stall=w.stalled, radius=self.body.radius, sonar_max_range=self.body.sonar_max_range,
-            battery=None, cycle=self._cycle)
+            battery=None, cycle=self._cycle, light_range=w.light_range)
 
     def _send(self, v: float, w: float) -> None:
         self.world.set_command(v, w)
@@ -199,8 +202,14 @@ class PioneerRobot(RobotInterface):
     """
 
     def __init__(self, robot, *, model: str = "pioneer1", start_pose=None, sip_timeout: float = 1.0,
-                 **driver_kwargs):
+                 lighting: str = "standard", **driver_kwargs):
+        from gpvac.sim.continuous._body import LIGHT_RANGES
+
         super().__init__()
+        if lighting not in LIGHT_RANGES:
+            raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {lighting!r}")
+        self.lighting = lighting
+        self.light_range = LIGHT_RANGES[lighting]
         if isinstance(robot, str):
             from gpvac.robot.driver import Pioneer
 
@@ -223,7 +232,8 @@ class PioneerRobot(RobotInterface):
             time=round(cycle * self.cycle_time, 9), pose=self._to_room(s.x, s.y, s.theta), v=s.v, w=s.w,
             sonar=np.asarray(s.sonar, dtype=float), sonar_poses=m.sonar_poses, lights=int(s.digital_inputs),
             stall=(bool(s.stall_left), bool(s.stall_right)), radius=m.radius,
-            sonar_max_range=m.sonar_max_range, battery=float(s.battery), cycle=cycle)
+            sonar_max_range=m.sonar_max_range, battery=float(s.battery), cycle=cycle,
+            light_range=self.light_range)
 
     def _send(self, v: float, w: float) -> None:
         self.driver.drive(v, w)

@@ -7,7 +7,8 @@ sonar loses close echoes now and then (it then reads its maximum range).
 Light modules (the seed paper's close-range sensors; bit order of ``state.lights`` as in
 ``gpvac.sim.continuous.LIGHT_NAMES``): 0 front-left, 1 front-right, 2 right-front,
 3 right-back, 4 back-right, 5 back-left, 6 left-back, 7 left-front. A lit module means an
-obstacle within about 0.10 m (standard lighting) of the robot's edge.
+obstacle within ``state.light_range`` of the robot's edge (4 in under standard lighting,
+12 in under half light), so it reads as that clearance.
 """
 
 from __future__ import annotations
@@ -20,8 +21,6 @@ LIGHTS_FRONT = 0b00000011
 LIGHTS_RIGHT = 0b00001100
 LIGHTS_BACK = 0b00110000
 LIGHTS_LEFT = 0b11000000
-#: Clearance (m) reported when a light module on that side is lit.
-LIGHT_CLEARANCE = 0.05
 INF = math.inf
 #: A reading at or above this fraction of the maximum range is "no echo" (NaN too).
 ECHO_FRACTION = 0.98
@@ -84,10 +83,10 @@ def echo_points_world(state) -> np.ndarray:
 def clearance_ahead(state, margin: float = 0.0) -> float:
     """How far (m) the robot can drive straight ahead before its disc (plus ``margin`` at the
     sides) meets a seen obstacle; ``inf`` when nothing is seen, small when a front light is
-    lit or a wheel is stalled while driving forward."""
+    lit (its range, ``state.light_range``) or a wheel is stalled while driving forward."""
     best = INF
     if state.lights & LIGHTS_FRONT:
-        best = LIGHT_CLEARANCE
+        best = state.light_range
     if any(state.stall) and state.v >= -1e-3:
         best = 0.0
     half = state.radius + margin
@@ -103,10 +102,10 @@ def clearance_ahead(state, margin: float = 0.0) -> float:
 
 def clearance_side(state, side: int) -> float:
     """Gap (m) between the robot's edge and the nearest echo beside it (``side`` +1 = left,
-    -1 = right); ``inf`` when nothing is seen, small when a light on that side is lit."""
+    -1 = right); ``inf`` when nothing is seen, ``state.light_range`` when a light on that side is lit."""
     best = INF
     if state.lights & (LIGHTS_LEFT if side > 0 else LIGHTS_RIGHT):
-        best = LIGHT_CLEARANCE
+        best = state.light_range
     pts = echo_points(state)
     if len(pts):
         x, y = pts[:, 0], pts[:, 1] * side
