@@ -2,17 +2,101 @@
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
 
 from gpvac.primitives import Node, Program, get_primitive_set
-from gpvac.primitives.encode import EncodedBatch
+from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.sim.continuous._body import LIGHT_RANGES
 from gpvac.sim.situated._cases import SituatedCase, SituatedResults
-from gpvac.sim.situated._reference import check_minutes, reference_run
+from gpvac.sim.situated._reference import check_minutes, reference_run, world_options
+from gpvac.sim.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
+KNOWN_OPCODES = {KS.FORWARD, KS.TURN_LEFT, KS.TURN_RIGHT, KS.IF_OBSTACLE_AHEAD, KS.IF_OBSTACLE_LEFT,
+                 KS.IF_OBSTACLE_RIGHT, KS.IF_CLEANED_AHEAD, KS.IF_PASSED_OBSTACLE_LEFT,
+                 KS.IF_FACING_NORTH, KS.PROG2, KS.PROG3}
+#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side)
+PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25)
+MAP_MARGIN = 16  # cells of pose-estimate map kept outside the room on each side
+
+
+class _Prepared:
+    """One case's world, built once: rasters, start, body vectors, sensor tables."""
+
+    def __init__(self, case, lighting, noise):
+        from gpvac.robot.behaviors._sensing import _pose_table
+        from gpvac.sim.continuous import ContinuousWorld
+        from gpvac.sim.continuous.world import MAX_SUBSTEP
+
+        w = ContinuousWorld(case.room, seed=case.seed, start=case.start, lighting=lighting,
+                            **world_options(noise))
+        self.case = case
+        self.world = w
+        m = w._map
+        self.occ, self.floor, self.res, self.floor_cells = m.occ, m.floor, w.resolution, m.floor_cells
+        self.cleaned0 = w._cleaned.copy()
+        self.count0 = int(w._cleaned_count)
+        s = w._state
+        self.start = np.array([s[0], s[1], s[2]])
+        self.body = w._body_vec
+        b = w.body
+        self.odometry_error = w.odometry_error
+        self.wheel_base = b.wheel_base
+        self.sonar_poses = w._sonar_poses
+        self.sonar_table = _pose_table(b.sonar_poses)
+        self.light_poses = w._light_poses
+        self.sonar_max = b.sonar_max_range
+        self.sonar_min_rel = b.sonar_min_reliable
+        self.sonar_noise = w.sonar_noise
+        self.light_range = w.light_range
+        self.dt = 0.1
+        self.nsub = max(1, int(math.ceil(self.dt / MAX_SUBSTEP - 1e-9)))
+        room = case.room
+        cell = PROGRAM_PARAMS[0]
+        nx = int(math.ceil(room.cols * room.cell_size / cell)) + 1 + 2 * MAP_MARGIN
+        ny = int(math.ceil(room.rows * room.cell_size / cell)) + 1 + 2 * MAP_MARGIN
+        self.map_shape = np.array([nx, ny], dtype=np.int64)
+        self._times = None
+
+    def times(self, minutes):
+        """Robot time per cycle as SimRobot gives it, and the number of cycles the loop runs."""
+        if self._times is None or self._times[0] != minutes:
+            duration = minutes * 60.0
+            n = 0
+            while round(n * 0.1, 9) < duration - 1e-9:
+                n += 1
+            self._times = (minutes, np.array([round(c * 0.1, 9) for c in range(n + 1)]), n)
+        return self._times[1], self._times[2]
+
+    def generators(self):
+        """The world's and Escape's generators, drawn exactly as SimRobot and program_strategy do."""
+        seed = self.case.seed
+        odo_seq, sonar_seq = np.random.SeedSequence(seed).spawn(2)
+        odo_rng = np.random.default_rng(odo_seq)
+        sonar_rng = np.random.default_rng(sonar_seq)
+        scale_sd, random_sd, heading_sd = self.odometry_error
+        e, hd = odo_rng.standard_normal(2) * (scale_sd, heading_sd)
+        half = hd * self.wheel_base / 2
+        odo = np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), random_sd])
+        esc_rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
+        return odo, odo_rng, sonar_rng, esc_rng
+
+
+def _prepare(case, lighting, noise) -> _Prepared:
+    return _Prepared(case, lighting, noise)
+
+
+def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
+    times, n = prep.times(minutes)
+    odo, odo_rng, sonar_rng, esc_rng = prep.generators()
+    KS.run_program(codes, ends, root, prep.occ, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
+                   prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
+                   prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
+                   prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,
+                   odo_rng, sonar_rng, esc_rng, out)
 
 
 def decode_batch(batch: EncodedBatch, pset_id: str = "vacuum-1") -> list[Program]:
@@ -44,12 +128,45 @@ class SituatedEvaluator:
         self.lighting = lighting
         self.noise = bool(noise)
         self.localize = bool(localize)
+        self.params = np.array(PROGRAM_PARAMS, dtype=float)
+        self._prepared = None
+
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["_prepared"] = None  # rebuilt lazily in each worker
+        return d
 
     @property
     def n_cases(self) -> int:
         return len(self.cases)
 
     def evaluate(self, programs) -> SituatedResults:
+        """Every program on every case: arrays (n_programs, n_cases)."""
+        if self.localize:
+            return self.evaluate_reference(programs)
+        batch = programs if isinstance(programs, EncodedBatch) else encode_programs(list(programs))
+        self._check_codes(batch)
+        if self._prepared is None:
+            self._prepared = [_prepare(case, self.lighting, self.noise) for case in self.cases]
+        n, m = batch.n_programs, self.n_cases
+        res = np.zeros((n, m, KS.N_RESULTS))
+        codes = batch.codes.astype(np.int64)
+        ends = batch.ends.astype(np.int64)
+        for j, prep in enumerate(self._prepared):
+            for i in range(n):
+                _run(prep, codes, ends, int(batch.offsets[i]), self.minutes, self.params, res[i, j])
+        return SituatedResults(coverage=res[:, :, KS.R_COVERAGE], auc=res[:, :, KS.R_AUC],
+                               collisions=res[:, :, KS.R_COLLISIONS].astype(np.int64),
+                               distance=res[:, :, KS.R_DISTANCE],
+                               actions=res[:, :, KS.R_ACTIONS].astype(np.int64), minutes=self.minutes)
+
+    def _check_codes(self, batch: EncodedBatch) -> None:
+        bad = sorted(set(np.unique(batch.codes).tolist()) - KNOWN_OPCODES)
+        if bad:
+            raise ValueError(f"the situated kernel runs vacuum programs only; unknown opcodes {bad}")
+
+    def evaluate_reference(self, programs) -> SituatedResults:
+        """The same, through the Python twin (slow; what the kernel is tested against)."""
         if isinstance(programs, EncodedBatch):
             programs = decode_batch(programs)
         programs = list(programs)

@@ -1,0 +1,516 @@
+"""The situated kernel: one vacuum program on the simulated Pioneer, all in numba.
+
+It runs, operation for operation, what ``reference_run`` runs in Python -- SimRobot stepped in
+lockstep (``gpvac.robot.interface``), the control loop (``gpvac.robot.control``), the
+priority arbiter over Escape (110), ``Avoid(turn=False)`` (100) and ``ProgramBehavior`` (50)
+(``gpvac.robot.strategies.evolved``), the behaviors DriveDistance, TurnTo, Settle
+(``gpvac.robot.behaviors._basic``) and the sensor readings of ``behaviors._sensing`` -- so that
+the two give the same floats. The world's own kernels (``gpvac.sim.continuous._kernels``) move
+the body, cast the sonar and light rays and sweep the floor; the noise comes from the very
+``numpy.random.Generator`` objects SimRobot would use (numba draws from them bit for bit as
+numpy does), so nothing is re-implemented there.
+
+The program walk is a resumable interpreter with an explicit stack of node indices (the next
+node to run on top): it runs until it reaches a motor node, which starts a macro; it resumes
+when the macro has finished. A sensor node is read when the walk reaches it, as the Python
+generator does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from gpvac.sim.continuous import _kernels as K
+
+# opcodes of vacuum-1 (gpvac.primitives.vacuum)
+FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
+IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
+IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
+PROG2, PROG3 = 20, 21
+
+# behavior constants (gpvac.robot.behaviors._basic)
+TURN_RATE = 1.2
+TURN_DECEL = 1.2
+DECEL = 0.25
+CREEP = 0.08
+STOP_CLEARANCE = 0.06
+ECHO_FRACTION = 0.98
+
+# program parameters vector (ProgramBehavior's keywords)
+P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE = range(5)
+N_PARAMS = 5
+
+# results vector
+R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS = range(5)
+N_RESULTS = 5
+
+INF = math.inf
+
+
+@njit(cache=True)
+def _wrap(a):
+    a = math.atan2(math.sin(a), math.cos(a))
+    if a <= -math.pi + 1e-12:
+        return math.pi
+    return a
+
+
+@njit(cache=True)
+def _snap(theta):
+    q = math.pi / 2
+    return _wrap(np.rint(theta / q) * q)
+
+
+@njit(cache=True)
+def _turn_rate_for(error, rate):
+    mag = min(rate, math.sqrt(2 * TURN_DECEL * 0.8 * abs(error)), 4.0 * abs(error))
+    return math.copysign(mag, error)
+
+
+@njit(cache=True)
+def _approach_speed(clearance, cruise, stop):
+    if clearance <= stop:
+        return 0.0
+    return min(cruise, max(CREEP, 1.0 * (clearance - stop)))
+
+
+@njit(cache=True)
+def _stopping_speed(remaining, cruise):
+    if remaining <= 0:
+        return 0.0
+    return min(cruise, max(0.04, math.sqrt(2 * DECEL * remaining)))
+
+
+@njit(cache=True)
+def _clearance_ahead(ex, ey, seen, lights, stall_any, v, radius, light_range):
+    best = INF
+    if lights & 0b00000011:
+        best = light_range
+    if stall_any and v >= -1e-3:
+        best = 0.0
+    half = radius
+    found = False
+    tmin = INF
+    for k in range(ex.shape[0]):
+        if not seen[k]:
+            continue
+        x = ex[k]
+        y = ey[k]
+        if x > 0 and abs(y) < half:
+            t = x - math.sqrt(half * half - y * y)
+            if not found or t < tmin:
+                tmin = t
+                found = True
+    if found:
+        best = min(best, max(tmin, 0.0))
+    return best
+
+
+@njit(cache=True)
+def _clearance_side(ex, ey, seen, lights, side, radius, light_range):
+    best = INF
+    mask = 0b11000000 if side > 0 else 0b00001100
+    if lights & mask:
+        best = light_range
+    found = False
+    gmin = INF
+    for k in range(ex.shape[0]):
+        if not seen[k]:
+            continue
+        x = ex[k]
+        y = ey[k] * side
+        if y > 0 and abs(x) <= radius:
+            g = y - radius
+            if not found or g < gmin:
+                gmin = g
+                found = True
+    if found:
+        best = min(best, max(gmin, 0.0))
+    return best
+
+
+@njit(cache=True)
+def _keep_off(ex, ey, seen, lights, radius, light_range):
+    left = (lights & 0b10000000) != 0 or _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < 0.03
+    right = (lights & 0b00000100) != 0 or _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < 0.03
+    if left == right:
+        return 0.0
+    return -0.08 if left else 0.08
+
+
+@njit(cache=True)
+def _side_pressure(recent, sonar_th, max_range, lights, reach):
+    left = 0.0
+    right = 0.0
+    lim80 = math.radians(80)
+    for k in range(recent.shape[0]):
+        th = sonar_th[k]
+        r = recent[k]
+        if abs(th) >= lim80 or not r < max_range * ECHO_FRACTION:
+            continue
+        near = max(0.0, 1.0 - r / reach)
+        if th > 1e-6:
+            left = max(left, near)
+        elif th < -1e-6:
+            right = max(right, near)
+        else:
+            left = max(left, near * 0.5)
+            right = max(right, near * 0.5)
+    if lights & 0b10000001:
+        left = 1.0
+    if lights & 0b00000110:
+        right = 1.0
+    return left, right
+
+
+@njit(cache=True)
+def _key(v, cell):
+    return int(math.floor(v / cell))
+
+
+@njit(cache=True)
+def _map_get(grid, margin, kx, ky):
+    i = kx + margin
+    j = ky + margin
+    if i < 0 or j < 0 or i >= grid.shape[0] or j >= grid.shape[1]:
+        return False
+    return grid[i, j]
+
+
+@njit(cache=True)
+def _map_set(grid, margin, kx, ky):
+    i = kx + margin
+    j = ky + margin
+    if 0 <= i < grid.shape[0] and 0 <= j < grid.shape[1]:
+        grid[i, j] = True
+
+
+@njit(cache=True)
+def _offset_key(x, y, th, cell, forward, left):
+    h = _snap(th)
+    c = math.cos(h)
+    s = math.sin(h)
+    return (_key(x + cell * (forward * c - left * s), cell), _key(y + cell * (forward * s + left * c), cell))
+
+
+@njit(cache=True)
+def run_program(codes, ends, root, occ, floor, res, cleaned, count0, floor_cells, start, body, odo,
+                sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
+                light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
+                odo_rng, sonar_rng, esc_rng, out):
+    """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
+    docstring. ``cleaned`` (the fine raster, with the start already swept) is mutated."""
+    radius = body[0]
+    max_v = body[2]
+    max_w = body[3]
+    cell = params[P_CELL]
+    speed = params[P_SPEED]
+    settle = int(params[P_SETTLE])
+    ahead = params[P_AHEAD]
+    side_gap = params[P_SIDE]
+
+    st = np.zeros(K.STATE_SIZE)
+    st[K.S_X] = start[0]
+    st[K.S_Y] = start[1]
+    st[K.S_TH] = start[2]
+    st[K.S_OX] = start[0]
+    st[K.S_OY] = start[1]
+    st[K.S_OTH] = start[2]
+    count = count0
+    auc_sum = 0.0
+    n_curve = 0
+    noise = np.empty((nsub, 2))
+    n_s = sonar_poses.shape[0]
+    n_l = light_poses.shape[0]
+    true_s = np.empty(n_s)
+    reading = np.empty(n_s)
+    light_r = np.empty(n_l)
+    window = np.empty((3, n_s))
+    win_n = 0
+    win_pos = 0
+    recent = np.empty(n_s)
+    ex = np.empty(n_s)
+    ey = np.empty(n_s)
+    seen = np.zeros(n_s, dtype=np.bool_)
+    sonar_th = sonar_poses[:, 2]
+    cleaned_map = np.zeros((map_shape[0], map_shape[1]), dtype=np.bool_)
+    evidence = np.zeros((map_shape[0], map_shape[1]), dtype=np.bool_)
+    stack = np.empty(codes.shape[0] + 2, dtype=np.int64)
+    sp = 0
+    cmd_v = 0.0
+    cmd_w = 0.0
+    actions = 0
+
+    # Escape
+    hist = np.zeros(10, dtype=np.bool_)
+    hist_n = 0
+    esc_phase = 0
+    esc_sx = 0.0
+    esc_sy = 0.0
+    esc_t0 = 0.0
+    esc_target = 0.0
+    # program macro
+    cur = -1  # -1 none, 0 drive, 1 turn
+    phase = 0  # 0 move, 1 settle
+    settle_left = 0
+    d_heading = 0.0
+    d_sx = 0.0
+    d_sy = 0.0
+    d_blocked = False
+    d_travelled = 0.0
+    d_zero = 0
+    stalls = 0
+    trail = np.empty((12, 2))
+    trail_n = 0
+    t_target = 0.0
+
+    for cyc in range(n_cycles + 1):
+        if cyc > 0:
+            for k in range(nsub):
+                noise[k, 0] = odo_rng.standard_normal()
+                noise[k, 1] = odo_rng.standard_normal()
+            count += K.advance(occ, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
+            auc_sum += count / floor_cells
+            n_curve += 1
+        if cyc == n_cycles:
+            break
+        now = times[cyc]
+        # ---------------------------------------------------------------- the robot state
+        px = st[K.S_OX]
+        py = st[K.S_OY]
+        pth = math.atan2(math.sin(st[K.S_OTH]), math.cos(st[K.S_OTH]))
+        vel = st[K.S_V]
+        stall_any = st[K.S_STALL_L] > 0.5 or st[K.S_STALL_R] > 0.5
+        K.sense(occ, res, st[K.S_X], st[K.S_Y], st[K.S_TH], sonar_poses, sonar_max, true_s)
+        for k in range(n_s):
+            g = sonar_rng.standard_normal()
+            reading[k] = g
+        for k in range(n_s):
+            u = sonar_rng.random()
+            t = true_s[k]
+            if t < sonar_max:
+                r = min(max(t * (1 + sonar_noise * reading[k]), 0.0), sonar_max)
+                if sonar_min_rel > 0 and t < sonar_min_rel and u < 1 - t / sonar_min_rel:
+                    r = sonar_max
+            else:
+                r = sonar_max
+            window[win_pos, k] = r
+        win_pos = (win_pos + 1) % 3
+        win_n = min(win_n + 1, 3)
+        for k in range(n_s):
+            m = window[0, k]
+            for q in range(1, win_n):
+                if window[q, k] < m:
+                    m = window[q, k]
+            recent[k] = m
+        K.sense(occ, res, st[K.S_X], st[K.S_Y], st[K.S_TH], light_poses, light_range, light_r)
+        lights = 0
+        for k in range(n_l):
+            if light_r[k] < light_range:
+                lights |= 1 << k
+        # echo points, robot frame (from the sonar window)
+        lim = sonar_max * ECHO_FRACTION
+        for k in range(n_s):
+            r = recent[k]
+            seen[k] = r < lim
+            ex[k] = sonar_table[k, 0] + r * sonar_table[k, 2]
+            ey[k] = sonar_table[k, 1] + r * sonar_table[k, 3]
+
+        # ---------------------------------------------------------------- Escape (110)
+        esc_on = False
+        esc_v = 0.0
+        esc_w = 0.0
+        triggered = False
+        if esc_phase == 0:
+            if hist_n == 10:
+                for q in range(9):
+                    hist[q] = hist[q + 1]
+                hist[9] = stall_any
+            else:
+                hist[hist_n] = stall_any
+                hist_n += 1
+            total = 0
+            for q in range(hist_n):
+                total += hist[q]
+            if total >= 3:
+                triggered = True
+                hist_n = 0
+                left, right = _side_pressure(recent, sonar_th, sonar_max, lights, 1.0)
+                if left == right:
+                    sign = 1.0 if esc_rng.random() < 0.5 else -1.0
+                else:
+                    sign = -1.0 if left > right else 1.0
+                esc_phase = 1
+                esc_sx = px
+                esc_sy = py
+                esc_t0 = now
+                esc_target = _wrap(pth + sign * 1.0)
+        if esc_phase != 0:
+            esc_on = True
+            if esc_phase == 1:
+                if (math.hypot(px - esc_sx, py - esc_sy) >= 0.10 or (lights & 0b00110000) != 0
+                        or now - esc_t0 > 2.0):
+                    esc_phase = 2
+                else:
+                    esc_v = -0.10
+                    esc_w = 0.0
+            if esc_phase == 2:
+                err = _wrap(esc_target - pth)
+                if abs(err) < 0.05 or now - esc_t0 > 6.0:
+                    esc_phase = 0
+                    esc_v = 0.0
+                    esc_w = 0.0
+                else:
+                    esc_v = 0.0
+                    esc_w = _turn_rate_for(err, TURN_RATE)
+
+        # ---------------------------------------------------------------- Avoid (100), speed guard
+        clear = _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range)
+        avoid_on = False
+        avoid_limit = 0.0
+        if clear < 0.45:
+            avoid_on = True
+            avoid_limit = _approach_speed(clear, 0.30, STOP_CLEARANCE)
+
+        # ---------------------------------------------------------------- the program (50)
+        # maps from the pose estimate
+        _map_set(cleaned_map, margin, _key(px, cell), _key(py, cell))
+        c = math.cos(pth)
+        s = math.sin(pth)
+        for k in range(n_s):
+            if not seen[k]:
+                continue
+            wx = px + c * ex[k] - s * ey[k]
+            wy = py + s * ex[k] + c * ey[k]
+            d = math.hypot(wx - px, wy - py)
+            if d > 1.2 or d < 1e-6:
+                continue
+            f = 0.02 / d
+            _map_set(evidence, margin, _key(wx + (wx - px) * f, cell), _key(wy + (wy - py) * f, cell))
+        if cur < 0:
+            # walk to the next motor node, reading sensors on the way
+            while True:
+                if sp == 0:
+                    stack[0] = root
+                    sp = 1
+                sp -= 1
+                i = stack[sp]
+                op = codes[i]
+                if op == FORWARD or op == TURN_LEFT or op == TURN_RIGHT:
+                    break
+                if op == PROG2 or op == PROG3:
+                    c1 = i + 1
+                    c2 = ends[c1]
+                    if op == PROG3:
+                        stack[sp] = ends[c2]
+                        sp += 1
+                    stack[sp] = c2
+                    stack[sp + 1] = c1
+                    sp += 2
+                    continue
+                if op == IF_OBSTACLE_AHEAD:
+                    cond = _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range) < ahead
+                elif op == IF_OBSTACLE_LEFT:
+                    cond = _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < side_gap
+                elif op == IF_OBSTACLE_RIGHT:
+                    cond = _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < side_gap
+                elif op == IF_CLEANED_AHEAD:
+                    kx, ky = _offset_key(px, py, pth, cell, 1.0, 0.0)
+                    cond = _map_get(cleaned_map, margin, kx, ky)
+                elif op == IF_PASSED_OBSTACLE_LEFT:
+                    cond = _clearance_side(ex, ey, seen, lights, 1, radius, light_range) >= side_gap
+                    if cond:
+                        kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
+                        cond = _map_get(evidence, margin, kx, ky)
+                else:  # IF_FACING_NORTH
+                    cond = abs(_wrap(pth - math.pi / 2)) < math.pi / 4
+                stack[sp] = i + 1 if cond else ends[i + 1]
+                sp += 1
+            actions += 1
+            h = _snap(pth)
+            phase = 0
+            if op == FORWARD:
+                cur = 0
+                d_heading = h
+                d_sx = px
+                d_sy = py
+                d_travelled = 0.0
+                d_blocked = False
+                stalls = 0
+                trail_n = 0
+                d_zero = 0
+            else:
+                cur = 1
+                t_target = _wrap(_wrap(h + (math.pi / 2 if op == TURN_LEFT else -math.pi / 2)))
+        prog_v = 0.0
+        prog_w = 0.0
+        move_done = False
+        if phase == 0:
+            if cur == 0:
+                cd = math.cos(d_heading)
+                sd = math.sin(d_heading)
+                d_travelled = (px - d_sx) * cd + (py - d_sy) * sd
+                remaining = cell - d_travelled
+                if remaining <= 0.01:
+                    move_done = True
+                    prog_v = 0.0
+                    prog_w = 0.0
+                else:
+                    v = min(speed, _stopping_speed(remaining, speed), _approach_speed(clear, speed, STOP_CLEARANCE))
+                    d_zero = d_zero + 1 if v == 0.0 else 0
+                    # StuckWatch(12, 0.03)
+                    stalls = stalls + 1 if stall_any else 0
+                    stuck = False
+                    if stalls >= 2:
+                        stuck = True
+                    else:
+                        if trail_n == 12:
+                            for q in range(11):
+                                trail[q, 0] = trail[q + 1, 0]
+                                trail[q, 1] = trail[q + 1, 1]
+                            trail[11, 0] = px
+                            trail[11, 1] = py
+                        else:
+                            trail[trail_n, 0] = px
+                            trail[trail_n, 1] = py
+                            trail_n += 1
+                        if trail_n == 12:
+                            stuck = math.hypot(trail[11, 0] - trail[0, 0], trail[11, 1] - trail[0, 1]) < 0.03
+                    if stuck or d_zero >= 3:
+                        d_blocked = True
+                        move_done = True
+                        v = 0.0
+                    err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) - pth)
+                    prog_v = v
+                    prog_w = max(-TURN_RATE, min(TURN_RATE, 2.5 * err))
+            else:
+                err = _wrap(t_target - pth)
+                if abs(err) < 0.03 and abs(st[K.S_W]) < 0.15:
+                    move_done = True
+                prog_v = 0.0
+                prog_w = 0.0 if move_done else _turn_rate_for(err, TURN_RATE)
+            if move_done:
+                phase = 1
+                settle_left = settle
+        if phase == 1:
+            settle_left -= 1
+            prog_v = 0.0
+            prog_w = 0.0
+            if settle_left <= 0:
+                cur = -1
+        # ---------------------------------------------------------------- resolve and send
+        v = esc_v if esc_on else prog_v
+        w = esc_w if esc_on else prog_w
+        if avoid_on:
+            v = min(v, max(avoid_limit, 0.0))
+        cmd_v = min(max(v, -max_v), max_v)
+        cmd_w = min(max(w, -max_w), max_w)
+
+    out[R_COVERAGE] = count / floor_cells
+    out[R_AUC] = auc_sum / n_curve if n_curve > 0 else count / floor_cells
+    out[R_COLLISIONS] = st[K.S_COLL]
+    out[R_DISTANCE] = st[K.S_DIST]
+    out[R_ACTIONS] = actions
