@@ -110,7 +110,34 @@ def test_advance_agrees(seed):
         nk = K.advance(occ, reach, ck, RES, sk, body, odo, v, w, 0.1, noise)
         nr = R.advance(occ, reach, cr, RES, sr, body, odo, v, w, 0.1, noise)
         assert nk == nr
-        np.testing.assert_allclose(sk, sr, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(sk[:K.S_STILL], sr[:K.S_STILL], rtol=0, atol=1e-9)  # S_STILL: a kernel shortcut
         assert np.array_equal(ck, cr)
     assert sk[K.S_DIST] > 0.1
     assert sk[K.S_COLL] >= 1          # the comparison covered contact and stalls too
+
+
+def test_advance_shortcuts_change_nothing():
+    """advance_safe with the safe raster, through stops and turns in place, gives the floats
+    of the plain disc tests."""
+    rng = np.random.default_rng(5)
+    occ = np.zeros((40, 40), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    occ[15:20, 18:24] = True
+    reach = ~occ
+    body = np.array([0.22, 0.30, 0.4, math.radians(100), 0.3, math.radians(100)])
+    odo = np.array([1.01, 0.995, 0.005])
+    safe = K.safe_raster(occ, RES, 0.22)
+    assert safe.any() and not safe[occ].any()
+    sa = np.zeros(K.STATE_SIZE)
+    sa[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.5, 0.5, 0.3, 0.5, 0.5, 0.3)
+    sb = sa.copy()
+    ca = np.zeros_like(occ)
+    cb = ca.copy()
+    for step in range(200):
+        v, w = (rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)) if step % 20 < 12 else (0.0, rng.uniform(-1, 1) * (step % 2))
+        noise = rng.standard_normal((5, 2))
+        na = K.advance_safe(occ, safe, reach, ca, RES, sa, body, odo, v, w, 0.1, noise)
+        nb = K.advance_safe(occ, np.zeros((0, 0), dtype=bool), reach, cb, RES, sb, body, odo, v, w, 0.1, noise)
+        assert na == nb
+        assert np.array_equal(sa, sb) and np.array_equal(ca, cb)
+    assert sa[K.S_COLL] >= 1

@@ -14,8 +14,9 @@ import numpy as np
 from numba import njit
 
 # state vector of :func:`advance` (float64)
-S_X, S_Y, S_TH, S_V, S_W, S_OX, S_OY, S_OTH, S_STALL_L, S_STALL_R, S_DIST, S_COLL = range(12)
-STATE_SIZE = 12
+# S_STILL: 1 when the last sub-step stood still and swept the disc at (S_X, S_Y)
+S_X, S_Y, S_TH, S_V, S_W, S_OX, S_OY, S_OTH, S_STALL_L, S_STALL_R, S_DIST, S_COLL, S_STILL = range(13)
+STATE_SIZE = 13
 # body vector: radius, wheel base, max v, max w, accel, rot accel
 # odometry vector: left scale, right scale, random sd per sqrt(metre) of wheel travel
 CONTACT_BISECTIONS = 14
@@ -217,7 +218,33 @@ def _clip(value, lo, hi):
 
 
 @njit(cache=True)
+def safe_raster(occ, res, r):
+    """Fine cells where a disc of radius ``r`` centred *anywhere* in the cell overlaps no
+    obstacle (its centre's disc, grown by the half-diagonal and a rounding margin, is free):
+    a shortcut for :func:`disc_collides` that never changes its answer."""
+    return cspace_free(occ, res, r + 0.5 * math.sqrt(2.0) * res + 1e-6)
+
+
+@njit(cache=True)
+def _collides(occ, safe, res, x, y, r):
+    if safe.shape[0] > 0:
+        i = int(math.floor(y / res))
+        j = int(math.floor(x / res))
+        if 0 <= i < safe.shape[0] and 0 <= j < safe.shape[1] and safe[i, j]:
+            return False
+    return disc_collides(occ, res, x, y, r)
+
+
+@njit(cache=True)
 def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
+    """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``
+    (see :func:`advance_safe`, which this is without the shortcut raster)."""
+    return advance_safe(occ, np.zeros((0, 0), dtype=np.bool_), reach, cleaned, res, state, body, odo,
+                        cmd_v, cmd_w, dt, noise)
+
+
+@njit(cache=True)
+def advance_safe(occ, safe, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``.
 
     Per sub-step: velocities move toward the (already clipped) command under the
@@ -227,6 +254,10 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
     odometry integrates the wheel travel seen through scale errors and noise
     (``noise[k, 0..1]`` standard normals for the left/right wheel); the swept capsule is
     vacuumed. Returns the number of newly vacuumed reachable fine cells.
+
+    Shortcuts that give the same floats: ``safe`` (from :func:`safe_raster`, or a 0 x 0 array
+    for none) skips collision tests where the disc is certainly free; a sub-step standing on
+    the very point the previous one already swept standing still (``S_STILL``) sweeps nothing new.
     """
     radius = body[0]
     base = body[1]
@@ -256,13 +287,13 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
         dy = chord * math.sin(th0 + half)
         frac = 1.0
         blocked = False
-        if ds != 0.0 and disc_collides(occ, res, x0 + dx, y0 + dy, radius):
+        if ds != 0.0 and _collides(occ, safe, res, x0 + dx, y0 + dy, radius):
             blocked = True
             lo = 0.0
             hi = 1.0
             for _ in range(CONTACT_BISECTIONS):
                 mid = 0.5 * (lo + hi)
-                if disc_collides(occ, res, x0 + mid * dx, y0 + mid * dy, radius):
+                if _collides(occ, safe, res, x0 + mid * dx, y0 + mid * dy, radius):
                     hi = mid
                 else:
                     lo = mid
@@ -300,5 +331,11 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
         state[S_OY] += dc * math.sin(oth + ohalf)
         state[S_OTH] = oth + dto
         state[S_DIST] += abs(trans)
-        new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+        if x1 == x0 and y1 == y0:
+            if state[S_STILL] == 0.0:
+                new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+                state[S_STILL] = 1.0
+        else:
+            new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+            state[S_STILL] = 0.0
     return new

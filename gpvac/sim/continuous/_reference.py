@@ -117,7 +117,7 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
     """The same physics as the kernel, step by step in Python, with the reference collision."""
     radius, base, _, _, acc, racc = (float(b) for b in body)
     kl, kr, sd = (float(o) for o in odo)
-    x, y, th, v, w, ox, oy, oth, stall_l, stall_r, dist, coll = (float(s) for s in state)
+    x, y, th, v, w, ox, oy, oth, stall_l, stall_r, dist, coll = (float(s) for s in state[:12])
     h = dt / len(noise)
     new = 0
     for nl, nr in noise:
@@ -160,5 +160,5 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
         dist += abs(trans)
         new += mark_capsule(cleaned, reach, res, x, y, x_new, y_new, radius)
         x, y, th = x_new, y_new, th + dth
-    state[:] = (x, y, th, v, w, ox, oy, oth, stall_l, stall_r, dist, coll)
+    state[:12] = (x, y, th, v, w, ox, oy, oth, stall_l, stall_r, dist, coll)  # S_STILL: a kernel shortcut only
     return new

@@ -12,6 +12,7 @@ from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.sim.continuous._body import LIGHT_RANGES
 from gpvac.sim.situated._cases import SituatedCase, SituatedResults
 from gpvac.sim.situated._reference import check_minutes, reference_run, world_options
+from gpvac.sim.continuous import _kernels as KW
 from gpvac.sim.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
@@ -37,6 +38,7 @@ class _Prepared:
         self.world = w
         m = w._map
         self.occ, self.floor, self.res, self.floor_cells = m.occ, m.floor, w.resolution, m.floor_cells
+        self.safe = KW.safe_raster(m.occ, w.resolution, w.body.radius)
         self.cleaned0 = w._cleaned.copy()
         self.count0 = int(w._cleaned_count)
         s = w._state
@@ -92,7 +94,7 @@ def _prepare(case, lighting, noise) -> _Prepared:
 def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
     times, n = prep.times(minutes)
     odo, odo_rng, sonar_rng, esc_rng = prep.generators()
-    KS.run_program(codes, ends, root, prep.occ, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
+    KS.run_program(codes, ends, root, prep.occ, prep.safe, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
                    prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
                    prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
                    prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,

@@ -197,7 +197,7 @@ def _offset_key(x, y, th, cell, forward, left):
 
 
 @njit(cache=True)
-def run_program(codes, ends, root, occ, floor, res, cleaned, count0, floor_cells, start, body, odo,
+def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor_cells, start, body, odo,
                 sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
                 light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
                 odo_rng, sonar_rng, esc_rng, out):
@@ -272,7 +272,7 @@ def run_program(codes, ends, root, occ, floor, res, cleaned, count0, floor_cells
             for k in range(nsub):
                 noise[k, 0] = odo_rng.standard_normal()
                 noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance(occ, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += K.advance_safe(occ, safe, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
             auc_sum += count / floor_cells
             n_curve += 1
         if cyc == n_cycles:

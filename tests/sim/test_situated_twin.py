@@ -1,0 +1,87 @@
+"""The situated kernel against its Python twin (ProgramBehavior under program_strategy's
+arbiter, through the control loop, on SimRobot): the same floats for random programs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gpvac.primitives import VACUUM
+from gpvac.primitives.files import load_any_program
+from gpvac.primitives.random_programs import random_program
+from gpvac.sim.ascii_room import parse_ascii_room
+from gpvac.sim.rooms import load_room
+from gpvac.sim.situated import SituatedCase, SituatedEvaluator, reference_run, situated_cases
+
+FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
+# small rooms, so that short runs reach walls and furniture (bumps, Escape, dropouts)
+BOX = """
+#########
+#^......#
+#..##...#
+#..##..<#
+#.......#
+#v......#
+#########
+"""
+CORNERS = """
+########
+#>.#...#
+#..#...#
+#......#
+#...#..#
+#..^#..#
+########
+"""
+
+
+def _rooms():
+    return [parse_ascii_room(BOX, "box"), parse_ascii_room(CORNERS, "corners"), load_room("bedroom")]
+
+
+def _programs(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    return [random_program(VACUUM, rng, max_height=6, min_height=2) for _ in range(n)]
+
+
+def test_kernel_equals_python_twin_on_random_programs():
+    programs = _programs(20, 8)
+    cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
+    ev = SituatedEvaluator(cases, minutes=0.25)
+    kernel = ev.evaluate(programs)
+    twin = ev.evaluate_reference(programs)
+    for f in FIELDS:
+        assert np.array_equal(getattr(kernel, f), getattr(twin, f)), f
+    # the runs did what the comparison needs to mean something: moves, turns, bumps
+    assert kernel.coverage.max() > 0.05 and kernel.actions.min() >= 1
+    assert kernel.collisions.sum() > 0
+
+
+@pytest.mark.parametrize("lighting,noise", [("standard", True), ("half", False)])
+def test_kernel_equals_twin_over_minutes(lighting, noise):
+    """A longer run of the paper's hand-made program: Escape, drift and the maps come into play."""
+    program = load_any_program("experiments/programs/north_south.txt")
+    case = SituatedCase(load_room("living_room"), 1, 3)
+    k = SituatedEvaluator([case], minutes=1.0, lighting=lighting, noise=noise).evaluate([program])
+    ref = reference_run(program, case, 1.0, lighting=lighting, noise=noise)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+
+
+def test_cases_and_fitness():
+    rooms = [load_room("bedroom"), load_room("empty_rectangle")]
+    cases = situated_cases(rooms, seeds=2, starts=1, base_seed=4)
+    assert [c.label.split("@")[0] for c in cases] == ["bedroom#0", "bedroom#0", "empty_rectangle#0",
+                                                      "empty_rectangle#0"]
+    assert len({c.seed for c in cases}) == 4
+    assert [c.seed for c in cases] == [c.seed for c in situated_cases(rooms, seeds=2, starts=1, base_seed=4)]
+    with pytest.raises(ValueError, match="seeds"):
+        situated_cases(rooms, seeds=0)
+    with pytest.raises(ValueError, match="minutes"):
+        SituatedEvaluator(cases, minutes=0)
+    r = SituatedEvaluator(cases[:2], minutes=0.2).evaluate(_programs(2, 1))
+    assert r.coverage.shape == (2, 2)
+    base = r.fitness()
+    assert np.allclose(base, r.coverage.mean(axis=1))
+    assert np.all(r.fitness(bump_penalty=0.01) <= base)
+    assert np.all(r.fitness("auc") <= base + 1e-12)
