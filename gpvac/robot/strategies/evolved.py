@@ -4,8 +4,9 @@ Rules:
 - The program runs with the grid simulator's semantics: its root runs again and again; each
   motor primitive is one *macro action*; an ``if_*`` primitive reads its sensor at the moment
   the interpreter reaches it (the robot standing still between macros) and runs one branch.
-- The prefix node list is walked by a small interpreter (a generator over node indices);
-  nothing is ever compiled from text, evaluated or imported.
+- The prefix node list is walked by a small resumable interpreter with an explicit stack
+  (:class:`Walk`); nothing is ever compiled from text, evaluated or imported. The situated
+  kernel (``gpvac.sim.situated``) runs the same walk and macros in numba, float for float.
 - What each primitive means on the robot is written once, in the primitive table
   (``Primitive.robot``, :mod:`gpvac.primitives.vacuum`); :data:`MACROS` and :data:`SENSORS`
   below implement exactly those sentences, and a program whose set has a primitive without a
@@ -14,9 +15,14 @@ Rules:
 Macro actions (each a behavior, run under a higher-priority speed guard, Avoid):
 ``forward`` drives one cell (0.40 m) along the nearest room axis with heading hold, stopped
 short by obstacles (a stall or a move under half a cell counts as a bump); ``turn_left`` /
-``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). Every
-macro ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the
-next sensor is read.
+``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). A macro
+ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
+sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
+(``QUICK_SENSORS``: the cleaned-cell map and the heading): then that macro starts at once,
+and a forward that follows a forward with no sensor between them just moves the drive's
+target on by a cell, so the robot drives through without braking (``flow``, the default;
+``ProgramBehavior(flow=False)`` is the stop-and-go execution). None of this changes which
+primitives run in which order: the walk reads the same sensors at the same nodes.
 
 Sensors: ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front light modules)
 is shorter than ``ahead`` (0.15 m: a forward with less room left still vacuums up to the
@@ -36,7 +42,7 @@ import math
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
-                                   Sequence, Settle, TurnTo)
+                                   Settle, TurnTo)
 from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
                                             snap_heading, wrap)
 
@@ -56,12 +62,73 @@ def check_robot_support(program: Program) -> None:
                            f"{', '.join(missing)} (only the vacuum set runs on the robot)")
 
 
-def _skip(nodes, i: int) -> int:
-    need = 1
-    while need:
-        need += nodes[i].arity - 1
-        i += 1
-    return i
+#: Sensors that read the sonar (their reading wants the robot standing still and a fresh window).
+SONAR_SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_passed_obstacle_left")
+#: Sensors the flow execution reads without stopping first (map and heading only).
+QUICK_SENSORS = tuple(n for n in SENSORS if n not in SONAR_SENSORS)
+
+
+def subtree_ends(nodes) -> list[int]:
+    """For every node, the index one past the end of its subtree (prefix order)."""
+    ends = [0] * len(nodes)
+    stack: list[int] = []
+    for i in range(len(nodes) - 1, -1, -1):
+        a = nodes[i].arity
+        ends[i] = i + 1 if a == 0 else stack[-a]
+        if a:
+            del stack[-a:]
+        stack.append(ends[i])
+    return ends
+
+
+class Walk:
+    """The program walk as a resumable interpreter with an explicit stack.
+
+    The stack holds the node indices still to run, the next on top. :meth:`next` pops until a
+    motor node (pushing a control node's children, reading a sensor node's sensor when it is
+    reached and pushing the chosen branch) and returns its name; when the stack runs dry the
+    root starts again. :meth:`try_next` does the same on a copy and keeps it only when the
+    motor node is reached without reading any sensor outside ``allowed``.
+    """
+
+    def __init__(self, program: Program):
+        self.nodes = program.nodes
+        self.ends = subtree_ends(self.nodes)
+        self.stack: list[int] = []
+
+    def _run(self, stack: list[int], sense, allowed) -> str | None:
+        nodes, ends = self.nodes, self.ends
+        while True:
+            if not stack:
+                stack.append(0)
+            i = stack.pop()
+            node = nodes[i]
+            if node.arity == 0:
+                return node.name
+            if node.name in CONTROLS:
+                child = i + 1
+                kids = []
+                for _ in range(node.arity):
+                    kids.append(child)
+                    child = ends[child]
+                stack.extend(reversed(kids))
+                continue
+            if allowed is not None and node.name not in allowed:
+                return None
+            stack.append(i + 1 if sense(node.name) else ends[i + 1])
+
+    def next(self, sense) -> str:
+        return self._run(self.stack, sense, None)
+
+    def try_next(self, sense, allowed=(), want: str | None = None) -> str | None:
+        """The next motor node if it is reached reading only sensors in ``allowed`` (and, with
+        ``want``, only when it is that one); the walk moves on only then."""
+        trial = list(self.stack)
+        name = self._run(trial, sense, allowed)
+        if name is None or want is not None and name != want:
+            return None
+        self.stack = trial
+        return name
 
 
 def actions(program: Program, sense):
@@ -69,28 +136,9 @@ def actions(program: Program, sense):
 
     ``sense(name) -> bool`` is called when the walk reaches a sensor node.
     """
-    nodes = program.nodes
-
-    def run(i: int):
-        node = nodes[i]
-        if node.arity == 0:
-            yield node.name
-            return i + 1
-        if node.name in CONTROLS:
-            j = i + 1
-            for _ in range(node.arity):
-                j = yield from run(j)
-            return j
-        then_end = _skip(nodes, i + 1)
-        else_end = _skip(nodes, then_end)
-        if sense(node.name):
-            yield from run(i + 1)
-        else:
-            yield from run(then_end)
-        return else_end
-
+    walk = Walk(program)
     while True:
-        yield from run(0)
+        yield walk.next(sense)
 
 
 class GridMaps:
@@ -127,12 +175,21 @@ class GridMaps:
 
 
 class ProgramBehavior(Behavior):
-    """A vacuum program as one behavior (see the module docstring)."""
+    """A vacuum program as one behavior (see the module docstring).
+
+    ``flow`` (default) is the execution that keeps the robot moving, with the same program
+    meaning: forwards that follow each other with no sensor between them are one continuous
+    drive (the target moves on by a cell before the braking starts); when the walk reaches
+    the next motor node reading no sonar sensor, that macro starts at once, without the
+    settle (so a turn starts while the robot still rolls its last centimetres). ``flow=False``
+    is the stop-and-go execution: every macro ends with a settle.
+    """
 
     name = "Program"
 
     def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE, settle: int = 3,
-                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None):
+                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None,
+                 flow: bool = True):
         check_robot_support(program)
         self.program = program
         self.cell = cell
@@ -141,6 +198,7 @@ class ProgramBehavior(Behavior):
         self.ahead = ahead
         self.side = side
         self.max_actions = max_actions
+        self.flow = flow
         self.maps = GridMaps(cell)
         self.actions = 0
         self.bumps = 0
@@ -148,8 +206,9 @@ class ProgramBehavior(Behavior):
         self.current: Behavior | None = None
         self.last_action = ""
         self._state = None
-        self._walk = None
+        self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
+        self._moving = False
 
     # ------------------------------------------------------------------ sensors
     def sense(self, name: str) -> bool:
@@ -168,41 +227,74 @@ class ProgramBehavior(Behavior):
             return abs(wrap(s.pose[2] - math.pi / 2)) < math.pi / 4
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
-    def _macro(self, name: str, state) -> Behavior:
+    def _budget_left(self) -> bool:
+        return self.max_actions is None or self.actions < self.max_actions
+
+    def _begin(self, name: str, state) -> None:
+        """Start the macro for motor primitive ``name``."""
         h = snap_heading(state.pose[2])
+        self.last_action = name
+        self.actions += 1
         if name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
-            move = self._drive
+            self.current = self._drive
         else:
             self.turns += 1
             self._drive = None
-            move = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
-        return Sequence(move, Settle(self.settle), name=name)
+            self.current = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
+        self._moving = True
+        self.current.initialize(state)
+
+    def _extend(self, state) -> None:
+        """Flow: a forward that follows this one with no sensor between moves the target on."""
+        d = self._drive
+        x, y, _ = state.pose
+        c, s = math.cos(d.heading), math.sin(d.heading)
+        travelled = (x - d.start[0]) * c + (y - d.start[1]) * s
+        if d.distance - travelled <= self.cell / 2 and self._budget_left():
+            if self._walk.try_next(self.sense, (), want="forward") is not None:
+                self.last_action = "forward"
+                self.actions += 1
+                d.distance += self.cell
 
     # ------------------------------------------------------------------ lifecycle
     def initialize(self, state) -> None:
         self._state = state
-        self._walk = actions(self.program, self.sense)
+        self._walk = Walk(self.program)
         self.current = None
+        self._moving = False
         self.maps.observe(state)
 
     def update(self, state) -> Desire:
         self._state = state
         self.maps.observe(state)
         if self.current is None:
-            if self.max_actions is not None and self.actions >= self.max_actions:
+            if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
-            self.last_action = next(self._walk)
-            self.actions += 1
-            self.current = self._macro(self.last_action, state)
-            self.current.initialize(state)
-        desire = self.current.update(state)
-        if self.current.is_finished():
+            self._begin(self._walk.next(self.sense), state)
+        elif self.flow and self._moving and self._drive is not None:
+            self._extend(state)
+        while True:
+            desire = self.current.update(state)
+            if not self.current.is_finished():
+                return desire
             self.current.end(False)
-            if self._drive is not None and (self._drive.blocked or self._drive.travelled < self.cell / 2):
+            if not self._moving:  # the settle is over: the next macro starts next cycle
+                self.current = None
+                return desire
+            d = self._drive
+            if d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
-            self.current = None
-        return desire
+            nxt = None
+            if self.flow and self._budget_left():
+                nxt = self._walk.try_next(self.sense, QUICK_SENSORS)
+            if nxt is not None:
+                self._begin(nxt, state)
+            else:
+                self._moving = False
+                self._drive = None
+                self.current = Settle(self.settle)
+                self.current.initialize(state)
 
     def is_finished(self) -> bool:
         return self.max_actions is not None and self.actions >= self.max_actions and self.current is None

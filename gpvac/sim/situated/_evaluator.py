@@ -19,8 +19,8 @@ FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 KNOWN_OPCODES = {KS.FORWARD, KS.TURN_LEFT, KS.TURN_RIGHT, KS.IF_OBSTACLE_AHEAD, KS.IF_OBSTACLE_LEFT,
                  KS.IF_OBSTACLE_RIGHT, KS.IF_CLEANED_AHEAD, KS.IF_PASSED_OBSTACLE_LEFT,
                  KS.IF_FACING_NORTH, KS.PROG2, KS.PROG3}
-#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side)
-PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25)
+#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side, flow)
+PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25, 1)
 MAP_MARGIN = 16  # cells of pose-estimate map kept outside the room on each side
 
 
@@ -116,11 +116,14 @@ class SituatedEvaluator:
     """Scores programs on the simulated Pioneer: ``evaluate(programs)`` -> SituatedResults.
 
     ``localize`` is False by default: the situated kernel does not run the sonar-line
-    dead-reckoning correction (see the package docstring for what that costs).
+    dead-reckoning correction (see the package docstring for what that costs); with True,
+    ``evaluate`` runs the Python twin with the localizer (slow). ``flow`` is
+    ``ProgramBehavior``'s execution (True: continuous forwards, no settle before a macro
+    that needs no sonar; False: stop-and-go).
     """
 
     def __init__(self, cases: Sequence[SituatedCase], minutes: float = 10.0, lighting: str = "standard",
-                 noise: bool = True, localize: bool = False):
+                 noise: bool = True, localize: bool = False, flow: bool = True):
         self.cases = list(cases)
         if not self.cases:
             raise ValueError("SituatedEvaluator needs at least one case")
@@ -130,7 +133,9 @@ class SituatedEvaluator:
         self.lighting = lighting
         self.noise = bool(noise)
         self.localize = bool(localize)
+        self.flow = bool(flow)
         self.params = np.array(PROGRAM_PARAMS, dtype=float)
+        self.params[KS.P_FLOW] = 1.0 if self.flow else 0.0
         self._prepared = None
 
     def __getstate__(self):
@@ -177,7 +182,7 @@ class SituatedEvaluator:
         for i, prog in enumerate(programs):
             for j, case in enumerate(self.cases):
                 r = reference_run(prog, case, self.minutes, lighting=self.lighting, noise=self.noise,
-                                  localize=self.localize)
+                                  localize=self.localize, flow=self.flow)
                 for f in FIELDS:
                     out[f][i, j] = r[f]
         return SituatedResults(minutes=self.minutes, **out)

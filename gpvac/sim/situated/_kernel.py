@@ -40,8 +40,8 @@ STOP_CLEARANCE = 0.06
 ECHO_FRACTION = 0.98
 
 # program parameters vector (ProgramBehavior's keywords)
-P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE = range(5)
-N_PARAMS = 5
+P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE, P_FLOW = range(6)
+N_PARAMS = 6
 
 # results vector
 R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS = range(5)
@@ -196,6 +196,62 @@ def _offset_key(x, y, th, cell, forward, left):
     return (_key(x + cell * (forward * c - left * s), cell), _key(y + cell * (forward * s + left * c), cell))
 
 
+WALK_ALL, WALK_QUICK, WALK_NONE = 0, 1, 2
+
+
+@njit(cache=True)
+def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell, ahead,
+           side_gap, cleaned_map, evidence, margin):
+    """ProgramBehavior.sense for sensor opcode ``op``."""
+    if op == IF_OBSTACLE_AHEAD:
+        return _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range) < ahead
+    if op == IF_OBSTACLE_LEFT:
+        return _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < side_gap
+    if op == IF_OBSTACLE_RIGHT:
+        return _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < side_gap
+    if op == IF_CLEANED_AHEAD:
+        kx, ky = _offset_key(px, py, pth, cell, 1.0, 0.0)
+        return _map_get(cleaned_map, margin, kx, ky)
+    if op == IF_PASSED_OBSTACLE_LEFT:
+        if not _clearance_side(ex, ey, seen, lights, 1, radius, light_range) >= side_gap:
+            return False
+        kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
+        return _map_get(evidence, margin, kx, ky)
+    return abs(_wrap(pth - math.pi / 2)) < math.pi / 4  # IF_FACING_NORTH
+
+
+@njit(cache=True)
+def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, vel, radius, light_range,
+          px, py, pth, cell, ahead, side_gap, cleaned_map, evidence, margin):
+    """Walk.next / try_next: pop to the next motor node; returns (opcode, stack size), or
+    (-1, _) when ``mode`` forbids the sensor reached (WALK_QUICK: sonar sensors; WALK_NONE: all)."""
+    while True:
+        if sp == 0:
+            stack[0] = root
+            sp = 1
+        sp -= 1
+        i = stack[sp]
+        op = codes[i]
+        if op == FORWARD or op == TURN_LEFT or op == TURN_RIGHT:
+            return op, sp
+        if op == PROG2 or op == PROG3:
+            c1 = i + 1
+            c2 = ends[c1]
+            if op == PROG3:
+                stack[sp] = ends[c2]
+                sp += 1
+            stack[sp] = c2
+            stack[sp + 1] = c1
+            sp += 2
+            continue
+        if mode == WALK_NONE or (mode == WALK_QUICK and op != IF_CLEANED_AHEAD and op != IF_FACING_NORTH):
+            return -1, sp
+        cond = _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell,
+                      ahead, side_gap, cleaned_map, evidence, margin)
+        stack[sp] = i + 1 if cond else ends[i + 1]
+        sp += 1
+
+
 @njit(cache=True)
 def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor_cells, start, body, odo,
                 sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
@@ -211,6 +267,7 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
     settle = int(params[P_SETTLE])
     ahead = params[P_AHEAD]
     side_gap = params[P_SIDE]
+    flow = params[P_FLOW] != 0.0
 
     st = np.zeros(K.STATE_SIZE)
     st[K.S_X] = start[0]
@@ -239,6 +296,7 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
     cleaned_map = np.zeros((map_shape[0], map_shape[1]), dtype=np.bool_)
     evidence = np.zeros((map_shape[0], map_shape[1]), dtype=np.bool_)
     stack = np.empty(codes.shape[0] + 2, dtype=np.int64)
+    trial = np.empty(codes.shape[0] + 2, dtype=np.int64)
     sp = 0
     cmd_v = 0.0
     cmd_w = 0.0
@@ -253,9 +311,9 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
     esc_t0 = 0.0
     esc_target = 0.0
     # program macro
-    cur = -1  # -1 none, 0 drive, 1 turn
-    phase = 0  # 0 move, 1 settle
+    cur = -1  # -1 none, 0 drive, 1 turn, 2 settle
     settle_left = 0
+    d_dist = 0.0
     d_heading = 0.0
     d_sx = 0.0
     d_sy = 0.0
@@ -390,72 +448,53 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
                 continue
             f = 0.02 / d
             _map_set(evidence, margin, _key(wx + (wx - px) * f, cell), _key(wy + (wy - py) * f, cell))
+        pending = -1
         if cur < 0:
-            # walk to the next motor node, reading sensors on the way
-            while True:
-                if sp == 0:
-                    stack[0] = root
-                    sp = 1
-                sp -= 1
-                i = stack[sp]
-                op = codes[i]
-                if op == FORWARD or op == TURN_LEFT or op == TURN_RIGHT:
-                    break
-                if op == PROG2 or op == PROG3:
-                    c1 = i + 1
-                    c2 = ends[c1]
-                    if op == PROG3:
-                        stack[sp] = ends[c2]
-                        sp += 1
-                    stack[sp] = c2
-                    stack[sp + 1] = c1
-                    sp += 2
-                    continue
-                if op == IF_OBSTACLE_AHEAD:
-                    cond = _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range) < ahead
-                elif op == IF_OBSTACLE_LEFT:
-                    cond = _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < side_gap
-                elif op == IF_OBSTACLE_RIGHT:
-                    cond = _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < side_gap
-                elif op == IF_CLEANED_AHEAD:
-                    kx, ky = _offset_key(px, py, pth, cell, 1.0, 0.0)
-                    cond = _map_get(cleaned_map, margin, kx, ky)
-                elif op == IF_PASSED_OBSTACLE_LEFT:
-                    cond = _clearance_side(ex, ey, seen, lights, 1, radius, light_range) >= side_gap
-                    if cond:
-                        kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
-                        cond = _map_get(evidence, margin, kx, ky)
-                else:  # IF_FACING_NORTH
-                    cond = abs(_wrap(pth - math.pi / 2)) < math.pi / 4
-                stack[sp] = i + 1 if cond else ends[i + 1]
-                sp += 1
-            actions += 1
-            h = _snap(pth)
-            phase = 0
-            if op == FORWARD:
-                cur = 0
-                d_heading = h
-                d_sx = px
-                d_sy = py
-                d_travelled = 0.0
-                d_blocked = False
-                stalls = 0
-                trail_n = 0
-                d_zero = 0
-            else:
-                cur = 1
-                t_target = _wrap(_wrap(h + (math.pi / 2 if op == TURN_LEFT else -math.pi / 2)))
+            pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, ex, ey, seen, lights, stall_any, vel,
+                                radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
+                                evidence, margin)
+        elif flow and cur == 0:
+            # a forward that follows with no sensor between moves the target on by a cell
+            travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
+            if d_dist - travelled <= cell / 2:
+                trial[:sp] = stack[:sp]
+                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, ex, ey, seen, lights, stall_any,
+                                 vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
+                                 evidence, margin)
+                if op2 == FORWARD:
+                    stack[:sp2] = trial[:sp2]
+                    sp = sp2
+                    actions += 1
+                    d_dist += cell
         prog_v = 0.0
         prog_w = 0.0
-        move_done = False
-        if phase == 0:
+        while True:
+            if pending >= 0:
+                actions += 1
+                h = _snap(pth)
+                if pending == FORWARD:
+                    cur = 0
+                    d_dist = cell
+                    d_heading = h
+                    d_sx = px
+                    d_sy = py
+                    d_travelled = 0.0
+                    d_blocked = False
+                    stalls = 0
+                    trail_n = 0
+                    d_zero = 0
+                else:
+                    cur = 1
+                    t_target = _wrap(_wrap(h + (math.pi / 2 if pending == TURN_LEFT else -math.pi / 2)))
+                pending = -1
+            done = False
             if cur == 0:
                 cd = math.cos(d_heading)
                 sd = math.sin(d_heading)
                 d_travelled = (px - d_sx) * cd + (py - d_sy) * sd
-                remaining = cell - d_travelled
+                remaining = d_dist - d_travelled
                 if remaining <= 0.01:
-                    move_done = True
+                    done = True
                     prog_v = 0.0
                     prog_w = 0.0
                 else:
@@ -481,26 +520,39 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
                             stuck = math.hypot(trail[11, 0] - trail[0, 0], trail[11, 1] - trail[0, 1]) < 0.03
                     if stuck or d_zero >= 3:
                         d_blocked = True
-                        move_done = True
+                        done = True
                         v = 0.0
                     err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) - pth)
                     prog_v = v
                     prog_w = max(-TURN_RATE, min(TURN_RATE, 2.5 * err))
-            else:
+            elif cur == 1:
                 err = _wrap(t_target - pth)
                 if abs(err) < 0.03 and abs(st[K.S_W]) < 0.15:
-                    move_done = True
+                    done = True
                 prog_v = 0.0
-                prog_w = 0.0 if move_done else _turn_rate_for(err, TURN_RATE)
-            if move_done:
-                phase = 1
-                settle_left = settle
-        if phase == 1:
-            settle_left -= 1
-            prog_v = 0.0
-            prog_w = 0.0
-            if settle_left <= 0:
+                prog_w = 0.0 if done else _turn_rate_for(err, TURN_RATE)
+            else:  # settle
+                settle_left -= 1
+                prog_v = 0.0
+                prog_w = 0.0
+                done = settle_left <= 0
+            if not done:
+                break
+            if cur == 2:
                 cur = -1
+                break
+            if flow:
+                trial[:sp] = stack[:sp]
+                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, ex, ey, seen, lights, stall_any,
+                                 vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
+                                 evidence, margin)
+                if op2 >= 0:
+                    stack[:sp2] = trial[:sp2]
+                    sp = sp2
+                    pending = op2
+                    continue
+            cur = 2
+            settle_left = settle
         # ---------------------------------------------------------------- resolve and send
         v = esc_v if esc_on else prog_v
         w = esc_w if esc_on else prog_w
