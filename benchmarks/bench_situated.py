@@ -34,13 +34,15 @@ from gpvac.sim.situated import SituatedCase, SituatedEvaluator, reference_run  #
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def best_of(fn, repeat: int) -> float:
-    best = float("inf")
+def best_of(fn, repeat: int) -> tuple[float, float]:
+    """Best wall time and best CPU time (process time) of ``repeat`` calls."""
+    wall = cpu = float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+        wall = min(wall, time.perf_counter() - t)
+        cpu = min(cpu, time.process_time() - c)
+    return wall, cpu
 
 
 def main(argv=None) -> int:
@@ -61,10 +63,10 @@ def main(argv=None) -> int:
     ev.evaluate([program])  # builds the case's world once
 
     holder = {}
-    t_kernel = best_of(lambda: holder.__setitem__("k", ev.evaluate([program])), args.repeat)
-    t = time.perf_counter()
+    t_kernel, c_kernel = best_of(lambda: holder.__setitem__("k", ev.evaluate([program])), args.repeat)
+    t, c = time.perf_counter(), time.process_time()
     ref = reference_run(program, case, args.minutes)
-    t_ref = time.perf_counter() - t
+    t_ref, c_ref = time.perf_counter() - t, time.process_time() - c
     k = holder["k"]
     same = float(k.coverage[0, 0]) == ref["coverage"] and int(k.collisions[0, 0]) == ref["collisions"]
 
@@ -82,10 +84,11 @@ def main(argv=None) -> int:
     sim_s = args.minutes * 60
     print(f"situated evaluator, {args.minutes:g} simulated minutes, {Path(args.program).name} in "
           f"{room.name}, seed {args.seed} (one core; the machine may be shared)")
-    print(f"  kernel               {t_kernel * 1000:8.1f} ms   {sim_s / t_kernel:9.0f}x real time   "
-          f"target <= 60 ms (stretch 20 ms): {'ok' if t_kernel <= 0.060 else 'MISSED'}")
-    print(f"  SimRobot + behaviors {t_ref * 1000:8.1f} ms   {sim_s / t_ref:9.0f}x real time")
-    print(f"  speed-up             {t_ref / t_kernel:8.1f}x   target >= 20x: "
+    print(f"  kernel               {t_kernel * 1000:8.1f} ms wall {c_kernel * 1000:8.1f} ms cpu   "
+          f"{sim_s / t_kernel:9.0f}x real time   target <= 60 ms (stretch 20 ms): "
+          f"{'ok' if t_kernel <= 0.060 else 'MISSED'} (wall), {'ok' if c_kernel <= 0.060 else 'MISSED'} (cpu)")
+    print(f"  SimRobot + behaviors {t_ref * 1000:8.1f} ms wall {c_ref * 1000:8.1f} ms cpu   {sim_s / t_ref:9.0f}x real time")
+    print(f"  speed-up             {t_ref / t_kernel:8.1f}x wall {c_ref / c_kernel:6.1f}x cpu   target >= 20x: "
           f"{'ok' if t_ref / t_kernel >= 20 else 'MISSED'}   same result: {'yes' if same else 'NO'} "
           f"(coverage {ref['coverage']:.4f}, {ref['collisions']} collisions)")
     print(f"  batch                {len(progs)} programs x {len(cases)} cases = {runs} runs in "

@@ -127,6 +127,7 @@ def test_advance_shortcuts_change_nothing():
     body = np.array([0.22, 0.30, 0.4, math.radians(100), 0.3, math.radians(100)])
     odo = np.array([1.01, 0.995, 0.005])
     safe = K.safe_raster(occ, RES, 0.22)
+    rows = K.row_counts(occ)
     assert safe.any() and not safe[occ].any()
     sa = np.zeros(K.STATE_SIZE)
     sa[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.5, 0.5, 0.3, 0.5, 0.5, 0.3)
@@ -136,8 +137,27 @@ def test_advance_shortcuts_change_nothing():
     for step in range(200):
         v, w = (rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)) if step % 20 < 12 else (0.0, rng.uniform(-1, 1) * (step % 2))
         noise = rng.standard_normal((5, 2))
-        na = K.advance_safe(occ, safe, reach, ca, RES, sa, body, odo, v, w, 0.1, noise)
-        nb = K.advance_safe(occ, np.zeros((0, 0), dtype=bool), reach, cb, RES, sb, body, odo, v, w, 0.1, noise)
+        na = K.advance_safe(occ, safe, rows, reach, ca, RES, sa, body, odo, v, w, 0.1, noise)
+        nb = K.advance(occ, reach, cb, RES, sb, body, odo, v, w, 0.1, noise)
         assert na == nb
         assert np.array_equal(sa, sb) and np.array_equal(ca, cb)
     assert sa[K.S_COLL] >= 1
+
+
+def test_row_skipping_disc_test_gives_the_same_answers():
+    rng = np.random.default_rng(4)
+    occ = rng.random((30, 30)) < 0.05
+    rows = K.row_counts(occ)
+    for _ in range(2000):
+        x, y, r = rng.uniform(-0.2, 30 * RES + 0.2), rng.uniform(-0.2, 30 * RES + 0.2), rng.uniform(0.01, 0.3)
+        assert K.disc_collides_rows(occ, rows, RES, x, y, r) == K.disc_collides(occ, RES, x, y, r)
+
+
+def test_padded_rays_give_the_same_ranges():
+    rng = np.random.default_rng(9)
+    occ = rng.random((40, 50)) < 0.08
+    occp = K.pad_raster(occ)
+    for _ in range(400):
+        ox, oy = rng.uniform(-0.1, 50 * RES + 0.1), rng.uniform(-0.1, 40 * RES + 0.1)
+        ang = rng.uniform(-math.pi, math.pi) if rng.random() < 0.8 else float(rng.integers(-2, 3)) * math.pi / 2
+        assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == K.cast_ray(occ, RES, ox, oy, ang, 3.0)

@@ -104,6 +104,79 @@ def cast_ray(occ, res, ox, oy, angle, max_range):
             return max(t, 0.0)
 
 
+def pad_raster(occ):
+    """``occ`` with a one-cell obstacle border: index (i + 1, j + 1) for cell (i, j), so a ray
+    needs no bounds test (everything outside the raster is obstacle anyway)."""
+    out = np.ones((occ.shape[0] + 2, occ.shape[1] + 2), dtype=np.bool_)
+    out[1:-1, 1:-1] = occ
+    return out
+
+
+@njit(cache=True)
+def cast_ray_padded(occp, res, ox, oy, angle, max_range):
+    """:func:`cast_ray` on a :func:`pad_raster` raster: the same traversal and the same floats,
+    without the bounds tests."""
+    j = int(math.floor(ox / res))
+    i = int(math.floor(oy / res))
+    if i < -1 or j < -1 or i >= occp.shape[0] - 1 or j >= occp.shape[1] - 1:
+        return 0.0
+    if occp[i + 1, j + 1]:
+        return 0.0
+    i += 1
+    j += 1
+    dx = math.cos(angle)
+    dy = math.sin(angle)
+    inf = 1e300
+    if dx > 0:
+        step_j = 1
+        t_max_x = ((j - 1 + 1) * res - ox) / dx
+        t_dx = res / dx
+    elif dx < 0:
+        step_j = -1
+        t_max_x = ((j - 1) * res - ox) / dx
+        t_dx = -res / dx
+    else:
+        step_j = 0
+        t_max_x = inf
+        t_dx = inf
+    if dy > 0:
+        step_i = 1
+        t_max_y = ((i - 1 + 1) * res - oy) / dy
+        t_dy = res / dy
+    elif dy < 0:
+        step_i = -1
+        t_max_y = ((i - 1) * res - oy) / dy
+        t_dy = -res / dy
+    else:
+        step_i = 0
+        t_max_y = inf
+        t_dy = inf
+    while True:
+        if t_max_x < t_max_y:
+            t = t_max_x
+            j += step_j
+            t_max_x += t_dx
+        else:
+            t = t_max_y
+            i += step_i
+            t_max_y += t_dy
+        if t >= max_range:
+            return max_range
+        if occp[i, j]:
+            return max(t, 0.0)
+
+
+@njit(cache=True)
+def sense_padded(occp, res, x, y, th, poses, max_range, out):
+    """:func:`sense` on a :func:`pad_raster` raster (the same floats)."""
+    c = math.cos(th)
+    s = math.sin(th)
+    for k in range(poses.shape[0]):
+        px = x + c * poses[k, 0] - s * poses[k, 1]
+        py = y + s * poses[k, 0] + c * poses[k, 1]
+        out[k] = cast_ray_padded(occp, res, px, py, th + poses[k, 2], max_range)
+
+
 @njit(cache=True)
 def sense(occ, res, x, y, th, poses, max_range, out):
     """Ray-cast every sensor pose (robot frame rows x, y, theta) from robot pose (x, y, th)."""
@@ -225,13 +298,51 @@ def safe_raster(occ, res, r):
     return cspace_free(occ, res, r + 0.5 * math.sqrt(2.0) * res + 1e-6)
 
 
+def row_counts(occ):
+    """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
+    ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
+    out = np.zeros((occ.shape[0], occ.shape[1] + 1), dtype=np.int32)
+    np.cumsum(occ, axis=1, out=out[:, 1:])
+    return out
+
+
 @njit(cache=True)
-def _collides(occ, safe, res, x, y, r):
+def disc_collides_rows(occ, rows, res, x, y, r):
+    """:func:`disc_collides`, skipping raster rows with no obstacle in the disc's span
+    (``rows`` from :func:`row_counts`); the same answer."""
+    i0 = int(math.floor((y - r) / res))
+    i1 = int(math.floor((y + r) / res))
+    j0 = int(math.floor((x - r) / res))
+    j1 = int(math.floor((x + r) / res))
+    ny, nx = occ.shape
+    r2 = r * r
+    for i in range(i0, i1 + 1):
+        lo = i * res
+        cy = min(max(y, lo), lo + res)
+        dy2 = (y - cy) * (y - cy)
+        if dy2 >= r2:
+            continue
+        if 0 <= i < ny and 0 <= j0 and j1 < nx and rows[i, j1 + 1] == rows[i, j0]:
+            continue  # no obstacle cell in this row's span
+        for j in range(j0, j1 + 1):
+            if not _occupied(occ, i, j):
+                continue
+            lx = j * res
+            cx = min(max(x, lx), lx + res)
+            if (x - cx) * (x - cx) + dy2 < r2:
+                return True
+    return False
+
+
+@njit(cache=True)
+def _collides(occ, safe, rows, res, x, y, r):
     if safe.shape[0] > 0:
         i = int(math.floor(y / res))
         j = int(math.floor(x / res))
         if 0 <= i < safe.shape[0] and 0 <= j < safe.shape[1] and safe[i, j]:
             return False
+    if rows.shape[0] > 0:
+        return disc_collides_rows(occ, rows, res, x, y, r)
     return disc_collides(occ, res, x, y, r)
 
 
@@ -239,12 +350,12 @@ def _collides(occ, safe, res, x, y, r):
 def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``
     (see :func:`advance_safe`, which this is without the shortcut raster)."""
-    return advance_safe(occ, np.zeros((0, 0), dtype=np.bool_), reach, cleaned, res, state, body, odo,
-                        cmd_v, cmd_w, dt, noise)
+    return advance_safe(occ, np.zeros((0, 0), dtype=np.bool_), np.zeros((0, 0), dtype=np.int32), reach,
+                        cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
 
 
 @njit(cache=True)
-def advance_safe(occ, safe, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
+def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``.
 
     Per sub-step: velocities move toward the (already clipped) command under the
@@ -256,7 +367,8 @@ def advance_safe(occ, safe, reach, cleaned, res, state, body, odo, cmd_v, cmd_w,
     vacuumed. Returns the number of newly vacuumed reachable fine cells.
 
     Shortcuts that give the same floats: ``safe`` (from :func:`safe_raster`, or a 0 x 0 array
-    for none) skips collision tests where the disc is certainly free; a sub-step standing on
+    for none) skips collision tests where the disc is certainly free, ``rows`` (from
+    :func:`row_counts`, or 0 x 0) skips obstacle-free rows inside one; a sub-step standing on
     the very point the previous one already swept standing still (``S_STILL``) sweeps nothing new.
     """
     radius = body[0]
@@ -287,13 +399,13 @@ def advance_safe(occ, safe, reach, cleaned, res, state, body, odo, cmd_v, cmd_w,
         dy = chord * math.sin(th0 + half)
         frac = 1.0
         blocked = False
-        if ds != 0.0 and _collides(occ, safe, res, x0 + dx, y0 + dy, radius):
+        if ds != 0.0 and _collides(occ, safe, rows, res, x0 + dx, y0 + dy, radius):
             blocked = True
             lo = 0.0
             hi = 1.0
             for _ in range(CONTACT_BISECTIONS):
                 mid = 0.5 * (lo + hi)
-                if _collides(occ, safe, res, x0 + mid * dx, y0 + mid * dy, radius):
+                if _collides(occ, safe, rows, res, x0 + mid * dx, y0 + mid * dy, radius):
                     hi = mid
                 else:
                     lo = mid

@@ -39,6 +39,8 @@ class _Prepared:
         m = w._map
         self.occ, self.floor, self.res, self.floor_cells = m.occ, m.floor, w.resolution, m.floor_cells
         self.safe = KW.safe_raster(m.occ, w.resolution, w.body.radius)
+        self.occp = KW.pad_raster(m.occ)
+        self.rows = KW.row_counts(m.occ)
         self.cleaned0 = w._cleaned.copy()
         self.count0 = int(w._cleaned_count)
         s = w._state
@@ -94,7 +96,7 @@ def _prepare(case, lighting, noise) -> _Prepared:
 def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
     times, n = prep.times(minutes)
     odo, odo_rng, sonar_rng, esc_rng = prep.generators()
-    KS.run_program(codes, ends, root, prep.occ, prep.safe, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
+    KS.run_program(codes, ends, root, prep.occ, prep.occp, prep.safe, prep.rows, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
                    prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
                    prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
                    prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,

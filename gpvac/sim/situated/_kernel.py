@@ -253,7 +253,7 @@ def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, v
 
 
 @njit(cache=True)
-def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor_cells, start, body, odo,
+def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, count0, floor_cells, start, body, odo,
                 sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
                 light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
                 odo_rng, sonar_rng, esc_rng, out):
@@ -301,6 +301,9 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
     cmd_v = 0.0
     cmd_w = 0.0
     actions = 0
+    last_x = 0.0
+    last_y = 0.0
+    last_th = 0.0
 
     # Escape
     hist = np.zeros(10, dtype=np.bool_)
@@ -330,7 +333,7 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
             for k in range(nsub):
                 noise[k, 0] = odo_rng.standard_normal()
                 noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance_safe(occ, safe, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += K.advance_safe(occ, safe, rows, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
             auc_sum += count / floor_cells
             n_curve += 1
         if cyc == n_cycles:
@@ -342,7 +345,13 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
         pth = math.atan2(math.sin(st[K.S_OTH]), math.cos(st[K.S_OTH]))
         vel = st[K.S_V]
         stall_any = st[K.S_STALL_L] > 0.5 or st[K.S_STALL_R] > 0.5
-        K.sense(occ, res, st[K.S_X], st[K.S_Y], st[K.S_TH], sonar_poses, sonar_max, true_s)
+        moved = cyc == 0 or st[K.S_X] != last_x or st[K.S_Y] != last_y or st[K.S_TH] != last_th
+        if moved:  # the same true pose casts the same rays
+            last_x = st[K.S_X]
+            last_y = st[K.S_Y]
+            last_th = st[K.S_TH]
+            K.sense_padded(occp, res, last_x, last_y, last_th, sonar_poses, sonar_max, true_s)
+            K.sense_padded(occp, res, last_x, last_y, last_th, light_poses, light_range, light_r)
         for k in range(n_s):
             g = sonar_rng.standard_normal()
             reading[k] = g
@@ -364,7 +373,6 @@ def run_program(codes, ends, root, occ, safe, floor, res, cleaned, count0, floor
                 if window[q, k] < m:
                     m = window[q, k]
             recent[k] = m
-        K.sense(occ, res, st[K.S_X], st[K.S_Y], st[K.S_TH], light_poses, light_range, light_r)
         lights = 0
         for k in range(n_l):
             if light_r[k] < light_range:
