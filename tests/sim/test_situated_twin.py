@@ -57,13 +57,17 @@ def test_kernel_equals_python_twin_on_random_programs():
     assert kernel.collisions.sum() > 0
 
 
-@pytest.mark.parametrize("lighting,noise", [("standard", True), ("half", False)])
-def test_kernel_equals_twin_over_minutes(lighting, noise):
-    """A longer run of the paper's hand-made program: Escape, drift and the maps come into play."""
+@pytest.mark.parametrize("lighting,noise,flow,predict", [("standard", True, True, True),
+                                                          ("half", False, True, False),
+                                                          ("standard", True, False, False)])
+def test_kernel_equals_twin_over_minutes(lighting, noise, flow, predict):
+    """A longer run of the paper's hand-made program: Escape, drift and the maps come into
+    play; every execution (flow with and without predict, stop-and-go)."""
     program = load_any_program("experiments/programs/north_south.txt")
     case = SituatedCase(load_room("living_room"), 1, 3)
-    k = SituatedEvaluator([case], minutes=1.0, lighting=lighting, noise=noise).evaluate([program])
-    ref = reference_run(program, case, 1.0, lighting=lighting, noise=noise)
+    opts = {"lighting": lighting, "noise": noise, "flow": flow, "predict": predict}
+    k = SituatedEvaluator([case], minutes=1.0, **opts).evaluate([program])
+    ref = reference_run(program, case, 1.0, **opts)
     for f in FIELDS:
         assert getattr(k, f)[0, 0] == ref[f], f
 

@@ -21,8 +21,12 @@ sensor is read -- unless the walk reaches the next motor node reading no sonar s
 (``QUICK_SENSORS``: the cleaned-cell map and the heading): then that macro starts at once,
 and a forward that follows a forward with no sensor between them just moves the drive's
 target on by a cell, so the robot drives through without braking (``flow``, the default;
-``ProgramBehavior(flow=False)`` is the stop-and-go execution). None of this changes which
-primitives run in which order: the walk reads the same sensors at the same nodes.
+``ProgramBehavior(flow=False)`` is the stop-and-go execution). With ``predict`` (default) a
+drive half a cell from its end walks on at once, reading the next sensors for the drive's end
+point (the cell maps there; the clearance ahead less the distance still to go; side and
+heading sensors as they read now): a forward then moves the target on (no braking), a turn
+starts as soon as the drive ends. None of this changes the program's grid meaning: the walk
+reads the same sensors at the same nodes, only earlier on the robot.
 
 Sensors: ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front light modules)
 is shorter than ``ahead`` (0.15 m: a forward with less room left still vacuums up to the
@@ -97,6 +101,8 @@ class Walk:
         self.stack: list[int] = []
 
     def _run(self, stack: list[int], sense, allowed) -> str | None:
+        """Pop to the next motor node; None when a sensor outside ``allowed`` (a collection,
+        or None for every sensor) is reached first."""
         nodes, ends = self.nodes, self.ends
         while True:
             if not stack:
@@ -121,8 +127,8 @@ class Walk:
         return self._run(self.stack, sense, None)
 
     def try_next(self, sense, allowed=(), want: str | None = None) -> str | None:
-        """The next motor node if it is reached reading only sensors in ``allowed`` (and, with
-        ``want``, only when it is that one); the walk moves on only then."""
+        """The next motor node if it is reached reading only sensors in ``allowed`` (None: any
+        sensor) and, with ``want``, only when it is that one; the walk moves on only then."""
         trial = list(self.stack)
         name = self._run(trial, sense, allowed)
         if name is None or want is not None and name != want:
@@ -166,9 +172,10 @@ class GridMaps:
             cell = self.key(px + (px - x) * k, py + (py - y) * k)
             self.evidence[cell] = self.evidence.get(cell, 0) + 1
 
-    def offset(self, state, forward: float, left: float) -> tuple[int, int]:
-        """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes)."""
-        x, y, th = state.pose
+    def offset(self, pose, forward: float, left: float) -> tuple[int, int]:
+        """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes) of
+        ``pose`` (x, y, theta)."""
+        x, y, th = pose
         h = snap_heading(th)
         c, s = math.cos(h), math.sin(h)
         return self.key(x + self.cell * (forward * c - left * s), y + self.cell * (forward * s + left * c))
@@ -181,15 +188,17 @@ class ProgramBehavior(Behavior):
     meaning: forwards that follow each other with no sensor between them are one continuous
     drive (the target moves on by a cell before the braking starts); when the walk reaches
     the next motor node reading no sonar sensor, that macro starts at once, without the
-    settle (so a turn starts while the robot still rolls its last centimetres). ``flow=False``
-    is the stop-and-go execution: every macro ends with a settle.
+    settle (so a turn starts while the robot still rolls its last centimetres). ``predict``
+    (default, with flow) decides the next macro half a cell before a drive ends, from the
+    sensors predicted for its end point (see the module docstring). ``flow=False`` is the
+    stop-and-go execution: every macro ends with a settle.
     """
 
     name = "Program"
 
     def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE, settle: int = 3,
                  ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None,
-                 flow: bool = True):
+                 flow: bool = True, predict: bool = True):
         check_robot_support(program)
         self.program = program
         self.cell = cell
@@ -199,6 +208,7 @@ class ProgramBehavior(Behavior):
         self.side = side
         self.max_actions = max_actions
         self.flow = flow
+        self.predict = predict
         self.maps = GridMaps(cell)
         self.actions = 0
         self.bumps = 0
@@ -209,20 +219,25 @@ class ProgramBehavior(Behavior):
         self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
         self._moving = False
+        self._next: str | None = None
 
     # ------------------------------------------------------------------ sensors
-    def sense(self, name: str) -> bool:
+    def sense(self, name: str, at: tuple[float, float] | None = None, ahead: float | None = None) -> bool:
+        """The sensor ``name`` now; ``at`` reads the maps for that point instead of the pose
+        estimate's and ``ahead`` replaces the obstacle-ahead threshold (the predicted reading
+        for a drive's end point)."""
         s = self._state
+        pose = s.pose if at is None else (at[0], at[1], s.pose[2])
         if name == "if_obstacle_ahead":
-            return clearance_ahead(s) < self.ahead
+            return clearance_ahead(s) < (self.ahead if ahead is None else ahead)
         if name == "if_obstacle_left":
             return clearance_side(s, 1) < self.side
         if name == "if_obstacle_right":
             return clearance_side(s, -1) < self.side
         if name == "if_cleaned_ahead":
-            return self.maps.offset(s, 1, 0) in self.maps.cleaned
+            return self.maps.offset(pose, 1, 0) in self.maps.cleaned
         if name == "if_passed_obstacle_left":
-            return clearance_side(s, 1) >= self.side and self.maps.offset(s, -1, 1) in self.maps.evidence
+            return clearance_side(s, 1) >= self.side and self.maps.offset(pose, -1, 1) in self.maps.evidence
         if name == "if_facing_north":
             return abs(wrap(s.pose[2] - math.pi / 2)) < math.pi / 4
         raise ProgramError(f"no robot sensor for primitive {name!r}")
@@ -243,19 +258,33 @@ class ProgramBehavior(Behavior):
             self._drive = None
             self.current = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
         self._moving = True
+        self._next = None
         self.current.initialize(state)
 
     def _extend(self, state) -> None:
-        """Flow: a forward that follows this one with no sensor between moves the target on."""
+        """Flow, half a cell before the drive's end (before it brakes). With ``predict``: walk
+        on now, reading the sensors for the end point (the maps there, the clearance ahead
+        less the distance still to go); a forward moves the target on by a cell, anything
+        else starts when the drive ends. Without: only a forward reached with no sensor
+        between does that."""
         d = self._drive
         x, y, _ = state.pose
         c, s = math.cos(d.heading), math.sin(d.heading)
         travelled = (x - d.start[0]) * c + (y - d.start[1]) * s
-        if d.distance - travelled <= self.cell / 2 and self._budget_left():
-            if self._walk.try_next(self.sense, (), want="forward") is not None:
-                self.last_action = "forward"
-                self.actions += 1
-                d.distance += self.cell
+        if not (d.distance - travelled <= self.cell / 2 and self._budget_left()):
+            return
+        if self.predict:
+            rem = d.distance - travelled
+            at = (d.start[0] + d.distance * math.cos(d.heading), d.start[1] + d.distance * math.sin(d.heading))
+            name = self._walk.try_next(lambda n: self.sense(n, at=at, ahead=self.ahead + rem), None)
+        else:
+            name = self._walk.try_next(self.sense, (), want="forward")
+        if name == "forward":
+            self.last_action = "forward"
+            self.actions += 1
+            d.distance += self.cell
+        elif name is not None:
+            self._next = name
 
     # ------------------------------------------------------------------ lifecycle
     def initialize(self, state) -> None:
@@ -272,7 +301,7 @@ class ProgramBehavior(Behavior):
             if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
             self._begin(self._walk.next(self.sense), state)
-        elif self.flow and self._moving and self._drive is not None:
+        elif self.flow and self._moving and self._drive is not None and self._next is None:
             self._extend(state)
         while True:
             desire = self.current.update(state)
@@ -285,8 +314,8 @@ class ProgramBehavior(Behavior):
             d = self._drive
             if d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
-            nxt = None
-            if self.flow and self._budget_left():
+            nxt, self._next = self._next, None
+            if nxt is None and self.flow and self._budget_left():
                 nxt = self._walk.try_next(self.sense, QUICK_SENSORS)
             if nxt is not None:
                 self._begin(nxt, state)

@@ -19,8 +19,9 @@ FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 KNOWN_OPCODES = {KS.FORWARD, KS.TURN_LEFT, KS.TURN_RIGHT, KS.IF_OBSTACLE_AHEAD, KS.IF_OBSTACLE_LEFT,
                  KS.IF_OBSTACLE_RIGHT, KS.IF_CLEANED_AHEAD, KS.IF_PASSED_OBSTACLE_LEFT,
                  KS.IF_FACING_NORTH, KS.PROG2, KS.PROG3}
-#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side, flow)
-PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25, 1)
+#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side,
+#: flow: 0 stop-and-go, 1 flow, 2 flow with predict)
+PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25, 2)
 MAP_MARGIN = 16  # cells of pose-estimate map kept outside the room on each side
 
 
@@ -121,11 +122,12 @@ class SituatedEvaluator:
     dead-reckoning correction (see the package docstring for what that costs); with True,
     ``evaluate`` runs the Python twin with the localizer (slow). ``flow`` is
     ``ProgramBehavior``'s execution (True: continuous forwards, no settle before a macro
-    that needs no sonar; False: stop-and-go).
+    that needs no sonar; False: stop-and-go), ``predict`` its look-ahead (the next sensors
+    read half a cell before a drive ends, for its end point).
     """
 
     def __init__(self, cases: Sequence[SituatedCase], minutes: float = 10.0, lighting: str = "standard",
-                 noise: bool = True, localize: bool = False, flow: bool = True):
+                 noise: bool = True, localize: bool = False, flow: bool = True, predict: bool = True):
         self.cases = list(cases)
         if not self.cases:
             raise ValueError("SituatedEvaluator needs at least one case")
@@ -137,7 +139,8 @@ class SituatedEvaluator:
         self.localize = bool(localize)
         self.flow = bool(flow)
         self.params = np.array(PROGRAM_PARAMS, dtype=float)
-        self.params[KS.P_FLOW] = 1.0 if self.flow else 0.0
+        self.predict = bool(predict)
+        self.params[KS.P_FLOW] = (2.0 if self.predict else 1.0) if self.flow else 0.0
         self._prepared = None
 
     def __getstate__(self):
@@ -184,7 +187,7 @@ class SituatedEvaluator:
         for i, prog in enumerate(programs):
             for j, case in enumerate(self.cases):
                 r = reference_run(prog, case, self.minutes, lighting=self.lighting, noise=self.noise,
-                                  localize=self.localize, flow=self.flow)
+                                  localize=self.localize, flow=self.flow, predict=self.predict)
                 for f in FIELDS:
                     out[f][i, j] = r[f]
         return SituatedResults(minutes=self.minutes, **out)

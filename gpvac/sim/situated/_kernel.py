@@ -268,6 +268,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     ahead = params[P_AHEAD]
     side_gap = params[P_SIDE]
     flow = params[P_FLOW] != 0.0
+    predict = params[P_FLOW] >= 2.0
 
     st = np.zeros(K.STATE_SIZE)
     st[K.S_X] = start[0]
@@ -317,6 +318,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     cur = -1  # -1 none, 0 drive, 1 turn, 2 settle
     settle_left = 0
     d_dist = 0.0
+    d_next = -1
     d_heading = 0.0
     d_sx = 0.0
     d_sy = 0.0
@@ -461,19 +463,32 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, ex, ey, seen, lights, stall_any, vel,
                                 radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
                                 evidence, margin)
-        elif flow and cur == 0:
-            # a forward that follows with no sensor between moves the target on by a cell
+        elif flow and cur == 0 and d_next < 0:
             travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
             if d_dist - travelled <= cell / 2:
                 trial[:sp] = stack[:sp]
-                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, ex, ey, seen, lights, stall_any,
-                                 vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
-                                 evidence, margin)
-                if op2 == FORWARD:
+                if predict:
+                    # read the next sensors now, for the drive's end point: the pose there and
+                    # the clearance ahead less the distance still to go
+                    rem = d_dist - travelled
+                    tx = d_sx + d_dist * math.cos(d_heading)
+                    ty = d_sy + d_dist * math.sin(d_heading)
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_ALL, ex, ey, seen, lights, stall_any,
+                                     vel, radius, light_range, tx, ty, pth, cell, ahead + rem, side_gap,
+                                     cleaned_map, evidence, margin)
+                else:
+                    # a forward that follows with no sensor between moves the target on by a cell
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, ex, ey, seen, lights, stall_any,
+                                     vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
+                                     evidence, margin)
+                if op2 >= 0 and (predict or op2 == FORWARD):
                     stack[:sp2] = trial[:sp2]
                     sp = sp2
-                    actions += 1
-                    d_dist += cell
+                    if op2 == FORWARD:
+                        actions += 1
+                        d_dist += cell
+                    else:
+                        d_next = op2
         prog_v = 0.0
         prog_w = 0.0
         while True:
@@ -495,6 +510,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                     cur = 1
                     t_target = _wrap(_wrap(h + (math.pi / 2 if pending == TURN_LEFT else -math.pi / 2)))
                 pending = -1
+                d_next = -1
             done = False
             if cur == 0:
                 cd = math.cos(d_heading)
@@ -549,6 +565,9 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             if cur == 2:
                 cur = -1
                 break
+            if d_next >= 0:  # decided during the drive
+                pending = d_next
+                continue
             if flow:
                 trial[:sp] = stack[:sp]
                 op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, ex, ey, seen, lights, stall_any,
