@@ -52,6 +52,8 @@ def register(sub) -> None:
     r.add_argument("run_dir", metavar="RUN_DIR", help="the run folder, e.g. checkpoints/quickstart")
     r.add_argument("--generations", type=int, metavar="N", help="run until generation N (default: the config's)")
     r.add_argument("--workers", type=int, metavar="N", help="evaluation processes")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a key that does not change results ([parallel], [checkpoint])")
     r.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
     r.set_defaults(func=_resume)
 
@@ -108,7 +110,8 @@ def _resume(args) -> int:
     from gpvac.evolve import resume
 
     with _sigterm_as_interrupt():
-        outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet)
+        outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet,
+                         overrides=args.overrides)
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0

@@ -19,6 +19,7 @@ def key(default, doc: str, *, low=None, high=None, high_open: bool = False, choi
 
 MUTATIONS = ("uniform", "node_replacement", "shrink", "insert", "ephemeral")
 ROOM_KINDS = ("home", "room", "office")
+WORLDS = ("grid", "robot", "staged")
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,21 @@ class FitnessSection:
                                low=0.01, high=1000.0)
     sensor_noise: float = key(0.0, "Probability that a sensor reading is flipped.", low=0.0, high=0.5,
                               high_open=True)
+    world: str = key("grid", "Where fitness is measured: grid (the cell simulator), robot (the "
+                             "simulated Pioneer, gpvac.sim.situated) or staged (everyone on the grid, "
+                             "the best staged_k of each generation also on the robot; robot-scored "
+                             "programs rank above all grid-only ones).", choices=WORLDS)
+    robot_minutes: float = key(5.0, "robot/staged: simulated minutes per robot fitness case.",
+                               low=0.1, high=60.0)
+    robot_seeds: int = key(1, "robot/staged: world seeds (sonar noise, odometry drift) per room "
+                              "and start.", low=1, high=100)
+    robot_starts: int = key(1, "robot/staged: start poses per training room on the robot "
+                               "(its first N; 0 = all of them).", low=0, high=1000)
+    robot_noise: bool = key(True, "robot/staged: sonar noise and odometry drift on.")
+    robot_bump_penalty: float = key(0.0, "robot/staged: fitness lost per collision per simulated "
+                                         "minute.", low=0.0, high=1.0)
+    staged_k: int = key(20, "staged: how many of each generation's best by grid fitness are "
+                            "scored on the robot.", low=1)
 
 
 @dataclass(frozen=True)
@@ -107,6 +123,9 @@ class RoomsSection:
     held_out_random_starts: int = key(0, "Seeded random start poses per held-out room.", low=0)
     seed: int = key(1, "Seed of generated rooms and random starts (kept apart from run.seed so "
                        "held-out sets stay the same across runs).", low=0, high=2**31 - 1)
+    held_out_robot_minutes: float = key(0.0, "Simulated minutes per held-out room in the closing "
+                                             "table's robot column (0 = no robot column).",
+                                        low=0.0, high=60.0)
 
 
 @dataclass(frozen=True)
@@ -131,4 +150,5 @@ SECTIONS = {
 }
 
 #: Sections and keys that do not change a run's results (ignored when comparing two runs).
-NOT_RESULT_KEYS = {"parallel": None, "checkpoint": None, "run": ("output", "name")}
+NOT_RESULT_KEYS = {"parallel": None, "checkpoint": None, "run": ("output", "name"),
+                   "rooms": ("held_out_robot_minutes",)}

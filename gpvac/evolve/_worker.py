@@ -11,11 +11,11 @@ import numpy as np
 _BUILT: dict = {}
 
 
-def evaluate_chunk(spec, batch, seed: int) -> np.ndarray:
-    """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``."""
+def evaluate_chunk(spec, batch, seed: int, world: str = "grid") -> np.ndarray:
+    """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``, in ``world``."""
     fitness = _BUILT.get(spec.digest)
     if fitness is None:
         if len(_BUILT) > 4:
             _BUILT.clear()
         fitness = _BUILT[spec.digest] = spec.build()
-    return fitness.fitness(batch, seed)
+    return fitness.fitness(batch, seed, world)

@@ -287,12 +287,30 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None) -> EvolveConfig:
     elif rooms.train or rooms.generated or rooms.held_out or rooms.held_out_generated:
         raise ConfigError(f"{src}: [rooms] does not apply to primitive set {pset.id} (it runs on "
                           f"the [lawn]); remove the rooms section")
+    _world_checks(src, fit, pset, pop)
     if not run.name:
         stem = Path(src).stem if src not in ("<dict>", "<text>") else "run"
         run = dataclasses.replace(run, name=stem)
     if "/" in run.name or run.name in (".", ".."):
         raise ConfigError(f"{src}: [run] name = {run.name!r}: must be a plain folder name")
     return dataclasses.replace(cfg, run=run, fitness=fit, rooms=rooms)
+
+
+def _world_checks(src: str, fit, pset, pop) -> None:
+    """[fitness] world and its robot keys: the robot runs the vacuum set only; staged_k fits."""
+    if fit.world != "grid":
+        if pset.name != "vacuum":
+            raise ConfigError(f"{src}: [fitness] world = {fit.world!r}: only the vacuum set runs on the "
+                              f"robot, and primitive_set = {pset.id!r}; use world = \"grid\"")
+        from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS
+
+        missing = [p.name for p in pset.primitives if p.name not in {*MACROS, *SENSORS, *CONTROLS}]
+        if missing:
+            raise ConfigError(f"{src}: [fitness] world = {fit.world!r}: primitive set {pset.id} has "
+                              f"primitives the robot cannot run ({', '.join(missing)}); use world = \"grid\"")
+    if fit.world == "staged" and fit.staged_k > pop.size:
+        raise ConfigError(f"{src}: [fitness] staged_k = {fit.staged_k} is above [population] size = "
+                          f"{pop.size}; it must be at most the population")
 
 
 def config_from_dict(data: dict, source: str = "<dict>", overrides: Iterable[str] = (),

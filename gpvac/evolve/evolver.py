@@ -12,6 +12,19 @@ Rules:
   (a PCG64 generator) draws the per-generation evaluation seed.
 - Generation 0 is the initial population; the run is done after generation
   ``run.generations``, or as soon as the best fitness reaches ``run.target_fitness``.
+
+Worlds (``[fitness] world``): ``grid`` and ``robot`` score everyone in that one world and
+rank by that single fitness. ``staged`` asks twice per generation: first every new program
+for its grid fitness, then (``pending_world == "robot"``) the best ``staged_k`` of the whole
+generation by grid fitness that have no robot fitness yet; ``tell`` returns None after the
+first. Selection, elitism and the hall of fame then rank lexicographically on (tier, value):
+every robot-scored program (tier 1, ranked by its robot fitness) above every grid-only one
+(tier 0, ranked by its grid fitness). A grid fitness and a robot fitness are never compared
+as one quantity. The logbook's ``world`` column names where ``best``/``mean``/``median``/``std``
+come from: under ``staged`` those are the grid fitness of the whole population, the
+``robot_*`` columns the robot fitness of its robot-scored members, and ``best_so_far`` (and
+``best``, best.json) the best robot fitness so far. A program's robot fitness is a pure
+function of the program (fixed world seeds), so it is kept while the program survives.
 """
 
 from __future__ import annotations
@@ -24,15 +37,32 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-from deap import algorithms, tools
+from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
 from gpvac.evolve.toolbox import build_toolbox
 from gpvac.primitives import Program, parse_program
 
 #: Logbook columns, in order. ``seconds`` is the only one that is not reproducible.
-LOG_COLUMNS = ("gen", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
+LOG_COLUMNS = ("gen", "world", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
                "height_mean", "height_max", "best_so_far", "seconds")
+#: A staged run's extra columns (after ``std``): robot evaluations of the generation, and the
+#: best and mean robot fitness of the population's robot-scored members.
+STAGED_COLUMNS = ("robot_evals", "robot_best", "robot_mean")
+
+
+def log_columns(world: str = "grid") -> tuple[str, ...]:
+    """The logbook columns of a run in ``world``."""
+    if world != "staged":
+        return LOG_COLUMNS
+    k = LOG_COLUMNS.index("std") + 1
+    return LOG_COLUMNS[:k] + STAGED_COLUMNS + LOG_COLUMNS[k:]
+
+
+class StagedFitness(base.Fitness):
+    """A staged run's fitness: (tier, value); tier 1 = robot fitness, 0 = grid fitness only."""
+
+    weights = (1.0, 1.0)
 
 
 def _wvalues(ind):
@@ -62,27 +92,40 @@ class RunState:
     evaluations: int = 0
     best: dict | None = None              # {"program", "fitness", "generation"}
     solved_generation: int | None = None
+    # population and hall-of-fame entries are (text, fitness), and under world = "staged"
+    # (text, grid fitness, robot fitness or None); robot_evaluations counts the robot runs
+    robot_evaluations: int = 0
 
     def to_json(self) -> dict:
         return {"generation": self.generation,
-                "population": [[t, f] for t, f in self.population],
-                "hall_of_fame": [[t, f] for t, f in self.hall_of_fame],
+                "population": [list(e) for e in self.population],
+                "hall_of_fame": [list(e) for e in self.hall_of_fame],
                 "logbook": [dict(r) for r in self.logbook],
                 "random_state": {"python": self.python_random, "numpy": self.numpy_random},
                 "evaluations": self.evaluations, "best": self.best,
-                "solved_generation": self.solved_generation}
+                "solved_generation": self.solved_generation,
+                **({"robot_evaluations": self.robot_evaluations} if self.robot_evaluations else {})}
 
     @classmethod
     def from_json(cls, data: dict) -> "RunState":
         try:
             return cls(int(data["generation"]),
-                       tuple((str(t), float(f)) for t, f in data["population"]),
-                       tuple((str(t), float(f)) for t, f in data["hall_of_fame"]),
+                       tuple(_entry(e) for e in data["population"]),
+                       tuple(_entry(e) for e in data["hall_of_fame"]),
                        tuple(dict(r) for r in data["logbook"]),
                        list(data["random_state"]["python"]), dict(data["random_state"]["numpy"]),
-                       int(data["evaluations"]), data.get("best"), data.get("solved_generation"))
+                       int(data["evaluations"]), data.get("best"), data.get("solved_generation"),
+                       int(data.get("robot_evaluations", 0)))
         except (KeyError, TypeError, ValueError) as err:
             raise CheckpointError(f"run state is incomplete or malformed: {err!r}") from None
+
+
+def _entry(e) -> tuple:
+    """A checkpoint's population entry: [text, fitness] or [text, grid, robot or null]."""
+    if len(e) == 2:
+        return (str(e[0]), float(e[1]))
+    text, grid, robot = e
+    return (str(text), float(grid), None if robot is None else float(robot))
 
 
 @dataclass
@@ -95,6 +138,8 @@ class _Pending:
     numpy_random: dict
     eval_seed: int
     started: float = field(default_factory=time.perf_counter)
+    world: str = "grid"               # the world the asked programs are to be scored in
+    grid_evals: int = 0               # staged: the grid stage's evaluations, once told
 
 
 class Evolver:
@@ -104,10 +149,12 @@ class Evolver:
         self.config = config
         self.toolbox, self.deap_set = build_toolbox(config)
         self.pset = config.primitive_set
+        self.world = config.fitness.world
+        self.staged = self.world == "staged"
         self._pending: _Pending | None = None
         self._hof = tools.HallOfFame(config.elitism.hall_of_fame, similar=operator.eq)
         self.logbook = tools.Logbook()
-        self.logbook.header = list(LOG_COLUMNS)
+        self.logbook.header = list(log_columns(self.world))
         if state is None:
             seed = config.run.seed
             self._python_random = random.Random(seed).getstate()
@@ -115,33 +162,56 @@ class Evolver:
             self._population: list = []
             self._generation = -1
             self._evaluations = 0
+            self._robot_evaluations = 0
             self._best = None
             self._solved = None
         else:
             self._restore(state)
 
     # -- state ------------------------------------------------------------------------------
-    def _individual(self, text: str, fitness: float):
+    @staticmethod
+    def _set_staged(ind, grid: float, robot: float | None) -> None:
+        if type(ind.fitness) is not StagedFitness:
+            ind.fitness = StagedFitness()
+        ind.grid, ind.robot = grid, robot
+        ind.fitness.values = (0.0, grid) if robot is None else (1.0, robot)
+
+    def _individual(self, entry: tuple):
+        text = entry[0]
         ind = self.deap_set.to_tree(parse_program(text, self.pset))
-        ind.fitness.values = (fitness,)
+        if self.staged:
+            if len(entry) != 3:
+                raise ValueError("a staged run's checkpoint entry is [text, grid, robot]")
+            self._set_staged(ind, entry[1], entry[2])
+        else:
+            if len(entry) != 2:
+                raise ValueError(f"a {self.world} run's checkpoint entry is [text, fitness]")
+            ind.fitness.values = (entry[1],)
         ind.text = text
         ind.tree_height = ind.height
         return ind
 
+    def _entry(self, ind) -> tuple:
+        if self.staged:
+            return (ind.text, float(ind.grid), None if ind.robot is None else float(ind.robot))
+        return (ind.text, float(ind.fitness.values[0]))
+
     def _restore(self, state: RunState):
         try:
-            self._population = [self._individual(t, f) for t, f in state.population]
-            hof_items = [self._individual(t, f) for t, f in state.hall_of_fame]
+            self._population = [self._individual(e) for e in state.population]
+            hof_items = [self._individual(e) for e in state.hall_of_fame]
         except Exception as err:  # ProgramError and friends: the texts do not fit this set
-            raise CheckpointError(f"the checkpoint's programs do not parse for {self.pset.id}: {err}") from None
+            raise CheckpointError(f"the checkpoint's programs do not parse for {self.pset.id} "
+                                  f"(world = {self.world}): {err}") from None
         for ind in reversed(hof_items):  # inserting worst first rebuilds the same order
             self._hof.insert(ind)
         for row in state.logbook:
-            self.logbook.record(**row)
+            self.logbook.record(**{"world": "grid", **row})  # rows written before worlds were grid
         self._python_random = python_state_from_json(state.python_random)
         self._numpy_random = state.numpy_random
         self._generation = state.generation
         self._evaluations = state.evaluations
+        self._robot_evaluations = state.robot_evaluations
         self._best = dict(state.best) if state.best else None
         self._solved = state.solved_generation
 
@@ -150,11 +220,12 @@ class Evolver:
         """The last finished generation as a value (pending work is not part of it)."""
         return RunState(
             self._generation,
-            tuple((ind.text, float(ind.fitness.values[0])) for ind in self._population),
-            tuple((ind.text, float(ind.fitness.values[0])) for ind in self._hof),
+            tuple(self._entry(ind) for ind in self._population),
+            tuple(self._entry(ind) for ind in self._hof),
             tuple(dict(r) for r in self.logbook),
             python_state_to_json(self._python_random), dict(self._numpy_random),
-            self._evaluations, dict(self._best) if self._best else None, self._solved)
+            self._evaluations, dict(self._best) if self._best else None, self._solved,
+            self._robot_evaluations)
 
     @property
     def generation(self) -> int:
@@ -169,7 +240,8 @@ class Evolver:
         return dict(self._best) if self._best else None
 
     def hall_of_fame(self) -> list[tuple[Program, float]]:
-        return [(self.deap_set.to_program(ind), float(ind.fitness.values[0])) for ind in self._hof]
+        """(program, fitness) best first; under staged the fitness is robot for robot-scored ones."""
+        return [(self.deap_set.to_program(ind), float(ind.fitness.values[-1])) for ind in self._hof]
 
     @property
     def eval_seed(self) -> int:
@@ -177,6 +249,13 @@ class Evolver:
         if self._pending is None:
             raise RuntimeError("eval_seed is known only between ask() and tell()")
         return self._pending.eval_seed
+
+    @property
+    def pending_world(self) -> str:
+        """Where the programs ``ask`` returned are to be scored: "grid" or "robot"."""
+        if self._pending is None:
+            raise RuntimeError("pending_world is known only between ask() and tell()")
+        return self._pending.world
 
     # -- ask / tell -------------------------------------------------------------------------
     def _breed(self) -> list:
@@ -193,7 +272,7 @@ class Evolver:
         return elites + offspring
 
     def ask(self) -> list[Program]:
-        """The distinct programs of the next generation that need a fitness."""
+        """The distinct programs of the next generation that need a fitness (in ``pending_world``)."""
         if self.done:
             raise RuntimeError(f"the run is finished (generation {self._generation})")
         if self._pending is not None:
@@ -209,7 +288,8 @@ class Evolver:
         gen = np.random.Generator(np.random.PCG64(0))  # its state is replaced next line
         gen.bit_generator.state = self._numpy_random
         eval_seed = int(gen.integers(0, 2**32))
-        everything = self.config.fitness.sensor_noise > 0
+        # grid sensor noise makes grid fitness vary per generation; a robot fitness never does
+        everything = self.config.fitness.sensor_noise > 0 and self.world != "robot"
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
         programs, texts, seen = [], [], set()
         describe = self.deap_set.describe
@@ -218,16 +298,41 @@ class Evolver:
                 prog = None
             else:
                 prog, ind.text, ind.tree_height = describe(ind)
+                if self.staged:
+                    ind.robot = None
             if ind.text not in seen:
                 seen.add(ind.text)
                 texts.append(ind.text)
                 programs.append(prog if prog is not None else self.deap_set.to_program(ind))
         self._pending = _Pending(population, programs, texts, invalid, python_after,
-                                 gen.bit_generator.state, eval_seed, started)
+                                 gen.bit_generator.state, eval_seed, started,
+                                 world="robot" if self.world == "robot" else "grid")
         return list(programs)
 
-    def tell(self, fitnesses: Sequence[float]) -> dict:
-        """Finish the pending generation with one fitness per asked program; its logbook row."""
+    def _robot_stage(self, p: _Pending) -> dict:
+        """Staged, after the grid: ask for the best staged_k distinct programs by grid fitness
+        that have no robot fitness yet. Returns the robot fitness already known, by text."""
+        known = {ind.text: ind.robot for ind in p.population if ind.robot is not None}
+        ranked = sorted(p.population, key=lambda ind: ind.grid, reverse=True)  # stable on ties
+        chosen, programs, texts = set(), [], []
+        for ind in ranked:
+            if len(chosen) >= self.config.fitness.staged_k:
+                break
+            if ind.text in chosen:
+                continue
+            chosen.add(ind.text)
+            if ind.text not in known:
+                texts.append(ind.text)
+                programs.append(self.deap_set.to_program(ind))
+        p.grid_evals, p.world, p.programs, p.texts = len(p.invalid), "robot", programs, texts
+        p.invalid = [ind for ind in p.population if ind.text in set(texts)]
+        return known
+
+    def tell(self, fitnesses: Sequence[float]) -> dict | None:
+        """Finish the pending generation with one fitness per asked program; its logbook row.
+
+        Under ``staged`` the first tell (grid fitness) returns None and the next ``ask``
+        returns the programs to score on the robot."""
         p = self._pending
         if p is None:
             raise RuntimeError("tell() without a pending ask()")
@@ -237,30 +342,59 @@ class Evolver:
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
         by_text = dict(zip(p.texts, (float(v) for v in values)))
-        for ind in p.invalid:
-            ind.fitness.values = (by_text[ind.text],)
         population = p.population
+        if self.staged:
+            if p.world == "grid":
+                for ind in p.invalid:
+                    ind.grid = by_text[ind.text]
+                self._robot_stage(p)
+                if p.programs:
+                    return None
+                by_text = {}
+            known = {ind.text: ind.robot for ind in population if ind.robot is not None}
+            known.update(by_text)
+            for ind in population:
+                self._set_staged(ind, ind.grid, known.get(ind.text))
+            for i in reversed(range(len(self._hof))):  # a grid-only entry now robot-scored goes
+                if self._hof[i].robot is None and self._hof[i].text in known:
+                    self._hof.remove(i)
+        else:
+            for ind in p.invalid:
+                ind.fitness.values = (by_text[ind.text],)
         self._hof.update(population)
         gen = self._generation + 1
-        fit = np.array([ind.fitness.values[0] for ind in population])
         sizes = np.array([len(ind) for ind in population])
         heights = np.array([ind.tree_height for ind in population])
-        k = int(np.argmax(fit))
-        if self._best is None or fit[k] > self._best["fitness"]:
-            self._best = {"program": population[k].text, "fitness": float(fit[k]), "generation": gen}
+        if self.staged:
+            fit = np.array([ind.grid for ind in population])
+            scored = [ind for ind in population if ind.robot is not None]
+            robot = np.array([ind.robot for ind in scored])
+            top = scored[int(np.argmax(robot))]
+            best_text, best_value = top.text, float(robot.max())
+            evals = p.grid_evals
+        else:
+            fit = np.array([ind.fitness.values[0] for ind in population])
+            k = int(np.argmax(fit))
+            best_text, best_value = population[k].text, float(fit[k])
+            evals = len(p.invalid)
+        if self._best is None or best_value > self._best["fitness"]:
+            self._best = {"program": best_text, "fitness": best_value, "generation": gen}
         target = self.config.run.target_fitness
         if self._solved is None and target is not None and self._best["fitness"] >= target:
             self._solved = gen
-        row = {"gen": gen, "evals": len(p.invalid), "best": float(fit.max()), "mean": float(fit.mean()),
-               "median": float(np.median(fit)), "std": float(fit.std()),
-               "size_mean": float(sizes.mean()), "size_max": int(sizes.max()),
-               "height_mean": float(heights.mean()), "height_max": int(heights.max()),
-               "best_so_far": float(self._best["fitness"]),
-               "seconds": round(time.perf_counter() - p.started, 4)}
+        row = {"gen": gen, "world": self.world, "evals": evals, "best": float(fit.max()),
+               "mean": float(fit.mean()), "median": float(np.median(fit)), "std": float(fit.std())}
+        if self.staged:
+            row.update(robot_evals=len(p.texts), robot_best=best_value, robot_mean=float(robot.mean()))
+            self._robot_evaluations += len(p.texts)
+        row.update({"size_mean": float(sizes.mean()), "size_max": int(sizes.max()),
+                    "height_mean": float(heights.mean()), "height_max": int(heights.max()),
+                    "best_so_far": float(self._best["fitness"]),
+                    "seconds": round(time.perf_counter() - p.started, 4)})
         self.logbook.record(**row)
         self._population = population
         self._generation = gen
-        self._evaluations += len(p.invalid)
+        self._evaluations += evals
         self._python_random = p.python_random
         self._numpy_random = p.numpy_random
         self._pending = None

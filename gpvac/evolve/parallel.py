@@ -84,11 +84,11 @@ class EvaluationPool:
         self._spec_future = self._client.scatter(self.spec, broadcast=True)
 
     # -- evaluation -----------------------------------------------------------------------
-    def evaluate(self, programs: Sequence[Program], seed: int = 0) -> np.ndarray:
-        """Fitness (float64) of each program, in order."""
-        return self.submit(programs, seed).result()
+    def evaluate(self, programs: Sequence[Program], seed: int = 0, world: str = "grid") -> np.ndarray:
+        """Fitness (float64) of each program, in order, in ``world`` ("grid" or "robot")."""
+        return self.submit(programs, seed, world).result()
 
-    def submit(self, programs: Sequence[Program], seed: int = 0) -> "PendingFitness":
+    def submit(self, programs: Sequence[Program], seed: int = 0, world: str = "grid") -> "PendingFitness":
         """Start evaluating; the caller may work meanwhile, then call ``.result()``.
 
         Programs are encoded here, in this process; with workers the chunks are on their way
@@ -96,18 +96,20 @@ class EvaluationPool:
         t0 = time.perf_counter()
         n = len(programs)
         remote = self._client is not None or self._executor is not None
-        n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
+        per_worker = MIN_PER_WORKER if world == "grid" else 1  # a robot program is costly alone
+        n_chunks = min(self.workers, max(1, n // per_worker))
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             batch = encode_programs(programs) if n else None
             self.seconds["encode"] += time.perf_counter() - t0
-            return PendingFitness(self, n, 1, local=(batch, int(seed)))
+            return PendingFitness(self, n, 1, local=(batch, int(seed), world))
         batches = [encode_programs(programs[k::n_chunks]) for k in range(n_chunks)]
         self.seconds["encode"] += time.perf_counter() - t0
         if self._client is not None:
-            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
+            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world,
+                                           pure=False)
                        for b in batches]
         else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in batches]
+            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in batches]
         return PendingFitness(self, n, n_chunks, futures=futures)
 
 
@@ -123,11 +125,11 @@ class PendingFitness:
         if self.n == 0:
             return np.zeros(0, dtype=np.float64)
         if self.local is not None:
-            batch, seed = self.local
+            batch, seed, world = self.local
             if pool._local is None:
                 pool._local = pool.spec.build()
             t = time.perf_counter()
-            out = pool._local.fitness(batch, seed)
+            out = pool._local.fitness(batch, seed, world)
             pool.seconds["evaluate"] += time.perf_counter() - t
             return out
         if pool._client is not None:

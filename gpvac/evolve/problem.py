@@ -46,6 +46,30 @@ class PackedRoom:
 
 
 @dataclass(frozen=True)
+class RobotSpec:
+    """Fitness on the simulated Pioneer (``[fitness] world = "robot"`` or ``"staged"``).
+
+    The cases are the training rooms x their first ``starts`` start poses (0: all) x ``seeds``
+    world seeds derived from ``base_seed`` (fixed for the whole run, so a program's robot
+    fitness is a pure function of the program). Fitness is the mean over cases of final
+    coverage or its area under the curve, less ``bump_penalty`` per collision per minute.
+    """
+
+    minutes: float
+    seeds: int
+    starts: int
+    noise: bool
+    function: str
+    bump_penalty: float
+    base_seed: int
+
+    def cases(self, rooms: Sequence[Room]) -> list:
+        from gpvac.sim.situated import situated_cases
+
+        return situated_cases(rooms, self.seeds, self.starts or None, base_seed=self.base_seed)
+
+
+@dataclass(frozen=True)
 class EvalSpec:
     """Everything a worker needs to turn encoded programs into fitness values."""
 
@@ -56,31 +80,60 @@ class EvalSpec:
     function: str = "coverage"
     bump_penalty: float = 0.0
     lawn: tuple[int, int, int, int] = (8, 8, 100, 100)
+    robot: RobotSpec | None = None    # set for world = "robot" / "staged"
 
     def __post_init__(self):
-        object.__setattr__(self, "digest", hashlib.sha256(repr(self).encode()).hexdigest()[:16])
+        text = repr(self)
+        if self.robot is None:  # a grid run's digest is what it was before the robot existed
+            text = text.replace(", robot=None)", ")")
+        object.__setattr__(self, "digest", hashlib.sha256(text.encode()).hexdigest()[:16])
 
     def build(self) -> "Fitness":
         return Fitness(self)
 
 
+WORLDS = ("grid", "robot")
+
+
 class Fitness:
-    """The evaluator a spec describes: ``fitness(batch, seed)`` -> float64 (n_programs,)."""
+    """The evaluator a spec describes: ``fitness(batch, seed, world)`` -> float64 (n_programs,).
+
+    ``world`` is ``"grid"`` (the cell simulator; ``seed`` drives its sensor noise) or
+    ``"robot"`` (the situated evaluator, built on first use; its world seeds are the spec's)."""
 
     def __init__(self, spec: EvalSpec):
         from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
 
         self.spec = spec
+        self._robot = None
         if spec.kind == "vacuum":
-            rooms = [r.unpack() for r in spec.rooms]
-            self.grid = GridEvaluator(cases_for(rooms), budget_factor=spec.budget_factor, noise=spec.noise)
+            self.rooms = [r.unpack() for r in spec.rooms]
+            self.grid = GridEvaluator(cases_for(self.rooms), budget_factor=spec.budget_factor,
+                                      noise=spec.noise)
             self.lawn = None
         else:
             rows, cols, moves, turns = spec.lawn
             self.lawn = LawnEvaluator(rows, cols, moves, turns)
             self.grid = None
 
-    def fitness(self, batch: EncodedBatch, seed: int = 0) -> np.ndarray:
+    def robot(self):
+        """The situated evaluator of the spec's robot cases (built once)."""
+        if self._robot is None:
+            r = self.spec.robot
+            if r is None or self.grid is None:
+                raise ValueError("this evaluation spec has no robot fitness ([fitness] world = \"grid\")")
+            from gpvac.sim.situated import SituatedEvaluator
+
+            self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise)
+        return self._robot
+
+    def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid") -> np.ndarray:
+        if world not in WORLDS:
+            raise ValueError(f"world must be one of {WORLDS}, got {world!r}")
+        if world == "robot":
+            r = self.spec.robot
+            results = self.robot().evaluate(batch)
+            return np.asarray(results.fitness(r.function, r.bump_penalty), dtype=np.float64)
         if self.lawn is not None:
             return self.lawn.evaluate(batch)[:, 0].astype(np.float64)
         grid = copy.copy(self.grid)  # a cached evaluator may be shared by threads: never mutate it
@@ -148,8 +201,13 @@ class Problem:
                     target.append(_with_random_starts(room, n_starts, r.seed, which, k))
             self.train_rooms = _unique_names(self.train_rooms)
             self.held_out_rooms = _unique_names(self.held_out_rooms)
+            robot = None
+            if fit.world != "grid":
+                robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
+                                  fit.function, fit.robot_bump_penalty, r.seed)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
-                                 fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty)
+                                 fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
+                                 robot=robot)
         else:
             lawn = config.lawn
             self.spec = EvalSpec("lawnmower", lawn=(lawn.rows, lawn.cols, lawn.max_moves, lawn.max_turns))

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from gpvac import __version__
 from gpvac.evolve.checkpoint import write_atomic
-from gpvac.evolve.evolver import LOG_COLUMNS
+from gpvac.evolve.evolver import log_columns
 from gpvac.evolve.problem import Problem, mean_coverage
 from gpvac.paths import programs_dir
 from gpvac.primitives import Program, load_program_file, parse_program
@@ -24,11 +24,14 @@ BASELINES = ("north_south", "random_walk")
 
 
 def logbook_csv_text(rows) -> str:
+    """The logbook as CSV; the ``world`` column says where each row's fitness came from."""
+    rows = list(rows)
+    columns = log_columns(rows[0].get("world", "grid")) if rows else log_columns()
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(LOG_COLUMNS)
+    writer.writerow(columns)
     for row in rows:
-        writer.writerow([repr(row[c]) if isinstance(row[c], float) else row[c] for c in LOG_COLUMNS])
+        writer.writerow([repr(row[c]) if isinstance(row[c], float) else row[c] for c in columns])
     return buf.getvalue()
 
 
@@ -44,9 +47,17 @@ def best_record(state, config, problem: Problem) -> dict:
     record = {"program": best["program"],
               "primitive_set": {"name": pset.name, "version": pset.version, "id": pset.id},
               "fitness": best["fitness"], "fitness_function": config.fitness.function,
+              "world": _fitness_world(config),
               "generation_found": best["generation"], "generations_run": state.generation,
               "size": len(program), "height": program.height,
               "run": config.run.name, "seed": config.run.seed, "gpvac_version": __version__}
+    if config.fitness.world != "grid":
+        fit = config.fitness
+        record["robot_fitness"] = {"minutes": fit.robot_minutes, "seeds": fit.robot_seeds,
+                                   "starts": fit.robot_starts, "noise": fit.robot_noise,
+                                   "bump_penalty": fit.robot_bump_penalty}
+        if fit.world == "staged":
+            record["robot_fitness"]["staged_k"] = fit.staged_k
     if state.solved_generation is not None:
         record["solved_generation"] = state.solved_generation
     details = problem.report(program, seed=config.run.seed)
@@ -56,6 +67,11 @@ def best_record(state, config, problem: Problem) -> dict:
         record["training"] = {"mean_coverage": mean_coverage(details["training"]), "rooms": details["training"]}
         record["held_out"] = {"mean_coverage": mean_coverage(details["held_out"]), "rooms": details["held_out"]}
     return record
+
+
+def _fitness_world(config) -> str:
+    """Where best.json's ``fitness`` was measured (a staged run's best is robot-scored)."""
+    return "grid" if config.fitness.world == "grid" else "robot"
 
 
 def write_best_json(path: Path, record: dict) -> None:
@@ -130,6 +146,18 @@ def comparison_rows(problem: Problem, best: Program) -> list[dict]:
     return rows
 
 
+def robot_column(problem: Problem, best: Program) -> dict[str, float] | None:
+    """label -> mean held-out coverage on the simulated robot (None when the column is off)."""
+    minutes = problem.config.rooms.held_out_robot_minutes
+    if problem.kind != "vacuum" or minutes <= 0 or not problem.held_out_rooms:
+        return None
+    from gpvac.evolve._robot_table import robot_coverage
+
+    programs = {"evolved best": best, **baseline_programs(best.pset)}
+    return robot_coverage(programs, problem.held_out_rooms, minutes, problem.config.rooms.seed,
+                          problem.config.parallel.workers)
+
+
 def comparison_table(problem: Problem, best: Program, record: dict) -> str:
     if problem.kind == "lawnmower":
         lawn = record["lawn"]
@@ -137,11 +165,21 @@ def comparison_table(problem: Problem, best: Program, record: dict) -> str:
                 f"({lawn['moves']} moves, {lawn['turns']} turns), {record['size']} nodes, "
                 f"found in generation {record['generation_found']}")
     rows = comparison_rows(problem, best)
+    robot = robot_column(problem, best)
     n_tr = f"training ({len(problem.train_rooms)} rooms, {problem.n_train_cases} starts)"
     n_ho = f"held-out ({len(problem.held_out_rooms)} rooms)"
+    if robot is not None:
+        for label in robot:
+            if not any(r["program"] == label for r in rows):
+                rows.append({"program": label, "training": None, "held_out": None})
     width = max(len(r["program"]) for r in rows) + 2
     fmt = lambda v: "-" if v is None else f"{100 * v:6.1f} %"  # noqa: E731
-    lines = ["mean coverage".ljust(width) + f"{n_tr:>34}  {n_ho:>22}"]
+    head = "mean coverage".ljust(width) + f"{'grid, ' + n_tr:>40}  {'grid, ' + n_ho:>24}"
+    n_rb = f"robot, held-out ({problem.config.rooms.held_out_robot_minutes:g} min)"
+    lines = [head + (f"  {n_rb:>26}" if robot is not None else "")]
     for r in rows:
-        lines.append(r["program"].ljust(width) + f"{fmt(r['training']):>34}  {fmt(r['held_out']):>22}")
+        line = r["program"].ljust(width) + f"{fmt(r['training']):>40}  {fmt(r['held_out']):>24}"
+        if robot is not None:
+            line += f"  {fmt(robot.get(r['program'])):>26}"
+        lines.append(line)
     return "\n".join(lines)

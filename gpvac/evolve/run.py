@@ -168,13 +168,37 @@ def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
     return config
 
 
+def _resume_overrides(config: EvolveConfig, overrides: Iterable[str]) -> EvolveConfig:
+    """``--set`` on resume: only keys that do not change results (workers, checkpoints)."""
+    from gpvac.evolve.config import parse_override
+
+    for text in overrides:
+        changed = config_from_dict(config.to_dict(), config.source, [text])  # unknown keys, bad values
+        section, name, _ = parse_override(text)
+        if section in ("parallel", "checkpoint") or (section, name) == ("rooms", "held_out_robot_minutes"):
+            config = changed
+            continue
+        current = config.to_dict().get(section, {}).get(name)
+        shown = f" (this run has {section}.{name} = {current!r})" if current is not None else ""
+        raise ConfigError(f"--set {text}: cannot change {section}.{name} when resuming: it decides the "
+                          f"run's results{shown}. Only [parallel] and [checkpoint] keys change on "
+                          f"resume (--generations extends a run); for new settings start a new run: "
+                          f"gpvac evolve CONFIG --set {text} --set run.name=NEW_NAME")
+    return config
+
+
 def resume(run_dir: str | Path, *, generations: int | None = None, workers: int | None = None,
-           quiet: bool = False, progress_bar: bool | None = None) -> RunOutcome:
-    """Continue a run from its newest valid checkpoint (to ``generations`` if given)."""
+           quiet: bool = False, progress_bar: bool | None = None,
+           overrides: Iterable[str] = ()) -> RunOutcome:
+    """Continue a run from its newest valid checkpoint (to ``generations`` if given).
+
+    ``overrides`` (``--set``) may change only keys that do not decide results."""
     run_dir = Path(run_dir)
     ck = latest_checkpoint(run_dir)
     config = _checkpoint_config(ck, run_dir)
-    note = []
+    overrides = list(overrides)
+    config = _resume_overrides(config, overrides)
+    note = [f"resume --set {' --set '.join(overrides)}"] if overrides else []
     if generations is not None:
         if generations < ck.state.generation:
             raise ConfigError(f"--generations {generations}: the run already reached generation "
@@ -226,7 +250,7 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
                 t0 = time.perf_counter()
                 programs = evolver.ask()
                 t1 = time.perf_counter()
-                pending = pool.submit(programs, evolver.eval_seed)
+                pending = pool.submit(programs, evolver.eval_seed, evolver.pending_world)
                 t2 = time.perf_counter()
                 if files_due:  # the previous generation's files, while the workers evaluate
                     write_files()
@@ -235,6 +259,8 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
                 fitness = pending.result()
                 t4 = time.perf_counter()
                 row = evolver.tell(fitness)
+                if row is None:  # staged: the grid is told, the robot stage comes next
+                    continue
                 files_due = True
                 t5 = time.perf_counter()
                 if not first:  # the first generation of a drive also starts the workers
