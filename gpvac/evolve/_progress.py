@@ -27,9 +27,18 @@ class Progress:
             self._bar.set_postfix_str(f"gen {row['gen']}  best so far {row['best_so_far']:.4f}", refresh=False)
             self._bar.update(1)
             return
-        print(f"gen {row['gen']:>4}/{self.total}  best {row['best']:.4f}  mean {row['mean']:.4f}  "
-              f"best so far {row['best_so_far']:.4f}  size {row['size_mean']:.1f}  "
-              f"evals {row['evals']}  {row['seconds']:.2f} s", file=self.stream, flush=True)
+        world = row.get("world", "grid")
+        if world == "staged":  # grid and robot fitness are shown apart, never as one number
+            fitness = (f"grid best {row['best']:.4f} mean {row['mean']:.4f}  robot best "
+                       f"{row['robot_best']:.4f} (so far {row['best_so_far']:.4f})")
+            evals = f"evals {row['evals']}+{row['robot_evals']} robot"
+        else:
+            tag = "robot " if world == "robot" else ""
+            fitness = (f"{tag}best {row['best']:.4f}  mean {row['mean']:.4f}  "
+                       f"best so far {row['best_so_far']:.4f}")
+            evals = f"evals {row['evals']}"
+        print(f"gen {row['gen']:>4}/{self.total}  {fitness}  size {row['size_mean']:.1f}  "
+              f"{evals}  {row['seconds']:.2f} s", file=self.stream, flush=True)
 
     def close(self) -> None:
         if self._bar is not None:

@@ -44,10 +44,10 @@ from gpvac.evolve.toolbox import build_toolbox
 from gpvac.primitives import Program, parse_program
 
 #: Logbook columns, in order. ``seconds`` is the only one that is not reproducible.
-LOG_COLUMNS = ("gen", "world", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
-               "height_mean", "height_max", "best_so_far", "seconds")
-#: A staged run's extra columns (after ``std``): robot evaluations of the generation, and the
-#: best and mean robot fitness of the population's robot-scored members.
+LOG_COLUMNS = ("gen", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
+               "height_mean", "height_max", "best_so_far", "world", "seconds")
+#: A staged run's extra columns (before ``world``): robot evaluations of the generation, and
+#: the best and mean robot fitness of the population's robot-scored members.
 STAGED_COLUMNS = ("robot_evals", "robot_best", "robot_mean")
 
 
@@ -55,7 +55,7 @@ def log_columns(world: str = "grid") -> tuple[str, ...]:
     """The logbook columns of a run in ``world``."""
     if world != "staged":
         return LOG_COLUMNS
-    k = LOG_COLUMNS.index("std") + 1
+    k = LOG_COLUMNS.index("world")
     return LOG_COLUMNS[:k] + STAGED_COLUMNS + LOG_COLUMNS[k:]
 
 
@@ -382,15 +382,15 @@ class Evolver:
         target = self.config.run.target_fitness
         if self._solved is None and target is not None and self._best["fitness"] >= target:
             self._solved = gen
-        row = {"gen": gen, "world": self.world, "evals": evals, "best": float(fit.max()),
-               "mean": float(fit.mean()), "median": float(np.median(fit)), "std": float(fit.std())}
+        row = {"gen": gen, "evals": evals, "best": float(fit.max()),
+               "mean": float(fit.mean()), "median": float(np.median(fit)), "std": float(fit.std()),
+               "size_mean": float(sizes.mean()), "size_max": int(sizes.max()),
+               "height_mean": float(heights.mean()), "height_max": int(heights.max()),
+               "best_so_far": float(self._best["fitness"])}
         if self.staged:
             row.update(robot_evals=len(p.texts), robot_best=best_value, robot_mean=float(robot.mean()))
             self._robot_evaluations += len(p.texts)
-        row.update({"size_mean": float(sizes.mean()), "size_max": int(sizes.max()),
-                    "height_mean": float(heights.mean()), "height_max": int(heights.max()),
-                    "best_so_far": float(self._best["fitness"]),
-                    "seconds": round(time.perf_counter() - p.started, 4)})
+        row.update(world=self.world, seconds=round(time.perf_counter() - p.started, 4))
         self.logbook.record(**row)
         self._population = population
         self._generation = gen

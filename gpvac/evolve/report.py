@@ -86,10 +86,14 @@ def plot_fitness(path: Path, rows, title: str = "") -> None:
     fig = Figure(figsize=(6.4, 4.0), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    ax.plot(gens, [r["best"] for r in rows], label="best", color="tab:blue")
-    ax.plot(gens, [r["mean"] for r in rows], label="mean", color="tab:orange")
-    ax.plot(gens, [r["best_so_far"] for r in rows], label="best so far", color="tab:blue",
-            linestyle=":", linewidth=1)
+    staged = bool(rows) and rows[0].get("world") == "staged"
+    tag = "grid " if staged else ""  # a staged run's best/mean are grid fitness, best so far robot
+    ax.plot(gens, [r["best"] for r in rows], label=f"{tag}best", color="tab:blue")
+    ax.plot(gens, [r["mean"] for r in rows], label=f"{tag}mean", color="tab:orange")
+    if staged:
+        ax.plot(gens, [r["robot_best"] for r in rows], label="robot best", color="tab:green")
+    ax.plot(gens, [r["best_so_far"] for r in rows], label="robot best so far" if staged else "best so far",
+            color="tab:green" if staged else "tab:blue", linestyle=":", linewidth=1)
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness")
     ax.set_title(title)
