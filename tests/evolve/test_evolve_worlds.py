@@ -1,0 +1,178 @@
+"""[fitness] world = grid | robot | staged: config refusals, staged ranking, exact resume."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gpvac.cli import main
+from gpvac.evolve import evolve, list_checkpoints, load_config
+from gpvac.evolve.checkpoint import read_checkpoint
+from gpvac.primitives import parse_program
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICKSTART = ROOT / "experiments" / "quickstart.toml"
+LAWN = ROOT / "experiments" / "lawnmower.toml"
+
+TINY = """
+[run]
+name = "tiny"
+seed = 5
+generations = {generations}
+
+[population]
+size = {size}
+init_max_height = 4
+
+[variation]
+max_height = 10
+
+[elitism]
+elites = 2
+
+[checkpoint]
+keep = 10
+
+[fitness]
+world = "{world}"
+staged_k = 4
+robot_minutes = 0.3
+robot_seeds = 1
+
+[rooms]
+train = ["empty_rectangle", "bedroom"]
+held_out = ["narrow_gap"]
+
+[parallel]
+workers = {workers}
+"""
+
+
+def tiny(tmp_path, world, generations=3, workers=1, name="tiny.toml"):
+    path = tmp_path / name
+    size = 16 if world == "robot" else 30  # everyone on the robot: keep it small
+    path.write_text(TINY.format(world=world, generations=generations, workers=workers, size=size))
+    return path
+
+
+def logbook_rows(run_dir):
+    """logbook.csv without the seconds column (the only one that is not reproducible)."""
+    return [line.rsplit(",", 1)[0] for line in (run_dir / "logbook.csv").read_text().splitlines()]
+
+
+@pytest.mark.parametrize("args, words", [
+    ([str(LAWN), "--set", "fitness.world=robot"], ["[fitness] world = 'robot'", "vacuum", "lawnmower-1"]),
+    ([str(QUICKSTART), "--set", "fitness.world=staged", "--set", "fitness.staged_k=301"],
+     ["staged_k = 301", "[population] size = 300"]),
+    ([str(QUICKSTART), "--set", "fitness.robot_minutes=0"], ["robot_minutes = 0", "at least"]),
+    ([str(QUICKSTART), "--set", "fitness.robot_minutes=-3"], ["robot_minutes = -3", "at least"]),
+    ([str(QUICKSTART), "--set", "fitness.robot_minutes=100000"], ["robot_minutes = 100000", "at most 60"]),
+    ([str(QUICKSTART), "--set", "fitness.robot_seeds=0"], ["robot_seeds = 0", "at least 1"]),
+    ([str(QUICKSTART), "--set", "fitness.world=moon"], ["world = \"moon\"", "grid, robot, staged"]),
+], ids=["lawnmower-robot", "k-above-population", "minutes-0", "minutes-negative", "minutes-huge",
+        "seeds-0", "unknown-world"])
+def test_world_refusals_are_located_and_exit_2(args, words, capsys, tmp_path):
+    assert main(["evolve", *args, "--out", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gpvac: error: ") and len(err.strip().splitlines()) == 1, err
+    for w in words:
+        assert w in err, (w, err)
+    assert not (tmp_path / "run").exists()  # nothing was started, nothing written
+
+
+def test_list_keys_documents_the_world_keys(capsys):
+    assert main(["evolve", "--list-keys"]) == 0
+    out = capsys.readouterr().out
+    for k in ("world = \"grid\"", "robot_minutes", "robot_seeds", "robot_starts", "robot_noise",
+              "staged_k", "held_out_robot_minutes"):
+        assert k in out, k
+
+
+def test_staged_ranks_every_robot_scored_program_above_grid_only_ones(tmp_path):
+    from gpvac.sim.situated import SituatedEvaluator, situated_cases
+
+    cfg = load_config(tiny(tmp_path, "staged", generations=3))
+    run = tmp_path / "run"
+    evolve(cfg, run, quiet=True)
+    states = {g: read_checkpoint(p).state for p in list_checkpoints(run) for g in [int(p.stem[-6:])]}
+    for g in range(1, 4):
+        before, after = states[g - 1], states[g]
+        scored = [e for e in before.population if e[2] is not None]
+        assert 1 <= len({e[0] for e in scored}) <= len(before.population)
+        # the elites of generation g are the best robot-scored programs of g - 1, by robot fitness,
+        # even where a grid-only program has a higher grid fitness
+        best_robot = sorted(scored, key=lambda e: e[2], reverse=True)
+        assert [e[0] for e in after.population[:2]] == [e[0] for e in best_robot[:2]]
+        assert all(e[2] is not None for e in after.population[:2])
+        rows = after.logbook[g]
+        assert rows["world"] == "staged" and rows["robot_evals"] <= 4
+    # the hall of fame: every robot-scored entry before every grid-only one
+    tiers = [e[2] is not None for e in states[3].hall_of_fame]
+    assert tiers == sorted(tiers, reverse=True)
+    best = json.loads((run / "best.json").read_text())
+    assert best["world"] == "robot" and best["robot_fitness"]["staged_k"] == 4
+    # best.json's fitness is the program's robot fitness: the situated evaluator says so
+    room_cases = situated_cases(load_rooms(cfg), 1, 1, base_seed=cfg.rooms.seed)
+    res = SituatedEvaluator(room_cases, minutes=0.3).evaluate([parse_program(best["program"], "vacuum")])
+    assert res.fitness("coverage")[0] == pytest.approx(best["fitness"], abs=1e-12)
+    header = (run / "logbook.csv").read_text().splitlines()[0].split(",")
+    assert header[-5:] == ["robot_evals", "robot_best", "robot_mean", "world", "seconds"]
+
+
+def load_rooms(cfg):
+    from gpvac.evolve.problem import Problem
+
+    return Problem(cfg).train_rooms
+
+
+@pytest.mark.parametrize("world", ["robot", "staged"])
+def test_robot_and_staged_runs_resume_exactly_with_any_worker_count(tmp_path, world):
+    ref = tmp_path / "ref"
+    evolve(load_config(tiny(tmp_path, world, generations=3, workers=2)), ref, quiet=True)
+    best = json.loads((ref / "best.json").read_text())
+    assert best["world"] == "robot"
+    assert all(r.endswith(f",{world}") for r in logbook_rows(ref)[1:])
+    # a copy of the run folder cut back to generation 1, resumed in one process, ends the same
+    cut = tmp_path / "cut"
+    shutil.copytree(ref, cut)
+    for p in list_checkpoints(cut):
+        if int(p.stem[-6:]) > 1:
+            p.unlink()
+    (cut / "best.json").unlink()
+    assert main(["resume", str(cut), "--workers", "1", "--quiet"]) == 0
+    assert logbook_rows(cut) == logbook_rows(ref)
+    assert json.loads((cut / "best.json").read_text()) == best
+
+
+def test_resuming_a_grid_run_as_robot_is_refused_and_loses_nothing(tmp_path, capsys):
+    cfg_path = tiny(tmp_path, "grid", generations=1)
+    run = tmp_path / "run"
+    evolve(load_config(cfg_path), run, quiet=True)
+    before = {p.name: p.read_bytes() for p in run.iterdir()}
+    assert main(["resume", str(run), "--set", "fitness.world=robot"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gpvac: error: --set fitness.world=robot") and "fitness.world" in err
+    assert "'grid'" in err and "gpvac evolve" in err
+    assert main(["evolve", str(cfg_path), "--out", str(run), "--set", "fitness.world=robot"]) == 2
+    err = capsys.readouterr().err
+    assert "holds a different run" in err and "fitness.world" in err
+    assert {p.name: p.read_bytes() for p in run.iterdir()} == before
+    # a key that does not change results may change on resume
+    assert main(["resume", str(run), "--generations", "2", "--set", "parallel.workers=1", "--quiet"]) == 0
+    assert len(logbook_rows(run)) == 4
+
+
+def test_closing_table_has_a_robot_column_for_held_out_rooms(tmp_path):
+    cfg = load_config(tiny(tmp_path, "grid", generations=1), ["rooms.held_out_robot_minutes=0.5"])
+    out = evolve(cfg, tmp_path / "run", quiet=True)
+    lines = out.table.splitlines()
+    assert "robot, held-out (0.5 min)" in lines[0]
+    labels = [line[:24].strip() for line in lines[1:]]
+    for name in ("evolved best", "north_south", "North/South (robot)", "Concentric Squares", "random bounce"):
+        assert name in labels, (name, out.table)
+    cells = {line[:24].strip(): line.split()[-2] for line in lines[1:]}
+    for v in cells.values():
+        assert 0.0 < float(v) <= 100.0
+    assert np.isfinite(float(cells["Concentric Squares"]))
