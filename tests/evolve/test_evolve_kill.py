@@ -111,3 +111,32 @@ def test_ctrl_c_writes_a_checkpoint_and_says_how_to_resume(reference, tmp_path, 
     assert done.returncode == 0, err
     assert timeless_rows(run) == timeless_rows(ref)
     assert json.loads((run / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
+
+
+STAGED = LONG.replace('name = "long"', 'name = "staged"').replace("generations = 120", "generations = 40") + """
+[fitness]
+world = "staged"
+staged_k = 3
+robot_minutes = 0.2
+"""
+
+
+def test_staged_run_sigkilled_then_resumed_equals_the_run_left_alone(tmp_path):
+    """Both stages of a staged generation (grid, then robot) survive a real SIGKILL anywhere."""
+    cfg_path = tmp_path / "staged.toml"
+    cfg_path.write_text(STAGED)
+    ref = tmp_path / "ref"
+    evolve(load_config(cfg_path), ref, quiet=True)
+    run = tmp_path / "run"
+    proc = gpvac("evolve", str(cfg_path), "--out", str(run), "--workers", "2", "--quiet")
+    killed_at = wait_for_generation(run, proc, 6, timeout=240)  # workers load the robot kernel first
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    final = gpvac("resume", str(run), "--workers", "1", "--quiet")
+    out, err = final.communicate(timeout=180)
+    assert final.returncode == 0, err
+    assert killed_at < 40, "the run finished before it could be killed"
+    assert timeless_rows(run) == timeless_rows(ref)
+    assert all(row.endswith(",staged") for row in timeless_rows(run)[1:])
+    assert json.loads((run / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
