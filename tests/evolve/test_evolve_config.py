@@ -130,7 +130,7 @@ def test_resolved_config_text_loads_back_identically(tmp_path):
     assert config_from_dict(cfg.to_dict()).to_dict() == cfg.to_dict()
 
 
-@pytest.mark.parametrize("name", ["quickstart", "vacuum", "lawnmower"])
+@pytest.mark.parametrize("name", ["quickstart", "vacuum", "lawnmower", "situated"])
 def test_shipped_configs_load(name):
     cfg = load_config(EXPERIMENTS / f"{name}.toml")
     assert cfg.run.name == name
@@ -152,3 +152,9 @@ def test_lawnmower_config_has_kozas_settings():
     assert (cfg.lawn.rows, cfg.lawn.cols, cfg.lawn.max_moves, cfg.lawn.max_turns) == (8, 8, 100, 100)
     assert cfg.variation.max_height == 17 and cfg.run.generations == 50
     assert (cfg.population.init_min_height, cfg.population.init_max_height) == (2, 6)
+
+
+def test_situated_config_is_paper_scale_and_staged():
+    cfg = load_config(EXPERIMENTS / "situated.toml")
+    assert cfg.fitness.world == "staged" and cfg.population.size >= 300
+    assert cfg.fitness.staged_k <= cfg.population.size and cfg.rooms.held_out
