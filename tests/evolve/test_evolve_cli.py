@@ -22,7 +22,8 @@ def cli(*args):
 def test_tiny_quickstart_through_the_cli(tmp_path):
     run = tmp_path / "qs"
     res = cli("evolve", str(QUICKSTART), "--out", str(run), "--set", "population.size=40",
-              "--set", "run.generations=3", "--workers", "2", "--seed", "4")
+              "--set", "run.generations=3", "--workers", "2", "--seed", "4",
+              "--set", "rooms.held_out_robot_minutes=0")  # the robot column: test_evolve_worlds.py
     assert res.returncode == 0, res.stderr
     lines = res.stdout.splitlines()
     assert sum(line.startswith("gen ") for line in lines) == 4  # one plain line per generation off a terminal
