@@ -67,7 +67,7 @@ def test_the_emulator_lands_within_a_few_percent_of_simrobot(emulator, what):
 def test_an_evolved_program_from_a_small_run_deploys_and_vacuums(emulator, tmp_path):
     run = gpvac("evolve", str(REPO / "experiments/quickstart.toml"), "--out", str(tmp_path / "run"),
                 "--force", "--quiet", "--workers", "1", "--set", "population.size=60",
-                "--set", "run.generations=4")
+                "--set", "run.generations=4", "--set", "rooms.held_out_robot_minutes=0")
     assert run.returncode == 0, run.stderr
     best = tmp_path / "run" / "best.json"
     assert json.loads(best.read_text())["primitive_set"]["name"] == "vacuum"
