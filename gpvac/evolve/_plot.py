@@ -11,7 +11,7 @@ from pathlib import Path
 
 WIDTH, HEIGHT = 640, 400
 LEFT, RIGHT, TOP, BOTTOM = 70, 20, 36, 50
-BLUE, ORANGE = (31, 119, 180), (255, 127, 14)
+BLUE, ORANGE, GREEN = (31, 119, 180), (255, 127, 14), (44, 160, 44)
 GRID, AXIS, TEXT = (225, 225, 225), (60, 60, 60), (20, 20, 20)
 
 
@@ -33,6 +33,13 @@ def nice_ticks(low: float, high: float, most: int = 7) -> list[float]:
     if ticks[-1] < high:
         ticks.append(round(first + k * step, 12))
     return ticks
+
+
+def _finite(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def _label(v: float, step: float) -> str:
@@ -66,9 +73,16 @@ def plot_fitness_png(path: Path, rows, title: str = "") -> None:
     from PIL import Image, ImageDraw
 
     gens = [r["gen"] for r in rows]
-    series = [("best", [r["best"] for r in rows], BLUE, 2, False),
-              ("mean", [r["mean"] for r in rows], ORANGE, 2, False),
-              ("best so far", [r["best_so_far"] for r in rows], BLUE, 1, True)]
+    # a staged run's best/mean are grid fitness; its best so far is robot fitness (never one axis
+    # of one quantity pretending otherwise: the labels say which world each line is)
+    staged = bool(rows) and rows[0].get("world") == "staged"
+    tag = "grid " if staged else ""
+    series = [(f"{tag}best", [r["best"] for r in rows], BLUE, 2, False),
+              (f"{tag}mean", [r["mean"] for r in rows], ORANGE, 2, False)]
+    if staged:
+        series.append(("robot best", [_finite(r.get("robot_best")) for r in rows], GREEN, 2, False))
+    series.append(("robot best so far" if staged else "best so far", [r["best_so_far"] for r in rows],
+                   GREEN if staged else BLUE, 1, True))
     values = [v for _, vs, _, _, _ in series for v in vs if math.isfinite(v)]
     img = Image.new("RGB", (WIDTH, HEIGHT), (255, 255, 255))
     draw = ImageDraw.Draw(img)
@@ -111,7 +125,7 @@ def plot_fitness_png(path: Path, rows, title: str = "") -> None:
     if title:
         draw.text(((x0 + x1) / 2, TOP / 2), title, fill=TEXT, font=big, anchor="mm")
     # legend, lower right
-    lx, ly = x1 - 130, y0 - 12 - 18 * len(series)
+    lx, ly = x1 - 160, y0 - 12 - 18 * len(series)
     draw.rectangle([lx - 6, ly - 6, x1 - 8, y0 - 8], fill=(255, 255, 255), outline=GRID)
     for k, (name, _, colour, width, dotted) in enumerate(series):
         y = ly + 18 * k + 6

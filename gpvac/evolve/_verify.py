@@ -7,7 +7,8 @@ JSON; this proves it is *true*:
 * its Python and numpy random states are states those generators accept;
 * its programs parse (the Evolver refuses them otherwise);
 * **re-scored**, every program of its population and hall of fame, and its best program, has
-  exactly the fitness it records. Fitness is a pure function of the rooms, the program and,
+  exactly the fitness it records (robot fitness: the hall of fame and the best, see
+  :func:`check_fitness`). Fitness is a pure function of the rooms, the program and,
   with sensor noise, the generation's evaluation seed, which a checkpoint does not keep: with
   noise on, only finiteness is checked. An edited fitness (+0.123, NaN) is caught here, so a
   wrong number can never reach best.json and a resumed run stays the run left alone.
@@ -43,30 +44,61 @@ def check_shape(ck, config) -> None:
         raise CheckpointError(f"{path}: its numpy random state is malformed ({err!r})") from None
 
 
-def recorded_fitness(ck) -> dict[str, float]:
-    """Program text -> the fitness the checkpoint records for it (conflicts refused)."""
+def _add(found: dict, text: str, fit: float, path) -> None:
+    if not math.isfinite(fit):
+        raise CheckpointError(f"{path}: records a fitness of {fit} for a program")
+    if text in found and abs(found[text] - fit) > TOLERANCE:
+        raise CheckpointError(f"{path}: records two fitness values for one program "
+                              f"({found[text]!r} and {fit!r})")
+    found[text] = fit
+
+
+def recorded_fitness(ck, world: str = "grid") -> tuple[dict[str, float], dict[str, float], set[str]]:
+    """What the checkpoint records: (program text -> grid fitness, text -> robot fitness, the
+    texts of its hall of fame and best). Entries are (text, fitness) in the run's world, or
+    under staged (text, grid, robot or None); the best record holds a robot fitness unless the
+    world is grid. Conflicting values for one program are refused."""
     state, path = ck.state, ck.path
-    found: dict[str, float] = {}
-    items = list(state.population) + list(state.hall_of_fame)
+    grid: dict[str, float] = {}
+    robot: dict[str, float] = {}
+    top: set[str] = set()
+    single = grid if world == "grid" else robot
+    for k, entry in enumerate(list(state.population) + list(state.hall_of_fame)):
+        text = entry[0]
+        if k >= len(state.population):
+            top.add(text)
+        if len(entry) == 2:
+            _add(single, text, entry[1], path)
+        else:
+            _add(grid, text, entry[1], path)
+            if entry[2] is not None:
+                _add(robot, text, entry[2], path)
     if state.best:
         try:
-            items.append((str(state.best["program"]), float(state.best["fitness"])))
+            text, fit = str(state.best["program"]), float(state.best["fitness"])
         except (KeyError, TypeError, ValueError):
             raise CheckpointError(f"{path}: its 'best' record is malformed") from None
-    for text, fit in items:
-        if not math.isfinite(fit):
-            raise CheckpointError(f"{path}: records a fitness of {fit} for a program")
-        if text in found and abs(found[text] - fit) > TOLERANCE:
-            raise CheckpointError(f"{path}: records two fitness values for one program "
-                                  f"({found[text]!r} and {fit!r})")
-        found[text] = fit
-    return found
+        _add(single if world != "staged" else robot, text, fit, path)
+        top.add(text)
+    return grid, robot, top
 
 
 def check_fitness(ck, evolver, pool, config) -> None:
-    """Re-score the checkpoint's programs; CheckpointError naming the first that disagrees."""
-    found = recorded_fitness(ck)
-    if not found or config.fitness.sensor_noise > 0:
+    """Re-score the checkpoint's programs; CheckpointError naming the first that disagrees.
+
+    Grid fitness is re-scored for the whole population and hall of fame (unless sensor noise
+    makes it depend on the generation's seed). Robot fitness never depends on the generation,
+    but a robot run is costly, so it is re-scored for the hall of fame and the best program --
+    the numbers that reach best.json -- and checked finite for the rest."""
+    world = config.fitness.world
+    grid, robot, top = recorded_fitness(ck, world)
+    if config.fitness.sensor_noise == 0:
+        _rescore(ck, pool, config, grid, "grid")
+    _rescore(ck, pool, config, {t: v for t, v in robot.items() if t in top}, "robot")
+
+
+def _rescore(ck, pool, config, found: dict[str, float], world: str) -> None:
+    if not found:
         return
     from gpvac.primitives import parse_program
 
@@ -75,9 +107,9 @@ def check_fitness(ck, evolver, pool, config) -> None:
         programs = [parse_program(t, config.primitive_set) for t in texts]
     except Exception as err:  # noqa: BLE001 - any parse failure means the checkpoint is bad
         raise CheckpointError(f"{ck.path}: a program does not parse for {config.primitive_set.id}: {err}") from None
-    scores = pool.evaluate(programs, 0)
+    scores = pool.evaluate(programs, 0, world)
     for text, recorded, score in zip(texts, (found[t] for t in texts), scores):
         if not abs(float(score) - recorded) <= TOLERANCE:
-            raise CheckpointError(f"{ck.path}: records fitness {recorded!r} for a program that scores "
-                                  f"{float(score)!r} (the checkpoint was edited or belongs to other rooms): "
-                                  f"{text[:60]}{'...' if len(text) > 60 else ''}")
+            raise CheckpointError(f"{ck.path}: records {world} fitness {recorded!r} for a program that "
+                                  f"scores {float(score)!r} (the checkpoint was edited or belongs to other "
+                                  f"rooms): {text[:60]}{'...' if len(text) > 60 else ''}")

@@ -126,11 +126,13 @@ class EvaluationPool:
         self._spec_future = self._client.scatter(self.spec, broadcast=True)
 
     # -- evaluation -----------------------------------------------------------------------
-    def evaluate(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0) -> np.ndarray:
-        """Fitness (float64) of each program, in order."""
-        return self.submit(programs, seed).result()
+    def evaluate(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0,
+                 world: str = "grid") -> np.ndarray:
+        """Fitness (float64) of each program, in order, in ``world`` ("grid" or "robot")."""
+        return self.submit(programs, seed, world).result()
 
-    def submit(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0) -> "PendingFitness":
+    def submit(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0,
+               world: str = "grid") -> "PendingFitness":
         """Start evaluating; the caller may work meanwhile, then call ``.result()``.
 
         Programs are encoded here, in this process; with workers the chunks are on their way
@@ -138,21 +140,24 @@ class EvaluationPool:
         t0 = time.perf_counter()
         n = len(programs)
         remote = self._client is not None or self._executor is not None
-        n_chunks = min(self.workers, max(1, n // MIN_PER_WORKER))
+        per_worker = MIN_PER_WORKER if world == "grid" else 1  # a robot program is costly alone
+        n_chunks = min(self.workers, max(1, n // per_worker))
         batch = (programs if isinstance(programs, EncodedBatch) else encode_programs(programs)) if n else None
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             self.seconds["encode"] += time.perf_counter() - t0
-            return PendingFitness(self, n, [(0, n)], local=(batch, int(seed)))
-        # expected cost: program size x actions per case, summed over the cases (the same
-        # budget for every program of a spec, so the split follows the sizes)
-        chunks = balanced_chunks(batch.sizes, n_chunks)
+            return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world))
+        # expected cost: on the grid, program size x actions per case, summed over the cases
+        # (the same budget for every program of a spec, so the split follows the sizes); on the
+        # robot every program runs the same simulated minutes, so the split is by count
+        costs = batch.sizes if world == "grid" else np.ones(n)
+        chunks = balanced_chunks(costs, n_chunks)
         parts = [batch.take(a, b) for a, b in chunks]
         self.seconds["encode"] += time.perf_counter() - t0
         if self._client is not None:
-            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), pure=False)
+            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
                        for b in parts]
         else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed)) for b in parts]
+            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts]
         return PendingFitness(self, n, chunks, futures=futures)
 
 
@@ -169,11 +174,11 @@ class PendingFitness:
         if self.n == 0:
             return np.zeros(0, dtype=np.float64)
         if self.local is not None:
-            batch, seed = self.local
+            batch, seed, world = self.local
             if pool._local is None:
                 pool._local = pool.spec.build()
             t = time.perf_counter()
-            out = pool._local.fitness(batch, seed)
+            out = pool._local.fitness(batch, seed, world)
             pool.seconds["evaluate"] += time.perf_counter() - t
             return out
         if pool._client is not None:

@@ -186,20 +186,44 @@ def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
     return config
 
 
+def _resume_overrides(config: EvolveConfig, overrides: Iterable[str]) -> EvolveConfig:
+    """``--set`` on resume: only keys that do not change results (workers, checkpoints)."""
+    from gpvac.evolve.config import parse_override
+
+    for text in overrides:
+        changed = config_from_dict(config.to_dict(), config.source, [text])  # unknown keys, bad values
+        section, name, _ = parse_override(text)
+        if section in ("parallel", "checkpoint") or (section, name) == ("rooms", "held_out_robot_minutes"):
+            config = changed
+            continue
+        current = config.to_dict().get(section, {}).get(name)
+        shown = f" (this run has {section}.{name} = {current!r})" if current is not None else ""
+        raise ConfigError(f"--set {text}: cannot change {section}.{name} when resuming: it decides the "
+                          f"run's results{shown}. Only [parallel] and [checkpoint] keys change on "
+                          f"resume (--generations extends a run); for new settings start a new run: "
+                          f"gpvac evolve CONFIG --set {text} --set run.name=NEW_NAME")
+    return config
+
+
 def resume(run_dir: str | Path, *, generations: int | None = None, workers: int | None = None,
-           quiet: bool = False, progress_bar: bool | None = None) -> RunOutcome:
+           quiet: bool = False, progress_bar: bool | None = None,
+           overrides: Iterable[str] = ()) -> RunOutcome:
     """Continue a run from its newest valid checkpoint (to ``generations`` if given).
 
     A checkpoint is valid when it reads, its random states and programs load, and its
     programs re-score to the fitness it records (:mod:`gpvac.evolve._verify`); an invalid one
     is skipped with a warning for the next older. Only one process at a time works on a run
-    folder (:mod:`gpvac.evolve._lock`)."""
+    folder (:mod:`gpvac.evolve._lock`). ``overrides`` (``--set``) may change only keys that do
+    not decide results."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise CheckpointError(f"{run_dir}: no such run folder")
     with run_lock(run_dir):
-        ck, config, problem, evolver = _valid_checkpoint(run_dir, generations, workers)
-        note = [f"resume --generations {generations}"] if generations is not None else []
+        overrides = list(overrides)
+        ck, config, problem, evolver = _valid_checkpoint(run_dir, generations, workers, overrides)
+        note = [f"resume --set {' --set '.join(overrides)}"] if overrides else []
+        if generations is not None:
+            note.append(f"resume --generations {generations}")
         _record_run_files(run_dir, problem)
         if note:
             write_config(run_dir, config, "; ".join(note))
@@ -207,8 +231,10 @@ def resume(run_dir: str | Path, *, generations: int | None = None, workers: int 
         return _drive(evolver, config, problem, run_dir, quiet, progress_bar)
 
 
-def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | None):
+def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | None,
+                   overrides: list[str] = ()):
     config = _checkpoint_config(ck, run_dir)
+    config = _resume_overrides(config, overrides)
     if generations is not None:
         if generations < ck.state.generation:
             raise ConfigError(f"--generations {generations}: the run already reached generation "
@@ -228,7 +254,8 @@ def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | No
     return config, problem
 
 
-def _valid_checkpoint(run_dir: Path, generations: int | None, workers: int | None):
+def _valid_checkpoint(run_dir: Path, generations: int | None, workers: int | None,
+                      overrides: list[str] = ()):
     """(checkpoint, config, problem, evolver) of the newest checkpoint that proves valid."""
     paths = list_checkpoints(run_dir)
     if not paths:
@@ -244,7 +271,7 @@ def _valid_checkpoint(run_dir: Path, generations: int | None, workers: int | Non
             warnings.warn(f"skipping {err}", RuntimeWarning, stacklevel=3)
             problems.append(str(err))
             continue
-        config, problem = _resume_config(ck, run_dir, generations, workers)  # folder-wide: no fallback
+        config, problem = _resume_config(ck, run_dir, generations, workers, overrides)  # folder-wide: no fallback
         try:
             _verify.check_shape(ck, config)
             evolver = Evolver(config, ck.state)
@@ -292,7 +319,7 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
                 t0 = time.perf_counter()
                 programs = evolver.ask()
                 t1 = time.perf_counter()
-                pending = pool.submit(programs, evolver.eval_seed)
+                pending = pool.submit(programs, evolver.eval_seed, evolver.pending_world)
                 t2 = time.perf_counter()
                 if files_due:  # the previous generation's files, while the workers evaluate
                     write_files()
@@ -301,6 +328,8 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
                 fitness = pending.result()
                 t4 = time.perf_counter()
                 row = evolver.tell(fitness)
+                if row is None:  # staged: the grid is told, the robot stage comes next
+                    continue
                 files_due = True
                 t5 = time.perf_counter()
                 if not first:  # the first generation of a drive also starts the workers
