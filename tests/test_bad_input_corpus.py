@@ -271,6 +271,7 @@ def _cases(f):
           ("emulate-room-missing", ["emulate", "nowhere"]),
           ("emulate-room-fifo", ["emulate", f["fifo.txt"]]),
           ("emulate-trace-under-file", ["emulate", "living_room", "--trace", f"{A}/t.json"]),
+          ("emulate-trace-png-under-file", ["emulate", "living_room", "--trace-png", f"{A}/t.png"]),
           ("emulate-model", ["emulate", "living_room", "--model", "roomba"]),
           ("robot-info-port-missing", ["robot", "info", "--port", "/nonexistent/tty"]),
           ("robot-info-baud-0", ["robot", "info", "--port", "/dev/null", "--baud", "0"]),

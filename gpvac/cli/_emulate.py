@@ -12,7 +12,7 @@ from gpvac.cli import add_command
 EXAMPLES = """\
   gpvac emulate living_room                     TCP on 127.0.0.1:8101, like MobileSim
   gpvac emulate living_room --pty               a pseudo-terminal; prints its /dev/pts path
-  gpvac emulate empty_rectangle --tcp 8102 --model p3dx --speed 10 --trace run.json
+  gpvac emulate empty_rectangle --tcp 8102 --model p3dx --speed 10 --trace run.json --trace-png run.png
 
 then, in another terminal:
   gpvac robot info --port socket://127.0.0.1:8101
@@ -25,8 +25,8 @@ command. CLOSE ends a session; the emulator then waits for the next client. Over
 serves one client at a time: after CLOSE the next client takes over (even if the old socket
 stays open, as ARIA leaves it), a second client meanwhile is told the robot is busy, and a
 client with no handshake within 3 s is dropped. Ctrl-C stops it.
---trace FILE writes the true path, the odometry path and the coverage (FILE, and a PNG next
-to it) after each session and at the end. Not modelled: line latency, wheel slip beyond the
+--trace FILE writes the true path, the odometry path and the coverage as JSON, --trace-png FILE
+as a picture, after each session and at the end (nothing is written that was not named). Not modelled: line latency, wheel slip beyond the
 odometry noise, sonar cross-talk.
 """
 
@@ -51,7 +51,9 @@ def register(sub) -> None:
     p.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room's start pose number K")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="light-sensor range: standard 4 in, half light 12 in")
-    p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON) and a PNG")
+    p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON)")
+    p.add_argument("--trace-png", metavar="FILE", type=A.output_file,
+                   help="draw the true and odometry paths and the coverage to FILE (PNG)")
     p.add_argument("--verbose", "-v", action="store_true", help="log sessions and clients to stderr")
     p.set_defaults(func=_emulate)
 
@@ -66,7 +68,7 @@ def _emulate(args) -> int:
     room = load_room(args.room)
     room.start_pose(args.start)
     emu = VirtualPioneer(room, model=args.model, seed=args.seed, speed=args.speed, start=args.start,
-                         lighting=args.lighting, trace=args.trace)
+                         lighting=args.lighting, trace=args.trace, trace_png=args.trace_png)
     url = emu.open_pty() if args.pty else emu.open_tcp(args.tcp if args.tcp is not None else 8101)
     print(url, flush=True)
     print(f"gpvac emulate: {emu.model.description} in room {emu.room.name!r} at {emu.speed:g}x real time; "
@@ -82,6 +84,7 @@ def _emulate(args) -> int:
     finally:
         emu.shutdown()
         print(json.dumps(emu.summary()), file=sys.stderr, flush=True)
-        if args.trace:
-            print(f"gpvac emulate: trace written to {args.trace}", file=sys.stderr)
+        written = [str(p) for p in (args.trace, args.trace_png) if p]
+        if written:
+            print(f"gpvac emulate: trace written to {' and '.join(written)}", file=sys.stderr)
     return 0

@@ -17,8 +17,9 @@ and units), with the same codec the driver uses (robot side: :class:`ServerConne
   client that reconnects the moment it closed is served, not refused. A client that has not
   completed a handshake (OPEN) within ``handshake_timeout`` s of connecting or of its CLOSE
   is dropped.
-- ``trace``: the true path, the odometry path and the coverage are written (JSON and PNG) at
-  the end of every session and on shutdown.
+- ``trace`` / ``trace_png``: the true path, the odometry path and the coverage are written (as
+  JSON to ``trace``, as a picture to ``trace_png``; only what is named) at the end of every
+  session and on shutdown.
 
 Not modelled: serial latency and baud-rate timing, wheel slip beyond the world's odometry
 noise, sonar cross-talk and beam width, SETA/SETRA, the gripper, battery drain (see
@@ -83,6 +84,7 @@ class VirtualPioneer:
 
     def __init__(self, room, model: "str | RobotModel" = "pioneer1", seed: int = 0, speed: float = 1.0, *,
                  start: int = 0, lighting: str = "standard", trace: "str | Path | None" = None,
+                 trace_png: "str | Path | None" = None,
                  watchdog: float = 2.0, world=None, handshake_timeout: float = HANDSHAKE_TIMEOUT):
         from gpvac.sim.continuous import ContinuousWorld
         from gpvac.sim.rooms import load_room
@@ -97,6 +99,7 @@ class VirtualPioneer:
         _warm_up_world_kernels(self.room, self.model)
         self.firmware = VirtualFirmware(self.world, self.model, watchdog=watchdog)
         self.trace = Path(trace) if trace else None
+        self.trace_png = Path(trace_png) if trace_png else None
         self.handshake_timeout = float(handshake_timeout)
         self.lock = threading.RLock()  # held while the world changes; hold it to read a consistent world
         self.sessions = 0
@@ -163,12 +166,12 @@ class VirtualPioneer:
         self._new_conn()
 
     def _save_trace(self) -> None:
-        if self.trace is None:
+        if self.trace is None and self.trace_png is None:
             return
         try:
-            self.world.save_trace(self.trace, self.trace.with_suffix(".png"))
+            self.world.save_trace(self.trace, self.trace_png)
         except Exception as err:  # noqa: BLE001 - a trace must never stop the robot
-            log.warning("could not write the trace %s: %s", self.trace, err)
+            log.warning("could not write the trace %s: %s", self.trace or self.trace_png, err)
 
     # ------------------------------------------------------------------ the loop
     def _serve(self, readable_fd, read, write) -> str:

@@ -47,7 +47,8 @@ def stop(proc):
 @pytest.mark.parametrize("link", [["--pty"], ["--tcp", "0"]], ids=["pty", "tcp"])
 def test_emulate_then_robot_info(run_cli, room_file, tmp_path, link):
     trace = tmp_path / "trace.json"
-    proc, url = start_emulator(room_file, *link, "--speed", "20", "--trace", trace)
+    picture = tmp_path / "picture.png"
+    proc, url = start_emulator(room_file, *link, "--speed", "20", "--trace", trace, "--trace-png", picture)
     try:
         assert url.startswith("/dev/") if link == ["--pty"] else url.startswith("socket://127.0.0.1:")
         out = run_cli("robot", "info", "--port", url, "--json", timeout=30)
@@ -64,7 +65,8 @@ def test_emulate_then_robot_info(run_cli, room_file, tmp_path, link):
     summary = json.loads(err.strip().splitlines()[-2])
     assert summary["sessions"] == 2
     assert json.loads(trace.read_text())["room"] == "small"
-    assert trace.with_suffix(".png").exists()
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".json", ".png")) == ["picture.png", "trace.json"]
 
 
 def test_robot_info_on_a_missing_port_fails_clearly(run_cli):

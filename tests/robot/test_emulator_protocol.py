@@ -169,7 +169,8 @@ def test_garbage_from_a_client_is_dropped_and_the_handshake_still_works(tcp_emul
 
 def test_trace_is_written_at_the_end_of_a_session(tmp_path):
     trace = tmp_path / "run.json"
-    emu = VirtualPioneer(ROOM, seed=1, speed=20, trace=trace)
+    picture = tmp_path / "picture.png"
+    emu = VirtualPioneer(ROOM, seed=1, speed=20, trace=trace, trace_png=picture)
     url = emu.start_tcp(port=0)
     try:
         c = RawClient(url)
@@ -188,4 +189,5 @@ def test_trace_is_written_at_the_end_of_a_session(tmp_path):
 
     data = json.loads(trace.read_text())
     assert data["true_path"] and data["odom_path"] and data["coverage"] > 0
-    assert trace.with_suffix(".png").stat().st_size > 0
+    assert picture.stat().st_size > 0
+    assert not trace.with_suffix(".png").exists()  # nothing written that was not named
