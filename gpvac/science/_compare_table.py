@@ -55,7 +55,9 @@ def _grid(cmp) -> tuple[list[str], list[list[str]]]:
 def _p(o: dict) -> str:
     if o["vs_best_p"] is None:
         return "(best)" if o["strategy"] == o["vs_best"] else "-"
-    return f"{o['vs_best_diff']:+.1%}, p = {o['vs_best_p']:.3g} (n = {o['pairs']})"
+    p = o["vs_best_p"]
+    shown = "p < 0.0001" if p < 1e-4 else f"p = {p:.3g}"  # the p-value is kept to 4 decimals
+    return f"{o['vs_best_diff']:+.1%}, {shown} (n = {o['pairs']})"
 
 
 def _overall_lines(cmp) -> list[list[str]]:
