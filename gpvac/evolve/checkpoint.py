@@ -143,22 +143,32 @@ def read_checkpoint(path: Path) -> Checkpoint:
     return Checkpoint(path, state, config, pset, digest, str(data.get("gpvac_version", "")))
 
 
+def readable_checkpoints(run_dir: Path, problems: list[str]):
+    """The checkpoints of ``run_dir`` that read, newest first; a corrupt one is skipped with a
+    warning and its reason appended to ``problems``. A checkpoint of another format version
+    is refused at once, and a folder with no checkpoint at all is refused too."""
+    paths = list_checkpoints(run_dir)
+    if not paths:
+        raise CheckpointError(f"{run_dir}: no checkpoint-*.json here; is it a run folder "
+                              f"(checkpoints/<run name>)?")
+    for path in paths:
+        try:
+            ck = read_checkpoint(path)
+        except CheckpointError as err:
+            if "format version" in str(err):
+                raise
+            warnings.warn(f"skipping {err}", RuntimeWarning, stacklevel=3)
+            problems.append(str(err))
+            continue
+        yield ck
+
+
 def latest_checkpoint(run_dir: Path) -> Checkpoint:
     """The newest checkpoint that reads; corrupt ones are skipped with a warning."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise CheckpointError(f"{run_dir}: no such run folder")
-    paths = list_checkpoints(run_dir)
-    if not paths:
-        raise CheckpointError(f"{run_dir}: no checkpoint-*.json here; is it a run folder "
-                              f"(checkpoints/<run name>)?")
-    problems = []
-    for path in paths:
-        try:
-            return read_checkpoint(path)
-        except CheckpointError as err:
-            if "format version" in str(err):
-                raise
-            warnings.warn(f"skipping {err}", RuntimeWarning, stacklevel=2)
-            problems.append(str(err))
+    problems: list[str] = []
+    for ck in readable_checkpoints(run_dir, problems):
+        return ck
     raise CheckpointError(f"{run_dir}: no valid checkpoint: " + "; ".join(problems))

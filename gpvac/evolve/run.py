@@ -25,7 +25,7 @@ from gpvac.errors import CheckpointError, ConfigError, ProgramError
 from gpvac.evolve import _runfiles, _verify, report
 from gpvac.evolve._lock import run_lock
 from gpvac.evolve._progress import Progress
-from gpvac.evolve.checkpoint import list_checkpoints, read_checkpoint, save_checkpoint, write_atomic
+from gpvac.evolve.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
 from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
 from gpvac.evolve.evolver import Evolver
 from gpvac.evolve.parallel import EvaluationPool, start_workers, stop_workers
@@ -257,20 +257,9 @@ def _resume_config(ck, run_dir: Path, generations: int | None, workers: int | No
 def _valid_checkpoint(run_dir: Path, generations: int | None, workers: int | None,
                       overrides: list[str] = ()):
     """(checkpoint, config, problem, evolver) of the newest checkpoint that proves valid."""
-    paths = list_checkpoints(run_dir)
-    if not paths:
-        raise CheckpointError(f"{run_dir}: no checkpoint-*.json here; is it a run folder "
-                              f"(checkpoints/<run name>)?")
-    problems = []
-    for path in paths:
-        try:
-            ck = read_checkpoint(path)
-        except CheckpointError as err:
-            if "format version" in str(err):
-                raise
-            warnings.warn(f"skipping {err}", RuntimeWarning, stacklevel=3)
-            problems.append(str(err))
-            continue
+    problems: list[str] = []
+    for ck in readable_checkpoints(run_dir, problems):
+        path = ck.path
         config, problem = _resume_config(ck, run_dir, generations, workers, overrides)  # folder-wide: no fallback
         try:
             _verify.check_shape(ck, config)
