@@ -32,13 +32,10 @@ import math
 
 from gpvac.robot.models import RobotModel
 from gpvac.robot.p2os import SIP_MOVING, SIP_STOPPED, ClientCommand, Cmd, Sip, vel2_split
+from gpvac.sim.continuous import wrap_angle as _wrap
 from gpvac.sim.continuous.heading import SERVO_STEP, servo_speed
 
 MOVE_DONE = 0.001  # m: a MOVE this close to its distance, and at rest, is finished
-
-
-def _wrap(theta: float) -> float:
-    return math.atan2(math.sin(theta), math.cos(theta))
 
 
 class VirtualFirmware:

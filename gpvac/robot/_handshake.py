@@ -16,7 +16,7 @@ import select
 import time
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
-from gpvac.robot.p2os import NEED_DATA, ClientConnection, Cmd, Command, Sip, Sync2Reply
+from gpvac.robot.p2os import NEED_DATA, ClientConnection, Cmd, P2osCommand, Sip, Sync2Reply
 from gpvac.robot.p2os import _state as st
 
 #: What ``gpvac emulate`` sends a TCP client it refuses because another client holds the robot.
@@ -120,14 +120,14 @@ def sync(port, conn: ClientConnection, where: str, tries: int = 3, reply_timeout
                 raise RobotConnectionError(
                     f"{where}: the robot keeps sending SIPs after {MAX_STALE_CLOSES} CLOSE commands; "
                     f"power-cycle it or close the other program using it")
-            write_all(port, conn.send(Command(Cmd.SYNC2)))  # CLOSE the earlier session
+            write_all(port, conn.send(P2osCommand(Cmd.SYNC2)))  # CLOSE the earlier session
             drain(port, 2 * reply_timeout / 5 + 0.05)
             conn = make_conn() if make_conn else ClientConnection(conn.supported)
             continue
         step = _NEXT_STEP.get(conn.state)
         if step is None:
             raise RobotConnectionError(f"{where}: handshake stuck in state {conn.state}")
-        write_all(port, conn.send(Command(Cmd(step))))
+        write_all(port, conn.send(P2osCommand(Cmd(step))))
         deadline = time.monotonic() + reply_timeout
         while conn.state in _WAITING and time.monotonic() < deadline:
             data = watch.read(port)

@@ -1,4 +1,4 @@
-"""SIPs (raw robot units) -> RobotState (SI units, odometry unwrapped as ARIA does).
+"""SIPs (raw robot units) -> SipState (SI units, odometry unwrapped as ARIA does).
 
 Rules:
 - x and y come in 15 bits and wrap. Each new raw value is compared with the last one:
@@ -11,7 +11,6 @@ Rules:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +34,7 @@ def unwrap_delta(old: int, new: int) -> int:
 
 
 @dataclass(frozen=True)
-class RobotState:
+class SipState:
     """The robot as the latest SIP describes it, in SI units.
 
     Pose ``x, y`` (m, unwrapped odometry) and ``theta`` (rad in (-pi, pi]) are in the robot's
@@ -91,9 +90,9 @@ class StateTracker:
         self._sonar_time = np.full(n, -np.inf)
         self.count = 0
         self.unknown_sonar = 0  # readings for transducers the model does not have
-        self.state: RobotState | None = None
+        self.state: SipState | None = None
 
-    def update(self, sip: Sip, now: float) -> RobotState:
+    def update(self, sip: Sip, now: float) -> SipState:
         m = self.model
         if self._raw_xy is None:
             self._xy = [sip.xpos, sip.ypos]
@@ -116,7 +115,7 @@ class StateTracker:
         age = now - self._sonar_time
         age.setflags(write=False)
         motors_on = sip.motors_enabled_flag if m.has_motor_enable else sip.status != 0x31
-        self.state = RobotState(
+        self.state = SipState(
             x=m.position_m(self._xy[0]), y=m.position_m(self._xy[1]), theta=m.heading(sip.thpos),
             left_vel=left, right_vel=right, v=(left + right) / 2, w=(right - left) / m.wheel_base,
             battery=sip.battery / 10.0, stall_left=sip.stall_left, stall_right=sip.stall_right,
@@ -127,7 +126,3 @@ class StateTracker:
             heading_setpoint=m.heading(sip.control), time=now, sip_count=self.count, raw=sip,
         )
         return self.state
-
-
-def wrap_angle(theta: float) -> float:
-    return math.atan2(math.sin(theta), math.cos(theta))

@@ -4,7 +4,7 @@ Strategy: the codec (:mod:`gpvac.robot.p2os`) owns every byte; this module owns 
 the timing. ``Pioneer(url)`` opens the port with ``serial.serial_for_url`` (so ``/dev/ttyUSB0``,
 a pty path, ``socket://127.0.0.1:8101`` for MobileSim or ``gpvac emulate`` and ``loop://`` all
 work), syncs, sends OPEN (and ENABLE 1 / SONAR 1 where the firmware has them) and starts a
-reader thread. The reader keeps the latest :class:`RobotState`, sends PULSE when nothing was
+reader thread. The reader keeps the latest :class:`SipState`, sends PULSE when nothing was
 sent for 0.5 s (or for 5 SIP cycles of robot time, for an emulator running faster than real
 time), and declares the connection lost when no SIP came for ``lost_after`` seconds.
 
@@ -33,9 +33,10 @@ import weakref
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
 from gpvac.robot._handshake import read_some, sync, write_all
-from gpvac.robot._robot_state import RobotState, StateTracker, wrap_angle
+from gpvac.robot._robot_state import SipState, StateTracker
+from gpvac.sim.continuous import wrap_angle
 from gpvac.robot.models import RobotModel, get_model, model_for_subclass
-from gpvac.robot.p2os import ClientConnection, Cmd, Command, ConfigPacket, Corrupt, Sip
+from gpvac.robot.p2os import ClientConnection, Cmd, P2osCommand, ConfigPacket, Corrupt, Sip
 
 log = logging.getLogger("gpvac.robot")
 
@@ -116,13 +117,13 @@ class Pioneer:
                           f"driver uses model {self.model.name!r}: positions and speeds will be scaled "
                           f"wrongly; pass model={other.name!r}", stacklevel=3)
         m = self.model
-        first = [Command(Cmd.SYNC1)]  # OPEN
+        first = [P2osCommand(Cmd.SYNC1)]  # OPEN
         if enable_motors and m.has(Cmd.ENABLE):
-            first.append(Command(Cmd.ENABLE, 1))
+            first.append(P2osCommand(Cmd.ENABLE, 1))
         if m.has(Cmd.SONAR):
-            first.append(Command(Cmd.SONAR, 1 if sonar else 0))
+            first.append(P2osCommand(Cmd.SONAR, 1 if sonar else 0))
         if m.has(Cmd.CONFIG):
-            first.append(Command(Cmd.CONFIG, 1))
+            first.append(P2osCommand(Cmd.CONFIG, 1))
         self._last_sip = self._last_send = self._last_byte = time.monotonic()
         self._sips_since_send = 0
         self._send(*first)
@@ -170,7 +171,7 @@ class Pioneer:
                     return
                 if now - self._last_send >= PULSE_AFTER or self._sips_since_send >= PULSE_AFTER_SIPS:
                     try:
-                        self._send(Command(Cmd.SYNC0))  # PULSE
+                        self._send(P2osCommand(Cmd.SYNC0))  # PULSE
                         self.pulses += 1
                     except RobotConnectionError:
                         return
@@ -195,7 +196,7 @@ class Pioneer:
             self._cond.notify_all()
         self._stop_reader.set()
         try:
-            self._write(self._stop_commands() + [Command(Cmd.SYNC2)])
+            self._write(self._stop_commands() + [P2osCommand(Cmd.SYNC2)])
         except Exception:  # noqa: BLE001 - best effort on a broken line
             pass
         try:
@@ -217,7 +218,7 @@ class Pioneer:
             self._last_send = time.monotonic()
             self._sips_since_send = 0
 
-    def _send(self, *commands: Command) -> None:
+    def _send(self, *commands: P2osCommand) -> None:
         with self._lock:
             self._check()
             try:
@@ -228,9 +229,9 @@ class Pioneer:
                 self._fail(f"writing to {self.where} failed: {err}")
                 raise self._error from err
 
-    def _stop_commands(self) -> list[Command]:
-        cmds = [Command(Cmd.STOP)] if self.model.has(Cmd.STOP) else []
-        return cmds + [Command(Cmd.VEL, 0), Command(Cmd.RVEL, 0)]
+    def _stop_commands(self) -> list[P2osCommand]:
+        cmds = [P2osCommand(Cmd.STOP)] if self.model.has(Cmd.STOP) else []
+        return cmds + [P2osCommand(Cmd.VEL, 0), P2osCommand(Cmd.RVEL, 0)]
 
     @staticmethod
     def _finite(name: str, value: float) -> float:
@@ -251,26 +252,26 @@ class Pioneer:
 
     def set_velocity(self, v: float) -> None:
         """Translational velocity in m/s (+ forward), clipped to the model's limit."""
-        self._send(Command(Cmd.VEL, self._vel_mm(v)))
+        self._send(P2osCommand(Cmd.VEL, self._vel_mm(v)))
 
     def set_rot_velocity(self, w: float) -> None:
         """Rotational velocity in rad/s (+ = counter-clockwise), clipped; resolution 1 deg/s."""
-        self._send(Command(Cmd.RVEL, self._rvel_deg(w)))
+        self._send(P2osCommand(Cmd.RVEL, self._rvel_deg(w)))
 
     def drive(self, v: float, w: float) -> None:
         """Translational (m/s) and rotational (rad/s) velocity together (VEL then RVEL)."""
-        self._send(Command(Cmd.VEL, self._vel_mm(v)), Command(Cmd.RVEL, self._rvel_deg(w)))
+        self._send(P2osCommand(Cmd.VEL, self._vel_mm(v)), P2osCommand(Cmd.RVEL, self._rvel_deg(w)))
 
     def set_heading(self, theta: float) -> None:
         """Turn to the absolute odometry heading ``theta`` (rad, the frame of ``state.theta``)."""
         theta = self._finite("heading (rad)", theta)
-        self._send(Command(Cmd.HEAD, int(round(math.degrees(theta))) % 360))
+        self._send(P2osCommand(Cmd.HEAD, int(round(math.degrees(theta))) % 360))
 
     def turn_by(self, angle: float) -> None:
         """Turn by ``angle`` rad (+ = counter-clockwise), taken modulo a turn into (-pi, pi]."""
         angle = self._finite("turn angle (rad)", angle)
         deg = int(round(math.degrees(wrap_angle(angle))))
-        self._send(Command(Cmd.DHEAD, deg))
+        self._send(P2osCommand(Cmd.DHEAD, deg))
 
     def stop(self) -> None:
         """Stop translating and turning (STOP where the firmware has it, then VEL 0, RVEL 0)."""
@@ -278,14 +279,14 @@ class Pioneer:
 
     # ------------------------------------------------------------------ reading
     @property
-    def state(self) -> RobotState:
+    def state(self) -> SipState:
         """The latest state; raises RobotConnectionError once the connection is lost."""
         with self._lock:
             if self._error is not None:
                 raise self._error
             return self._tracker.state
 
-    def wait_sip(self, timeout: float = 1.0) -> RobotState:
+    def wait_sip(self, timeout: float = 1.0) -> SipState:
         """Block until a SIP newer than the current one arrives; return the state."""
         with self._cond:
             start = self._tracker.count
@@ -325,7 +326,7 @@ class Pioneer:
             try:
                 if self._conn.state == "OPEN":
                     self._write(self._stop_commands())
-                self._write([Command(Cmd.SYNC2)])  # CLOSE
+                self._write([P2osCommand(Cmd.SYNC2)])  # CLOSE
             except Exception as err:  # noqa: BLE001 - closing must always finish
                 log.warning("%s: could not send stop/CLOSE while closing: %s", self.where, err)
         try:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gpvac.errors import RobotConnectionError
+from gpvac.sim.continuous import LIGHT_RANGES, PIONEER1_BODY, wrap_angle
 
 CYCLE = 0.1
 SONAR_WINDOW = 3
@@ -43,7 +44,8 @@ class RobotState:
     8-bit light-sensor mask, ``stall`` the (left, right) wheel stall flags, ``radius`` the
     robot's radius (m), ``battery`` volts when known. ``light_range`` is the detection range
     (m, from the robot's edge) of a light module under the current lighting
-    (``gpvac.sim.continuous._body.LIGHT_RANGES``: 4 in standard, 12 in half).
+    (``gpvac.sim.continuous.LIGHT_RANGES``: 4 in standard, 12 in half); the defaults are the
+    Pioneer 1's (``PIONEER1_BODY``).
     """
 
     time: float
@@ -54,12 +56,12 @@ class RobotState:
     sonar_poses: tuple
     lights: int = 0
     stall: tuple[bool, bool] = (False, False)
-    radius: float = 0.22
-    sonar_max_range: float = 4.3
+    radius: float = PIONEER1_BODY.radius
+    sonar_max_range: float = PIONEER1_BODY.sonar_max_range
     battery: float | None = None
     sonar_recent: np.ndarray | None = None
     cycle: int = 0
-    light_range: float = 4 * 0.0254
+    light_range: float = LIGHT_RANGES["standard"]
 
 
 def _rigid(frm: tuple[float, float, float], to: tuple[float, float, float]):
@@ -70,7 +72,7 @@ def _rigid(frm: tuple[float, float, float], to: tuple[float, float, float]):
     def apply(x: float, y: float, th: float) -> tuple[float, float, float]:
         dx, dy = x - frm[0], y - frm[1]
         return (to[0] + c * dx - s * dy, to[1] + s * dx + c * dy,
-                math.atan2(math.sin(th + dth), math.cos(th + dth)))
+                wrap_angle(th + dth))
     return apply
 
 
@@ -155,7 +157,7 @@ class SimRobot(RobotInterface):
 
     def __init__(self, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
                  **world_kwargs):
-        from gpvac.sim.continuous import PIONEER1_BODY, ContinuousWorld
+        from gpvac.sim.continuous import ContinuousWorld
 
         super().__init__()
         self.room = room
@@ -203,8 +205,6 @@ class PioneerRobot(RobotInterface):
 
     def __init__(self, robot, *, model: str = "pioneer1", start_pose=None, sip_timeout: float = 1.0,
                  lighting: str = "standard", **driver_kwargs):
-        from gpvac.sim.continuous._body import LIGHT_RANGES
-
         super().__init__()
         if lighting not in LIGHT_RANGES:
             raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {lighting!r}")

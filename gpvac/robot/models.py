@@ -12,8 +12,9 @@ factors are the exact 2*pi/1024 and 2*pi/4096 the rounded file values stand for.
 sources, so estimated here: the P2/P3 wheel base (0.33 m), the accelerations (P2OS defaults
 0.3 m/s^2 and 100 deg/s^2, assumed for every model), the SYNC2 strings of a real PSOS robot
 ("Pioneer", "Pioneer", "psos1m" -- the ARIA subtype for PSOS Pioneer 1s), and the P3-DX
-speed limits (taken equal to the P2-DX ones). Pioneer 1's wheel base is 0.30 m, read as
-1 / DiffConvFactor, the same value the continuous world's ``PIONEER1_BODY`` uses.
+speed limits (taken equal to the P2-DX ones). The Pioneer 1's geometry, limits and sonar
+(radius, wheel base, speeds, accelerations, sonar poses and range) are defined once, in the
+continuous world's ``PIONEER1_BODY``, and taken from there.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from dataclasses import dataclass, field
 from difflib import get_close_matches
 
 from gpvac.robot.p2os import Cmd
+from gpvac.sim.continuous import PIONEER1_BODY, RobotBody, wrap_angle
 
 _BASE = frozenset({Cmd.SYNC0, Cmd.SYNC1, Cmd.SYNC2})
 #: PSOS (Pioneer 1): the commands P2-MAN Table 6 lists with a PSOS version.
@@ -95,10 +97,6 @@ class RobotModel:
     def has_motor_enable(self) -> bool:
         return self.has(Cmd.ENABLE)
 
-    @property
-    def has_sonar_switch(self) -> bool:
-        return self.has(Cmd.SONAR)
-
     # conversions raw <-> SI (metres, radians, m/s)
     def position_m(self, raw: int) -> float:
         return raw * self.dist_conv / 1000.0
@@ -119,8 +117,7 @@ class RobotModel:
         and MobileSim give it, or unsigned 0 .. angle_units - 1. Each reading is converted on
         its own (nothing is integrated), so crossing the wrap never shifts the heading.
         """
-        th = raw * self.angle_conv
-        return math.atan2(math.sin(th), math.cos(th))
+        return wrap_angle(raw * self.angle_conv)
 
     def heading_raw(self, rad: float) -> int:
         """Radians -> the raw heading the firmware reports: signed, in (-half, half] of a turn.
@@ -145,13 +142,18 @@ class RobotModel:
         s = subclass.strip().lower()
         return s == self.subclass or s in self.subclass_aliases
 
-    def body(self):
+    def body(self) -> RobotBody:
         """This model as a continuous-world ``RobotBody`` (same geometry, limits and sonar)."""
-        from gpvac.sim.continuous import RobotBody
-
         return RobotBody(radius=self.radius, wheel_base=self.wheel_base, max_speed=self.max_speed,
                          max_rot_speed=self.max_rot_speed, accel=self.accel, rot_accel=self.rot_accel,
                          sonar_poses=self.sonar_poses, sonar_max_range=self.sonar_max_range)
+
+
+def _geometry(body: RobotBody) -> dict:
+    """The RobotModel fields a continuous-world body defines."""
+    return dict(radius=body.radius, wheel_base=body.wheel_base, max_speed=body.max_speed,
+                max_rot_speed=body.max_rot_speed, accel=body.accel, rot_accel=body.rot_accel,
+                sonar_poses=body.sonar_poses, sonar_max_range=body.sonar_max_range)
 
 
 _P2_SONAR = _poses([(69, 136, 90), (114, 119, 50), (148, 78, 30), (166, 27, 10), (166, -27, -10),
@@ -164,11 +166,7 @@ PIONEER1 = RobotModel(
     sync_name="Pioneer", robot_class="Pioneer", subclass="psos1m",
     angle_conv=2 * math.pi / 1024, dist_conv=0.05066, vel_conv=2.5332, range_conv=0.1734,
     diff_conv=1 / 300, vel2_divisor=4,
-    radius=0.22, width=0.40, length=0.50, wheel_base=0.30,
-    max_speed=0.40, max_rot_speed=math.radians(100), accel=0.30, rot_accel=math.radians(100),
-    sonar_poses=_poses([(100, 100, 90), (120, 80, 30), (130, 40, 15), (130, 0, 0), (130, -40, -15),
-                        (120, -80, -30), (100, -100, -90)]),
-    sonar_max_range=4.335, commands=PSOS_COMMANDS, sonar_per_sip=4,
+    width=0.40, length=0.50, **_geometry(PIONEER1_BODY), commands=PSOS_COMMANDS, sonar_per_sip=4,
     subclass_aliases=("pion1m", "pion1x", "psos1x", "psos43m"),
 )
 

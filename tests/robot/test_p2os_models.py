@@ -50,10 +50,9 @@ def test_conversions_round_trip():
 def test_body_matches_the_continuous_world_pioneer1():
     from gpvac.sim.continuous import PIONEER1_BODY
 
-    body = get_model("pioneer1").body()
-    assert body.radius == PIONEER1_BODY.radius and body.wheel_base == PIONEER1_BODY.wheel_base
-    assert body.max_speed == PIONEER1_BODY.max_speed
-    assert np.allclose(body.sonar_poses, PIONEER1_BODY.sonar_poses)
+    # every field, so `gpvac simulate --model pioneer1` and SimRobot(room) simulate one robot
+    assert get_model("pioneer1").body() == PIONEER1_BODY
+    assert PIONEER1_BODY.sonar_max_range == pytest.approx(25000 * get_model("pioneer1").range_conv / 1000)
     assert len(get_model("p3dx").body().sonar_poses) == 16
 
 

@@ -4,7 +4,7 @@ import pytest
 
 from gpvac.errors import LocalProtocolError
 from gpvac.robot.p2os import (
-    CLIENT_TRANSITIONS, NEED_DATA, SERVER_TRANSITIONS, ClientCommand, ClientConnection, Cmd, Command,
+    CLIENT_TRANSITIONS, NEED_DATA, SERVER_TRANSITIONS, ClientCommand, ClientConnection, Cmd, P2osCommand,
     ServerConnection, SessionClosed, SessionOpened, Sip, Sync2Reply, SyncEcho, encode_sip, reachable,
     to_dot,
 )
@@ -33,20 +33,20 @@ def pump(client: ClientConnection, server: ServerConnection, data: bytes):
 def test_full_handshake_between_the_two_ends():
     client = ClientConnection()
     server = ServerConnection("Pioneer", "Pioneer", "psos1m")
-    _, got = pump(client, server, client.send(Command(Cmd.SYNC0)))
+    _, got = pump(client, server, client.send(P2osCommand(Cmd.SYNC0)))
     assert got == [SyncEcho(0)] and client.state == st.SYNCED0
-    _, got = pump(client, server, client.send(Command(Cmd.SYNC1)))
+    _, got = pump(client, server, client.send(P2osCommand(Cmd.SYNC1)))
     assert got == [SyncEcho(1)] and client.state == st.SYNCED1
-    _, got = pump(client, server, client.send(Command(Cmd.SYNC2)))
+    _, got = pump(client, server, client.send(P2osCommand(Cmd.SYNC2)))
     assert got == [Sync2Reply("Pioneer", "Pioneer", "psos1m")] and client.state == st.SYNCED
-    events, _ = pump(client, server, client.send(Command(Cmd.SYNC1)))  # OPEN
+    events, _ = pump(client, server, client.send(P2osCommand(Cmd.SYNC1)))  # OPEN
     assert client.state == st.OPEN and server.serving
     assert events == [ClientCommand(1, None, None), SessionOpened()]
     client.receive_data(server.send_sip(Sip(xpos=5)))
     assert list(client.events()) == [Sip(xpos=5)]
-    events, _ = pump(client, server, client.send(Command(Cmd.VEL, -100)))
+    events, _ = pump(client, server, client.send(P2osCommand(Cmd.VEL, -100)))
     assert events == [ClientCommand(Cmd.VEL, -100, 0x1B)]
-    events, _ = pump(client, server, client.send(Command(Cmd.SYNC2)))  # CLOSE
+    events, _ = pump(client, server, client.send(P2osCommand(Cmd.SYNC2)))  # CLOSE
     assert client.state == st.CLOSED and server.state == st.IDLE
     assert SessionClosed("CLOSE") in events
 
@@ -54,18 +54,18 @@ def test_full_handshake_between_the_two_ends():
 def test_motion_commands_are_illegal_before_open():
     client = ClientConnection()
     with pytest.raises(LocalProtocolError, match="cannot send VEL in connection state UNSYNCED"):
-        client.send(Command(Cmd.VEL, 100))
+        client.send(P2osCommand(Cmd.VEL, 100))
     assert client.state == st.UNSYNCED
 
 
 def test_sip_while_syncing_means_stale_session_then_close_restarts():
     client = ClientConnection()
-    client.send(Command(Cmd.SYNC0))
+    client.send(P2osCommand(Cmd.SYNC0))
     client.receive_data(encode_sip(Sip()))
     assert list(client.events()) == [Sip()] and client.state == st.STALE
     with pytest.raises(LocalProtocolError):
-        client.send(Command(Cmd.SYNC1))
-    client.send(Command(Cmd.SYNC2))  # CLOSE
+        client.send(P2osCommand(Cmd.SYNC1))
+    client.send(P2osCommand(Cmd.SYNC2))  # CLOSE
     assert client.state == st.UNSYNCED
 
 
@@ -73,10 +73,10 @@ def test_server_treats_sync0_as_pulse_while_serving():
     server = ServerConnection("Pioneer", "Pioneer", "p3dx")
     client = ClientConnection()
     for step in (0, 1, 2, 1):
-        pump(client, server, client.send(Command(Cmd(step))))
+        pump(client, server, client.send(P2osCommand(Cmd(step))))
     assert server.serving
     fresh = ClientConnection()
-    _, got = pump(fresh, server, fresh.send(Command(Cmd.SYNC0)))
+    _, got = pump(fresh, server, fresh.send(P2osCommand(Cmd.SYNC0)))
     assert got == [] and server.serving  # no echo: it was a PULSE to the serving robot
 
 
@@ -84,7 +84,7 @@ def test_server_disconnect_ends_session():
     server = ServerConnection("Pioneer", "Pioneer", "p3dx")
     client = ClientConnection()
     for step in (0, 1, 2, 1):
-        pump(client, server, client.send(Command(Cmd(step))))
+        pump(client, server, client.send(P2osCommand(Cmd(step))))
     server.disconnect()
     assert server.state == st.IDLE
     assert server.next_event() == SessionClosed("client disconnected")
@@ -94,6 +94,6 @@ def test_server_disconnect_ends_session():
 
 def test_timeout_while_waiting_goes_back_to_unsynced():
     client = ClientConnection()
-    client.send(Command(Cmd.SYNC0))
+    client.send(P2osCommand(Cmd.SYNC0))
     client.timeout()
     assert client.state == st.UNSYNCED

@@ -7,7 +7,7 @@ import pytest
 from gpvac.errors import LocalProtocolError
 from gpvac.robot.models import get_model
 from gpvac.robot.p2os import (
-    NEED_DATA, ClientConnection, Cmd, Command, ConfigPacket, Corrupt, Sip, Sync2Reply, SyncEcho, checksum,
+    NEED_DATA, ClientConnection, Cmd, P2osCommand, ConfigPacket, Corrupt, Sip, Sync2Reply, SyncEcho, checksum,
     decode_command, encode_command, encode_config, encode_sip, encode_sync2_reply, frame, parse_config,
     vel2_arg, vel2_split,
 )
@@ -15,30 +15,30 @@ from gpvac.robot.p2os import (
 H = bytes.fromhex
 
 COMMAND_VECTORS = [
-    (Command(Cmd.SYNC0), "FA FB 03 00 00 00"),
-    (Command(Cmd.SYNC1), "FA FB 03 01 00 01"),
-    (Command(Cmd.SYNC2), "FA FB 03 02 00 02"),
-    (Command(Cmd.ENABLE, 1), "FA FB 06 04 3B 01 00 05 3B"),
-    (Command(Cmd.ENABLE, 0), "FA FB 06 04 3B 00 00 04 3B"),
-    (Command(Cmd.SONAR, 0), "FA FB 06 1C 3B 00 00 1C 3B"),
-    (Command(Cmd.SONAR, 1), "FA FB 06 1C 3B 01 00 1D 3B"),
-    (Command(Cmd.SETO), "FA FB 03 07 00 07"),
-    (Command(Cmd.SETA, 1000), "FA FB 06 05 3B E8 03 ED 3E"),
-    (Command(Cmd.SETA, -1000), "FA FB 06 05 1B E8 03 ED 1E"),
-    (Command(Cmd.SETV, 400), "FA FB 06 06 3B 90 01 96 3C"),
-    (Command(Cmd.SETRV, 100), "FA FB 06 0A 3B 64 00 6E 3B"),
-    (Command(Cmd.VEL, 200), "FA FB 06 0B 3B C8 00 D3 3B"),
-    (Command(Cmd.VEL, -200), "FA FB 06 0B 1B C8 00 D3 1B"),
-    (Command(Cmd.RVEL, 30), "FA FB 06 15 3B 1E 00 33 3B"),
-    (Command(Cmd.RVEL, -30), "FA FB 06 15 1B 1E 00 33 1B"),
-    (Command(Cmd.HEAD, 90), "FA FB 06 0C 3B 5A 00 66 3B"),
-    (Command(Cmd.DHEAD, -45), "FA FB 06 0D 1B 2D 00 3A 1B"),
-    (Command(Cmd.MOVE, -500), "FA FB 06 08 1B F4 01 FC 1C"),
-    (Command(Cmd.BUMPSTALL, 3), "FA FB 06 2C 3B 03 00 2F 3B"),
-    (Command(Cmd.STOP), "FA FB 03 1D 00 1D"),
-    (Command(Cmd.E_STOP), "FA FB 03 37 00 37"),
-    (Command(Cmd.SAY, bytes([0x0A, 0x28])), "FA FB 07 0F 2B 02 0A 28 11 1D"),
-    (Command(Cmd.VEL2, vel2_arg(-10, 10)), "FA FB 06 20 1B F6 09 16 24"),
+    (P2osCommand(Cmd.SYNC0), "FA FB 03 00 00 00"),
+    (P2osCommand(Cmd.SYNC1), "FA FB 03 01 00 01"),
+    (P2osCommand(Cmd.SYNC2), "FA FB 03 02 00 02"),
+    (P2osCommand(Cmd.ENABLE, 1), "FA FB 06 04 3B 01 00 05 3B"),
+    (P2osCommand(Cmd.ENABLE, 0), "FA FB 06 04 3B 00 00 04 3B"),
+    (P2osCommand(Cmd.SONAR, 0), "FA FB 06 1C 3B 00 00 1C 3B"),
+    (P2osCommand(Cmd.SONAR, 1), "FA FB 06 1C 3B 01 00 1D 3B"),
+    (P2osCommand(Cmd.SETO), "FA FB 03 07 00 07"),
+    (P2osCommand(Cmd.SETA, 1000), "FA FB 06 05 3B E8 03 ED 3E"),
+    (P2osCommand(Cmd.SETA, -1000), "FA FB 06 05 1B E8 03 ED 1E"),
+    (P2osCommand(Cmd.SETV, 400), "FA FB 06 06 3B 90 01 96 3C"),
+    (P2osCommand(Cmd.SETRV, 100), "FA FB 06 0A 3B 64 00 6E 3B"),
+    (P2osCommand(Cmd.VEL, 200), "FA FB 06 0B 3B C8 00 D3 3B"),
+    (P2osCommand(Cmd.VEL, -200), "FA FB 06 0B 1B C8 00 D3 1B"),
+    (P2osCommand(Cmd.RVEL, 30), "FA FB 06 15 3B 1E 00 33 3B"),
+    (P2osCommand(Cmd.RVEL, -30), "FA FB 06 15 1B 1E 00 33 1B"),
+    (P2osCommand(Cmd.HEAD, 90), "FA FB 06 0C 3B 5A 00 66 3B"),
+    (P2osCommand(Cmd.DHEAD, -45), "FA FB 06 0D 1B 2D 00 3A 1B"),
+    (P2osCommand(Cmd.MOVE, -500), "FA FB 06 08 1B F4 01 FC 1C"),
+    (P2osCommand(Cmd.BUMPSTALL, 3), "FA FB 06 2C 3B 03 00 2F 3B"),
+    (P2osCommand(Cmd.STOP), "FA FB 03 1D 00 1D"),
+    (P2osCommand(Cmd.E_STOP), "FA FB 03 37 00 37"),
+    (P2osCommand(Cmd.SAY, bytes([0x0A, 0x28])), "FA FB 07 0F 2B 02 0A 28 11 1D"),
+    (P2osCommand(Cmd.VEL2, vel2_arg(-10, 10)), "FA FB 06 20 1B F6 09 16 24"),
 ]
 
 SIP_A = H("FA FB 21 33 E8 03 F0 7F 00 04 C8 00 38 FF 7D 01 01 00 04 1F 00 00 02 00 F4 01 03 C4 09 00 05 80 FF 5A 22 3A")
@@ -166,14 +166,14 @@ def test_config_packet_round_trip_and_partial():
 
 
 @pytest.mark.parametrize("command,why", [
-    (Command(Cmd.ENABLE, 2), "out of range"),
-    (Command(Cmd.VEL, 40000), "out of range"),
-    (Command(Cmd.VEL, -32768), "out of range"),
-    (Command(Cmd.VEL), "needs"),
-    (Command(Cmd.STOP, 1), "takes no argument"),
-    (Command(Cmd.VEL, 1.5), "integer"),
-    (Command(Cmd.SAY, bytes(41)), "at most 40"),
-    (Command(99, 1), "unknown command"),
+    (P2osCommand(Cmd.ENABLE, 2), "out of range"),
+    (P2osCommand(Cmd.VEL, 40000), "out of range"),
+    (P2osCommand(Cmd.VEL, -32768), "out of range"),
+    (P2osCommand(Cmd.VEL), "needs"),
+    (P2osCommand(Cmd.STOP, 1), "takes no argument"),
+    (P2osCommand(Cmd.VEL, 1.5), "integer"),
+    (P2osCommand(Cmd.SAY, bytes(41)), "at most 40"),
+    (P2osCommand(99, 1), "unknown command"),
 ])
 def test_encoder_refuses_illegal_commands(command, why):
     with pytest.raises(LocalProtocolError, match=why):
@@ -193,7 +193,7 @@ def test_vel2_refuses_out_of_byte_range():
 
 def test_encoder_refuses_command_the_firmware_lacks():
     p1 = get_model("pioneer1")
-    for cmd in (Command(Cmd.ENABLE, 1), Command(Cmd.STOP), Command(Cmd.SONAR, 1), Command(Cmd.E_STOP)):
+    for cmd in (P2osCommand(Cmd.ENABLE, 1), P2osCommand(Cmd.STOP), P2osCommand(Cmd.SONAR, 1), P2osCommand(Cmd.E_STOP)):
         with pytest.raises(LocalProtocolError, match="not supported"):
             encode_command(cmd, p1.commands)
-    assert encode_command(Command(Cmd.VEL, 0), p1.commands) == H("FA FB 06 0B 3B 00 00 0B 3B")
+    assert encode_command(P2osCommand(Cmd.VEL, 0), p1.commands) == H("FA FB 06 0B 3B 00 00 0B 3B")

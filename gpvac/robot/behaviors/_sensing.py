@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from gpvac.sim.continuous import wrap_angle
+
 LIGHTS_FRONT = 0b00000011
 LIGHTS_RIGHT = 0b00001100
 LIGHTS_BACK = 0b00110000
@@ -27,8 +29,8 @@ ECHO_FRACTION = 0.98
 
 
 def wrap(angle: float) -> float:
-    """An angle in (-pi, pi]."""
-    a = math.atan2(math.sin(angle), math.cos(angle))
+    """An angle in (-pi, pi] (``wrap_angle``, with -pi and its neighbours taken as pi)."""
+    a = wrap_angle(angle)
     return math.pi if a <= -math.pi + 1e-12 else a
 
 

@@ -3,7 +3,7 @@
 Nothing here does I/O or imports pyserial. Client side (the driver)::
 
     conn = ClientConnection(supported=model.commands)
-    port.write(conn.send(Command(Cmd.SYNC0)))
+    port.write(conn.send(P2osCommand(Cmd.SYNC0)))
     conn.receive_data(port.read(64))
     while (event := conn.next_event()) is not NEED_DATA:
         ...   # SyncEcho, Sync2Reply, Sip, ConfigPacket, OtherPacket, Corrupt
@@ -13,7 +13,7 @@ sync steps by itself and encodes SIPs.
 """
 
 from gpvac.robot.p2os._commands import (
-    ARG_INT, ARG_NINT, ARG_STR, CLOSE, OPEN, PULSE, SPECS, ClientCommand, Cmd, Command, CommandSpec,
+    ARG_INT, ARG_NINT, ARG_STR, CLOSE, OPEN, PULSE, SPECS, ClientCommand, Cmd, P2osCommand, CommandSpec,
     command_name, decode_command, encode_command, vel2_arg, vel2_split,
 )
 from gpvac.robot.p2os._connection import (
@@ -31,7 +31,7 @@ from gpvac.robot.p2os._state import CLIENT_TRANSITIONS, SERVER_TRANSITIONS, reac
 
 __all__ = [
     "ARG_INT", "ARG_NINT", "ARG_STR", "BadFrame", "CLIENT_TRANSITIONS", "CLOSE", "CONFIG_LAYOUT",
-    "CONFIG_TYPE", "ClientCommand", "ClientConnection", "Cmd", "Command", "CommandSpec", "ConfigPacket",
+    "CONFIG_TYPE", "ClientCommand", "ClientConnection", "Cmd", "P2osCommand", "CommandSpec", "ConfigPacket",
     "Corrupt", "Frame", "FrameDecoder", "HEADER", "MAX_RECEIVE_COUNT", "MAX_SEND_COUNT", "NEED_DATA",
     "OPEN", "OtherPacket", "PULSE", "SERVER_TRANSITIONS", "SIP_MOVING", "SIP_STOPPED", "SPECS",
     "ServerConnection", "SessionClosed", "SessionOpened", "Sip", "Sync2Reply", "SyncEcho", "checksum",

@@ -107,7 +107,7 @@ SPECS: dict[int, CommandSpec] = {
 
 
 @dataclass(frozen=True)
-class Command:
+class P2osCommand:
     """One client command: its number and argument (``None``, an ``int`` or ``bytes``)."""
 
     code: int
@@ -145,7 +145,7 @@ def vel2_split(arg: int) -> tuple[int, int]:
     return (left - 256 if left > 127 else left), (right - 256 if right > 127 else right)
 
 
-def encode_command(command: Command, supported: frozenset[int] | None = None) -> bytes:
+def encode_command(command: P2osCommand, supported: frozenset[int] | None = None) -> bytes:
     """The wire bytes of ``command``; refuses anything the robot would reject or misread.
 
     ``supported``: the command numbers the robot's firmware has (see ``RobotModel``); a

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from gpvac.errors import LocalProtocolError
 from gpvac.robot.p2os import _state as st
-from gpvac.robot.p2os._commands import ClientCommand, Command, decode_command, encode_command
+from gpvac.robot.p2os._commands import ClientCommand, P2osCommand, decode_command, encode_command
 from gpvac.robot.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, FrameDecoder
 from gpvac.robot.p2os._packets import (
     Corrupt, Sip, Sync2Reply, SyncEcho, encode_config, encode_sip, encode_sync2_reply, encode_sync_echo,
@@ -111,13 +111,13 @@ class ClientConnection:
         if code not in _SEND_KEYS and "send *" in table:
             return table["send *"]
         keys = _SEND_KEYS.get(code)
-        what = " / ".join(k.split()[1] for k in keys) if keys else Command(code).name
+        what = " / ".join(k.split()[1] for k in keys) if keys else P2osCommand(code).name
         raise LocalProtocolError(
             f"cannot send {what} in connection state {self.state}: legal here are "
             f"{', '.join(k for k in table if k.startswith('send')) or 'no sends'}"
             + ("; finish the handshake (SYNC0, SYNC1, SYNC2, OPEN) first" if self.state != st.OPEN else ""))
 
-    def send(self, command: Command) -> bytes:
+    def send(self, command: P2osCommand) -> bytes:
         """The wire bytes of ``command``; the state advances only if encoding succeeds."""
         nxt = self._transition(int(command.code))
         supported = self.supported if int(command.code) not in _SEND_KEYS else None

@@ -5,7 +5,11 @@ Robot frame: x forward, y left, theta counter-clockwise from forward, metres and
 Sources (see ``shared/reference/pioneer-p2os.md`` section 5 and 6, and the seed paper):
 
 - Pioneer 1 (ARIA ``pion1m.p``): RobotRadius 220 mm, MaxVelocity 400 mm/s, MaxRVelocity
-  100 deg/s, 7 sonars (5-sonar front fan plus one on each side), SonarMaxRange 4335 mm.
+  100 deg/s, 7 sonars (5-sonar front fan plus one on each side), SonarMaxRange 4335 mm
+  (= 25000 raw units x 0.1734 mm, the Pioneer 1 range factor; reference section 6).
+
+:data:`PIONEER1_BODY` is the one definition of the Pioneer 1's geometry and limits:
+``gpvac.robot.models.PIONEER1`` takes its numbers from it.
 - Wheel base 0.30 m: my reading of the Pioneer 1 DiffConvFactor 0.00333 rad/mm as
   1 / wheel base; not confirmed by a manual.
 - Accelerations 0.3 m/s^2 and 100 deg/s^2: the P2OS defaults, assumed for PSOS too.
@@ -43,6 +47,11 @@ def light_poses_for(radius: float, offset: float = LIGHT_SIDE_OFFSET) -> tuple[t
     )
 
 
+def wrap_angle(theta: float) -> float:
+    """An angle in [-pi, pi] (``atan2(sin, cos)``; the one copy gpvac's Python code uses)."""
+    return math.atan2(math.sin(theta), math.cos(theta))
+
+
 def _mm_deg(x_mm: float, y_mm: float, deg: float) -> tuple[float, float, float]:
     return (x_mm / 1000.0, y_mm / 1000.0, math.radians(deg))
 
@@ -63,7 +72,7 @@ class RobotBody:
     accel: float
     rot_accel: float
     sonar_poses: tuple[tuple[float, float, float], ...]
-    sonar_max_range: float = 4.3
+    sonar_max_range: float
     sonar_min_reliable: float = 0.30
     light_poses: tuple[tuple[float, float, float], ...] = ()
 
@@ -88,10 +97,6 @@ class RobotBody:
         object.__setattr__(self, "sonar_poses", sonar)
         object.__setattr__(self, "light_poses", lights)
 
-    @property
-    def diameter(self) -> float:
-        return 2 * self.radius
-
 
 #: The seed paper's robot: a Pioneer 1 with its 7 sonars (ARIA pion1m.p SonarUnit lines).
 PIONEER1_BODY = RobotBody(
@@ -110,7 +115,7 @@ PIONEER1_BODY = RobotBody(
         _mm_deg(120, -80, -30),
         _mm_deg(100, -100, -90),
     ),
-    sonar_max_range=4.3,
+    sonar_max_range=4.335,
     sonar_min_reliable=0.30,
     light_poses=light_poses_for(0.22),
 )

@@ -43,7 +43,7 @@ import math
 import numpy as np
 
 from gpvac.sim.continuous import _kernels as K
-from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody
+from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody, wrap_angle
 from gpvac.sim.continuous._raster import HEADING_THETA, FloorMap, cell_centre
 from gpvac.sim.room import Room
 
@@ -59,11 +59,6 @@ def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
     out = np.repeat(poses, rays, axis=0)
     out[:, 2] += np.tile(spread, len(poses))
     return out
-
-
-def wrap_angle(theta: float) -> float:
-    """An angle in (-pi, pi]."""
-    return math.atan2(math.sin(theta), math.cos(theta))
 
 
 class ContinuousWorld:
