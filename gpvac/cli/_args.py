@@ -149,3 +149,36 @@ def output_dir(text: str) -> str:
     if blocker is not None:
         raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
     return text
+
+
+# -- the options several commands share: one definition each (type, metavar, default) --
+
+def add_room(p, help: str, default: str | None = "empty_rectangle") -> None:
+    """``--room ROOM``: a built-in room name, a room file or a room spec."""
+    shown = f" (default: {default})" if default is not None else ""
+    p.add_argument("--room", default=default, metavar="ROOM", help=help + shown)
+
+
+def add_start(p, help: str = "start pose number in the room", default: int | None = 0) -> None:
+    """``--start K``: a start-pose number (checked against the room when it is loaded)."""
+    shown = f" (default: {default})" if default is not None else ""
+    p.add_argument("--start", type=start(), default=default, metavar="K", help=help + shown)
+
+
+def add_seed(p, help: str, default: int | None = 0) -> None:
+    """``--seed S``: a seed from 0 to SEED_MAX."""
+    shown = f" (default: {default})" if default is not None else ""
+    p.add_argument("--seed", type=seed(), default=default, metavar="S", help=help + shown)
+
+
+def add_json(p, help: str = "print one JSON object instead of text") -> None:
+    """``--json``: machine-readable output on stdout."""
+    p.add_argument("--json", action="store_true", help=help)
+
+
+def add_model(p, help: str = "robot model") -> None:
+    """``--model M``: a robot model by its command-line name (gpvac.robot.pioneer.models)."""
+    from gpvac.robot.models import DEFAULT_MODEL, MODELS
+
+    p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
+                   help=f"{help} (default: {DEFAULT_MODEL})")

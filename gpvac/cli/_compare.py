@@ -7,6 +7,7 @@ from pathlib import Path
 
 from gpvac.cli import _args as A
 from gpvac.cli import add_command
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 COMPARE_EXAMPLES = """\
   gpvac compare experiments/compare.toml                  the mission's comparison (a config)
@@ -74,17 +75,17 @@ def register(sub) -> None:
     p.add_argument("--minutes", type=float, metavar="N", help="simulated minutes per run (default 20)")
     p.add_argument("--seeds", type=int, metavar="S", help="seeds per strategy and room (default 3)")
     p.add_argument("--first-seed", type=int, metavar="S0", help="first seed (default 0)")
-    p.add_argument("--start", type=int, metavar="K", help="start pose in every room (default 0)")
+    A.add_start(p, "start pose in every room (default: 0)", default=None)
     p.add_argument("--starts", type=int, metavar="N",
                    help="start poses per room, a dimension like seeds: start .. start+N-1 (default 1)")
     p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
     p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
     p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
-    p.add_argument("--budget", type=float, metavar="F", help="--grid: action budget x reachable cells (2.5)")
+    p.add_argument("--budget", type=float, metavar="F", help=f"--grid: action budget x reachable cells ({DEFAULT_BUDGET_FACTOR:g})")
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
     p.add_argument("--markdown", metavar="FILE", type=A.output_file, help="write the table as Markdown")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    A.add_json(p, "print one JSON object instead of the table")
     p.add_argument("--png", metavar="FILE",
                    help="draw coverage against time (mean and band over seeds x starts, a panel per room and "
                         "an overall one); an existing FILE is replaced only if gpvac drew it")
@@ -113,7 +114,7 @@ def register(sub) -> None:
                    help="seed of the resampling (default 0): same runs and seed, same interval")
     e.add_argument("--against", nargs="+", metavar="RUN_DIR",
                    help="finished runs of a second configuration: also print E / E_against with its interval")
-    e.add_argument("--json", action="store_true", help="print one JSON object")
+    A.add_json(e, "print one JSON object")
     e.set_defaults(func=_effort)
 
 

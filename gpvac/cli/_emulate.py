@@ -32,8 +32,6 @@ odometry noise, sonar cross-talk.
 
 
 def register(sub) -> None:
-    from gpvac.robot.models import DEFAULT_MODEL, MODELS
-
     p = add_command(sub, "emulate", help="serve a virtual Pioneer (pty or TCP) from the continuous world",
                     description="Run a virtual Pioneer in ROOM that speaks the robot's serial protocol "
                                 "on a pseudo-terminal or a TCP port on 127.0.0.1.",
@@ -43,12 +41,11 @@ def register(sub) -> None:
     link.add_argument("--pty", action="store_true", help="serve on a new pseudo-terminal")
     link.add_argument("--tcp", type=A.tcp_port(), nargs="?", const=8101, default=None, metavar="PORT",
                       help="serve on 127.0.0.1:PORT (default; PORT 8101 if omitted)")
-    p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
-                   help=f"robot model (default {DEFAULT_MODEL}, the paper's Pioneer 1)")
+    A.add_model(p, "robot model (pioneer1 is the paper's Pioneer 1)")
     p.add_argument("--speed", type=A.number(0, 1000, lo_open=True, what="a factor of real time"), default=1.0, metavar="X",
                    help="simulated time runs X times faster than real time (default 1)")
-    p.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="world seed: odometry and sonar noise")
-    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room's start pose number K")
+    A.add_seed(p, "world seed: odometry and sonar noise")
+    A.add_start(p, "the room's start pose number K")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="light-sensor range: standard 4 in, half light 12 in")
     p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON)")

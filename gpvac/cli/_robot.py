@@ -26,12 +26,9 @@ keys: w / up faster, s / down slower (backwards), a / left and d / right turn,
 
 
 def _common(p) -> None:
-    from gpvac.robot.models import DEFAULT_MODEL, MODELS
-
     p.add_argument("--port", required=True, metavar="URL",
                    help="serial device or pyserial URL: /dev/ttyUSB0, /dev/pts/N, socket://HOST:PORT")
-    p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
-                   help=f"robot model (default {DEFAULT_MODEL})")
+    A.add_model(p)
     p.add_argument("--baud", type=A.integer(50, 4_000_000, "a baud rate"), default=9600, help="baud rate (default 9600)")
 
 
@@ -47,7 +44,7 @@ def register(sub) -> None:
                                  "sonar ranges and digital inputs, then close cleanly.",
                      examples=INFO_EXAMPLES)
     _common(ip)
-    ip.add_argument("--json", action="store_true", help="print one JSON object")
+    A.add_json(ip)
     ip.set_defaults(func=_info)
 
     dp = add_command(robot_sub, "drive", help="drive the robot with the keyboard",

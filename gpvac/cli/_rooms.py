@@ -55,7 +55,7 @@ def register(sub) -> None:
                      description="List the built-in rooms (experiments/rooms/*.txt): name, floor "
                                  "size in metres, reachable cells, start poses, description.",
                      examples=LIST_EXAMPLES)
-    lp.add_argument("--json", action="store_true", help="print a JSON list for scripts")
+    A.add_json(lp, "print a JSON list for scripts")
     lp.set_defaults(func=_list)
 
     sp = add_command(rooms_sub, "show", help="draw a room (ASCII, or PNG with --png)",
@@ -66,12 +66,11 @@ def register(sub) -> None:
     sp.add_argument("room", metavar="ROOM", help="built-in name, file path or room spec (see below)")
     sp.add_argument("--png", metavar="FILE", type=A.output_file, help="also write a PNG picture to FILE")
     sp.add_argument("--scale", type=A.integer(2, 64, "pixels per cell"), default=12, metavar="PX", help="PNG pixels per cell (default: 12)")
-    sp.add_argument("--start", type=A.start(), default=0, metavar="K",
-                    help="start pose whose reachable floor is shown (default: 0)")
+    A.add_start(sp, "start pose whose reachable floor is shown")
     sp.add_argument("--resolution", type=A.resolution, metavar="M",
                     help="metres per pixel of a bare PNG/PGM (default: 0.05)")
     sp.add_argument("--no-picture", action="store_true", help="print only the numbers")
-    sp.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    A.add_json(sp)
     sp.set_defaults(func=_show)
 
 

@@ -7,8 +7,9 @@ from pathlib import Path
 
 from gpvac.cli import _args as A
 from gpvac.cli import add_command
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
-EXAMPLES = """\
+EXAMPLES = f"""\
   gpvac run experiments/programs/north_south.txt --room empty_rectangle
   gpvac run experiments/programs/north_south.txt --room living_room --png ns.png
   gpvac run checkpoints/quickstart/best.json --room bedroom --start 1 --json
@@ -17,7 +18,7 @@ EXAMPLES = """\
 PROGRAM_FILE holds program text such as
   if_obstacle_ahead(turn_right, forward)
 optionally after a '; primitive-set: vacuum-1' header line, or is a best.json written by
-`gpvac evolve`. The action budget is F x the reachable floor cells (default 2.5).
+`gpvac evolve`. The action budget is F x the reachable floor cells (default {DEFAULT_BUDGET_FACTOR:g}).
 """
 
 
@@ -26,17 +27,17 @@ def register(sub) -> None:
                     description="Run one vacuum program on one room and report what it vacuumed.",
                     examples=EXAMPLES)
     p.add_argument("program", metavar="PROGRAM_FILE", help="program text file or best.json")
-    p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
+    A.add_room(p, "built-in room name or room file")
     p.add_argument("--resolution", type=A.resolution, metavar="M",
                    help="metres per pixel of a bare PNG/PGM room image (default: 0.05)")
-    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="start pose index in the room (default: 0)")
-    p.add_argument("--budget", type=A.number(0, 1000, lo_open=True, what="a multiple of the reachable cells"), default=2.5, metavar="F",
+    A.add_start(p)
+    p.add_argument("--budget", type=A.number(0, 1000, lo_open=True, what="a multiple of the reachable cells"), default=DEFAULT_BUDGET_FACTOR, metavar="F",
                    help="action budget as a multiple of the reachable floor cells (default: %(default)s)")
     p.add_argument("--noise", type=A.number(0, 1, what="a probability"), default=0.0, metavar="P",
                    help="probability that a sensor reading is wrong (default: 0)")
-    p.add_argument("--seed", type=A.seed(), default=0, help="seed of the sensor noise (default: 0)")
+    A.add_seed(p, "seed of the sensor noise")
     p.add_argument("--png", metavar="FILE", type=A.output_file, help="also draw floor, obstacles, vacuumed cells and the path")
-    p.add_argument("--json", action="store_true", help="print one JSON object for scripts instead of text")
+    A.add_json(p)
     p.set_defaults(func=_run)
 
 

@@ -45,18 +45,16 @@ is mapped onto that pose.
 
 
 def register(sub) -> None:
-    from gpvac.robot.models import DEFAULT_MODEL, MODELS
-
     p = add_command(sub, "simulate", help="run a strategy or program on the simulated robot",
                     description="Run a vacuuming strategy or an evolved program on SimRobot (the "
                                 "continuous world) and print coverage over time.",
                     examples=SIM_EXAMPLES)
     p.add_argument("what", metavar="WHAT", help=WHAT_HELP)
-    p.add_argument("--room", default="empty_rectangle", help="built-in room name or room file (default: %(default)s)")
-    p.add_argument("--start", type=A.start(), default=0, metavar="K", help="start pose number in the room (default 0)")
+    A.add_room(p, "built-in room name or room file")
+    A.add_start(p)
     p.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="simulated minutes (default 20)")
-    p.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the world and the strategy (default 0)")
-    p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
+    A.add_seed(p, "seed of the world and the strategy")
+    A.add_model(p)
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
     p.add_argument("--png", metavar="FILE", type=A.output_file,
@@ -64,7 +62,7 @@ def register(sub) -> None:
                         "estimate (orange)")
     p.add_argument("--trace", metavar="FILE", type=A.output_file,
                    help="write the true and odometry paths, the corrected estimate and the coverage curve to FILE (JSON)")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    A.add_json(p)
     p.set_defaults(func=_simulate)
 
     d = add_command(sub, "deploy", help="run a strategy or program on a robot (real, MobileSim, gpvac emulate)",
@@ -74,12 +72,12 @@ def register(sub) -> None:
     d.add_argument("what", metavar="WHAT", help=WHAT_HELP)
     d.add_argument("--port", required=True, metavar="URL",
                    help="serial device or pyserial URL: /dev/ttyUSB0, /dev/pts/N, socket://127.0.0.1:8101")
-    d.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS), help="robot model (default %(default)s)")
-    d.add_argument("--room", help="the room (built-in name or file): needed by concentric-squares; "
-                                  "enables map-based pose correction and the coverage estimate")
-    d.add_argument("--start", type=A.start(), default=0, metavar="K", help="the room start pose the robot stands at")
+    A.add_model(d)
+    A.add_room(d, "the room (built-in name or file): needed by concentric-squares; enables map-based "
+                  "pose correction and the coverage estimate", default=None)
+    A.add_start(d, "the room start pose the robot stands at")
     d.add_argument("--minutes", type=A.number(0, 100_000, lo_open=True, what="minutes"), default=20.0, metavar="N", help="robot minutes to run (default 20)")
-    d.add_argument("--seed", type=A.seed(), default=0, metavar="S", help="seed of the strategy's random choices")
+    A.add_seed(d, "seed of the strategy's random choices")
     d.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="the room's lighting, which sets the light sensors' range (default standard)")
     d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")

@@ -6,15 +6,10 @@ Each field's metadata holds its documentation and its allowed range or choices; 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-
-def key(default, doc: str, *, low=None, high=None, high_open: bool = False, choices=None,
-        items=None, optional: bool = False):
-    """A config key: default, doc, and what values are allowed."""
-    return field(default=default, metadata={
-        "doc": doc, "low": low, "high": high, "high_open": high_open, "choices": choices,
-        "items": items, "optional": optional})
+from gpvac.configfile import key
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 
 MUTATIONS = ("uniform", "node_replacement", "shrink", "insert", "ephemeral")
@@ -89,7 +84,7 @@ class FitnessSection:
     function: str = key("auto", "vacuum: coverage or auc; lawnmower: mowed. auto picks the first.",
                         choices=("auto", "coverage", "auc", "mowed"))
     bump_penalty: float = key(0.0, "A bump costs this many cells' worth of coverage.", low=0.0)
-    budget_factor: float = key(2.5, "Action budget per case = budget_factor x reachable cells.",
+    budget_factor: float = key(DEFAULT_BUDGET_FACTOR, "Action budget per case = budget_factor x reachable cells.",
                                low=0.01, high=1000.0)
     sensor_noise: float = key(0.0, "Probability that a sensor reading is flipped.", low=0.0, high=0.5,
                               high_open=True)

@@ -1,7 +1,8 @@
 """Run configs: ``experiments/*.toml`` -> a frozen, fully checked :class:`EvolveConfig`.
 
 Rules:
-- Every section and key is declared once, in ``_schema.py``. An unknown section or key, a
+- Every section and key is declared once, in ``_schema.py``; the checking machinery is
+  :mod:`gpvac.configfile` (shared with ``gpvac.science``). An unknown section or key, a
   value of the wrong type or out of range is a :class:`ConfigError` naming the file (or the
   ``--set`` override), the section, the key, the value, and the nearest valid key.
 - ``--set section.key=value`` overrides any key; the value is read as TOML (``3``, ``0.5``,
@@ -13,16 +14,12 @@ Rules:
 from __future__ import annotations
 
 import dataclasses
-import json
-import math
-import tomllib
 import typing
 from dataclasses import dataclass
-from difflib import get_close_matches
 from pathlib import Path
 from typing import Any, Iterable
 
-from gpvac.tomlfile import read_toml
+from gpvac.configfile import check_value, fields_of, nearest, read_toml, resolve_room, toml_value
 from gpvac.errors import ConfigError, ProgramError
 from gpvac.evolve import _schema as S
 from gpvac.evolve._adf_config import branches_to_dict, parse_branches
@@ -100,93 +97,12 @@ class EvolveConfig:
             if values and all(isinstance(v, dict) for v in values.values()):  # [branches.NAME] tables
                 for j, (sub, table) in enumerate(values.items()):
                     lines += ([""] if j else []) + [f"[{section}.{sub}]"]
-                    lines += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+                    lines += [f"{k} = {toml_value(v)}" for k, v in table.items()]
                 continue
             lines.append(f"[{section}]")
             for k, v in values.items():
-                lines.append(f"{k} = {_toml_value(v)}")
+                lines.append(f"{k} = {toml_value(v)}")
         return "\n".join(lines) + "\n"
-
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)  # a JSON string is a valid TOML basic string
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} as TOML")
-
-
-def _nearest(word: str, options: Iterable[str]) -> str:
-    options = list(options)
-    near = get_close_matches(word, options, n=1, cutoff=0.5)
-    hint = f"; did you mean {near[0]!r}?" if near else ""
-    return f"{hint} (valid: {', '.join(options)})"
-
-
-def _fields(section_cls) -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(section_cls)}
-
-
-_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
-               tuple: "a list"}
-
-
-def _check_value(where: str, section_cls, name: str, value: Any):
-    """The checked (and normalised) value of one key; ConfigError otherwise."""
-    f = _fields(section_cls)[name]
-    hints = typing.get_type_hints(section_cls)
-    typ = hints[name]
-    meta = f.metadata
-    shown = json.dumps(value) if isinstance(value, (str, list, bool, int, float)) else repr(value)
-    if meta["optional"] and (value is None or (isinstance(value, str) and value.lower() == "none")):
-        return None
-    bad = f"{where}: {name} = {shown}: expected {_TYPE_NAMES[typ]}"
-    if typ is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(bad)
-        return value
-    if typ is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(bad)
-    elif typ is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(bad)
-        value = float(value)
-        if not math.isfinite(value):
-            raise ConfigError(f"{where}: {name} = {shown}: must be a finite number")
-    elif typ is str:
-        if not isinstance(value, str):
-            raise ConfigError(bad)
-    elif typ is tuple:
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{bad} (e.g. {name} = [\"a\", \"b\"])")
-        items = meta["items"]
-        for x in value:
-            if not isinstance(x, str):
-                raise ConfigError(f"{where}: {name}: every item must be a string, got {json.dumps(x)}")
-            if isinstance(items, tuple) and x not in items:
-                raise ConfigError(f"{where}: {name}: unknown item {x!r}{_nearest(x, items)}")
-        value = tuple(value)
-    low, high = meta["low"], meta["high"]
-    if low is not None and value < low:
-        raise ConfigError(f"{where}: {name} = {shown}: must be at least {low}")
-    if high is not None and (value >= high if meta["high_open"] else value > high):
-        raise ConfigError(f"{where}: {name} = {shown}: must be {'below' if meta['high_open'] else 'at most'} {high}")
-    if meta["choices"] is not None and value not in meta["choices"]:
-        near = get_close_matches(value, meta["choices"], n=1, cutoff=0.5)
-        raise ConfigError(f"{where}: {name} = {shown}: must be one of {', '.join(meta['choices'])}"
-                          + (f"; did you mean {near[0]!r}?" if near else ""))
-    return value
 
 
 def _section_values(source: str, data: dict) -> dict[str, dict[str, Any]]:
@@ -195,15 +111,15 @@ def _section_values(source: str, data: dict) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {name: {} for name in S.SECTIONS}
     for section, values in data.items():
         if section not in S.SECTIONS:
-            raise ConfigError(f"{source}: unknown section [{section}]{_nearest(section, S.SECTIONS)}")
+            raise ConfigError(f"{source}: unknown section [{section}]{nearest(section, S.SECTIONS)}")
         cls = S.SECTIONS[section]
         if not isinstance(values, dict):
             raise ConfigError(f"{source}: {section} must be a section ([{section}]), got {values!r}")
-        fields = _fields(cls)
+        fields = fields_of(cls)
         for name, value in values.items():
             if name not in fields:
-                raise ConfigError(f"{source}: [{section}] unknown key {name!r}{_nearest(name, fields)}")
-            out[section][name] = _check_value(f"{source}: [{section}]", cls, name, value)
+                raise ConfigError(f"{source}: [{section}] unknown key {name!r}{nearest(name, fields)}")
+            out[section][name] = check_value(f"{source}: [{section}]", cls, name, value)
     return out
 
 
@@ -232,25 +148,14 @@ def _apply_override(values: dict, text: str):
     section, name, value = parse_override(text)
     where = f"--set {text}"
     if section not in S.SECTIONS:
-        raise ConfigError(f"{where}: unknown section {section!r}{_nearest(section, S.SECTIONS)}")
+        raise ConfigError(f"{where}: unknown section {section!r}{nearest(section, S.SECTIONS)}")
     cls = S.SECTIONS[section]
-    fields = _fields(cls)
+    fields = fields_of(cls)
     if name not in fields:
-        raise ConfigError(f"{where}: [{section}] unknown key {name!r}{_nearest(name, fields)}")
+        raise ConfigError(f"{where}: [{section}] unknown key {name!r}{nearest(name, fields)}")
     if isinstance(value, str) and typing.get_type_hints(cls)[name] is tuple:
         value = [v.strip() for v in value.split(",") if v.strip()]
-    values[section][name] = _check_value(where, cls, name, value)
-
-
-def _resolve_room(spec: str, base: Path | None) -> str:
-    """A room file path is made absolute against the config's folder; names and specs stay."""
-    if spec.startswith(("gen:", "ipa:")) or ("/" not in spec and not Path(spec).suffix):
-        return spec
-    path_part, sep, cut = spec.partition("#")
-    path = Path(path_part).expanduser()
-    if not path.is_absolute() and base is not None:
-        path = base / path
-    return str(path.resolve()) + (sep + cut)
+    values[section][name] = check_value(where, cls, name, value)
 
 
 def _build(values: dict, source: str, base: Path | None, branches=None) -> EvolveConfig:
@@ -303,8 +208,8 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
         if not rooms.train and rooms.generated == 0:
             raise ConfigError(f"{src}: [rooms] no training rooms: set train = [\"living_room\", ...] "
                               f"or generated = N")
-        rooms = dataclasses.replace(rooms, train=tuple(_resolve_room(r, base) for r in rooms.train),
-                                    held_out=tuple(_resolve_room(r, base) for r in rooms.held_out))
+        rooms = dataclasses.replace(rooms, train=tuple(resolve_room(r, base) for r in rooms.train),
+                                    held_out=tuple(resolve_room(r, base) for r in rooms.held_out))
     elif (run.target_fitness is not None and pset.name == "lawnmower"
           and run.target_fitness > cfg.lawn.rows * cfg.lawn.cols):
         squares = cfg.lawn.rows * cfg.lawn.cols
@@ -365,7 +270,7 @@ def describe_keys() -> str:
     for name, cls in S.SECTIONS.items():
         lines.append(f"[{name}]")
         for f in dataclasses.fields(cls):
-            lines.append(f"  {f.name} = {_toml_value(f.default) if f.default is not None else '(unset)'}"
+            lines.append(f"  {f.name} = {toml_value(f.default) if f.default is not None else '(unset)'}"
                          f"  # {f.metadata['doc']}")
     lines += ["[branches.adf0] ... [branches.rpb]  (optional: programs with ADFs, lawnmower only)",
               "  arguments = 0  # an ADF's arity (not in rpb)",

@@ -20,6 +20,7 @@ import numpy as np
 from gpvac.errors import ConfigError, GpvacError
 from gpvac.primitives import Program
 from gpvac.primitives.encode import EncodedBatch, encode_programs
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 from gpvac.sim.room import Pose, Room
 
 TRAIN, HELD_OUT = 0, 1
@@ -75,7 +76,7 @@ class EvalSpec:
 
     kind: str                         # "vacuum" or "lawnmower"
     rooms: tuple[PackedRoom, ...] = ()
-    budget_factor: float = 2.5
+    budget_factor: float = DEFAULT_BUDGET_FACTOR
     noise: float = 0.0
     function: str = "coverage"
     bump_penalty: float = 0.0
@@ -256,17 +257,18 @@ class Problem:
         return self.room_coverages([program], rooms, seed)[0]
 
     def room_coverages(self, programs: Sequence[Program], rooms: Sequence[Room], seed: int = 0) -> list[dict]:
-        """:meth:`room_coverage` of several programs, scored in one batch."""
+        """:meth:`room_coverage` of several programs, scored in one batch (under the spec's
+        evaluation parameters, as in training)."""
         from gpvac.sim.evaluate import GridEvaluator, cases_for
 
         if not rooms:
             return [{} for _ in programs]
-        fit = self.config.fitness
-        key = (tuple(id(r) for r in rooms), int(seed))
+        spec = self.spec
+        key = (spec.digest, tuple(id(r) for r in rooms), int(seed))
         ev = self._evaluators.get(key)
         if ev is None:  # kept: the end-of-run report scores several programs on the same rooms
-            ev = self._evaluators[key] = GridEvaluator(cases_for(rooms), budget_factor=fit.budget_factor,
-                                                       noise=fit.sensor_noise, seed=seed)
+            ev = self._evaluators[key] = GridEvaluator(cases_for(rooms), budget_factor=spec.budget_factor,
+                                                       noise=spec.noise, seed=seed)
         res = ev.evaluate(encode_programs(list(programs)))
         outs = []
         for cov, bumps in zip(res.coverage, res.bumps):

@@ -1,7 +1,7 @@
 """``experiments/compare.toml`` -> a checked :class:`CompareConfig`.
 
 The file has one section, ``[compare]``; every key is declared once below with its check,
-and values are checked by the same code as the evolution configs (gpvac.evolve.config), so
+and values are checked by the same code as the evolution configs (gpvac.configfile), so
 an unknown key, a wrong type or an out-of-range value is a ConfigError naming the file, the
 key, the value and the nearest valid key. Room and program paths are resolved against the
 config file's folder.
@@ -14,10 +14,9 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from gpvac.tomlfile import read_toml
+from gpvac.configfile import check_value, key, nearest, read_toml, resolve_room
 from gpvac.errors import ConfigError
-from gpvac.evolve._schema import key
-from gpvac.evolve.config import _check_value, _nearest, _resolve_room
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 SECTION = "compare"
 DEFAULT_STRATEGIES = ("north-south", "concentric-squares", "boustrophedon", "random-bounce")
@@ -47,7 +46,7 @@ class CompareConfig:
     marks: tuple = key((5.0, 10.0), "Minutes at which coverage is also reported (list of numbers).")
     workers: int = key(2, "Processes running the (strategy, room, seed) jobs.", low=1, high=256)
     grid_programs: tuple = key((), "Programs for --grid (default: experiments/programs/*.txt).")
-    grid_budget: float = key(2.5, "--grid: action budget as a multiple of the reachable cells.",
+    grid_budget: float = key(DEFAULT_BUDGET_FACTOR, "--grid: action budget as a multiple of the reachable cells.",
                              low=0.01, high=1000.0)
     source: str = "<defaults>"
 
@@ -99,7 +98,7 @@ def compare_config_from_dict(data: dict, source: str = "<dict>", base: Path | No
     for name in data:
         if name != SECTION:
             raise ConfigError(f"{source}: unknown section or key {name!r}: everything goes in [compare]"
-                              f"{_nearest(name, [SECTION])}")
+                              f"{nearest(name, [SECTION])}")
     values = data.get(SECTION, {})
     if not isinstance(values, dict):
         raise ConfigError(f"{source}: compare must be a section ([compare])")
@@ -108,19 +107,19 @@ def compare_config_from_dict(data: dict, source: str = "<dict>", base: Path | No
     out = {}
     for name, value in values.items():
         if name not in fields:
-            raise ConfigError(f"{where} unknown key {name!r}{_nearest(name, fields)}")
+            raise ConfigError(f"{where} unknown key {name!r}{nearest(name, fields)}")
         if name == "marks":
             out[name] = _check_marks(where, value)
         elif name == "odometry_error":
             out[name] = _check_factors(where, value)
         else:
-            out[name] = _check_value(where, CompareConfig, name, value)
+            out[name] = check_value(where, CompareConfig, name, value)
     for name in ("strategies", "rooms", "lighting"):
         if name in out and not out[name]:
             raise ConfigError(f"{where} {name} is empty: name at least one")
     if not checked_paths:
         if "rooms" in out:
-            out["rooms"] = tuple(_resolve_room(r, base) for r in out["rooms"])
+            out["rooms"] = tuple(resolve_room(r, base) for r in out["rooms"])
         for name in ("strategies", "grid_programs"):
             if name in out:
                 out[name] = tuple(str((base / s).resolve()) if base is not None and _is_path(s)

@@ -22,4 +22,10 @@ _EXPORTS = {
     "fitness_values": "gpvac.sim.evaluate", "FITNESS_FUNCTIONS": "gpvac.sim.evaluate",
 }
 
-__getattr__, __dir__, __all__ = lazy_names(__name__, _EXPORTS)
+#: A grid program runs until it has spent this many actions per reachable floor cell (the
+#: default of every evaluation: ``[fitness] budget_factor``, ``gpvac run --budget``, compare's
+#: ``grid_budget``).
+DEFAULT_BUDGET_FACTOR = 2.5
+
+__getattr__, __dir__, _names = lazy_names(__name__, _EXPORTS)
+__all__ = ["DEFAULT_BUDGET_FACTOR", *_names]

@@ -15,11 +15,11 @@ import numpy as np
 from gpvac.errors import SimError
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.primitives.text import Program
+from gpvac.sim import DEFAULT_BUDGET_FACTOR
 from gpvac.sim import _kernels as K
 from gpvac.sim import _lawn_kernels as LK
 from gpvac.sim.room import Pose, Room
 
-DEFAULT_BUDGET_FACTOR = 2.5
 FITNESS_FUNCTIONS = ("coverage", "auc")
 STATS = ("cleaned", "actions", "bumps", "turns", "auc")
 
