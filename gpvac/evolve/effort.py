@@ -84,12 +84,9 @@ def first_success(run_dir) -> int | None:
     from pathlib import Path
 
     from gpvac.errors import CheckpointError
-    from gpvac.inputs import load_json
+    from gpvac.primitives.best_json import read_best_json
 
-    record = load_json(Path(run_dir) / "best.json", "best.json", CheckpointError)
-    if not isinstance(record, dict):
-        raise CheckpointError(f"{Path(run_dir) / 'best.json'}: expected a JSON object (a best.json of gpvac evolve)")
-    return record.get("solved_generation")
+    return read_best_json(Path(run_dir) / "best.json", CheckpointError).get("solved_generation")
 
 
 @dataclass(frozen=True)

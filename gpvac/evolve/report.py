@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import re
 from pathlib import Path
 
@@ -40,7 +39,7 @@ def write_logbook_csv(path: Path, rows) -> None:
 
 
 def best_record(state, config, problem: Problem) -> dict:
-    """The content of ``best.json``."""
+    """The content of ``best.json`` (its schema: :mod:`gpvac.primitives.best_json`)."""
     best = state.best
     pset = config.primitive_set
     program = parse_program(best["program"], pset)
@@ -75,7 +74,9 @@ def _fitness_world(config) -> str:
 
 
 def write_best_json(path: Path, record: dict) -> None:
-    write_atomic(Path(path), json.dumps(record, indent=2) + "\n")
+    from gpvac.primitives.best_json import best_json_text
+
+    write_atomic(Path(path), best_json_text(record))
 
 
 def plot_fitness(path: Path, rows, title: str = "") -> None:
@@ -95,10 +96,10 @@ def coverage_pictures(run_dir: Path, program: Program, problem: Problem) -> list
     from gpvac.sim.evaluate import run_program
     from gpvac.sim.render import render_room_png
 
-    fit = problem.config.fitness
+    spec = problem.spec  # the evaluation parameters of training, as the table's numbers use
     written = []
     for room in problem.held_out_rooms:
-        res = run_program(program, room, 0, budget_factor=fit.budget_factor, noise=fit.sensor_noise,
+        res = run_program(program, room, 0, budget_factor=spec.budget_factor, noise=spec.noise,
                           seed=problem.config.run.seed)
         written.append(render_room_png(room, Path(run_dir) / f"best_{_safe(room.name)}.png",
                                        cleaned=res.cleaned, route=res.path, start=0))

@@ -46,9 +46,11 @@ def test_first_success_reads_a_finished_run(tmp_path):
     from gpvac.evolve import first_success
 
     (tmp_path / "a").mkdir()
-    (tmp_path / "a" / "best.json").write_text(json.dumps({"fitness": 64.0, "solved_generation": 17}))
+    (tmp_path / "a" / "best.json").write_text(json.dumps({"program": "mow", "primitive_set": "lawnmower",
+                                                                 "fitness": 64.0, "solved_generation": 17}))
     (tmp_path / "b").mkdir()
-    (tmp_path / "b" / "best.json").write_text(json.dumps({"fitness": 60.0}))
+    (tmp_path / "b" / "best.json").write_text(json.dumps({"program": "mow", "primitive_set": "lawnmower",
+                                                                 "fitness": 60.0}))
     runs = [first_success(tmp_path / "a"), first_success(tmp_path / "b")]
     assert runs == [17, None]
     assert computational_effort(runs, 1000, generations=51).effort == 1000 * 18 * runs_needed(0.5)
