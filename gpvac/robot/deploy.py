@@ -55,9 +55,9 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
     A Ctrl-C while connecting returns a Deployment with ``stats=None``.
     """
     robot_model = get_model(model)
-    start_pose = default_start_pose(room, start) if room is not None else (0.0, 0.0, math.pi / 2)
-    plan = build_strategy(what, room=room, start_pose=start_pose, start=start, seed=seed, localize=localize)
     estimate = CoverageEstimate(room, robot_model.body(), start) if room is not None else None
+    start_pose = estimate.start_pose if estimate is not None else default_start_pose()
+    plan = build_strategy(what, room=room, start_pose=start_pose, start=start, seed=seed, localize=localize)
     log_path = Path(log_path) if log_path else default_log_path(what)
     interrupts = {"n": 0}
 

@@ -188,13 +188,14 @@ class SimRobot(RobotInterface):
         self.world.set_command(v, w)
 
 
-def default_start_pose(room=None, start: int = 0) -> tuple[float, float, float]:
-    """The room frame pose of ``room``'s start ``start`` (as the continuous world places it)."""
+def default_start_pose(room=None, start: int = 0, body=None) -> tuple[float, float, float]:
+    """The room frame pose of ``room``'s start ``start`` (where the continuous world places a
+    robot of ``body``, default the Pioneer 1: its floor raster, no world built)."""
     if room is None:
         return (0.0, 0.0, math.pi / 2)
-    from gpvac.sim.continuous import ContinuousWorld
+    from gpvac.sim.continuous import room_floor
 
-    return ContinuousWorld(room, start=start).start_pose
+    return room_floor(room, (body or PIONEER1_BODY).radius, start).start_pose
 
 
 class PioneerRobot(RobotInterface):

@@ -15,7 +15,7 @@ loses at most that):
   pose_error_mean_m are null, since a robot does not know its true pose).
 
 :class:`CoverageEstimate`: the robot's disc stamped at every estimated pose on the room's
-reachable floor (the continuous world's fine raster), so it is comparable with the
+reachable floor (the continuous world's fine raster, ``room_floor``), so it is comparable with the
 simulator's true coverage but only as good as the pose estimate.
 """
 
@@ -72,11 +72,12 @@ class CoverageEstimate:
     """Fraction of the room's reachable floor swept by the disc at the estimated poses."""
 
     def __init__(self, room, body, start: int = 0):
-        from gpvac.sim.continuous import ContinuousWorld
+        from gpvac.sim.continuous import room_floor
 
-        world = ContinuousWorld(room, body=body, start=start)
-        self.floor = world.reachable_floor[::-1].copy()  # row 0 = south, like the world frame
-        self.res = world.resolution
+        floor = room_floor(room, body.radius, start)  # the world's raster, without a world
+        self.floor = floor.floor.copy()  # row 0 = south, like the world frame
+        self.res = floor.res
+        self.start_pose = floor.start_pose  # where the robot of ``body`` stands at ``start``
         self.radius = body.radius
         self.swept = np.zeros_like(self.floor)
         self.total = max(int(self.floor.sum()), 1)

@@ -24,6 +24,8 @@ from gpvac.errors import SimError
 from gpvac.sim.continuous import _kernels as K
 from gpvac.sim.room import Room
 
+#: Fine-raster resolution of a world (m); 0.40 m cells are cut 16 x 16.
+DEFAULT_RESOLUTION = 0.025
 #: Grid heading code (0=N, 1=E, 2=S, 3=W) -> world theta (0 = east, counter-clockwise).
 HEADING_THETA = (math.pi / 2, 0.0, -math.pi / 2, math.pi)
 
@@ -81,7 +83,7 @@ class FloorMap:
     """Obstacle raster, c-space, reachable floor and start of one world."""
 
     def __init__(self, room: Room, radius: float, resolution: float, start_xy, *, explicit: bool,
-                 where: str):
+                 where: str, start_theta: float = 0.0):
         self.room = room
         self.k = fine_factor(room.cell_size, resolution)
         self.res = room.cell_size / self.k
@@ -104,6 +106,7 @@ class FloorMap:
                 f"m in room {room.name!r}; pick a start with at least {2 * radius:.2f} m of free "
                 f"floor around it (corridors two cells wide) or pass start_pose=(x, y, theta)")
         self.start_xy = (x, y)
+        self.start_theta = start_theta
         self.reach_centres = K.flood_fill4(self.cspace, seed[0], seed[1])
         self.floor = K.dilate_disc(self.reach_centres, self.occ, self.res, radius)
         self.floor_cells = int(self.floor.sum())
@@ -111,3 +114,30 @@ class FloorMap:
     def to_grid_rows(self, fine: np.ndarray) -> np.ndarray:
         """A fine raster with row 0 north, like the room grid."""
         return fine[::-1]
+
+    @property
+    def start_pose(self) -> tuple[float, float, float]:
+        """Where the robot starts: (x, y) after any move to fit, and the heading in [-pi, pi]."""
+        from gpvac.sim.continuous._body import wrap_angle
+
+        return (self.start_xy[0], self.start_xy[1], wrap_angle(self.start_theta))
+
+
+def room_floor(room: Room, radius: float, start: int = 0, resolution: float = DEFAULT_RESOLUTION,
+               start_pose: tuple[float, float, float] | None = None) -> FloorMap:
+    """The fine floor raster, reachable floor and start pose of a robot of ``radius`` at the
+    room's start ``start`` (or at ``start_pose``), without building a world: what the deploy
+    path needs for its coverage estimate and its start pose."""
+    if start_pose is None:
+        if not 0 <= start < len(room.starts):
+            raise ValueError(f"start must index room {room.name!r}'s {len(room.starts)} start "
+                             f"poses, got {start!r}")
+        p = room.starts[start]
+        x, y = cell_centre(room, p.row, p.col)
+        theta = HEADING_THETA[p.heading]
+        where = f"start {start} {p}"
+    else:
+        x, y, theta = (float(v) for v in start_pose)
+        where = f"start_pose {start_pose}"
+    return FloorMap(room, radius, resolution, (x, y), explicit=start_pose is not None, where=where,
+                    start_theta=theta)

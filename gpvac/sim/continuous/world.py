@@ -44,7 +44,7 @@ import numpy as np
 
 from gpvac.sim.continuous import _kernels as K
 from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody, wrap_angle
-from gpvac.sim.continuous._raster import HEADING_THETA, FloorMap, cell_centre
+from gpvac.sim.continuous._raster import DEFAULT_RESOLUTION, room_floor
 from gpvac.sim.room import Room
 
 MAX_SUBSTEP = 0.02
@@ -64,7 +64,7 @@ def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
 class ContinuousWorld:
     """One robot in one room; see the module docstring for the models."""
 
-    def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = 0.025,
+    def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = DEFAULT_RESOLUTION,
                  seed: int = 0, lighting: str = "standard", sonar_noise: float = 0.01,
                  odometry_error: tuple[float, float, float] = (0.01, 0.005, 0.002),
                  start: int = 0, start_pose: tuple[float, float, float] | None = None,
@@ -80,20 +80,8 @@ class ContinuousWorld:
             raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
                              f"heading drift), got {odometry_error!r}")
         self.odometry_error = tuple(float(e) for e in odometry_error)
-        if start_pose is None:
-            if not 0 <= start < len(room.starts):
-                raise ValueError(f"start must index room {room.name!r}'s {len(room.starts)} start "
-                                 f"poses, got {start!r}")
-            p = room.starts[start]
-            x, y = cell_centre(room, p.row, p.col)
-            theta = HEADING_THETA[p.heading]
-            where = f"start {start} {p}"
-        else:
-            x, y, theta = (float(v) for v in start_pose)
-            where = f"start_pose {start_pose}"
-        self._map = FloorMap(room, body.radius, resolution, (x, y),
-                             explicit=start_pose is not None, where=where)
-        x, y = self._map.start_xy
+        self._map = room_floor(room, body.radius, start, resolution, start_pose)
+        (x, y), theta = self._map.start_xy, self._map.start_theta
         self.resolution = self._map.res
 
         seq = np.random.SeedSequence(seed)
@@ -119,7 +107,7 @@ class ContinuousWorld:
         self._state = np.zeros(K.STATE_SIZE)
         self._state[[K.S_X, K.S_Y, K.S_TH]] = (x, y, theta)
         self._state[[K.S_OX, K.S_OY, K.S_OTH]] = (x, y, theta)
-        self.start_pose = (x, y, wrap_angle(theta))
+        self.start_pose = self._map.start_pose
         self._cmd = (0.0, 0.0)
         self.time = 0.0
         self._cleaned = np.zeros_like(self._map.occ)
