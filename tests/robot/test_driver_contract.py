@@ -29,15 +29,15 @@ def target(request):
         url = os.environ.get("GPVAC_ROBOT_URL")
         if not url:
             pytest.skip("set GPVAC_ROBOT_URL to run the contract against a real robot or MobileSim")
-        yield url, os.environ.get("GPVAC_ROBOT_MODEL", "pioneer1")
+        yield url, os.environ.get("GPVAC_ROBOT_MODEL", "pioneer1"), False
         return
     emu = VirtualPioneer(ROOM, model="pioneer1", speed=10)
-    yield emu.start_tcp(port=0), "pioneer1"
+    yield emu.start_tcp(port=0), "pioneer1", True
     emu.shutdown()
 
 
 def test_contract_connect_read_close(target):
-    url, model = target
+    url, model, virtual = target
     with Pioneer(url, model=model) as robot:
         assert robot.subclass and robot.robot_class
         first = robot.wait_sip(timeout=2.0)
@@ -47,6 +47,10 @@ def test_contract_connect_read_close(target):
         assert 5.0 < s.battery < 30.0
         assert len(s.sonar) == robot.model.sonar_count == len(robot.sonar_poses)
         assert all(math.isfinite(v) for v in (s.x, s.y, s.theta, s.v, s.w))
-        assert 0 <= s.digital_inputs <= 255
+        # nothing was commanded: the robot stood still, and its odometry says so
+        assert s.v == first.v == 0.0 and s.w == 0.0
+        assert math.hypot(s.x - first.x, s.y - first.y) < 0.005 and abs(s.theta - first.theta) < 0.01
+        if virtual:
+            assert s.digital_inputs == 0  # the virtual robot stands 0.38 m from every wall: no light module (4 in) sees one
         robot.stop()
     assert not robot.is_open

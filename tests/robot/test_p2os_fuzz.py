@@ -5,7 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 from gpvac.robot.p2os import (
-    NEED_DATA, ClientConnection, Corrupt, FrameDecoder, ServerConnection, Sip, encode_sip, frame,
+    NEED_DATA, ClientCommand, ClientConnection, ConfigPacket, Corrupt, FrameDecoder, OtherPacket, ServerConnection,
+    SessionClosed, SessionOpened, Sip, Sync2Reply, SyncEcho, encode_sip, frame,
 )
 
 
@@ -64,26 +65,73 @@ def test_every_packet_hidden_in_noise_is_found():
 
 @settings(max_examples=300, deadline=None)
 @given(hs.binary(max_size=600), hs.lists(hs.integers(1, 64), max_size=40))
-def test_random_bytes_never_crash_the_client_decoder(data, cuts):
+def test_the_frame_decoder_accounts_for_every_byte(data, cuts):
+    """bytes in = bytes in packets + bytes skipped + bytes still buffered, at every step."""
+    dec = FrameDecoder()
+    fed = in_frames = frames = bad = 0
+    pos = 0
+    for n in cuts + [len(data)]:
+        piece = data[pos:pos + n]
+        pos += n
+        dec.feed(piece)
+        fed += len(piece)
+        while (item := dec.next()) is not None:
+            if hasattr(item, "body"):
+                assert item.raw[:2] == b"\xfa\xfb" and len(item.raw) == item.raw[2] + 3
+                in_frames += len(item.raw)
+                frames += 1
+            else:
+                bad += 1
+        assert fed == in_frames + dec.skipped_bytes + dec.buffered
+    while True:  # the line goes quiet: give up on partial packets and rescan what follows
+        while (item := dec.next()) is not None:
+            if hasattr(item, "body"):
+                in_frames += len(item.raw)
+                frames += 1
+            else:
+                bad += 1
+        if dec.flush() is None:
+            break
+        bad += 1
+    assert fed == len(data) == in_frames + dec.skipped_bytes + dec.buffered
+    assert dec.buffered <= 2  # at most an incomplete header is left once the line is quiet
+    assert (dec.frames, dec.bad_frames) == (frames, bad)
+
+
+@settings(max_examples=300, deadline=None)
+@given(hs.binary(max_size=600), hs.lists(hs.integers(1, 64), max_size=40))
+def test_the_client_counts_every_corrupt_packet_it_reports(data, cuts):
     conn = ClientConnection()
+    events = []
     pos = 0
     for n in cuts + [len(data)]:
         conn.receive_data(data[pos:pos + n])
         pos += n
-        while (event := conn.next_event()) is not NEED_DATA:
-            assert event is not None
-    conn.flush()
-    assert conn.corrupt_count >= 0
+        events += list(conn.events())
+    while (bad := conn.flush()) is not None:
+        events += [bad, *conn.events()]
+    corrupt = [e for e in events if isinstance(e, Corrupt)]
+    assert conn.corrupt_count == len(corrupt)
+    assert all(isinstance(e, (Sip, Corrupt, SyncEcho, Sync2Reply, ConfigPacket, OtherPacket)) for e in events)
+    assert conn.skipped_bytes <= len(data)
 
 
 @settings(max_examples=300, deadline=None)
 @given(hs.binary(max_size=600))
-def test_random_bytes_never_crash_the_robot_side_decoder(data):
+def test_random_bytes_give_the_robot_side_only_commands_and_session_events(data):
     conn = ServerConnection("Pioneer", "Pioneer", "psos1m")
     conn.receive_data(data)
+    events = []
     while (event := conn.next_event()) is not NEED_DATA:
-        assert event is not None
-    conn.data_to_send()
+        events.append(event)
+    assert all(isinstance(e, (ClientCommand, Corrupt, SessionOpened, SessionClosed)) for e in events)
+    assert conn.corrupt_count == sum(isinstance(e, Corrupt) for e in events)
+    # whatever the robot answers (sync echoes, the SYNC2 reply) is well-formed packets only
+    out = FrameDecoder()
+    out.feed(conn.data_to_send())
+    while out.next() is not None:
+        pass
+    assert out.bad_frames == out.skipped_bytes == out.buffered == 0
 
 
 @settings(max_examples=200, deadline=None)
