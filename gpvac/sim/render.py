@@ -4,6 +4,10 @@ Colours: obstacle dark grey, reachable floor white, unreachable floor light red,
 cells light blue, the route a dark blue line through cell centres (a green dot where it
 starts, a red dot where it ends), start poses as orange triangles pointing along their
 heading (the chosen ``start`` outlined in black). ASCII pictures: :func:`ascii_picture`.
+
+This is gpvac's one palette: the continuous world's pictures (``gpvac simulate --png``,
+``emulate --trace-png``) colour floor, obstacles and vacuumed floor the same way, and add the
+true path (red), the raw odometry (blue) and the corrected pose estimate (orange).
 """
 
 from __future__ import annotations
@@ -25,6 +29,9 @@ CLEANED = (160, 205, 245)
 ROUTE = (20, 50, 150)
 START = (240, 140, 20)
 GRID_LINE = (225, 225, 225)
+TRUE_PATH = (200, 30, 30)
+ODOM_PATH = (30, 60, 200)
+ESTIMATE_PATH = (230, 140, 0)
 #: Memory per picture pixel while drawing (the RGB array, its scaled copy, Pillow's image).
 BYTES_PER_PIXEL = 12
 

@@ -9,15 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from gpvac.errors import SimError
-
-# picture colours
-OBSTACLE = (40, 40, 40)
-UNREACHABLE = (150, 150, 150)
-FLOOR = (235, 235, 225)
-CLEANED = (160, 215, 160)
-TRUE_PATH = (200, 30, 30)
-ODOM_PATH = (30, 60, 200)
-ESTIMATE_PATH = (230, 140, 0)
+from gpvac.sim.render import CLEANED, ESTIMATE_PATH, FLOOR, OBSTACLE, ODOM_PATH, TRUE_PATH, UNREACHABLE
 
 
 def trace_dict(world, estimate=None) -> dict:
