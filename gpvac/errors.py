@@ -9,12 +9,14 @@
     ├── SimError               the simulator was asked something impossible
     ├── CheckpointError        a checkpoint is missing, corrupt or incompatible
     ├── ProtocolError
-    │   ├── LocalProtocolError     we were about to send something illegal
-    │   └── RemoteProtocolError    the robot broke the protocol beyond tolerance
+    │   └── LocalProtocolError     we were about to send something illegal
     ├── RobotConnectionError   (also OSError) the port would not open or went silent
     └── RobotTimeoutError      (also TimeoutError) no reply in time
 
-Plain ``ValueError`` stays for bad argument values passed by Python callers.
+Plain ``ValueError`` stays for bad argument values passed by Python callers. What the robot
+gets wrong (a bad checksum, an impossible byte count, a truncated packet) is never raised: the
+codec counts it and returns a ``Corrupt`` event, as the Pioneer manuals tell a client to do;
+a robot that stops answering is a RobotConnectionError.
 """
 
 from __future__ import annotations
@@ -59,10 +61,6 @@ class ProtocolError(GpvacError):
 
 class LocalProtocolError(ProtocolError):
     """We built an illegal command (e.g. an argument out of range)."""
-
-
-class RemoteProtocolError(ProtocolError):
-    """The robot violated the protocol beyond what we tolerate."""
 
 
 class RobotConnectionError(GpvacError, OSError):

@@ -254,10 +254,6 @@ class Pioneer:
         """Translational velocity in m/s (+ forward), clipped to the model's limit."""
         self._send(P2osCommand(Cmd.VEL, self._vel_mm(v)))
 
-    def set_rot_velocity(self, w: float) -> None:
-        """Rotational velocity in rad/s (+ = counter-clockwise), clipped; resolution 1 deg/s."""
-        self._send(P2osCommand(Cmd.RVEL, self._rvel_deg(w)))
-
     def drive(self, v: float, w: float) -> None:
         """Translational (m/s) and rotational (rad/s) velocity together (VEL then RVEL)."""
         self._send(P2osCommand(Cmd.VEL, self._vel_mm(v)), P2osCommand(Cmd.RVEL, self._rvel_deg(w)))
