@@ -178,7 +178,7 @@ def add_json(p, help: str = "print one JSON object instead of text") -> None:
 
 def add_model(p, help: str = "robot model") -> None:
     """``--model M``: a robot model by its command-line name (gpvac.robot.pioneer.models)."""
-    from gpvac.robot.models import DEFAULT_MODEL, MODELS
+    from gpvac.robot.pioneer.models import DEFAULT_MODEL, MODELS
 
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
                    help=f"{help} (default: {DEFAULT_MODEL})")

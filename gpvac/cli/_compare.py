@@ -120,8 +120,8 @@ def register(sub) -> None:
 
 def _compare(args) -> int:
     from gpvac.errors import ConfigError
-    from gpvac.science._compare_config import CompareConfig, load_compare_config
-    from gpvac.science._compare_table import format_csv, format_json, format_markdown, format_text
+    from gpvac.science import (CompareConfig, format_csv, format_json, format_markdown, format_text,
+                               load_compare_config)
 
     items = list(args.items)
     changes = {}

@@ -56,7 +56,7 @@ def register(sub) -> None:
 
 
 def _emulate(args) -> int:
-    from gpvac.robot.emulator import VirtualPioneer
+    from gpvac.robot.pioneer.emulator import VirtualPioneer
 
     if args.verbose:
         logging.basicConfig(level=logging.INFO, format="gpvac emulate: %(message)s", stream=sys.stderr)

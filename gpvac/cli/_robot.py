@@ -56,7 +56,7 @@ def register(sub) -> None:
 
 
 def _info(args) -> int:
-    from gpvac.robot.driver import Pioneer
+    from gpvac.robot.pioneer.driver import Pioneer
 
     with Pioneer(args.port, model=args.model, baud=args.baud) as robot:
         s = robot.wait_sip(timeout=2.0)
@@ -87,7 +87,7 @@ def _drive(args) -> int:
     import termios
     import tty
 
-    from gpvac.robot.driver import Pioneer
+    from gpvac.robot.pioneer.driver import Pioneer
 
     if not sys.stdin.isatty():
         from gpvac.errors import GpvacError

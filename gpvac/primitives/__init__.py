@@ -1,18 +1,20 @@
-"""Primitive pools, program text (parse/format, no eval) and the tree -> opcode encoding."""
+"""Primitive pools, program text (parse/format, no eval) and the tree -> opcode encoding.
 
-from gpvac.primitives._table import (
-    CONTROL, MOTOR, SENSOR, VALUE, ConstantSpec, Primitive, PrimitiveSet,
-    get_primitive_set, primitive_set_ids,
-)
-from gpvac.primitives.lawnmower import LAWNMOWER
-from gpvac.primitives.text import (
-    MAX_DEPTH, Node, Program, format_program, load_program_file, parse_program, program_file_text,
-)
-from gpvac.primitives.vacuum import VACUUM
+Names load on first use (gpvac._lazy).
+"""
 
-__all__ = [
-    "CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "Primitive", "PrimitiveSet",
-    "get_primitive_set", "primitive_set_ids", "LAWNMOWER", "VACUUM",
-    "MAX_DEPTH", "Node", "Program", "format_program", "load_program_file", "parse_program",
-    "program_file_text",
-]
+from __future__ import annotations
+
+from gpvac._lazy import lazy_names
+
+_NAMES = {
+    "CONTROL": "_table", "MOTOR": "_table", "SENSOR": "_table", "VALUE": "_table",
+    "ConstantSpec": "_table", "Primitive": "_table", "PrimitiveSet": "_table",
+    "get_primitive_set": "_table", "primitive_set_ids": "_table",
+    "LAWNMOWER": "lawnmower",
+    "MAX_DEPTH": "text", "Node": "text", "Program": "text", "format_program": "text",
+    "load_program_file": "text", "parse_program": "text", "program_file_text": "text",
+    "VACUUM": "vacuum",
+}
+
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

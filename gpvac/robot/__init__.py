@@ -1,12 +1,26 @@
-"""The robot side of gpvac: the P2OS codec, robot models, the Pioneer driver, the emulator.
+"""The robot side of gpvac, robot-agnostic: the robot interface (SimRobot, PioneerRobot),
+behaviors and the arbiter, the control loop, the strategies, pose correction, deploy and its
+run log. The Pioneer itself (protocol codec, models, driver, firmware, emulator) is
+:mod:`gpvac.robot.pioneer`.
 
-Importing this package never imports pyserial (the driver imports it when it opens a port).
+Names load on first use; importing this package never imports pyserial (the driver imports
+it when it opens a port).
 """
 
-from gpvac.robot.driver import Pioneer
-from gpvac.robot.emulator import VirtualPioneer
-from gpvac.robot.models import DEFAULT_MODEL, MODELS, RobotModel, get_model
-from gpvac.robot.control import LoopStats, run_loop
-from gpvac.robot.interface import PioneerRobot, RobotInterface, SimRobot
-from gpvac.robot.strategies import STRATEGY_NAMES, Plan, build_strategy
-from gpvac.robot.deploy import Deployment, deploy
+from __future__ import annotations
+
+from gpvac._lazy import lazy_names
+
+_NAMES = {
+    "Pioneer": "gpvac.robot.pioneer.driver", "VirtualPioneer": "gpvac.robot.pioneer.emulator",
+    "DEFAULT_MODEL": "gpvac.robot.pioneer.models", "MODELS": "gpvac.robot.pioneer.models",
+    "RobotModel": "gpvac.robot.pioneer.models", "get_model": "gpvac.robot.pioneer.models",
+    "LoopStats": "control", "run_loop": "control",
+    "PioneerRobot": "interface", "RobotInterface": "interface", "RobotState": "interface",
+    "SimRobot": "interface", "default_start_pose": "interface",
+    "STRATEGY_NAMES": "strategies", "Plan": "strategies", "build_strategy": "strategies",
+    "Deployment": "deploy",
+    "Localizer": "localize",
+}
+
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

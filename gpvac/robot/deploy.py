@@ -14,7 +14,7 @@ from typing import Callable
 
 from gpvac.robot.control import LoopStats, run_loop
 from gpvac.robot.interface import PioneerRobot, default_start_pose
-from gpvac.robot.models import get_model
+from gpvac.robot.pioneer.models import get_model
 from gpvac.robot.runlog import CoverageEstimate, RunLog
 from gpvac.robot.strategies import build_strategy
 

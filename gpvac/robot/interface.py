@@ -201,7 +201,7 @@ def default_start_pose(room=None, start: int = 0, body=None) -> tuple[float, flo
 class PioneerRobot(RobotInterface):
     """The Pioneer driver behind the robot interface (see the module docstring for frames).
 
-    ``robot`` may be an open :class:`gpvac.robot.driver.Pioneer` or a URL to open one.
+    ``robot`` may be an open :class:`gpvac.robot.pioneer.driver.Pioneer` or a URL to open one.
     """
 
     def __init__(self, robot, *, model: str = "pioneer1", start_pose=None, sip_timeout: float = 1.0,
@@ -212,7 +212,7 @@ class PioneerRobot(RobotInterface):
         self.lighting = lighting
         self.light_range = LIGHT_RANGES[lighting]
         if isinstance(robot, str):
-            from gpvac.robot.driver import Pioneer
+            from gpvac.robot.pioneer.driver import Pioneer
 
             robot = Pioneer(robot, model=model, **driver_kwargs)
         self.driver = robot

@@ -26,7 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from gpvac.robot.behaviors._sensing import ECHO_FRACTION, wrap
+from gpvac.robot.behaviors import ECHO_FRACTION, wrap
 
 
 def _principal(pts: np.ndarray):

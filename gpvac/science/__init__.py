@@ -21,6 +21,8 @@ _NAMES = {
     "Comparison": "compare", "run_comparison": "compare", "run_grid_comparison": "compare",
     "RunsEffort": "effort_runs", "effort_of_runs": "effort_runs", "run_batch": "effort_runs",
     "format_effort": "effort_runs",
+    "format_csv": "_compare_table", "format_json": "_compare_table", "format_markdown": "_compare_table",
+    "format_text": "_compare_table",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -23,7 +23,7 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     """
     from gpvac.robot.control import run_loop
     from gpvac.robot.interface import SimRobot
-    from gpvac.robot.models import get_model
+    from gpvac.robot.pioneer.models import get_model
     from gpvac.robot.strategies import build_strategy
     from gpvac.science.metrics import run_metrics
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.sim.rooms import load_room
 
 ARIA = Path(__file__).resolve().parents[2].parent / "shared" / "tools" / "aria"

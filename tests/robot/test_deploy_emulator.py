@@ -14,7 +14,7 @@ import pytest
 
 from gpvac.cli._simulate import simulate
 from gpvac.robot.control import run_loop
-from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.robot.interface import PioneerRobot, default_start_pose
 from gpvac.robot.runlog import read_run_log
 from gpvac.robot.strategies import build_strategy

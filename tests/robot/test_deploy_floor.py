@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gpvac.robot.interface import default_start_pose
-from gpvac.robot.models import get_model
+from gpvac.robot.pioneer.models import get_model
 from gpvac.robot.runlog import CoverageEstimate
 from gpvac.sim.continuous import ContinuousWorld
 from gpvac.sim.rooms import load_room

@@ -10,8 +10,8 @@ import os
 
 import pytest
 
-from gpvac.robot.driver import Pioneer
-from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.pioneer.driver import Pioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.sim.ascii_room import parse_ascii_room
 
 ROOM = parse_ascii_room("""

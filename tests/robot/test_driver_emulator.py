@@ -5,8 +5,8 @@ import time
 
 import pytest
 
-from gpvac.robot.driver import Pioneer
-from gpvac.robot.emulator import VirtualPioneer
+from gpvac.robot.pioneer.driver import Pioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.sim.ascii_room import parse_ascii_room
 
 # 10 x 6 cells of 0.40 m; inside x in [0.4, 3.6], y in [0.4, 2.0]; start (3, 1) facing east

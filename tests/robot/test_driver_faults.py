@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
-from gpvac.robot.driver import Pioneer
-from gpvac.robot.emulator import VirtualPioneer
-from gpvac.robot.p2os import NEED_DATA, ClientCommand, ServerConnection, Sip
+from gpvac.robot.pioneer.driver import Pioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
+from gpvac.robot.pioneer.p2os import NEED_DATA, ClientCommand, ServerConnection, Sip
 from gpvac.sim.ascii_room import parse_ascii_room
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -205,7 +205,7 @@ def test_the_wrong_model_is_reported():
 
 CLIENT = """
 import sys, time
-from gpvac.robot.driver import Pioneer
+from gpvac.robot.pioneer.driver import Pioneer
 robot = Pioneer(sys.argv[1], reply_timeout=0.3)
 robot.drive(0.2, 0.3)
 robot.wait_sip()

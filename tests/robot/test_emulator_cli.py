@@ -89,7 +89,7 @@ def test_robot_drive_from_the_keyboard(room_file):
     """Keys typed on a terminal reach the robot; q stops it and closes the session."""
     import time
 
-    from gpvac.robot.emulator import VirtualPioneer
+    from gpvac.robot.pioneer.emulator import VirtualPioneer
     from gpvac.sim.rooms import load_room
 
     emu = VirtualPioneer(load_room(room_file), speed=10)

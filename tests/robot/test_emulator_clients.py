@@ -1,80 +1,15 @@
 """One TCP client after another: takeover after CLOSE, reconnects at once, silent and second clients."""
 
-import socket
 import time
 
 import pytest
 
 from gpvac.errors import RobotConnectionError
-from gpvac.robot.driver import Pioneer
-from gpvac.robot.emulator import VirtualPioneer
-from gpvac.robot.p2os import NEED_DATA, ClientConnection, Sip, Sync2Reply, SyncEcho
-from gpvac.sim.ascii_room import parse_ascii_room
+from gpvac.robot.pioneer.driver import Pioneer
+from gpvac.robot.pioneer.emulator import VirtualPioneer
+from gpvac.robot.pioneer.p2os import SyncEcho
 
-ROOM = parse_ascii_room("""
-##########
-#........#
-#........#
-#>.......#
-#........#
-##########
-""", name="box")
-
-H = bytes.fromhex
-SYNC0, SYNC1, SYNC2 = H("FA FB 03 00 00 00"), H("FA FB 03 01 00 01"), H("FA FB 03 02 00 02")
-OPEN = H("FA FB 06 01 3B 01 00 02 3B")  # ARIA's OPEN 1
-CLOSE = SYNC2
-
-
-class RawClient:
-    """A client from the manual: raw bytes out, the codec only to read the robot's packets."""
-
-    def __init__(self, url):
-        host, port = url.removeprefix("socket://").split(":")
-        self.sock = socket.create_connection((host, int(port)), timeout=2)
-        self.conn = ClientConnection()
-
-    def next(self, kind, timeout=2.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            while (event := self.conn.next_event()) is not NEED_DATA:
-                if isinstance(event, kind):
-                    return event
-            self.sock.settimeout(max(0.01, end - time.monotonic()))
-            try:
-                data = self.sock.recv(4096)
-            except socket.timeout:
-                continue
-            if not data:
-                raise AssertionError(f"the emulator closed the connection while we waited for {kind.__name__}")
-            self.conn.receive_data(data)
-        raise AssertionError(f"no {kind.__name__} within {timeout} s")
-
-    def session(self):
-        for step, cmd in enumerate((SYNC0, SYNC1)):
-            self.sock.sendall(cmd)
-            assert self.next(SyncEcho) == SyncEcho(step)
-        self.sock.sendall(SYNC2)
-        assert self.next(Sync2Reply).subclass == "psos1m"
-        self.sock.sendall(OPEN)
-        return self.next(Sip)
-
-    def closed_by_peer(self, timeout):
-        """Whether the emulator closes this socket within ``timeout`` s (reading what comes)."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.sock.settimeout(max(0.01, end - time.monotonic()))
-            try:
-                if not self.sock.recv(4096):
-                    return True
-            except socket.timeout:
-                pass
-            except ConnectionResetError:
-                return True
-        return False
-
-    def close(self):
-        self.sock.close()
+from _raw_client import CLOSE, ROOM, SYNC0, RawClient
 
 
 @pytest.fixture

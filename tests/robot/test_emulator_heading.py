@@ -4,10 +4,10 @@ import math
 
 import pytest
 
-from gpvac.robot._firmware import VirtualFirmware
-from gpvac.robot._robot_state import StateTracker
-from gpvac.robot.models import MODELS, get_model
-from gpvac.robot.p2os import ClientCommand, Cmd, Sip, encode_sip, parse_sip
+from gpvac.robot.pioneer._firmware import VirtualFirmware
+from gpvac.robot.pioneer._robot_state import StateTracker
+from gpvac.robot.pioneer.models import MODELS, get_model
+from gpvac.robot.pioneer.p2os import ClientCommand, Cmd, Sip, encode_sip, parse_sip
 from gpvac.sim.continuous import ContinuousWorld
 from gpvac.sim.rooms import load_room
 

@@ -1,59 +1,18 @@
 """The virtual Pioneer as a client written from the manual sees it: raw bytes over TCP and a pty."""
 
 import os
-import socket
 import time
 
 import pytest
 
-from gpvac.robot.emulator import VirtualPioneer
-from gpvac.robot.models import get_model
-from gpvac.robot.p2os import NEED_DATA, ClientConnection, ConfigPacket, Sip, Sync2Reply, SyncEcho
-from gpvac.sim.ascii_room import parse_ascii_room
+from gpvac.robot.pioneer.emulator import VirtualPioneer
+from gpvac.robot.pioneer.models import get_model
+from gpvac.robot.pioneer.p2os import ConfigPacket, Sip, Sync2Reply, SyncEcho
 
-ROOM = parse_ascii_room("""
-##########
-#........#
-#........#
-#>.......#
-#........#
-##########
-""", name="box")
+from _raw_client import CLOSE, H, OPEN_ARIA, ROOM, SYNC0, SYNC1, SYNC2, RawClient
 
-H = bytes.fromhex
-SYNC0, SYNC1, SYNC2 = H("FA FB 03 00 00 00"), H("FA FB 03 01 00 01"), H("FA FB 03 02 00 02")
-OPEN_ARIA = H("FA FB 06 01 3B 01 00 02 3B")  # ARIA's OPEN 1
 ENABLE_1 = H("FA FB 06 04 3B 01 00 05 3B")
 VEL_200 = H("FA FB 06 0B 3B C8 00 D3 3B")
-CLOSE = SYNC2
-
-
-class RawClient:
-    """A hand-written client: raw bytes out, the codec only to read the robot's packets."""
-
-    def __init__(self, url):
-        host, port = url.removeprefix("socket://").split(":")
-        self.sock = socket.create_connection((host, int(port)), timeout=2)
-        self.conn = ClientConnection()
-
-    def send(self, data: bytes):
-        self.sock.sendall(data)
-
-    def next(self, kind, timeout=2.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            while (event := self.conn.next_event()) is not NEED_DATA:
-                if isinstance(event, kind):
-                    return event
-            self.sock.settimeout(max(0.01, end - time.monotonic()))
-            try:
-                self.conn.receive_data(self.sock.recv(4096))
-            except socket.timeout:
-                pass
-        raise AssertionError(f"no {kind.__name__} within {timeout} s")
-
-    def close(self):
-        self.sock.close()
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as hs
 
-from gpvac.robot.p2os import (
+from gpvac.robot.pioneer.p2os import (
     NEED_DATA, ClientCommand, ClientConnection, ConfigPacket, Corrupt, FrameDecoder, OtherPacket, ServerConnection,
     SessionClosed, SessionOpened, Sip, Sync2Reply, SyncEcho, encode_sip, frame,
 )

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from gpvac.robot._robot_state import StateTracker, unwrap_delta
-from gpvac.robot.models import MODELS, get_model, model_for_subclass
-from gpvac.robot.p2os import Cmd, Sip
+from gpvac.robot.pioneer._robot_state import StateTracker, unwrap_delta
+from gpvac.robot.pioneer.models import MODELS, get_model, model_for_subclass
+from gpvac.robot.pioneer.p2os import Cmd, Sip
 
 
 def test_three_models_by_name_default_pioneer1():

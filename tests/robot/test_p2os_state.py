@@ -3,12 +3,12 @@
 import pytest
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.p2os import (
+from gpvac.robot.pioneer.p2os import (
     CLIENT_TRANSITIONS, NEED_DATA, SERVER_TRANSITIONS, ClientCommand, ClientConnection, Cmd, P2osCommand,
     ServerConnection, SessionClosed, SessionOpened, Sip, Sync2Reply, SyncEcho, encode_sip, reachable,
     to_dot,
 )
-from gpvac.robot.p2os import _state as st
+from gpvac.robot.pioneer.p2os import _state as st
 
 
 def test_tables_reach_every_state_and_only_known_states():

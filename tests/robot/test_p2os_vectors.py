@@ -5,8 +5,8 @@ import math
 import pytest
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.models import get_model
-from gpvac.robot.p2os import (
+from gpvac.robot.pioneer.models import get_model
+from gpvac.robot.pioneer.p2os import (
     NEED_DATA, ClientConnection, Cmd, P2osCommand, ConfigPacket, Corrupt, Sip, Sync2Reply, SyncEcho, checksum,
     decode_command, encode_command, encode_config, encode_sip, encode_sync2_reply, frame, parse_config,
     vel2_arg, vel2_split,

@@ -4,22 +4,33 @@ Every control cycle each running behavior reads the robot's state and returns a
 :class:`Desire` (a value and a strength on the channels it commands); one :class:`Arbiter`
 resolves them into one command. :class:`PriorityArbiter` is ARIA's priority resolver,
 :class:`FuzzyArbiter` Saphira's context-dependent blending.
+
+Names load on first use (gpvac._lazy).
 """
 
-from gpvac.robot.behaviors._arbiter import Arbiter, Command, FuzzyArbiter, PriorityArbiter
-from gpvac.robot.behaviors._basic import (CRUISE, Avoid, ConstantVelocity, DriveDistance, Escape,
-                                          HoldHeading, Settle, Turn90Degrees, TurnBy, TurnTo,
-                                          Wander, approach_speed, turn_rate_for)
-from gpvac.robot.behaviors._behavior import Behavior, Parallel, Sequence, Timeout
-from gpvac.robot.behaviors._desire import (AVERAGING_CHANNELS, CHANNELS, NOTHING, OVERRIDE_CHANNELS,
-                                           Desire, Want, clamp_strength)
-from gpvac.robot.behaviors._resolve import fuzzy_blend, resolve_fuzzy, resolve_priority
+from __future__ import annotations
 
-__all__ = [
-    "Arbiter", "Command", "FuzzyArbiter", "PriorityArbiter",
-    "CRUISE", "Avoid", "ConstantVelocity", "DriveDistance", "Escape", "HoldHeading", "Settle",
-    "Turn90Degrees", "TurnBy", "TurnTo", "Wander", "approach_speed", "turn_rate_for",
-    "Behavior", "Parallel", "Sequence", "Timeout",
-    "AVERAGING_CHANNELS", "CHANNELS", "NOTHING", "OVERRIDE_CHANNELS", "Desire", "Want",
-    "clamp_strength", "fuzzy_blend", "resolve_fuzzy", "resolve_priority",
-]
+from gpvac._lazy import lazy_names
+
+_NAMES = {
+    "Arbiter": "_arbiter", "Command": "_arbiter", "FuzzyArbiter": "_arbiter",
+    "PriorityArbiter": "_arbiter",
+    "CRUISE": "_basic", "Avoid": "_basic", "ConstantVelocity": "_basic", "DriveDistance": "_basic",
+    "Escape": "_basic", "HoldHeading": "_basic", "Settle": "_basic", "Turn90Degrees": "_basic",
+    "TurnBy": "_basic", "TurnTo": "_basic", "Wander": "_basic", "approach_speed": "_basic",
+    "turn_rate_for": "_basic",
+    "Behavior": "_behavior", "Parallel": "_behavior", "Sequence": "_behavior",
+    "Timeout": "_behavior",
+    "AVERAGING_CHANNELS": "_desire", "CHANNELS": "_desire", "NOTHING": "_desire",
+    "OVERRIDE_CHANNELS": "_desire", "Desire": "_desire", "Want": "_desire",
+    "clamp_strength": "_desire",
+    "fuzzy_blend": "_resolve", "resolve_fuzzy": "_resolve", "resolve_priority": "_resolve",
+    # what strategies build on: reading the sensors, steering helpers
+    "ECHO_FRACTION": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
+    "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
+    "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
+    "snap_heading": "_sensing", "wrap": "_sensing",
+    "STOP_CLEARANCE": "_basic", "StuckWatch": "_basic", "stopping_speed": "_basic",
+}
+
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -172,7 +172,7 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc.
     With ``router``, returns (waypoints, :class:`Router`)."""
     from gpvac.errors import SimError
-    from gpvac.sim.continuous._raster import FloorMap
+    from gpvac.sim.continuous import FloorMap
 
     where = f"boustrophedon in room {room.name!r} (start {start})"
     try:

@@ -9,7 +9,7 @@ Sources (see ``shared/reference/pioneer-p2os.md`` section 5 and 6, and the seed 
   (= 25000 raw units x 0.1734 mm, the Pioneer 1 range factor; reference section 6).
 
 :data:`PIONEER1_BODY` is the one definition of the Pioneer 1's geometry and limits:
-``gpvac.robot.models.PIONEER1`` takes its numbers from it.
+``gpvac.robot.pioneer.models.PIONEER1`` takes its numbers from it.
 - Wheel base 0.30 m: my reading of the Pioneer 1 DiffConvFactor 0.00333 rad/mm as
   1 / wheel base; not confirmed by a manual.
 - Accelerations 0.3 m/s^2 and 100 deg/s^2: the P2OS defaults, assumed for PSOS too.

@@ -19,10 +19,18 @@ either way (the corrector never fires); where the drift matters it costs a few p
 program evolved here is scored slightly pessimistically against what ``gpvac simulate`` and
 ``gpvac deploy`` (corrector on) give. ``SituatedEvaluator(localize=True)`` runs the Python
 twin with the corrector instead of the kernel (slow; for checks).
+
+Names load on first use (gpvac._lazy).
 """
 
-from gpvac.sim.situated._cases import SituatedCase, SituatedResults, situated_cases
-from gpvac.sim.situated._evaluator import SituatedEvaluator
-from gpvac.sim.situated._reference import reference_run
+from __future__ import annotations
 
-__all__ = ["SituatedCase", "SituatedEvaluator", "SituatedResults", "reference_run", "situated_cases"]
+from gpvac._lazy import lazy_names
+
+_NAMES = {
+    "SituatedCase": "_cases", "SituatedResults": "_cases", "situated_cases": "_cases",
+    "SituatedEvaluator": "_evaluator",
+    "reference_run": "_reference",
+}
+
+__getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

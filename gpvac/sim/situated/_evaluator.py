@@ -9,7 +9,7 @@ import numpy as np
 
 from gpvac.primitives import Node, Program, get_primitive_set
 from gpvac.primitives.encode import EncodedBatch, encode_programs
-from gpvac.sim.continuous._body import LIGHT_RANGES
+from gpvac.sim.continuous import LIGHT_RANGES
 from gpvac.sim.situated._cases import SituatedCase, SituatedResults
 from gpvac.sim.situated._reference import check_minutes, reference_run, world_options
 from gpvac.sim.continuous import _kernels as KW

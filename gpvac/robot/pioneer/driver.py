@@ -1,6 +1,6 @@
 """The Pioneer driver: a pyserial URL, the P2OS codec, a reader thread and SI-unit commands.
 
-Strategy: the codec (:mod:`gpvac.robot.p2os`) owns every byte; this module owns the port and
+Strategy: the codec (:mod:`gpvac.robot.pioneer.p2os`) owns every byte; this module owns the port and
 the timing. ``Pioneer(url)`` opens the port with ``serial.serial_for_url`` (so ``/dev/ttyUSB0``,
 a pty path, ``socket://127.0.0.1:8101`` for MobileSim or ``gpvac emulate`` and ``loop://`` all
 work), syncs, sends OPEN (and ENABLE 1 / SONAR 1 where the firmware has them) and starts a
@@ -32,11 +32,11 @@ import warnings
 import weakref
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
-from gpvac.robot._handshake import read_some, sync, write_all
-from gpvac.robot._robot_state import SipState, StateTracker
+from gpvac.robot.pioneer._handshake import read_some, sync, write_all
+from gpvac.robot.pioneer._robot_state import SipState, StateTracker
 from gpvac.sim.continuous import wrap_angle
-from gpvac.robot.models import RobotModel, get_model, model_for_subclass
-from gpvac.robot.p2os import ClientConnection, Cmd, P2osCommand, ConfigPacket, Corrupt, Sip
+from gpvac.robot.pioneer.models import RobotModel, get_model, model_for_subclass
+from gpvac.robot.pioneer.p2os import ClientConnection, Cmd, P2osCommand, ConfigPacket, Corrupt, Sip
 
 log = logging.getLogger("gpvac.robot")
 
@@ -57,7 +57,7 @@ def _close_all() -> None:
 class Pioneer:
     """A connected Pioneer robot (real, MobileSim or ``gpvac emulate``).
 
-    ``url``: a pyserial URL or device; ``model``: a name in :data:`gpvac.robot.models.MODELS` or
+    ``url``: a pyserial URL or device; ``model``: a name in :data:`gpvac.robot.pioneer.models.MODELS` or
     a RobotModel; ``tries`` sync attempts per step, ``reply_timeout`` s per attempt;
     ``lost_after`` s without a SIP before the connection counts as lost.
     """

@@ -23,7 +23,7 @@ and units), with the same codec the driver uses (robot side: :class:`ServerConne
 
 Not modelled: serial latency and baud-rate timing, wheel slip beyond the world's odometry
 noise, sonar cross-talk and beam width, SETA/SETRA, the gripper, battery drain (see
-:mod:`gpvac.robot._firmware`).
+:mod:`gpvac.robot.pioneer._firmware`).
 
 Run it in a thread for tests::
 
@@ -47,10 +47,10 @@ from collections import Counter
 from pathlib import Path
 
 from gpvac.errors import RobotConnectionError
-from gpvac.robot._firmware import VirtualFirmware
-from gpvac.robot._handshake import BUSY_MESSAGE
-from gpvac.robot.models import RobotModel, get_model
-from gpvac.robot.p2os import NEED_DATA, ClientCommand, Cmd, Corrupt, ServerConnection, SessionClosed, SessionOpened
+from gpvac.robot.pioneer._firmware import VirtualFirmware
+from gpvac.robot.pioneer._handshake import BUSY_MESSAGE
+from gpvac.robot.pioneer.models import RobotModel, get_model
+from gpvac.robot.pioneer.p2os import NEED_DATA, ClientCommand, Cmd, Corrupt, ServerConnection, SessionClosed, SessionOpened
 
 log = logging.getLogger("gpvac.emulator")
 

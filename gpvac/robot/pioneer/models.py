@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass, field
 from difflib import get_close_matches
 
-from gpvac.robot.p2os import Cmd
+from gpvac.robot.pioneer.p2os import Cmd
 from gpvac.sim.continuous import PIONEER1_BODY, RobotBody, wrap_angle
 
 _BASE = frozenset({Cmd.SYNC0, Cmd.SYNC1, Cmd.SYNC2})

@@ -12,10 +12,10 @@ from collections import deque
 from dataclasses import dataclass
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.p2os import _state as st
-from gpvac.robot.p2os._commands import ClientCommand, P2osCommand, decode_command, encode_command
-from gpvac.robot.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, FrameDecoder
-from gpvac.robot.p2os._packets import (
+from gpvac.robot.pioneer.p2os import _state as st
+from gpvac.robot.pioneer.p2os._commands import ClientCommand, P2osCommand, decode_command, encode_command
+from gpvac.robot.pioneer.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, FrameDecoder
+from gpvac.robot.pioneer.p2os._packets import (
     Corrupt, Sip, Sync2Reply, SyncEcho, encode_config, encode_sip, encode_sync2_reply, encode_sync_echo,
     parse_server_packet,
 )

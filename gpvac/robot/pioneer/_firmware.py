@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import math
 
-from gpvac.robot.models import RobotModel
-from gpvac.robot.p2os import SIP_MOVING, SIP_STOPPED, ClientCommand, Cmd, Sip, vel2_split
+from gpvac.robot.pioneer.models import RobotModel
+from gpvac.robot.pioneer.p2os import SIP_MOVING, SIP_STOPPED, ClientCommand, Cmd, Sip, vel2_split
 from gpvac.sim.continuous import wrap_angle as _wrap
 from gpvac.sim.continuous.heading import SERVO_STEP, servo_speed
 

@@ -18,7 +18,7 @@ import struct
 from dataclasses import dataclass, field
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.p2os._framing import frame
+from gpvac.robot.pioneer.p2os._framing import frame
 
 SIP_STOPPED = 0x32
 SIP_MOVING = 0x33

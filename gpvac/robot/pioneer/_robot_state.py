@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpvac.robot.models import RobotModel
-from gpvac.robot.p2os import SIP_MOVING, Sip
+from gpvac.robot.pioneer.models import RobotModel
+from gpvac.robot.pioneer.p2os import SIP_MOVING, Sip
 
 WRAP = 0x8000
 WRAP_MASK = 0x7FFF

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.p2os._framing import MAX_SEND_COUNT, frame
+from gpvac.robot.pioneer.p2os._framing import MAX_SEND_COUNT, frame
 
 ARG_INT = 0x3B
 ARG_NINT = 0x1B
