@@ -5,32 +5,13 @@ import json
 import pytest
 
 from gpvac.errors import CheckpointError, ConfigError
-from gpvac.evolve import evolve, latest_checkpoint, list_checkpoints, load_config, resume
-from gpvac.evolve.checkpoint import write_atomic
+from gpvac.evolve import evolve, latest_checkpoint, list_checkpoints, resume
 
-TINY = """
-[run]
-name = "tiny"
-seed = 2
-generations = 6
-
-[population]
-size = 30
-init_max_height = 4
-
-[rooms]
-train = ["empty_rectangle"]
-held_out = ["bedroom"]
-
-[parallel]
-workers = 1
-"""
+from _tiny import edit_newest, tiny_config
 
 
 def tiny(tmp_path, *overrides):
-    path = tmp_path / "tiny.toml"
-    path.write_text(TINY)
-    return load_config(path, list(overrides))
+    return tiny_config(tmp_path, "run.seed=2", "run.generations=6", "population.size=30", *overrides)
 
 
 def gens(run_dir):
@@ -82,17 +63,10 @@ def test_no_valid_checkpoint_is_an_error(tmp_path):
         resume(tmp_path, quiet=True)
 
 
-def _edit_newest(run, change):
-    path = list_checkpoints(run)[0]
-    data = json.loads(path.read_text())
-    change(data)
-    write_atomic(path, json.dumps(data))
-
-
 def test_incompatible_checkpoint_version_is_refused(tmp_path):
     run = tmp_path / "run"
     evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)
-    _edit_newest(run, lambda d: d.update(version=99))
+    edit_newest(run, lambda d: d.update(version=99))
     with pytest.raises(CheckpointError, match="format version 99"):
         resume(run, quiet=True)
 
@@ -100,7 +74,7 @@ def test_incompatible_checkpoint_version_is_refused(tmp_path):
 def test_other_primitive_set_is_refused(tmp_path):
     run = tmp_path / "run"
     evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)
-    _edit_newest(run, lambda d: d.update(primitive_set="vacuum-2"))
+    edit_newest(run, lambda d: d.update(primitive_set="vacuum-2"))
     with pytest.raises(CheckpointError, match="written for primitive set vacuum-2"):
         resume(run, generations=3, quiet=True)
 
@@ -120,7 +94,7 @@ def test_changed_settings_in_the_run_folder_are_refused(tmp_path):
 def test_program_text_in_a_checkpoint_is_parsed_never_run(tmp_path):
     run = tmp_path / "run"
     evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)
-    _edit_newest(run, lambda d: d["population"].__setitem__(0, ["__import__('os').system('touch pwned')", 0.5]))
+    edit_newest(run, lambda d: d["population"].__setitem__(0, ["__import__('os').system('touch pwned')", 0.5]))
     # the bad checkpoint is skipped for the older valid one (generation 0)
     with pytest.warns(RuntimeWarning, match="do not parse"):
         assert resume(run, generations=3, quiet=True).generation == 3

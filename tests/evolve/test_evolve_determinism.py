@@ -7,38 +7,18 @@ import random
 import numpy as np
 import pytest
 
-from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, load_config, resume
+from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, resume
 from gpvac.evolve.checkpoint import latest_checkpoint
 from gpvac.primitives.random_programs import random_program
 
-TINY = """
-[run]
-name = "tiny"
-seed = 5
-generations = 6
-
-[population]
-size = 40
-init_max_height = 4
-
-[elitism]
-hall_of_fame = 5
-elites = 1
-
-[rooms]
-train = ["empty_rectangle", "bedroom"]
-random_starts = 1
-held_out = ["narrow_gap"]
-
-[parallel]
-workers = 1
-"""
+from _tiny import tiny_config
 
 
 def tiny(tmp_path, *overrides):
-    path = tmp_path / "tiny.toml"
-    path.write_text(TINY)
-    return load_config(path, list(overrides))
+    return tiny_config(tmp_path, "run.seed=5", "run.generations=6", "population.size=40",
+                       "elitism.hall_of_fame=5", "elitism.elites=1",
+                       'rooms.train=["empty_rectangle", "bedroom"]', "rooms.random_starts=1",
+                       'rooms.held_out=["narrow_gap"]', *overrides)
 
 
 def rows(run_dir):

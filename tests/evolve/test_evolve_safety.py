@@ -14,33 +14,16 @@ from pathlib import Path
 import pytest
 
 from gpvac.errors import CheckpointError, ConfigError
-from gpvac.evolve import evolve, list_checkpoints, load_config, resume
+from gpvac.evolve import evolve, list_checkpoints, resume
 from gpvac.evolve._lock import run_lock
 
+from _tiny import BASE, edit_newest, tiny_config
+
 ROOT = Path(__file__).resolve().parents[2]
-TINY = """
-[run]
-name = "tiny"
-seed = 4
-generations = 3
-
-[population]
-size = 20
-init_max_height = 4
-
-[rooms]
-train = ["empty_rectangle"]
-held_out = ["bedroom"]
-
-[parallel]
-workers = 1
-"""
 
 
 def tiny(tmp_path, *overrides):
-    path = tmp_path / "tiny.toml"
-    path.write_text(TINY)
-    return load_config(path, list(overrides))
+    return tiny_config(tmp_path, "run.seed=4", "run.generations=3", "population.size=20", *overrides)
 
 
 def gpvac(*args, cwd=None, **kw):
@@ -72,13 +55,6 @@ def _copy(finished, tmp_path):
     return copy, best
 
 
-def _edit_newest(run, change):
-    path = list_checkpoints(run)[0]
-    data = json.loads(path.read_text())
-    change(data)
-    path.write_text(json.dumps(data, separators=(",", ":")))
-
-
 def _bump_first(data):
     data["population"][0][1] += 0.123
 
@@ -108,7 +84,7 @@ def _bad_program(data):
                          ids=["fitness+0.123", "fitness-nan", "size", "python-random", "numpy-random", "program"])
 def test_a_bad_newest_checkpoint_is_skipped_and_the_run_ends_as_left_alone(finished, tmp_path, change):
     run, best = _copy(finished, tmp_path)
-    _edit_newest(run, change)
+    edit_newest(run, change, compact=True)
     with pytest.warns(RuntimeWarning, match=r"skipping .*checkpoint-000003"):
         outcome = resume(run, quiet=True)
     assert outcome.generation == 3
@@ -218,11 +194,11 @@ def _alive(pid: int) -> bool:
 
 def test_workers_exit_soon_after_their_run_is_killed(tmp_path):
     config = tmp_path / "long.toml"
-    config.write_text(TINY.replace("generations = 3", "generations = 500").replace("size = 20", "size = 80")
-                      .replace("workers = 1", "workers = 2"))
+    config.write_text(BASE)
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    sets = [f"--set={k}" for k in ("run.seed=4", "run.generations=500", "population.size=80", "parallel.workers=2")]
     proc = subprocess.Popen([sys.executable, "-m", "gpvac", "evolve", str(config), "--out", str(tmp_path / "r"),
-                             "--quiet"], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                             "--quiet", *sets], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and len(list_checkpoints(tmp_path / "r")) < 2:
