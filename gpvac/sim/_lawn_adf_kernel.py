@@ -19,23 +19,19 @@ from numba import njit
 
 from gpvac.primitives import adf as B
 from gpvac.primitives import lawnmower as L
+from gpvac.sim._lawn_moves import mower_act, mower_start
 
 LEFT, MOW, FROG, V8A, PROGN2, VEC = L.LEFT, L.MOW, L.FROG, L.V8A, L.PROGN2, L.VEC
 ROOT, CALL, ARG = B.ROOT_OPCODE, B.CALL_OPCODE, B.ARG_OPCODE
 NCALL, NARG = B.MAX_ADFS, B.MAX_ARGS
 IN_CALL = -1
-DROW = np.array([-1, 0, 1, 0], dtype=np.int64)
-DCOL = np.array([0, 1, 0, -1], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
 def run_lawnmower_adf(codes, ends, consts, start, stop, rows, cols, max_moves, max_turns, mowed):
     """Run one ``branches(...)`` program once. Returns (squares mowed, moves, turns)."""
-    mowed[:, :] = 0
-    r = rows // 2
-    c = cols // 2
+    r, c = mower_start(mowed, rows, cols)
     h = 0
-    mowed[r, c] = 1
     n_mowed = 1
     moves = 0
     turns = 0
@@ -100,19 +96,13 @@ def run_lawnmower_adf(codes, ends, consts, start, stop, rows, cols, max_moves, m
             fp += 1
             continue
         fp -= 1
-        if op == LEFT:
-            h = (h + 3) & 3
-            turns += 1
-            vx[vp] = 0
-            vy[vp] = 0
-            vp += 1
-        elif op == MOW:
-            r = (r + DROW[h]) % rows
-            c = (c + DCOL[h]) % cols
-            moves += 1
-            if mowed[r, c] == 0:
-                mowed[r, c] = 1
-                n_mowed += 1
+        if op == LEFT or op == MOW:
+            h, r, c, new = mower_act(op, h, r, c, 0, 0, rows, cols, mowed)
+            n_mowed += new
+            if op == LEFT:
+                turns += 1
+            else:
+                moves += 1
             vx[vp] = 0
             vy[vp] = 0
             vp += 1
@@ -125,15 +115,9 @@ def run_lawnmower_adf(codes, ends, consts, start, stop, rows, cols, max_moves, m
             vy[vp] = ay[abase + op - ARG]
             vp += 1
         elif op == FROG:
-            x = vx[vp - 1]
-            y = vy[vp - 1]
-            hr = (h + 1) & 3
-            r = (r + y * DROW[h] + x * DROW[hr]) % rows
-            c = (c + y * DCOL[h] + x * DCOL[hr]) % cols
+            h, r, c, new = mower_act(op, h, r, c, vx[vp - 1], vy[vp - 1], rows, cols, mowed)
+            n_mowed += new
             moves += 1
-            if mowed[r, c] == 0:
-                mowed[r, c] = 1
-                n_mowed += 1
         elif op == V8A:
             vp -= 1
             vx[vp - 1] = (vx[vp - 1] + vx[vp]) % 8

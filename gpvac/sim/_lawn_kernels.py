@@ -15,21 +15,16 @@ from numba import njit
 from gpvac.primitives import lawnmower as L
 from gpvac.primitives.adf import ROOT_OPCODE as ROOT
 from gpvac.sim._lawn_adf_kernel import run_lawnmower_adf
+from gpvac.sim._lawn_moves import mower_act, mower_start
 
 LEFT, MOW, FROG, V8A, PROGN2, VEC = L.LEFT, L.MOW, L.FROG, L.V8A, L.PROGN2, L.VEC
-# heading 0 = north (row - 1), 1 = east, 2 = south, 3 = west
-DROW = np.array([-1, 0, 1, 0], dtype=np.int64)
-DCOL = np.array([0, 1, 0, -1], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
 def run_lawnmower(codes, ends, consts, start, stop, rows, cols, max_moves, max_turns, mowed):
     """Run one lawnmower program once. Returns (squares mowed, moves, turns)."""
-    mowed[:, :] = 0
-    r = rows // 2
-    c = cols // 2
+    r, c = mower_start(mowed, rows, cols)
     h = 0
-    mowed[r, c] = 1
     n_mowed = 1
     moves = 0
     turns = 0
@@ -57,21 +52,14 @@ def run_lawnmower(codes, ends, consts, start, stop, rows, cols, max_moves, max_t
             continue
         fp -= 1
         stopped = moves >= max_moves or turns >= max_turns
-        if op == LEFT:
+        if op == LEFT or op == MOW:
             if not stopped:
-                h = (h + 3) & 3
-                turns += 1
-            vx[vp] = 0
-            vy[vp] = 0
-            vp += 1
-        elif op == MOW:
-            if not stopped:
-                r = (r + DROW[h]) % rows
-                c = (c + DCOL[h]) % cols
-                moves += 1
-                if mowed[r, c] == 0:
-                    mowed[r, c] = 1
-                    n_mowed += 1
+                h, r, c, new = mower_act(op, h, r, c, 0, 0, rows, cols, mowed)
+                n_mowed += new
+                if op == LEFT:
+                    turns += 1
+                else:
+                    moves += 1
             vx[vp] = 0
             vy[vp] = 0
             vp += 1
@@ -80,17 +68,10 @@ def run_lawnmower(codes, ends, consts, start, stop, rows, cols, max_moves, max_t
             vy[vp] = consts[i, 1]
             vp += 1
         elif op == FROG:
-            x = vx[vp - 1]
-            y = vy[vp - 1]
             if not stopped:
-                # x is to the mower's right, y ahead of it
-                hr = (h + 1) & 3
-                r = (r + y * DROW[h] + x * DROW[hr]) % rows
-                c = (c + y * DCOL[h] + x * DCOL[hr]) % cols
+                h, r, c, new = mower_act(op, h, r, c, vx[vp - 1], vy[vp - 1], rows, cols, mowed)
+                n_mowed += new
                 moves += 1
-                if mowed[r, c] == 0:
-                    mowed[r, c] = 1
-                    n_mowed += 1
         elif op == V8A:
             vp -= 1
             vx[vp - 1] = (vx[vp - 1] + vx[vp]) % 8
