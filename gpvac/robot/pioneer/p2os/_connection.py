@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from gpvac.errors import LocalProtocolError
 from gpvac.robot.pioneer.p2os import _state as st
 from gpvac.robot.pioneer.p2os._commands import ClientCommand, P2osCommand, decode_command, encode_command
-from gpvac.robot.pioneer.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, FrameDecoder
+from gpvac.robot.pioneer.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, Frame, FrameDecoder
 from gpvac.robot.pioneer.p2os._packets import (
     Corrupt, Sip, Sync2Reply, SyncEcho, encode_config, encode_sip, encode_sync2_reply, encode_sync_echo,
     parse_server_packet,
@@ -54,7 +54,28 @@ def _recv_key(event) -> str:
     return "recv other"
 
 
-class ClientConnection:
+class _FrameReader:
+    """What both ends share: bytes in, frames out, a dropped frame a counted Corrupt event."""
+
+    def _start_reading(self, max_count: int) -> None:
+        self._frames = FrameDecoder(max_count)
+        self.corrupt_count = 0
+
+    def receive_data(self, data: bytes) -> None:
+        self._frames.feed(data)
+
+    def _next_frame(self):
+        """The next good Frame, a Corrupt event (counted), or NEED_DATA."""
+        item = self._frames.next()
+        if item is None:
+            return NEED_DATA
+        if isinstance(item, BadFrame):
+            self.corrupt_count += 1
+            return Corrupt(item.reason, item.raw)
+        return item
+
+
+class ClientConnection(_FrameReader):
     """The client (computer) end: decodes robot packets, encodes and checks commands.
 
     ``supported``: command numbers the robot's firmware has; others are refused on send.
@@ -64,15 +85,11 @@ class ClientConnection:
     def __init__(self, supported: frozenset[int] | None = None):
         self.state = st.CLIENT_START
         self.supported = supported
-        self._frames = FrameDecoder(MAX_RECEIVE_COUNT)
-        self.corrupt_count = 0
+        self._start_reading(MAX_RECEIVE_COUNT)
 
     @property
     def skipped_bytes(self) -> int:
         return self._frames.skipped_bytes
-
-    def receive_data(self, data: bytes) -> None:
-        self._frames.feed(data)
 
     def flush(self):
         """The line went quiet mid-packet: return ``Corrupt`` for the partial packet, or None."""
@@ -83,12 +100,9 @@ class ClientConnection:
         return Corrupt(bad.reason, bad.raw)
 
     def next_event(self):
-        item = self._frames.next()
-        if item is None:
-            return NEED_DATA
-        if isinstance(item, BadFrame):
-            self.corrupt_count += 1
-            return Corrupt(item.reason, item.raw)
+        item = self._next_frame()
+        if not isinstance(item, Frame):
+            return item
         event = parse_server_packet(item.body, item.raw)
         if isinstance(event, Corrupt):
             self.corrupt_count += 1
@@ -147,7 +161,7 @@ class SessionClosed:
 _RECV_NAMES_SERVING = {0: "recv PULSE", 1: "recv OPEN", 2: "recv CLOSE"}
 
 
-class ServerConnection:
+class ServerConnection(_FrameReader):
     """The robot end: decodes client commands, answers the sync steps, encodes SIPs.
 
     ``next_event`` returns every :class:`ClientCommand` (in every state, so a watchdog can see
@@ -158,10 +172,9 @@ class ServerConnection:
     def __init__(self, name: str, robot_class: str, subclass: str):
         self.strings = (name, robot_class, subclass)
         self.state = st.SERVER_START
-        self._frames = FrameDecoder(MAX_SEND_COUNT)
+        self._start_reading(MAX_SEND_COUNT)
         self._pending: deque = deque()
         self._out = bytearray()
-        self.corrupt_count = 0
 
     @property
     def serving(self) -> bool:
@@ -171,9 +184,6 @@ class ServerConnection:
     def idle(self) -> bool:
         """No handshake under way and no session open (never synced, or after CLOSE)."""
         return self.state == st.IDLE
-
-    def receive_data(self, data: bytes) -> None:
-        self._frames.feed(data)
 
     def data_to_send(self) -> bytes:
         out = bytes(self._out)
@@ -192,12 +202,9 @@ class ServerConnection:
     def next_event(self):
         if self._pending:
             return self._pending.popleft()
-        item = self._frames.next()
-        if item is None:
-            return NEED_DATA
-        if isinstance(item, BadFrame):
-            self.corrupt_count += 1
-            return Corrupt(item.reason, item.raw)
+        item = self._next_frame()
+        if not isinstance(item, Frame):
+            return item
         command = decode_command(item.body)
         self._advance(command)
         return command
