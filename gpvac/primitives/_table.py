@@ -85,13 +85,16 @@ _REGISTRY: dict[str, PrimitiveSet] = {}
 
 
 def register(pset: PrimitiveSet) -> PrimitiveSet:
-    _REGISTRY[pset.name] = pset
+    """Register ``pset`` under its id; the bare name means the FIRST version registered
+    (``vacuum`` is ``vacuum-1``, the paper's pool, whatever later versions add)."""
+    _REGISTRY.setdefault(pset.name, pset)
     _REGISTRY[pset.id] = pset
     return pset
 
 
 def get_primitive_set(name: str) -> PrimitiveSet:
-    """Look up a primitive set by name (``vacuum``) or versioned id (``vacuum-1``)."""
+    """Look up a primitive set by name (``vacuum``: its first version) or versioned id
+    (``vacuum-1``, ``vacuum-2``)."""
     from gpvac.primitives import lawnmower, vacuum  # noqa: F401  (registers the sets)
 
     try:

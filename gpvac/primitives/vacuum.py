@@ -1,53 +1,129 @@
-"""The ``vacuum`` primitive set (version 1): a robot one cell wide on a grid of robot-width cells.
+"""The ``vacuum`` primitive sets: a robot one cell wide on a grid of robot-width cells.
+
+- ``vacuum-1`` is the seed paper's pool: one-cell moves, quarter turns, cell sensors.
+- ``vacuum-2`` keeps every vacuum-1 primitive (same names, same opcodes) and adds two moves
+  that a small tree needs to cover a room the way the robot's hand-designed strategies do:
+  ``forward_until_obstacle`` (a straight run to the next obstacle: lanes and bouncing) and
+  ``turn_random`` (random bounce's turn).
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
 from its own pose estimate.
+
+The ``robot`` sentence of each primitive is what ``gpvac.robot.strategies.evolved``
+(``ProgramBehavior``) and its numba twin ``gpvac.sim.situated`` do; the numbers in those
+sentences are the constants below, which both executors import (one fact, one place).
+Execution on the robot (both pools): each motor primitive is a macro run under Escape and
+an Avoid speed guard; a macro ends with a settle of ``SETTLE_CYCLES`` cycles standing still
+unless the next motor node is reached reading no sonar sensor (then it starts at once), and
+a ``forward`` that follows a ``forward`` with no sonar read between extends the drive by a
+cell without braking (flow); half a cell before a ``forward`` ends, the walk reads the next
+sensors as predicted for the drive's end point (predict). The program's grid meaning is
+unchanged by this: the same sensors are read at the same nodes, only earlier.
 """
+
+import math
 
 from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, PrimitiveSet, register
 
-# Opcodes are part of the set's version: change one and bump the version.
+# Opcodes are part of the set's version: change one and bump the version. Motor primitives
+# have opcodes below 10, sensors 10..19, control 20 and up (the kernels dispatch on ranges).
 FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
+FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
 PROG2, PROG3 = 20, 21
+MOTOR_OPCODES_BELOW = 10
+
+# ---------------------------------------------------------------- robot facts (m, rad)
+#: One grid cell on the robot: the Pioneer 1's width, the length of a ``forward``.
+ROBOT_CELL = 0.40
+#: ``if_obstacle_ahead`` reads true when the free path ahead is shorter than this.
+AHEAD_CLEARANCE = 0.15
+#: ``if_obstacle_left/right`` read true when the side gap is shorter than this.
+SIDE_GAP = 0.25
+#: ``if_facing_north``: the odometry heading within this of room-frame north (+y).
+NORTH_TOLERANCE = math.pi / 4
+#: Cycles (100 ms) a macro stands still before the next sonar sensor is read.
+SETTLE_CYCLES = 3
+#: ``forward_until_obstacle`` moves at most this many cells (grid) / cell lengths (robot).
+RUN_CELLS = 32
+#: ``forward_until_obstacle`` on the robot holds the nearest room axis when the heading is
+#: within this of one, else the heading it has (after ``turn_random`` or an Escape).
+AXIS_SNAP = 0.10
+#: ``turn_random`` on the robot: a turn by an angle drawn uniformly from this range, to a
+#: side drawn with even odds (random bounce's turn).
+RANDOM_TURN = (math.pi / 2, math.pi)
+
+_FORWARD_ROBOT = (f"Drive one cell ({ROBOT_CELL:.2f} m) along the nearest room axis holding the heading; "
+                  "Avoid (higher priority) slows it near obstacles and it stops 0.06 m short of one; "
+                  "a stall or a move under half a cell counts as a bump.")
+_TURN_ROBOT = ("Turn in place to the next room axis {sign}90 degrees from the nearest one (odometry "
+               "heading, within 0.03 rad).")
+
+_VACUUM1 = (
+    Primitive("forward", 0, FORWARD, MOTOR,
+              "Move one cell ahead and vacuum it. Into an obstacle it is a bump: no move, counted.",
+              _FORWARD_ROBOT),
+    Primitive("turn_left", 0, TURN_LEFT, MOTOR,
+              "Turn 90 degrees counter-clockwise in place.", _TURN_ROBOT.format(sign="+")),
+    Primitive("turn_right", 0, TURN_RIGHT, MOTOR,
+              "Turn 90 degrees clockwise in place.", _TURN_ROBOT.format(sign="-")),
+    Primitive("if_obstacle_ahead", 2, IF_OBSTACLE_AHEAD, SENSOR,
+              "If the cell ahead is an obstacle run the first branch, else the second.",
+              f"The free path ahead of the robot's body (front sonar echoes, a lit front light module, "
+              f"a stall) is shorter than {AHEAD_CLEARANCE:.2f} m."),
+    Primitive("if_obstacle_left", 2, IF_OBSTACLE_LEFT, SENSOR,
+              "If the cell to the left is an obstacle run the first branch, else the second.",
+              f"The gap beside the robot's left side (sonar echoes beside the body, a lit left light "
+              f"module) is under {SIDE_GAP:.2f} m."),
+    Primitive("if_obstacle_right", 2, IF_OBSTACLE_RIGHT, SENSOR,
+              "If the cell to the right is an obstacle run the first branch, else the second.",
+              f"The gap beside the robot's right side (sonar echoes beside the body, a lit right light "
+              f"module) is under {SIDE_GAP:.2f} m."),
+    Primitive("if_cleaned_ahead", 2, IF_CLEANED_AHEAD, SENSOR,
+              "If the cell ahead was already vacuumed run the first branch, else the second.",
+              f"The {ROBOT_CELL:.2f} m cell ahead along the nearest room axis is in the cleaned-cell map "
+              "(cells the robot's centre has visited, kept from the pose estimate)."),
+    Primitive("if_passed_obstacle_left", 2, IF_PASSED_OBSTACLE_LEFT, SENSOR,
+              "The paper's trigger: the cell behind-left is an obstacle and the cell to the left "
+              "is floor (the robot has just passed an object on its left).",
+              f"The left gap is at least {SIDE_GAP:.2f} m now and the obstacle-evidence map (cells where "
+              "sonar echoes landed, from the pose estimate) marks the cell behind-left."),
+    Primitive("if_facing_north", 2, IF_FACING_NORTH, SENSOR,
+              "If the robot faces north run the first branch, else the second.",
+              f"The odometry heading is within {math.degrees(NORTH_TOLERANCE):.0f} degrees of room-frame "
+              "north (+y, up on the room's map), whatever the start heading."),
+    Primitive("prog2", 2, PROG2, CONTROL, "Run both branches in order.", "Sequencing."),
+    Primitive("prog3", 3, PROG3, CONTROL, "Run three branches in order.", "Sequencing."),
+)
 
 VACUUM = register(PrimitiveSet(
     name="vacuum",
     version=1,
     doc="Koza-style vacuuming primitives: move/turn actions, sensor if-then-else, sequencing.",
-    primitives=(
-        Primitive("forward", 0, FORWARD, MOTOR,
-                  "Move one cell ahead and vacuum it. Into an obstacle it is a bump: no move, counted.",
-                  "Drive one robot width (0.40 m) ahead holding the heading; Avoid (higher priority) "
-                  "stops it short of obstacles; a stall or a short move counts as a bump."),
-        Primitive("turn_left", 0, TURN_LEFT, MOTOR,
-                  "Turn 90 degrees counter-clockwise in place.",
-                  "Turn in place by +90 degrees (odometry heading), then settle."),
-        Primitive("turn_right", 0, TURN_RIGHT, MOTOR,
-                  "Turn 90 degrees clockwise in place.",
-                  "Turn in place by -90 degrees (odometry heading), then settle."),
-        Primitive("if_obstacle_ahead", 2, IF_OBSTACLE_AHEAD, SENSOR,
-                  "If the cell ahead is an obstacle run the first branch, else the second.",
-                  "Front sonars (or a front light sensor) read less than one cell plus margin."),
-        Primitive("if_obstacle_left", 2, IF_OBSTACLE_LEFT, SENSOR,
-                  "If the cell to the left is an obstacle run the first branch, else the second.",
-                  "Left side sonar or left light sensors see an object within one cell."),
-        Primitive("if_obstacle_right", 2, IF_OBSTACLE_RIGHT, SENSOR,
-                  "If the cell to the right is an obstacle run the first branch, else the second.",
-                  "Right side sonar or right light sensors see an object within one cell."),
-        Primitive("if_cleaned_ahead", 2, IF_CLEANED_AHEAD, SENSOR,
-                  "If the cell ahead was already vacuumed run the first branch, else the second.",
-                  "Looks up the cell ahead in a cleaned-cell map kept from the pose estimate."),
-        Primitive("if_passed_obstacle_left", 2, IF_PASSED_OBSTACLE_LEFT, SENSOR,
-                  "The paper's trigger: the cell behind-left is an obstacle and the cell to the left "
-                  "is floor (the robot has just passed an object on its left).",
-                  "Left sonar/light saw an object on the previous cell and sees none now."),
-        Primitive("if_facing_north", 2, IF_FACING_NORTH, SENSOR,
-                  "If the robot faces north run the first branch, else the second.",
-                  "Odometry heading within 45 degrees of the start heading's north."),
-        Primitive("prog2", 2, PROG2, CONTROL, "Run both branches in order.", "Sequencing."),
-        Primitive("prog3", 3, PROG3, CONTROL, "Run three branches in order.", "Sequencing."),
-    ),
+    primitives=_VACUUM1,
+))
+
+VACUUM2 = register(PrimitiveSet(
+    name="vacuum",
+    version=2,
+    doc="vacuum-1 plus a straight run to the next obstacle and random bounce's turn.",
+    primitives=_VACUUM1[:3] + (
+        Primitive("forward_until_obstacle", 0, FORWARD_UNTIL_OBSTACLE, MOTOR,
+                  f"Move ahead cell by cell, vacuuming, until the cell ahead is an obstacle or "
+                  f"{RUN_CELLS} cells are moved; each cell moved is one action of the budget. With an "
+                  "obstacle ahead already it is a bump (one action, no move), as forward.",
+                  f"One continuous drive of up to {RUN_CELLS} cells ({RUN_CELLS * ROBOT_CELL:.1f} m) "
+                  f"holding the nearest room axis (or, when the heading is more than {AXIS_SNAP:.2f} rad "
+                  "off every axis, the heading it has), slowed by obstacles and ended 0.06 m short of "
+                  "one (or by a stall); one action per whole cell driven (at least one)."),
+        Primitive("turn_random", 0, TURN_RANDOM, MOTOR,
+                  "Turn 90 degrees left, 90 degrees right or 180 degrees, each with probability "
+                  "1/3, drawn from the fitness case's random stream (deterministic per case).",
+                  f"Turn in place by an angle drawn uniformly from {math.degrees(RANDOM_TURN[0]):.0f} to "
+                  f"{math.degrees(RANDOM_TURN[1]):.0f} degrees to a side drawn with even odds (random "
+                  "bounce's turn), from the program's own generator seeded by the world seed; it "
+                  "leaves the room axes, which forward and the turns snap back to."),
+    ) + _VACUUM1[3:],
 ))

@@ -19,6 +19,8 @@ from numba import njit
 from gpvac.primitives import vacuum as V
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
+RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
+MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
 PROG2, PROG3 = V.PROG2, V.PROG3
@@ -72,7 +74,14 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
     heading with the same cleaned count as a reference pass means the same state. The passes
     between then repeat until the budget runs out, so their counts are added in one step and
     only the last partial cycle is simulated. Brent's doubling moves the reference pass, so
-    any cycle length is found. Results are identical to simulating every action.
+    any cycle length is found. Results are identical to simulating every action. A
+    ``turn_random`` draws from ``rng``, which is then part of the state: the first one
+    switches the fast-forward off for the rest of the run.
+
+    vacuum-2's ``forward_until_obstacle`` is a loop of forwards (one action, and one path
+    row, per cell) that stops before an obstacle, after ``RUN_CELLS`` cells or when the
+    budget is spent; into an obstacle it is a bump, as ``forward``. ``turn_random`` draws the
+    case stream once: three equal ranges of the 32-bit value give left, right, around.
     """
     width = grid.shape[1]
     flat = grid.ravel()
@@ -122,9 +131,32 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
         sp = 0
         while True:
             op = codes[i]
-            if op <= TURN_RIGHT:
+            if op == RUN and not flat[pos + step[h]]:
+                moved = 0
+                while True:
+                    actions += 1
+                    pos += step[h]
+                    if seen[pos] == 0:
+                        seen[pos] = 1
+                        n_clean += 1
+                    moved += 1
+                    auc += n_clean
+                    if record:
+                        path[actions, 0] = pos // width
+                        path[actions, 1] = pos % width
+                        curve[actions] = n_clean
+                    if actions >= budget or moved >= RUN_CELLS or flat[pos + step[h]]:
+                        break
+                if actions >= budget:
+                    spent = True
+                    break
+                if sp == 0:
+                    break
+                sp -= 1
+                i = stack[sp]
+            elif op < MOTOR_BELOW:
                 actions += 1
-                if op == FORWARD:
+                if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
                     nxt = pos + step[h]
                     if flat[nxt]:
                         bumps += 1
@@ -136,9 +168,15 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                 elif op == TURN_LEFT:
                     h = (h + 3) & 3
                     turns += 1
-                else:
+                elif op == TURN_RIGHT:
                     h = (h + 1) & 3
                     turns += 1
+                else:  # TURN_RANDOM
+                    rng[0] = xorshift32(rng[0])
+                    k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                    h = (h + (3 if k == 0 else k)) & 3
+                    turns += 1
+                    skip_cycles = False
                 auc += n_clean
                 if record:
                     path[actions, 0] = pos // width

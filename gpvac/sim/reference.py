@@ -1,7 +1,8 @@
 """A slow, plain-Python reference interpreter and world for the grid kernels.
 
-Written independently of the kernels (a recursive tree walk over program nodes, a dict of
-cleaned cells, no padding) so that the tests comparing the two catch mistakes in either.
+Written independently of the kernels (the program walk is ``gpvac.primitives.walk``, the
+one Python interpreter that the robot's program executor runs too; a set of cleaned cells,
+no padding) so that the tests comparing the two catch mistakes in either.
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gpvac.primitives.text import Program
+from gpvac.primitives.vacuum import RUN_CELLS
+from gpvac.primitives.walk import Walk
 
 _DR = (-1, 0, 1, 0)
 _DC = (0, 1, 0, -1)
@@ -62,21 +65,42 @@ class ReferenceWorld:
     def ahead(self, heading: int) -> tuple[int, int]:
         return self.row + _DR[heading], self.col + _DC[heading]
 
-    def act(self, name: str) -> None:
+    def _step(self) -> None:
         self.actions += 1
+        r, c = self.ahead(self.heading)
+        if self.blocked(r, c):
+            self.bumps += 1
+        else:
+            self.row, self.col = r, c
+            self.cleaned.add((r, c))
+        self.auc += len(self.cleaned)
+        self.path.append((self.row, self.col))
+
+    def act(self, name: str) -> None:
+        """Carry out motor primitive ``name``: one action, or (``forward_until_obstacle``)
+        one action per cell moved, never past the budget."""
         if name == "forward":
-            r, c = self.ahead(self.heading)
-            if self.blocked(r, c):
-                self.bumps += 1
-            else:
-                self.row, self.col = r, c
-                self.cleaned.add((r, c))
-        elif name == "turn_left":
+            self._step()
+            return
+        if name == "forward_until_obstacle":
+            self._step()  # into an obstacle: a bump, as forward
+            moved = 1
+            while (self.actions < self.budget and moved < RUN_CELLS
+                   and not self.blocked(*self.ahead(self.heading))):
+                self._step()
+                moved += 1
+            return
+        self.actions += 1
+        if name == "turn_left":
             self.heading = (self.heading - 1) % 4
-            self.turns += 1
         elif name == "turn_right":
             self.heading = (self.heading + 1) % 4
-            self.turns += 1
+        elif name == "turn_random":
+            self.rng = _xorshift32(self.rng)
+            self.heading = (self.heading + (-1, 1, 2)[(self.rng * 3) >> 32]) % 4
+        else:
+            raise ValueError(f"not a motor primitive: {name}")
+        self.turns += 1
         self.auc += len(self.cleaned)
         self.path.append((self.row, self.col))
 
@@ -109,50 +133,12 @@ class ReferenceWorld:
 def reference_run(program: Program, grid, row: int, col: int, heading: int, budget: int,
                   noise: float = 0.0, seed: int = 0, case: int = 0) -> ReferenceWorld:
     """Run a vacuum program with Koza's semantics: repeat the root until the budget is spent
-    or a whole pass makes no move."""
+    (every leaf is a motor primitive, so every pass moves)."""
     world = ReferenceWorld([list(r) for r in grid], row, col, heading, budget, noise,
                            reference_case_seed(seed & _MASK, case))
-    nodes = program.nodes
-
-    class Spent(Exception):
-        pass
-
-    def run(i: int) -> tuple[int, bool]:
-        """Execute the subtree at ``i``; return (index after it, whether it moved)."""
-        node = nodes[i]
-        if node.arity == 0:
-            if world.actions >= budget:
-                raise Spent
-            world.act(node.name)
-            return i + 1, True
-        if node.name in ("prog2", "prog3"):
-            j, moved = i + 1, False
-            for _ in range(node.arity):
-                j, m = run(j)
-                moved |= m
-            return j, moved
-        then_end = skip(i + 1)
-        else_end = skip(then_end)
-        if world.sense(node.name):
-            _, moved = run(i + 1)
-        else:
-            _, moved = run(then_end)
-        return else_end, moved
-
-    def skip(i: int) -> int:
-        need = 1
-        while need:
-            need += nodes[i].arity - 1
-            i += 1
-        return i
-
-    try:
-        while world.actions < budget:
-            _, moved = run(0)
-            if not moved:
-                break
-    except Spent:
-        pass
+    walk = Walk(program)
+    while world.actions < budget:
+        world.act(walk.next(world.sense))
     world.auc += (budget - world.actions) * len(world.cleaned)
     return world
 

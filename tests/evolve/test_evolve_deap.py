@@ -12,11 +12,11 @@ from gpvac.errors import ProgramError
 from gpvac.evolve import config_from_dict
 from gpvac.evolve._deap import Individual, deap_set
 from gpvac.evolve.toolbox import build_toolbox
-from gpvac.primitives import LAWNMOWER, VACUUM, format_program, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, parse_program
 from gpvac.primitives.random_programs import random_program
 
 
-@pytest.mark.parametrize("pset", [VACUUM, LAWNMOWER], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, LAWNMOWER], ids=lambda p: p.id)
 def test_tree_text_is_program_text_and_round_trips_without_draws(pset):
     ds = deap_set(pset)
     rng = np.random.default_rng(5)

@@ -9,7 +9,7 @@ from deap import gp
 
 from gpvac.evolve._deap import Individual, deap_set, tree_facts
 from gpvac.evolve.parallel import balanced_chunks
-from gpvac.primitives import LAWNMOWER, VACUUM, format_program, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, parse_program
 from gpvac.primitives.encode import (ProgramBatch, encode_programs, program_heights,
                                      program_texts)
 from gpvac.primitives.random_programs import random_program
@@ -22,7 +22,7 @@ def deap_trees(pset, n, seed):
     return ds, [Individual(gp.genHalfAndHalf(ds.deap, 1, 7)) for _ in range(n)]
 
 
-@pytest.mark.parametrize("pset", [VACUUM, LAWNMOWER], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, LAWNMOWER], ids=lambda p: p.id)
 def test_trees_encode_like_their_programs_with_deaps_text_and_height(pset):
     ds, trees = deap_trees(pset, 300, 3)
     from_trees = ds.encode(trees)
@@ -42,7 +42,7 @@ def test_trees_encode_like_their_programs_with_deaps_text_and_height(pset):
 
 def test_program_texts_round_trip_random_programs():
     rng = np.random.default_rng(9)
-    for pset in (VACUUM, LAWNMOWER):
+    for pset in (VACUUM, VACUUM2, LAWNMOWER):
         programs = [random_program(pset, rng, max_height=8) for _ in range(200)]
         assert program_texts(encode_programs(programs), pset) == [format_program(p) for p in programs]
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import LAWNMOWER, VACUUM, format_program, load_program_file, parse_program, program_file_text
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, load_program_file, parse_program, program_file_text
 from gpvac.primitives.random_programs import random_program
 
 
-@pytest.mark.parametrize("pset", [VACUUM, LAWNMOWER], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, LAWNMOWER], ids=lambda p: p.id)
 def test_random_programs_round_trip_exactly(pset):
     rng = np.random.default_rng(7)
     for _ in range(500):

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from gpvac.primitives import LAWNMOWER, VACUUM, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, get_primitive_set, parse_program
 from gpvac.primitives.encode import encode_programs
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for, run_program
-from gpvac.sim.reference import reference_lawnmower, reference_run
+from gpvac.sim.reference import ReferenceWorld, reference_case_seed, reference_lawnmower, reference_run
 
 ROOMS = [
     parse_ascii_room("""
@@ -42,10 +42,11 @@ def _reference(prog, case, budget, noise, seed, case_index):
     return reference_run(prog, case.room.grid, p.row, p.col, p.heading, budget, noise, seed, case_index)
 
 
-def test_kernel_matches_reference_on_2000_random_programs():
+@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000)], ids=lambda x: getattr(x, "id", str(x)))
+def test_kernel_matches_reference_on_random_programs(pset, n):
     rng = np.random.default_rng(2024)
     cases = cases_for(ROOMS)
-    programs = [random_program(VACUUM, rng, max_height=int(rng.integers(1, 9))) for _ in range(2000)]
+    programs = [random_program(pset, rng, max_height=int(rng.integers(1, 9))) for _ in range(n)]
     for noise, seed in ((0.0, 0), (0.1, 99)):
         ev = GridEvaluator(cases, noise=noise, seed=seed)
         res = ev.evaluate(programs)
@@ -56,10 +57,11 @@ def test_kernel_matches_reference_on_2000_random_programs():
                 assert got == (len(ref.cleaned), ref.actions, ref.bumps, ref.turns, ref.auc), (str(prog), case.label)
 
 
-def test_recorded_path_matches_reference_path():
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+def test_recorded_path_matches_reference_path(pset):
     rng = np.random.default_rng(5)
     for _ in range(300):
-        prog = random_program(VACUUM, rng, max_height=6)
+        prog = random_program(pset, rng, max_height=6)
         for room in ROOMS:
             for noise in (0.0, 0.2):
                 run = run_program(prog, room, noise=noise, seed=3)
@@ -134,11 +136,52 @@ def test_encoder_rejects_mixed_sets_and_empty_batches():
         encode_programs([parse_program("forward", VACUUM), parse_program("mow", LAWNMOWER)])
 
 
-def test_cycle_skip_gives_identical_results_to_full_simulation():
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+def test_cycle_skip_gives_identical_results_to_full_simulation(pset):
     rng = np.random.default_rng(77)
-    programs = [random_program(VACUUM, rng, max_height=8) for _ in range(1000)]
+    programs = [random_program(pset, rng, max_height=8) for _ in range(1000)]
     cases = cases_for(ROOMS)
     fast = GridEvaluator(cases).evaluate(programs)
     full = GridEvaluator(cases, skip_cycles=False).evaluate(programs)
     for name in ("cleaned", "actions", "bumps", "turns", "auc"):
         assert np.array_equal(getattr(fast, name), getattr(full, name)), name
+
+
+def test_the_bare_name_vacuum_is_the_papers_pool_and_vacuum2_extends_it():
+    assert get_primitive_set("vacuum") is VACUUM is get_primitive_set("vacuum-1")
+    assert get_primitive_set("vacuum-2") is VACUUM2
+    for p in VACUUM.primitives:  # every vacuum-1 primitive, unchanged, in vacuum-2
+        assert VACUUM2[p.name] == p
+    assert set(VACUUM2.names()) - set(VACUUM.names()) == {"forward_until_obstacle", "turn_random"}
+
+
+def test_forward_until_obstacle_runs_to_the_wall_one_action_per_cell():
+    room = ROOMS[0]  # start 1 faces east two cells from the east wall; start 0 north in a corner
+    east = run_program(parse_program("prog2(forward_until_obstacle, turn_left)", VACUUM2), room, start=1)
+    # one cell to the wall, a turn, two cells north, a turn, then west along the top row
+    assert [tuple(x) for x in east.path[:8].tolist()] == [(3, 7), (3, 8), (3, 8), (2, 8), (1, 8), (1, 8),
+                                                          (1, 7), (1, 6)]
+    # three cells north to the wall, then runs into the wall are bumps, as forward's are
+    up = run_program(parse_program("forward_until_obstacle", VACUUM2), room, start=0, budget_factor=1.0)
+    assert up.cells_cleaned == 4 and up.actions == up.budget and up.bumps == up.budget - 3
+    # the same run as forwards: identical path while the run lasts
+    fw = run_program(parse_program("forward", VACUUM2), room, start=0, budget_factor=1.0)
+    assert np.array_equal(up.path, fw.path)
+
+
+def test_turn_random_turns_left_right_and_around_from_the_case_stream():
+    room = ROOMS[2]
+    prog = parse_program("prog2(turn_random, forward_until_obstacle)", VACUUM2)
+    a = run_program(prog, room, seed=1)
+    b = run_program(prog, room, seed=1)
+    c = run_program(prog, room, seed=2)
+    assert np.array_equal(a.path, b.path) and not np.array_equal(a.path, c.path)
+    assert a.turns > 0 and a.bumps < a.turns
+    # left, right and around, a third each (the reference world draws as the kernel does)
+    world = ReferenceWorld([[0] * 3] * 3, 1, 1, 0, 10**6, rng=reference_case_seed(5, 0))
+    counts = [0, 0, 0, 0]
+    for _ in range(3000):
+        before = world.heading
+        world.act("turn_random")
+        counts[(world.heading - before) % 4] += 1
+    assert counts[0] == 0 and all(900 < n < 1100 for n in counts[1:])

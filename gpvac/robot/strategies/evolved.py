@@ -45,6 +45,7 @@ import math
 
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
+from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
 from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
@@ -54,7 +55,6 @@ CELL = 0.40
 MACROS = ("forward", "turn_left", "turn_right")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
            "if_passed_obstacle_left", "if_facing_north")
-CONTROLS = ("prog2", "prog3")
 
 
 def check_robot_support(program: Program) -> None:
@@ -70,81 +70,6 @@ def check_robot_support(program: Program) -> None:
 SONAR_SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_passed_obstacle_left")
 #: Sensors the flow execution reads without stopping first (map and heading only).
 QUICK_SENSORS = tuple(n for n in SENSORS if n not in SONAR_SENSORS)
-
-
-def subtree_ends(nodes) -> list[int]:
-    """For every node, the index one past the end of its subtree (prefix order)."""
-    ends = [0] * len(nodes)
-    stack: list[int] = []
-    for i in range(len(nodes) - 1, -1, -1):
-        a = nodes[i].arity
-        ends[i] = i + 1 if a == 0 else stack[-a]
-        if a:
-            del stack[-a:]
-        stack.append(ends[i])
-    return ends
-
-
-class Walk:
-    """The program walk as a resumable interpreter with an explicit stack.
-
-    The stack holds the node indices still to run, the next on top. :meth:`next` pops until a
-    motor node (pushing a control node's children, reading a sensor node's sensor when it is
-    reached and pushing the chosen branch) and returns its name; when the stack runs dry the
-    root starts again. :meth:`try_next` does the same on a copy and keeps it only when the
-    motor node is reached without reading any sensor outside ``allowed``.
-    """
-
-    def __init__(self, program: Program):
-        self.nodes = program.nodes
-        self.ends = subtree_ends(self.nodes)
-        self.stack: list[int] = []
-
-    def _run(self, stack: list[int], sense, allowed) -> str | None:
-        """Pop to the next motor node; None when a sensor outside ``allowed`` (a collection,
-        or None for every sensor) is reached first."""
-        nodes, ends = self.nodes, self.ends
-        while True:
-            if not stack:
-                stack.append(0)
-            i = stack.pop()
-            node = nodes[i]
-            if node.arity == 0:
-                return node.name
-            if node.name in CONTROLS:
-                child = i + 1
-                kids = []
-                for _ in range(node.arity):
-                    kids.append(child)
-                    child = ends[child]
-                stack.extend(reversed(kids))
-                continue
-            if allowed is not None and node.name not in allowed:
-                return None
-            stack.append(i + 1 if sense(node.name) else ends[i + 1])
-
-    def next(self, sense) -> str:
-        return self._run(self.stack, sense, None)
-
-    def try_next(self, sense, allowed=(), want: str | None = None) -> str | None:
-        """The next motor node if it is reached reading only sensors in ``allowed`` (None: any
-        sensor) and, with ``want``, only when it is that one; the walk moves on only then."""
-        trial = list(self.stack)
-        name = self._run(trial, sense, allowed)
-        if name is None or want is not None and name != want:
-            return None
-        self.stack = trial
-        return name
-
-
-def actions(program: Program, sense):
-    """Yield the program's motor primitives in execution order, forever (root repeated).
-
-    ``sense(name) -> bool`` is called when the walk reaches a sensor node.
-    """
-    walk = Walk(program)
-    while True:
-        yield walk.next(sense)
 
 
 class GridMaps:
