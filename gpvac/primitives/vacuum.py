@@ -24,6 +24,8 @@ unchanged by this: the same sensors are read at the same nodes, only earlier.
 
 import math
 
+import numpy as np
+
 from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, PrimitiveSet, register
 
 # Opcodes are part of the set's version: change one and bump the version. Motor primitives
@@ -54,6 +56,14 @@ AXIS_SNAP = 0.10
 #: ``turn_random`` on the robot: a turn by an angle drawn uniformly from this range, to a
 #: side drawn with even odds (random bounce's turn).
 RANDOM_TURN = (math.pi / 2, math.pi)
+
+
+
+def turn_random_generator(world_seed: int) -> np.random.Generator:
+    """The generator of a program's ``turn_random`` turns on the robot for a world seed (its
+    own stream: Escape's and the world's draws do not depend on whether a program has one)."""
+    return np.random.default_rng(np.random.SeedSequence([int(world_seed), 0x7A]))
+
 
 _FORWARD_ROBOT = (f"Drive one cell ({ROBOT_CELL:.2f} m) along the nearest room axis holding the heading; "
                   "Avoid (higher priority) slows it near obstacles and it stops 0.06 m short of one; "

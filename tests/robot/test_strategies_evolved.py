@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import LAWNMOWER, VACUUM, load_program_file, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, load_program_file, parse_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS, ProgramBehavior, actions
@@ -18,9 +18,9 @@ from gpvac.cli._simulate import simulate
 
 
 def test_every_vacuum_primitive_has_a_robot_meaning_and_an_implementation():
-    names = {p.name for p in VACUUM.primitives}
-    assert names == set(MACROS) | set(SENSORS) | set(CONTROLS)
-    assert all(p.robot for p in VACUUM.primitives)
+    assert set(VACUUM2.names()) == set(MACROS) | set(SENSORS) | set(CONTROLS)
+    assert set(VACUUM.names()) < set(VACUUM2.names())
+    assert all(p.robot for p in VACUUM2.primitives)
 
 
 def test_a_lawnmower_program_is_refused():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpvac.primitives import VACUUM
+from gpvac.primitives import VACUUM, VACUUM2, parse_program
 from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
@@ -39,13 +39,14 @@ def _rooms():
     return [parse_ascii_room(BOX, "box"), parse_ascii_room(CORNERS, "corners"), load_room("bedroom")]
 
 
-def _programs(n: int, seed: int):
+def _programs(n: int, seed: int, pset=VACUUM):
     rng = np.random.default_rng(seed)
-    return [random_program(VACUUM, rng, max_height=6, min_height=2) for _ in range(n)]
+    return [random_program(pset, rng, max_height=6, min_height=2) for _ in range(n)]
 
 
-def test_kernel_equals_python_twin_on_random_programs():
-    programs = _programs(20, 8)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+def test_kernel_equals_python_twin_on_random_programs(pset):
+    programs = _programs(20, 8, pset)
     cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
     ev = SituatedEvaluator(cases, minutes=0.25)
     kernel = ev.evaluate(programs)
@@ -70,6 +71,23 @@ def test_kernel_equals_twin_over_minutes(lighting, noise, flow, predict):
     ref = reference_run(program, case, 1.0, **opts)
     for f in FIELDS:
         assert getattr(k, f)[0, 0] == ref[f], f
+
+
+#: random bounce and a lane sweep written in vacuum-2
+BOUNCE = "prog2(forward_until_obstacle, turn_random)"
+LANES = ("prog2(forward_until_obstacle, if_facing_north(prog3(turn_right, forward, turn_right), "
+         "prog3(turn_left, forward, turn_left)))")
+
+
+@pytest.mark.parametrize("text,flow", [(BOUNCE, True), (LANES, True), (LANES, False)])
+def test_vacuum2_kernel_equals_twin_over_minutes(text, flow):
+    program = parse_program(text, VACUUM2)
+    case = SituatedCase(load_room("living_room"), 0, 5)
+    k = SituatedEvaluator([case], minutes=1.5, flow=flow).evaluate([program])
+    ref = reference_run(program, case, 1.5, flow=flow)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+    assert ref["distance"] > 5.0 and ref["actions"] > 10  # long straight runs, each many cells
 
 
 def test_cases_and_fitness():

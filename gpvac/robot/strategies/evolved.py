@@ -15,7 +15,14 @@ Rules:
 Macro actions (each a behavior, run under a higher-priority speed guard, Avoid):
 ``forward`` drives one cell (0.40 m) along the nearest room axis with heading hold, stopped
 short by obstacles (a stall or a move under half a cell counts as a bump); ``turn_left`` /
-``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). A macro
+``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading).
+vacuum-2 adds ``forward_until_obstacle``, one drive of up to ``RUN_CELLS`` cells along the
+nearest room axis (or the heading it has, when that is more than ``AXIS_SNAP`` off every
+axis) that ends where a forward would stop short of an obstacle, counting one action per
+whole cell driven, and ``turn_random``, a turn in place by an angle drawn from
+``RANDOM_TURN`` to a side drawn with even odds, from the behavior's own generator (``rng``;
+``program_strategy`` seeds it from the world seed). A run never flows into the next macro
+early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
 (``QUICK_SENSORS``: the cleaned-cell map and the heading): then that macro starts at once,
@@ -43,16 +50,20 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
+                                     RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
 from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
                                             snap_heading, wrap)
 
-CELL = 0.40
-MACROS = ("forward", "turn_left", "turn_right")
+CELL = ROBOT_CELL
+MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
            "if_passed_obstacle_left", "if_facing_north")
 
@@ -121,9 +132,10 @@ class ProgramBehavior(Behavior):
 
     name = "Program"
 
-    def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE, settle: int = 3,
-                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None,
-                 flow: bool = True, predict: bool = True):
+    def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE,
+                 settle: int = SETTLE_CYCLES, ahead: float = AHEAD_CLEARANCE, side: float = SIDE_GAP,
+                 max_actions: int | None = None, flow: bool = True, predict: bool = True,
+                 rng: np.random.Generator | None = None):
         check_robot_support(program)
         self.program = program
         self.cell = cell
@@ -134,6 +146,7 @@ class ProgramBehavior(Behavior):
         self.max_actions = max_actions
         self.flow = flow
         self.predict = predict
+        self.rng = rng if rng is not None else turn_random_generator(0)
         self.maps = GridMaps(cell)
         self.actions = 0
         self.bumps = 0
@@ -143,6 +156,7 @@ class ProgramBehavior(Behavior):
         self._state = None
         self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
+        self._run = False  # the drive is a forward_until_obstacle
         self._moving = False
         self._next: str | None = None
 
@@ -164,7 +178,7 @@ class ProgramBehavior(Behavior):
         if name == "if_passed_obstacle_left":
             return clearance_side(s, 1) >= self.side and self.maps.offset(pose, -1, 1) in self.maps.evidence
         if name == "if_facing_north":
-            return abs(wrap(s.pose[2] - math.pi / 2)) < math.pi / 4
+            return abs(wrap(s.pose[2] - math.pi / 2)) < NORTH_TOLERANCE
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
     def _budget_left(self) -> bool:
@@ -172,16 +186,28 @@ class ProgramBehavior(Behavior):
 
     def _begin(self, name: str, state) -> None:
         """Start the macro for motor primitive ``name``."""
-        h = snap_heading(state.pose[2])
+        th = state.pose[2]
+        h = snap_heading(th)
         self.last_action = name
         self.actions += 1
+        self._run = name == "forward_until_obstacle"
         if name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
+            self.current = self._drive
+        elif self._run:
+            course = h if abs(wrap(th - h)) <= AXIS_SNAP else th
+            self._drive = DriveDistance(RUN_CELLS * self.cell, course, self.speed)
             self.current = self._drive
         else:
             self.turns += 1
             self._drive = None
-            self.current = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
+            if name == "turn_random":
+                sign = 1.0 if self.rng.random() < 0.5 else -1.0
+                lo, hi = RANDOM_TURN
+                target = wrap(th + sign * (lo + (hi - lo) * self.rng.random()))
+            else:
+                target = wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2))
+            self.current = TurnTo(target)
         self._moving = True
         self._next = None
         self.current.initialize(state)
@@ -226,7 +252,7 @@ class ProgramBehavior(Behavior):
             if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
             self._begin(self._walk.next(self.sense), state)
-        elif self.flow and self._moving and self._drive is not None and self._next is None:
+        elif self.flow and self._moving and self._drive is not None and not self._run and self._next is None:
             self._extend(state)
         while True:
             desire = self.current.update(state)
@@ -237,7 +263,11 @@ class ProgramBehavior(Behavior):
                 self.current = None
                 return desire
             d = self._drive
-            if d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
+            if d is not None and self._run:  # one action per whole cell driven, at least one
+                self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
+                if d.travelled < self.cell / 2:
+                    self.bumps += 1
+            elif d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
             nxt, self._next = self._next, None
             if nxt is None and self.flow and self._budget_left():
@@ -260,9 +290,8 @@ class ProgramBehavior(Behavior):
 
 def program_strategy(program: Program, seed: int = 0, **kwargs) -> PriorityArbiter:
     """The arbiter for an evolved program: Escape, Avoid (speed guard), the program."""
-    import numpy as np
-
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
+    kwargs.setdefault("rng", turn_random_generator(seed))
     arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False), 100),
                            (ProgramBehavior(program, **kwargs), 50)])
     return arb

@@ -8,6 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from gpvac.primitives import Node, Program, get_primitive_set
+from gpvac.primitives import vacuum as V
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.sim.continuous import LIGHT_RANGES
 from gpvac.sim.situated._cases import SituatedCase, SituatedResults
@@ -16,12 +17,12 @@ from gpvac.sim.continuous import _kernels as KW
 from gpvac.sim.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
-KNOWN_OPCODES = {KS.FORWARD, KS.TURN_LEFT, KS.TURN_RIGHT, KS.IF_OBSTACLE_AHEAD, KS.IF_OBSTACLE_LEFT,
-                 KS.IF_OBSTACLE_RIGHT, KS.IF_CLEANED_AHEAD, KS.IF_PASSED_OBSTACLE_LEFT,
-                 KS.IF_FACING_NORTH, KS.PROG2, KS.PROG3}
+#: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
+VACUUM_SETS = ("vacuum-1", "vacuum-2")
+KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
 #: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side,
 #: flow: 0 stop-and-go, 1 flow, 2 flow with predict)
-PROGRAM_PARAMS = (0.40, 0.30, 3, 0.15, 0.25, 2)
+PROGRAM_PARAMS = (V.ROBOT_CELL, 0.30, V.SETTLE_CYCLES, V.AHEAD_CLEARANCE, V.SIDE_GAP, 2)
 MAP_MARGIN = 16  # cells of pose-estimate map kept outside the room on each side
 
 
@@ -87,7 +88,7 @@ class _Prepared:
         half = hd * self.wheel_base / 2
         odo = np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), random_sd])
         esc_rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
-        return odo, odo_rng, sonar_rng, esc_rng
+        return odo, odo_rng, sonar_rng, esc_rng, V.turn_random_generator(seed)
 
 
 def _prepare(case, lighting, noise) -> _Prepared:
@@ -96,16 +97,21 @@ def _prepare(case, lighting, noise) -> _Prepared:
 
 def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
     times, n = prep.times(minutes)
-    odo, odo_rng, sonar_rng, esc_rng = prep.generators()
+    odo, odo_rng, sonar_rng, esc_rng, turn_rng = prep.generators()
     KS.run_program(codes, ends, root, prep.occ, prep.occp, prep.safe, prep.rows, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
                    prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
                    prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
                    prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,
-                   odo_rng, sonar_rng, esc_rng, out)
+                   odo_rng, sonar_rng, esc_rng, turn_rng, out)
 
 
-def decode_batch(batch: EncodedBatch, pset_id: str = "vacuum-1") -> list[Program]:
-    """The programs of an encoded batch, as Program objects of ``pset_id``."""
+def decode_batch(batch: EncodedBatch, pset_id: str | None = None) -> list[Program]:
+    """The programs of an encoded batch, as Program objects of ``pset_id`` (default: the
+    oldest vacuum set that has all the batch's opcodes)."""
+    if pset_id is None:
+        used = set(np.unique(batch.codes).tolist())
+        pset_id = next((i for i in VACUUM_SETS if used <= {p.opcode for p in get_primitive_set(i).primitives}),
+                       VACUUM_SETS[-1])
     pset = get_primitive_set(pset_id)
     by_code = {p.opcode: p for p in pset.primitives}
     out = []

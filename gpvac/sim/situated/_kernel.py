@@ -23,13 +23,22 @@ import math
 import numpy as np
 from numba import njit
 
+from gpvac.primitives import vacuum as V
 from gpvac.sim.continuous import _kernels as K
 
-# opcodes of vacuum-1 (gpvac.primitives.vacuum)
-FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
-IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
-IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
-PROG2, PROG3 = 20, 21
+# opcodes of vacuum-1 and vacuum-2 (gpvac.primitives.vacuum)
+FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
+RUN, TURN_RANDOM = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM
+MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
+IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
+IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = (V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT,
+                                                              V.IF_FACING_NORTH)
+PROG2, PROG3 = V.PROG2, V.PROG3
+# the robot meanings' numbers (the primitive table's)
+RUN_CELLS = V.RUN_CELLS
+AXIS_SNAP = V.AXIS_SNAP
+NORTH_TOLERANCE = V.NORTH_TOLERANCE
+TURN_LO, TURN_HI = V.RANDOM_TURN
 
 # behavior constants (gpvac.robot.behaviors._basic)
 TURN_RATE = 1.2
@@ -217,7 +226,7 @@ def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py
             return False
         kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
         return _map_get(evidence, margin, kx, ky)
-    return abs(_wrap(pth - math.pi / 2)) < math.pi / 4  # IF_FACING_NORTH
+    return abs(_wrap(pth - math.pi / 2)) < NORTH_TOLERANCE  # IF_FACING_NORTH
 
 
 @njit(cache=True)
@@ -232,7 +241,7 @@ def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, v
         sp -= 1
         i = stack[sp]
         op = codes[i]
-        if op == FORWARD or op == TURN_LEFT or op == TURN_RIGHT:
+        if op < MOTOR_BELOW:
             return op, sp
         if op == PROG2 or op == PROG3:
             c1 = i + 1
@@ -256,7 +265,7 @@ def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, v
 def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, count0, floor_cells, start, body, odo,
                 sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
                 light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
-                odo_rng, sonar_rng, esc_rng, out):
+                odo_rng, sonar_rng, esc_rng, turn_rng, out):
     """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
     docstring. ``cleaned`` (the fine raster, with the start already swept) is mutated."""
     radius = body[0]
@@ -325,6 +334,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     d_blocked = False
     d_travelled = 0.0
     d_zero = 0
+    d_run = False
     stalls = 0
     trail = np.empty((12, 2))
     trail_n = 0
@@ -463,7 +473,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, ex, ey, seen, lights, stall_any, vel,
                                 radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
                                 evidence, margin)
-        elif flow and cur == 0 and d_next < 0:
+        elif flow and cur == 0 and d_next < 0 and not d_run:
             travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
             if d_dist - travelled <= cell / 2:
                 trial[:sp] = stack[:sp]
@@ -495,10 +505,15 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             if pending >= 0:
                 actions += 1
                 h = _snap(pth)
-                if pending == FORWARD:
+                d_run = pending == RUN
+                if pending == FORWARD or d_run:
                     cur = 0
-                    d_dist = cell
-                    d_heading = h
+                    if d_run:
+                        d_dist = RUN_CELLS * cell
+                        d_heading = h if abs(_wrap(pth - h)) <= AXIS_SNAP else pth
+                    else:
+                        d_dist = cell
+                        d_heading = h
                     d_sx = px
                     d_sy = py
                     d_travelled = 0.0
@@ -506,6 +521,10 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                     stalls = 0
                     trail_n = 0
                     d_zero = 0
+                elif pending == TURN_RANDOM:
+                    cur = 1
+                    sign = 1.0 if turn_rng.random() < 0.5 else -1.0
+                    t_target = _wrap(_wrap(pth + sign * (TURN_LO + (TURN_HI - TURN_LO) * turn_rng.random())))
                 else:
                     cur = 1
                     t_target = _wrap(_wrap(h + (math.pi / 2 if pending == TURN_LEFT else -math.pi / 2)))
@@ -562,6 +581,8 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 done = settle_left <= 0
             if not done:
                 break
+            if cur == 0 and d_run:  # one action per whole cell driven, at least one
+                actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
             if cur == 2:
                 cur = -1
                 break
