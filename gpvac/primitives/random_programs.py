@@ -1,6 +1,8 @@
 """Seeded random program trees (Koza's grow and full methods) without DEAP.
 
-Used by tests, benchmarks and the random baseline; evolution itself uses DEAP's generators.
+Used by the tests (kernel-against-reference twins, text round trips) and the benchmarks
+(bench_grid, bench_situated), which need many programs from a numpy seed; evolution itself
+draws its trees with DEAP's generators (``gpvac.evolve``), never with this module.
 """
 
 from __future__ import annotations
