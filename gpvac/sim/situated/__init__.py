@@ -1,12 +1,13 @@
-"""Situated evaluation: vacuum programs scored on the simulated Pioneer (the continuous world).
+"""Situated evaluation: vacuum programs (``vacuum-1`` and ``vacuum-2``) scored on the
+simulated Pioneer (the continuous world).
 
 :class:`SituatedEvaluator` runs a batch of programs x cases (room, start pose, world seed) in
 the numba kernel (``_kernel.py``); :func:`reference_run` is its Python twin -- ProgramBehavior
 under ``program_strategy``'s arbiter, through the control loop, on SimRobot, which is what
 ``gpvac simulate PROGRAM --no-localize`` runs. The two give the same floats: the kernel
 repeats every operation of the Python path in the same order, and draws its sonar noise,
-odometry noise and Escape's coin flips from the very ``numpy.random.Generator`` objects
-SimRobot and ``program_strategy`` seed (numba draws from a Generator bit for bit as numpy
+odometry noise, Escape's coin flips and ``turn_random``'s angles from the very
+``numpy.random.Generator`` objects SimRobot and ``program_strategy`` seed (numba draws from a Generator bit for bit as numpy
 does). ``tests/sim/test_situated_twin.py`` checks equality on random programs.
 
 Dead reckoning: the kernel does not run the sonar-line pose corrector
