@@ -67,7 +67,11 @@ def turn_random_generator(world_seed: int) -> np.random.Generator:
 
 _FORWARD_ROBOT = (f"Drive one cell ({ROBOT_CELL:.2f} m) along the nearest room axis holding the heading; "
                   "Avoid (higher priority) slows it near obstacles and it stops 0.06 m short of one; "
-                  "a stall or a move under half a cell counts as a bump.")
+                  "a stall or a move under half a cell counts as a bump. Forwards that follow one another "
+                  "with no sonar sensor read between are one drive that does not brake between cells.")
+_SIDE_GRID = "If the cell to the {side} is an obstacle run the first branch, else the second."
+_SIDE_ROBOT = ("The gap beside the robot's {side} side (sonar echoes beside the body, a lit {side} light "
+               f"module) is under {SIDE_GAP:.2f} m.")
 _TURN_ROBOT = ("Turn in place to the next room axis {sign}90 degrees from the nearest one (odometry "
                "heading, within 0.03 rad).")
 
@@ -83,14 +87,10 @@ _VACUUM1 = (
               "If the cell ahead is an obstacle run the first branch, else the second.",
               f"The free path ahead of the robot's body (front sonar echoes, a lit front light module, "
               f"a stall) is shorter than {AHEAD_CLEARANCE:.2f} m."),
-    Primitive("if_obstacle_left", 2, IF_OBSTACLE_LEFT, SENSOR,
-              "If the cell to the left is an obstacle run the first branch, else the second.",
-              f"The gap beside the robot's left side (sonar echoes beside the body, a lit left light "
-              f"module) is under {SIDE_GAP:.2f} m."),
-    Primitive("if_obstacle_right", 2, IF_OBSTACLE_RIGHT, SENSOR,
-              "If the cell to the right is an obstacle run the first branch, else the second.",
-              f"The gap beside the robot's right side (sonar echoes beside the body, a lit right light "
-              f"module) is under {SIDE_GAP:.2f} m."),
+    Primitive("if_obstacle_left", 2, IF_OBSTACLE_LEFT, SENSOR, _SIDE_GRID.format(side="left"),
+              _SIDE_ROBOT.format(side="left")),
+    Primitive("if_obstacle_right", 2, IF_OBSTACLE_RIGHT, SENSOR, _SIDE_GRID.format(side="right"),
+              _SIDE_ROBOT.format(side="right")),
     Primitive("if_cleaned_ahead", 2, IF_CLEANED_AHEAD, SENSOR,
               "If the cell ahead was already vacuumed run the first branch, else the second.",
               f"The {ROBOT_CELL:.2f} m cell ahead along the nearest room axis is in the cleaned-cell map "

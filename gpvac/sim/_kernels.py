@@ -131,57 +131,51 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
         sp = 0
         while True:
             op = codes[i]
-            if op == RUN and not flat[pos + step[h]]:
-                moved = 0
-                while True:
+            if op < MOTOR_BELOW:
+                if op == RUN and not flat[pos + step[h]]:
+                    moved = 0
+                    while True:  # one action (and one path row) per cell
+                        actions += 1
+                        pos += step[h]
+                        if seen[pos] == 0:
+                            seen[pos] = 1
+                            n_clean += 1
+                        moved += 1
+                        auc += n_clean
+                        if record:
+                            path[actions, 0] = pos // width
+                            path[actions, 1] = pos % width
+                            curve[actions] = n_clean
+                        if actions >= budget or moved >= RUN_CELLS or flat[pos + step[h]]:
+                            break
+                else:
                     actions += 1
-                    pos += step[h]
-                    if seen[pos] == 0:
-                        seen[pos] = 1
-                        n_clean += 1
-                    moved += 1
+                    if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
+                        nxt = pos + step[h]
+                        if flat[nxt]:
+                            bumps += 1
+                        else:
+                            pos = nxt
+                            if seen[pos] == 0:
+                                seen[pos] = 1
+                                n_clean += 1
+                    elif op == TURN_LEFT:
+                        h = (h + 3) & 3
+                        turns += 1
+                    elif op == TURN_RIGHT:
+                        h = (h + 1) & 3
+                        turns += 1
+                    else:  # TURN_RANDOM
+                        rng[0] = xorshift32(rng[0])
+                        k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                        h = (h + (3 if k == 0 else k)) & 3
+                        turns += 1
+                        skip_cycles = False
                     auc += n_clean
                     if record:
                         path[actions, 0] = pos // width
                         path[actions, 1] = pos % width
                         curve[actions] = n_clean
-                    if actions >= budget or moved >= RUN_CELLS or flat[pos + step[h]]:
-                        break
-                if actions >= budget:
-                    spent = True
-                    break
-                if sp == 0:
-                    break
-                sp -= 1
-                i = stack[sp]
-            elif op < MOTOR_BELOW:
-                actions += 1
-                if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
-                    nxt = pos + step[h]
-                    if flat[nxt]:
-                        bumps += 1
-                    else:
-                        pos = nxt
-                        if seen[pos] == 0:
-                            seen[pos] = 1
-                            n_clean += 1
-                elif op == TURN_LEFT:
-                    h = (h + 3) & 3
-                    turns += 1
-                elif op == TURN_RIGHT:
-                    h = (h + 1) & 3
-                    turns += 1
-                else:  # TURN_RANDOM
-                    rng[0] = xorshift32(rng[0])
-                    k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
-                    h = (h + (3 if k == 0 else k)) & 3
-                    turns += 1
-                    skip_cycles = False
-                auc += n_clean
-                if record:
-                    path[actions, 0] = pos // width
-                    path[actions, 1] = pos % width
-                    curve[actions] = n_clean
                 if actions >= budget:
                     spent = True
                     break

@@ -10,6 +10,7 @@ import pytest
 
 from gpvac.primitives import VACUUM, VACUUM2, parse_program
 from gpvac.primitives import vacuum as V
+from gpvac.robot.behaviors._basic import STOP_CLEARANCE
 from gpvac.robot.control import run_loop
 from gpvac.robot.interface import RobotState, SimRobot
 from gpvac.robot.strategies.evolved import ProgramBehavior, program_strategy
@@ -39,6 +40,8 @@ def test_the_sentences_carry_the_executors_numbers():
     assert f"{V.SIDE_GAP:.2f} m" in robot["if_obstacle_left"] and f"{V.SIDE_GAP:.2f} m" in robot["if_obstacle_right"]
     assert f"{math.degrees(V.NORTH_TOLERANCE):.0f} degrees of room-frame north" in robot["if_facing_north"]
     assert f"{V.ROBOT_CELL:.2f} m" in robot["forward"]
+    for name in ("forward", "forward_until_obstacle"):  # where DriveDistance stops
+        assert f"{STOP_CLEARANCE:.2f} m short" in robot[name]
     assert f"{V.RUN_CELLS} cells" in robot["forward_until_obstacle"]
     assert f"{math.degrees(V.RANDOM_TURN[0]):.0f} to {math.degrees(V.RANDOM_TURN[1]):.0f} degrees" in robot["turn_random"]
     for p in VACUUM.primitives:  # vacuum-1's sentences are vacuum-2's
