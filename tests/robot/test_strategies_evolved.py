@@ -12,7 +12,8 @@ from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, load_program_file, pars
 from gpvac.primitives.random_programs import random_program
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS, ProgramBehavior, actions
-from gpvac.sim.reference import ReferenceWorld, reference_run
+from gpvac.primitives.files import load_any_program
+from gpvac.sim.reference import ReferenceWorld, reference_case_seed, reference_run
 from gpvac.sim.rooms import load_room
 from gpvac.cli._simulate import simulate
 
@@ -42,6 +43,38 @@ def test_the_interpreter_walks_programs_with_the_grid_semantics(seed):
         world.act(name)
     assert world.path == ref.path
     assert world.cleaned == ref.cleaned
+
+
+def test_the_grid_kernel_runs_vacuum2_as_the_robots_walk_with_the_grid_world():
+    """vacuum-2: the robot's walk (a run is one motor node, many actions) gives the kernel's path."""
+    from gpvac.sim.evaluate import run_program
+
+    room = load_room("living_room")
+    p = room.starts[0]
+    for seed in range(6):
+        program = random_program(VACUUM2, np.random.default_rng(seed), max_height=5)
+        kernel = run_program(program, room, seed=3)
+        world = ReferenceWorld([list(r) for r in room.grid], p.row, p.col, p.heading, kernel.budget,
+                               rng=reference_case_seed(3, 0))
+        walk = actions(program, world.sense)
+        while world.actions < kernel.budget:
+            world.act(next(walk))
+        assert world.path == [tuple(x) for x in kernel.path.tolist()]
+
+
+def test_a_vacuum2_best_json_runs_like_its_program_and_needs_its_version(tmp_path):
+    text = "prog2(forward_until_obstacle, if_obstacle_left(turn_random, turn_left))"
+    best = tmp_path / "best.json"
+    best.write_text(json.dumps({"program": text, "primitive_set": {"name": "vacuum", "version": 2}}))
+    prog = tmp_path / "bounce.txt"
+    prog.write_text("; primitive-set: vacuum-2\n" + text + "\n")
+    a = simulate(str(best), load_room("bedroom"), minutes=1.0, seed=4)[0]
+    b = simulate(str(prog), load_room("bedroom"), minutes=1.0, seed=4)[0]
+    assert a == b and a["coverage"] > 0.1
+    bare = tmp_path / "bare.json"  # the bare name is vacuum-1, which has no forward_until_obstacle
+    bare.write_text(json.dumps({"program": text, "primitive_set": "vacuum"}))
+    with pytest.raises(ProgramError, match="forward_until_obstacle"):
+        load_any_program(bare)
 
 
 def test_the_grid_north_south_program_vacuums_the_empty_rectangle():

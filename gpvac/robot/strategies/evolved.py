@@ -5,7 +5,8 @@ Rules:
   motor primitive is one *macro action*; an ``if_*`` primitive reads its sensor at the moment
   the interpreter reaches it (the robot standing still between macros) and runs one branch.
 - The prefix node list is walked by a small resumable interpreter with an explicit stack
-  (:class:`Walk`); nothing is ever compiled from text, evaluated or imported. The situated
+  (:class:`gpvac.primitives.walk.Walk`, the one Python walk, which the grid reference world
+  runs too); nothing is ever compiled from text, evaluated or imported. The situated
   kernel (``gpvac.sim.situated``) runs the same walk and macros in numba, float for float.
 - What each primitive means on the robot is written once, in the primitive table
   (``Primitive.robot``, :mod:`gpvac.primitives.vacuum`); :data:`MACROS` and :data:`SENSORS`
@@ -35,15 +36,16 @@ heading sensors as they read now): a forward then moves the target on (no brakin
 starts as soon as the drive ends. None of this changes the program's grid meaning: the walk
 reads the same sensors at the same nodes, only earlier on the robot.
 
-Sensors: ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front light modules)
-is shorter than ``ahead`` (0.15 m: a forward with less room left still vacuums up to the
-obstacle and counts as a bump); ``if_obstacle_left/right`` -- the side
+Sensors (the numbers are the primitive table's constants, ``AHEAD_CLEARANCE``, ``SIDE_GAP``,
+``NORTH_TOLERANCE``): ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front
+light modules) is shorter than ``ahead`` (0.15 m: a forward with less room left still
+vacuums up to the obstacle and counts as a bump); ``if_obstacle_left/right`` -- the side
 gap (side sonar, 30-degree sonar, side light modules) is under ``side`` (0.25 m);
 ``if_cleaned_ahead`` -- the cell ahead is in the cleaned-cell map (cells the robot's centre
 has visited, from the pose estimate); ``if_passed_obstacle_left`` -- the left is clear now
 and the obstacle-evidence map (cells where sonar echoes landed, from the pose estimate) marks
 the cell behind-left; ``if_facing_north`` -- the odometry heading is within 45 degrees of
-north.
+room-frame north (+y), whatever the start heading.
 """
 
 from __future__ import annotations
