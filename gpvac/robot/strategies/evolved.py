@@ -5,7 +5,8 @@ Rules:
   motor primitive is one *macro action*; an ``if_*`` primitive reads its sensor at the moment
   the interpreter reaches it (the robot standing still between macros) and runs one branch.
 - The prefix node list is walked by a small resumable interpreter with an explicit stack
-  (:class:`Walk`); nothing is ever compiled from text, evaluated or imported. The situated
+  (:class:`gpvac.primitives.walk.Walk`, the one Python walk, which the grid reference world
+  runs too); nothing is ever compiled from text, evaluated or imported. The situated
   kernel (``gpvac.sim.situated``) runs the same walk and macros in numba, float for float.
 - What each primitive means on the robot is written once, in the primitive table
   (``Primitive.robot``, :mod:`gpvac.primitives.vacuum`); :data:`MACROS` and :data:`SENSORS`
@@ -15,7 +16,14 @@ Rules:
 Macro actions (each a behavior, run under a higher-priority speed guard, Avoid):
 ``forward`` drives one cell (0.40 m) along the nearest room axis with heading hold, stopped
 short by obstacles (a stall or a move under half a cell counts as a bump); ``turn_left`` /
-``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading). A macro
+``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading).
+vacuum-2 adds ``forward_until_obstacle``, one drive of up to ``RUN_CELLS`` cells along the
+nearest room axis (or the heading it has, when that is more than ``AXIS_SNAP`` off every
+axis) that ends where a forward would stop short of an obstacle, counting one action per
+whole cell driven, and ``turn_random``, a turn in place by an angle drawn from
+``RANDOM_TURN`` to a side drawn with even odds, from the behavior's own generator (``rng``;
+``program_strategy`` seeds it from the world seed). A run never flows into the next macro
+early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
 (``QUICK_SENSORS``: the cleaned-cell map and the heading): then that macro starts at once,
@@ -28,33 +36,38 @@ heading sensors as they read now): a forward then moves the target on (no brakin
 starts as soon as the drive ends. None of this changes the program's grid meaning: the walk
 reads the same sensors at the same nodes, only earlier on the robot.
 
-Sensors: ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front light modules)
-is shorter than ``ahead`` (0.15 m: a forward with less room left still vacuums up to the
-obstacle and counts as a bump); ``if_obstacle_left/right`` -- the side
+Sensors (the numbers are the primitive table's constants, ``AHEAD_CLEARANCE``, ``SIDE_GAP``,
+``NORTH_TOLERANCE``): ``if_obstacle_ahead`` -- the free path ahead (front sonar fan, front
+light modules) is shorter than ``ahead`` (0.15 m: a forward with less room left still
+vacuums up to the obstacle and counts as a bump); ``if_obstacle_left/right`` -- the side
 gap (side sonar, 30-degree sonar, side light modules) is under ``side`` (0.25 m);
 ``if_cleaned_ahead`` -- the cell ahead is in the cleaned-cell map (cells the robot's centre
 has visited, from the pose estimate); ``if_passed_obstacle_left`` -- the left is clear now
 and the obstacle-evidence map (cells where sonar echoes landed, from the pose estimate) marks
 the cell behind-left; ``if_facing_north`` -- the odometry heading is within 45 degrees of
-north.
+room-frame north (+y), whatever the start heading.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
+                                     RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
+from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
 from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
                                             snap_heading, wrap)
 
-CELL = 0.40
-MACROS = ("forward", "turn_left", "turn_right")
+CELL = ROBOT_CELL
+MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
            "if_passed_obstacle_left", "if_facing_north")
-CONTROLS = ("prog2", "prog3")
 
 
 def check_robot_support(program: Program) -> None:
@@ -70,81 +83,6 @@ def check_robot_support(program: Program) -> None:
 SONAR_SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_passed_obstacle_left")
 #: Sensors the flow execution reads without stopping first (map and heading only).
 QUICK_SENSORS = tuple(n for n in SENSORS if n not in SONAR_SENSORS)
-
-
-def subtree_ends(nodes) -> list[int]:
-    """For every node, the index one past the end of its subtree (prefix order)."""
-    ends = [0] * len(nodes)
-    stack: list[int] = []
-    for i in range(len(nodes) - 1, -1, -1):
-        a = nodes[i].arity
-        ends[i] = i + 1 if a == 0 else stack[-a]
-        if a:
-            del stack[-a:]
-        stack.append(ends[i])
-    return ends
-
-
-class Walk:
-    """The program walk as a resumable interpreter with an explicit stack.
-
-    The stack holds the node indices still to run, the next on top. :meth:`next` pops until a
-    motor node (pushing a control node's children, reading a sensor node's sensor when it is
-    reached and pushing the chosen branch) and returns its name; when the stack runs dry the
-    root starts again. :meth:`try_next` does the same on a copy and keeps it only when the
-    motor node is reached without reading any sensor outside ``allowed``.
-    """
-
-    def __init__(self, program: Program):
-        self.nodes = program.nodes
-        self.ends = subtree_ends(self.nodes)
-        self.stack: list[int] = []
-
-    def _run(self, stack: list[int], sense, allowed) -> str | None:
-        """Pop to the next motor node; None when a sensor outside ``allowed`` (a collection,
-        or None for every sensor) is reached first."""
-        nodes, ends = self.nodes, self.ends
-        while True:
-            if not stack:
-                stack.append(0)
-            i = stack.pop()
-            node = nodes[i]
-            if node.arity == 0:
-                return node.name
-            if node.name in CONTROLS:
-                child = i + 1
-                kids = []
-                for _ in range(node.arity):
-                    kids.append(child)
-                    child = ends[child]
-                stack.extend(reversed(kids))
-                continue
-            if allowed is not None and node.name not in allowed:
-                return None
-            stack.append(i + 1 if sense(node.name) else ends[i + 1])
-
-    def next(self, sense) -> str:
-        return self._run(self.stack, sense, None)
-
-    def try_next(self, sense, allowed=(), want: str | None = None) -> str | None:
-        """The next motor node if it is reached reading only sensors in ``allowed`` (None: any
-        sensor) and, with ``want``, only when it is that one; the walk moves on only then."""
-        trial = list(self.stack)
-        name = self._run(trial, sense, allowed)
-        if name is None or want is not None and name != want:
-            return None
-        self.stack = trial
-        return name
-
-
-def actions(program: Program, sense):
-    """Yield the program's motor primitives in execution order, forever (root repeated).
-
-    ``sense(name) -> bool`` is called when the walk reaches a sensor node.
-    """
-    walk = Walk(program)
-    while True:
-        yield walk.next(sense)
 
 
 class GridMaps:
@@ -196,9 +134,10 @@ class ProgramBehavior(Behavior):
 
     name = "Program"
 
-    def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE, settle: int = 3,
-                 ahead: float = 0.15, side: float = 0.25, max_actions: int | None = None,
-                 flow: bool = True, predict: bool = True):
+    def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE,
+                 settle: int = SETTLE_CYCLES, ahead: float = AHEAD_CLEARANCE, side: float = SIDE_GAP,
+                 max_actions: int | None = None, flow: bool = True, predict: bool = True,
+                 rng: np.random.Generator | None = None):
         check_robot_support(program)
         self.program = program
         self.cell = cell
@@ -209,6 +148,7 @@ class ProgramBehavior(Behavior):
         self.max_actions = max_actions
         self.flow = flow
         self.predict = predict
+        self.rng = rng if rng is not None else turn_random_generator(0)
         self.maps = GridMaps(cell)
         self.actions = 0
         self.bumps = 0
@@ -218,6 +158,7 @@ class ProgramBehavior(Behavior):
         self._state = None
         self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
+        self._run = False  # the drive is a forward_until_obstacle
         self._moving = False
         self._next: str | None = None
 
@@ -239,7 +180,7 @@ class ProgramBehavior(Behavior):
         if name == "if_passed_obstacle_left":
             return clearance_side(s, 1) >= self.side and self.maps.offset(pose, -1, 1) in self.maps.evidence
         if name == "if_facing_north":
-            return abs(wrap(s.pose[2] - math.pi / 2)) < math.pi / 4
+            return abs(wrap(s.pose[2] - math.pi / 2)) < NORTH_TOLERANCE
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
     def _budget_left(self) -> bool:
@@ -247,16 +188,28 @@ class ProgramBehavior(Behavior):
 
     def _begin(self, name: str, state) -> None:
         """Start the macro for motor primitive ``name``."""
-        h = snap_heading(state.pose[2])
+        th = state.pose[2]
+        h = snap_heading(th)
         self.last_action = name
         self.actions += 1
+        self._run = name == "forward_until_obstacle"
         if name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
+            self.current = self._drive
+        elif self._run:
+            course = h if abs(wrap(th - h)) <= AXIS_SNAP else th
+            self._drive = DriveDistance(RUN_CELLS * self.cell, course, self.speed)
             self.current = self._drive
         else:
             self.turns += 1
             self._drive = None
-            self.current = TurnTo(wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2)))
+            if name == "turn_random":
+                sign = 1.0 if self.rng.random() < 0.5 else -1.0
+                lo, hi = RANDOM_TURN
+                target = wrap(th + sign * (lo + (hi - lo) * self.rng.random()))
+            else:
+                target = wrap(h + (math.pi / 2 if name == "turn_left" else -math.pi / 2))
+            self.current = TurnTo(target)
         self._moving = True
         self._next = None
         self.current.initialize(state)
@@ -301,7 +254,7 @@ class ProgramBehavior(Behavior):
             if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
             self._begin(self._walk.next(self.sense), state)
-        elif self.flow and self._moving and self._drive is not None and self._next is None:
+        elif self.flow and self._moving and self._drive is not None and not self._run and self._next is None:
             self._extend(state)
         while True:
             desire = self.current.update(state)
@@ -312,7 +265,11 @@ class ProgramBehavior(Behavior):
                 self.current = None
                 return desire
             d = self._drive
-            if d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
+            if d is not None and self._run:  # one action per whole cell driven, at least one
+                self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
+                if d.travelled < self.cell / 2:
+                    self.bumps += 1
+            elif d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
             nxt, self._next = self._next, None
             if nxt is None and self.flow and self._budget_left():
@@ -335,9 +292,8 @@ class ProgramBehavior(Behavior):
 
 def program_strategy(program: Program, seed: int = 0, **kwargs) -> PriorityArbiter:
     """The arbiter for an evolved program: Escape, Avoid (speed guard), the program."""
-    import numpy as np
-
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
+    kwargs.setdefault("rng", turn_random_generator(seed))
     arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False), 100),
                            (ProgramBehavior(program, **kwargs), 50)])
     return arb
