@@ -154,7 +154,8 @@ def test_lawnmower_config_has_kozas_settings():
     assert (cfg.population.init_min_height, cfg.population.init_max_height) == (2, 6)
 
 
-def test_situated_config_is_paper_scale_and_staged():
-    cfg = load_config(EXPERIMENTS / "situated.toml")
-    assert cfg.fitness.world == "staged" and cfg.population.size >= 300
-    assert cfg.fitness.staged_k <= cfg.population.size and cfg.rooms.held_out
+@pytest.mark.parametrize("name, pool", [("situated.toml", "vacuum-2"), ("situated-vacuum1.toml", "vacuum-1")])
+def test_situated_configs_score_every_program_on_the_robot(name, pool):
+    cfg = load_config(EXPERIMENTS / name)
+    assert cfg.fitness.world == "robot" and cfg.primitive_set.id == pool
+    assert cfg.population.size >= 100 and cfg.rooms.held_out and cfg.rooms.held_out_robot_minutes > 0
