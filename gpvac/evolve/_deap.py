@@ -16,15 +16,13 @@ Rules:
 from __future__ import annotations
 
 import random
-from itertools import chain
-from typing import Sequence
 
 import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
-from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, batch_from_codes, batch_heights,
-                                     code_table, codes_from_ids, program_texts)
+from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, code_table,
+                                     encode_ids, id_table, object_ids, program_texts)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -32,7 +30,8 @@ INDIVIDUAL_CLASS = "GpvacIndividual"
 
 
 def _copy_individual(self, memo=None):
-    """A fast deep copy: nodes are immutable and shared, the fitness and cached facts copied.
+    """A fast deep copy: nodes are immutable and shared, the fitness copied, the cached
+    height shared.
 
     DEAP deep-copies every individual in ``clone`` and, in ``staticLimit``, every parent of
     every variation; the generic ``copy.deepcopy`` path was the largest cost of a generation.
@@ -74,39 +73,45 @@ def _fast_height(self) -> int:
     return best
 
 
-#: id(DEAP node object, or an ephemeral constant's class) -> the DeapSet it belongs to.
-_OWNER: dict[int, "DeapSet"] = {}
-
-
-def tree_facts(tree) -> tuple:
-    """(snapshot, opcodes, height, constant values or None) of a tree as it is now.
-
-    Kept on the tree and reused while its nodes are the same objects as in the snapshot (one
-    C-level list comparison): an elite, a reproduced or a hall-of-fame tree is encoded once,
-    and so is a child whose height the static limit asked for. A variation that changes the
-    tree changes its node list, and the next call encodes it afresh. Clones share the facts.
-    """
-    facts = tree.__dict__.get("_facts")
-    if facts is not None and facts[0] == tree:
-        return facts
-    root = tree[0]
-    ds = _OWNER.get(id(root)) or _OWNER[id(type(root))]
-    codes, height, consts = ds._encode_one(tree)
-    facts = tree.__dict__["_facts"] = (list(tree), codes, height, consts)
-    return facts
+#: The key of a tree's cached height in its ``__dict__``.
+HEIGHT = "_height"
 
 
 def _cached_height(self) -> int:
-    """``PrimitiveTree.height``, from the tree's cached encoding (staticLimit asks it of every
-    child of every variation; the encoding it leaves is the one evaluation uses)."""
-    return tree_facts(self)[2]
+    """``PrimitiveTree.height``, kept on the tree until the tree changes.
+
+    staticLimit asks it of every child of every variation, and clones (elites, reproduction,
+    the hall of fame) share it. Every list method that changes a gpvac individual drops it
+    (DEAP's operators change trees in place by item and slice assignment)."""
+    h = self.__dict__.get(HEIGHT)
+    if h is None:
+        h = self.__dict__[HEIGHT] = _fast_height(self)
+    return h
+
+
+def _forgetting(name: str):
+    """``list.<name>`` that first drops the tree's cached height."""
+    original = getattr(gp.PrimitiveTree, name)
+
+    def method(self, *args):
+        self.__dict__.pop(HEIGHT, None)
+        return original(self, *args)
+
+    method.__name__ = name
+    return method
+
+
+#: Every list method that changes the list.
+_CHANGING = ("__setitem__", "__delitem__", "__iadd__", "__imul__", "append", "extend", "insert",
+             "pop", "remove", "reverse", "sort", "clear")
 
 
 if not hasattr(creator, FITNESS_CLASS):
     creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
 if not hasattr(creator, INDIVIDUAL_CLASS):
     creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS),
-                   __deepcopy__=_copy_individual, height=property(_cached_height))
+                   __deepcopy__=_copy_individual, height=property(_cached_height),
+                   **{name: _forgetting(name) for name in _CHANGING})
 
 Individual = getattr(creator, INDIVIDUAL_CLASS)
 
@@ -157,13 +162,7 @@ class DeapSet:
         self.table = code_table(pset)
         self._code_of = {id(self.deap.mapping[p.name]): p.opcode for p in pset.primitives}
         self._const_code = pset.constant.opcode if pset.constant is not None else -1
-        ordered = sorted(self._code_of)  # node ids, sorted, and their opcodes: a vector lookup
-        self._id_keys = np.array(ordered, dtype=np.int64)
-        self._id_codes = np.array([self._code_of[k] for k in ordered], dtype=np.int16)
-        for key in self._code_of:
-            _OWNER[key] = self
-        if self.constant_class is not None:
-            _OWNER[id(self.constant_class)] = self
+        self._id_keys, self._id_codes = id_table(list(self._code_of), list(self._code_of.values()))
         # one shared gpvac Node per DEAP node object (constants are built per node)
         self._nodes = {id(self.deap.mapping[p.name]): Node(p.name, p.arity) for p in pset.primitives}
         # id(DEAP node) -> (Node, its text up to the first argument, arity)
@@ -174,58 +173,58 @@ class DeapSet:
         entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)), 0)
         return entry
 
-    def _encode_one(self, tree) -> tuple[np.ndarray, int, np.ndarray | None]:
-        """A tree's opcodes (int16) by table lookup, its height, and its constants' values."""
-        ids = np.fromiter(map(id, tree), np.int64, len(tree))  # the only per-node step, in C
-        codes, height = codes_from_ids(ids, self._id_keys, self._id_codes, self._const_code, self.table.arities)
+    def _lookup(self, ids: np.ndarray, offsets: np.ndarray):
+        return encode_ids(ids, offsets, self._id_keys, self._id_codes, self._const_code,
+                          self.table.arities)
+
+    def _const_rows(self, nodes, codes: np.ndarray) -> np.ndarray | None:
+        """The constants' values, (len(nodes), dims) int16, or None where there are none."""
         if self._const_code < 0:
-            return codes, int(height), None
+            return None
         where = np.flatnonzero(codes == self._const_code)  # not a primitive: a constant
         if not len(where):
-            return codes, int(height), None
-        rows = np.zeros((len(tree), self.pset.constant.dims), dtype=np.int16)
+            return None
+        rows = np.zeros((len(nodes), self.pset.constant.dims), dtype=np.int16)
         for i in where.tolist():
-            rows[i] = tree[i].value
-        return codes, int(height), rows
+            rows[i] = nodes[i].value
+        return rows
 
-    def codes_of(self, tree) -> tuple[np.ndarray, np.ndarray | None]:
-        """A tree's opcodes (int16) by table lookup, and its constants' values (sets with one)."""
-        codes, _, consts = self._encode_one(tree)
-        return codes, consts
+    def _encode_all(self, trees) -> tuple[EncodedBatch, np.ndarray]:
+        """Encode trees in one pass over all their nodes: the batch and the heights."""
+        flat: list = []
+        for t in trees:
+            flat += t
+        offsets = np.zeros(len(trees) + 1, dtype=np.int64)
+        np.cumsum(np.fromiter(map(len, trees), np.int64, len(trees)), out=offsets[1:])
+        codes, ends, heights = self._lookup(object_ids(flat), offsets)
+        consts = np.zeros((len(codes), 2), dtype=np.int16)
+        rows = self._const_rows(flat, codes)
+        if rows is not None:
+            consts[:, :rows.shape[1]] = rows
+        return EncodedBatch(codes, ends, offsets, consts), heights
 
-    def _facts_of(self, trees) -> list[tuple]:
-        """:func:`tree_facts` of every tree; the trees with no valid encoding are encoded in
-        one pass over all their nodes (a new population: no per-tree numpy calls)."""
-        stale = [t for t in trees if not ((f := t.__dict__.get("_facts")) is not None and f[0] == t)]
-        if len(stale) > 8 and self._const_code < 0:
-            lengths = np.fromiter(map(len, stale), np.int64, len(stale))
-            offsets = np.zeros(len(stale) + 1, dtype=np.int64)
-            np.cumsum(lengths, out=offsets[1:])
-            ids = np.fromiter(map(id, chain.from_iterable(stale)), np.int64, int(offsets[-1]))
-            codes, _ = codes_from_ids(ids, self._id_keys, self._id_codes, self._const_code, self.table.arities)
-            heights = batch_heights(codes, self.table.arities, offsets).tolist()
-            bounds = offsets.tolist()
-            for k, t in enumerate(stale):
-                t.__dict__["_facts"] = (list(t), codes[bounds[k]:bounds[k + 1]], heights[k], None)
-        return [tree_facts(t) for t in trees]
+    def encode_with_heights(self, trees) -> tuple[EncodedBatch, list[int]]:
+        """The trees' :class:`EncodedBatch` and heights, in one pass over all their nodes."""
+        trees = list(trees)
+        if not trees:
+            raise ValueError("a batch needs at least one program")
+        batch, heights = self._encode_all(trees)
+        return batch, heights.tolist()
 
     def encode(self, trees) -> EncodedBatch:
-        """The trees' :class:`EncodedBatch`, from their cached encodings."""
-        facts = self._facts_of(trees)
-        return batch_from_codes(self.pset, [f[1] for f in facts],
-                                [f[3] for f in facts] if self._const_code >= 0 else None)
+        """The trees' :class:`EncodedBatch`."""
+        return self.encode_with_heights(trees)[0]
 
-    def describe_batch(self, trees) -> None:
-        """Set ``text`` (= ``str(tree)``) and ``tree_height`` on every tree: one numba pass
-        writes all the texts, heights come with the encodings."""
+    def describe_batch(self, trees) -> EncodedBatch | None:
+        """Set ``text`` (= ``str(tree)``) and ``tree_height`` on every tree (one numba pass
+        writes all the texts) and return the trees' batch."""
         if not trees:
-            return
-        facts = self._facts_of(trees)
-        batch = batch_from_codes(self.pset, [f[1] for f in facts],
-                                 [f[3] for f in facts] if self._const_code >= 0 else None)
-        for tree, f, text in zip(trees, facts, program_texts(batch, self.pset)):
+            return None
+        batch, heights = self.encode_with_heights(trees)
+        for tree, text, h in zip(trees, program_texts(batch, self.pset), heights):
             tree.text = text
-            tree.tree_height = f[2]
+            tree.tree_height = h
+        return batch
 
     def program_batch(self, trees) -> ProgramBatch:
         """The trees as a :class:`ProgramBatch` (their encoding, Programs built when read)."""
@@ -300,6 +299,3 @@ def deap_set(pset: PrimitiveSet) -> DeapSet:
         found = _SETS[pset.id] = DeapSet(pset)
     return found
 
-
-def tree_texts(trees: Sequence) -> list[str]:
-    return [str(t) for t in trees]

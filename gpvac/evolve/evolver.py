@@ -42,6 +42,7 @@ from deap import algorithms, base, tools
 from gpvac.errors import CheckpointError
 from gpvac.evolve.toolbox import build_toolbox
 from gpvac.primitives import Program, parse_program
+from gpvac.primitives.encode import ProgramBatch, program_texts
 
 #: Logbook columns, in order. ``seconds`` is the only one that is not reproducible.
 LOG_COLUMNS = ("gen", "evals", "best", "mean", "median", "std", "size_mean", "size_max",
@@ -295,8 +296,11 @@ class Evolver:
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
         ds = self.deap_set
         fresh = [ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
-        if hasattr(ds, "describe_batch"):  # texts, heights and encodings in batch passes
-            ds.describe_batch(fresh)
+        batch = None
+        if hasattr(ds, "encode_with_heights") and invalid:  # one encoding, texts in one pass
+            batch, heights = ds.encode_with_heights(invalid)
+            for ind, text, h in zip(invalid, program_texts(batch, self.pset), heights):
+                ind.text, ind.tree_height = text, h  # = str(tree), its height (unchanged if known)
         else:
             for ind in fresh:
                 _, ind.text, ind.tree_height = ds.describe(ind)
@@ -304,13 +308,17 @@ class Evolver:
             for ind in fresh:
                 ind.robot = None
         chosen, texts, seen = [], [], set()
-        for ind in invalid:
+        for k, ind in enumerate(invalid):
             if ind.text not in seen:
                 seen.add(ind.text)
                 texts.append(ind.text)
-                chosen.append(ind)
-        # a ProgramBatch carries its encoding to the evaluator
-        programs = ds.program_batch(chosen) if hasattr(ds, "program_batch") else [ds.to_program(i) for i in chosen]
+                chosen.append(k)
+        if batch is not None:  # a ProgramBatch carries its encoding to the evaluator
+            programs = ProgramBatch(self.pset, batch if len(chosen) == len(invalid) else batch.select(chosen))
+        elif hasattr(ds, "program_batch"):
+            programs = ds.program_batch([invalid[k] for k in chosen])
+        else:
+            programs = [ds.to_program(invalid[k]) for k in chosen]
         self._pending = _Pending(population, programs, texts, invalid, python_after,
                                  gen.bit_generator.state, eval_seed, started,
                                  world="robot" if self.world == "robot" else "grid")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from deap import gp
 
-from gpvac.evolve._deap import Individual, deap_set, tree_facts
+from gpvac.evolve._deap import HEIGHT, Individual, deap_set
 from gpvac.evolve.parallel import balanced_chunks
 from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, parse_program
 from gpvac.primitives.encode import (ProgramBatch, encode_programs, program_heights,
@@ -47,24 +47,37 @@ def test_program_texts_round_trip_random_programs():
         assert program_texts(encode_programs(programs), pset) == [format_program(p) for p in programs]
 
 
-def test_a_trees_cached_encoding_follows_every_change_of_the_tree():
+def test_a_trees_cached_height_follows_every_change_of_the_tree():
     ds, trees = deap_trees(VACUUM, 60, 11)
     random.seed(4)
     for tree in trees:
-        before = tree_facts(tree)
+        before = tree.height
         clone = tree.__deepcopy__()
-        assert tree_facts(clone) is before  # a clone shares the encoding while unchanged
+        assert clone.__dict__[HEIGHT] == before  # a clone shares the height while unchanged
         op = random.choice([gp.mutShrink, lambda t: gp.mutNodeReplacement(t, ds.deap),
                             lambda t: gp.mutUniform(t, lambda pset, type_: gp.genFull(pset, 0, 2), ds.deap)])
         op(clone)
-        after = tree_facts(clone)
-        assert np.array_equal(after[1], encode_programs([parse_program(str(clone), VACUUM)]).codes)
         assert clone.height == gp.PrimitiveTree.height.fget(clone)
-        assert tree_facts(tree) is before  # the original kept its own
+        assert np.array_equal(ds.encode([clone]).codes, encode_programs([parse_program(str(clone), VACUUM)]).codes)
+        assert tree.height == before == gp.PrimitiveTree.height.fget(tree)  # the original kept its own
     a, b = trees[0].__deepcopy__(), trees[1].__deepcopy__()
     gp.cxOnePoint(a, b)
     for t in (a, b):
+        assert t.height == gp.PrimitiveTree.height.fget(t)
         assert program_texts(ds.encode([t]), VACUUM) == [str(t)]
+    grown = trees[2].__deepcopy__()
+    grown.height
+    grown[len(grown) - 1:] = gp.genFull(ds.deap, 3, 3)  # any list change: here a leaf becomes a subtree
+    assert grown.height == gp.PrimitiveTree.height.fget(grown)
+
+
+def test_a_selection_of_a_batch_is_the_batch_of_the_selection():
+    ds, trees = deap_trees(LAWNMOWER, 40, 5)
+    batch = ds.encode(trees)
+    pick = [7, 0, 39, 3, 3, 12]
+    sub, direct = batch.select(pick), ds.encode([trees[k] for k in pick])
+    for field in ("codes", "ends", "offsets", "consts"):
+        assert np.array_equal(getattr(sub, field), getattr(direct, field)), field
 
 
 def test_chunks_are_contiguous_cover_everything_and_balance_cost():
