@@ -1,14 +1,18 @@
-"""The DEAP-standard way to evaluate vacuum programs, as DEAP's ant example does it:
-``gp.compile`` turns a tree into nested Python closures that drive a Python grid world.
+"""The DEAP-standard baseline the benchmarks compare against, as DEAP's ant example does it:
+``gp.compile`` turns a tree into nested Python closures that drive a Python grid world, and
+a stock toolbox (``eaSimple``'s) evolves them.
 
-Only for benchmarks, and only ever fed trees we built ourselves (gp.compile runs eval).
+This is the benchmarks' one Python grid world: ``bench_grid`` scores programs with it,
+``bench_evolve`` runs DEAP's whole stock stack on it. Only for benchmarks, and only ever fed
+trees we built ourselves (gp.compile runs eval).
 """
 
 from __future__ import annotations
 
+import operator
 from functools import partial
 
-from deap import gp
+from deap import base, creator, gp, tools
 
 _DR = (-1, 0, 1, 0)
 _DC = (0, 1, 0, -1)
@@ -18,20 +22,29 @@ class _Spent(Exception):
     pass
 
 
+def padded(grid) -> list[list[bool]]:
+    """A room grid (rows of 0/1, 1 = obstacle) as lists with one ring of obstacle around it,
+    so that a look past the edge is a plain lookup (as in the kernel)."""
+    cols = len(grid[0])
+    return [[True] * (cols + 2)] + [[True] + [bool(v) for v in row] + [True] for row in grid] + [[True] * (cols + 2)]
+
+
 class GridWorld:
+    """One robot on a padded grid (:func:`padded`); positions are padded coordinates."""
+
     def __init__(self, grid, row, col, heading, budget):
         self.grid, self.budget = grid, budget
-        self.rows, self.cols = len(grid), len(grid[0])
         self.reset(row, col, heading)
 
     def reset(self, row, col, heading):
         self.row, self.col, self.heading = row, col, heading
         self.cleaned = {(row, col)}
-        self.actions = self.bumps = 0
+        self.actions = self.bumps = self.turns = 0
+        self.auc = 0  # the cleaned count summed over the budget's actions (spent or not)
         self.moved = False
 
     def _blocked(self, r, c):
-        return r < 0 or c < 0 or r >= self.rows or c >= self.cols or self.grid[r][c]
+        return self.grid[r][c]
 
     def _act(self):
         if self.actions >= self.budget:
@@ -47,14 +60,19 @@ class GridWorld:
         else:
             self.row, self.col = r, c
             self.cleaned.add((r, c))
+        self.auc += len(self.cleaned)
 
     def turn_left(self):
         self._act()
         self.heading = (self.heading - 1) % 4
+        self.turns += 1
+        self.auc += len(self.cleaned)
 
     def turn_right(self):
         self._act()
         self.heading = (self.heading + 1) % 4
+        self.turns += 1
+        self.auc += len(self.cleaned)
 
     def _ahead(self, h):
         return self.row + _DR[h], self.col + _DC[h]
@@ -88,7 +106,13 @@ class GridWorld:
                     break
         except _Spent:
             pass
+        self.auc += (self.budget - self.actions) * len(self.cleaned)
         return len(self.cleaned)
+
+    def set_case(self, grid, row, col, heading, budget):
+        """A new case: a :func:`padded` grid, an unpadded start cell and heading, a budget."""
+        self.grid, self.budget = grid, int(budget)
+        self.reset(row + 1, col + 1, heading)
 
 
 def _progn(*outs):
@@ -100,8 +124,8 @@ def _if_then_else(condition, out1, out2):
     out1() if condition() else out2()
 
 
-def make_deap_pset(world: GridWorld) -> gp.PrimitiveSet:
-    pset = gp.PrimitiveSet("VACUUM_DEAP_BENCH", 0)
+def make_deap_pset(world: GridWorld, name: str = "VACUUM_DEAP_BENCH") -> gp.PrimitiveSet:
+    pset = gp.PrimitiveSet(name, 0)
     sensors = {
         "if_obstacle_ahead": world.obstacle_ahead, "if_obstacle_left": world.obstacle_left,
         "if_obstacle_right": world.obstacle_right, "if_cleaned_ahead": world.cleaned_ahead,
@@ -124,18 +148,61 @@ def tree_from_program(program, pset) -> gp.PrimitiveTree:
 
 def deap_evaluate(programs, cases, budgets):
     """Cells cleaned per (program, case), the DEAP way: compile each tree, run each case."""
-    first = cases[0]
-    world = GridWorld(first.room.grid.tolist(), 0, 0, 0, 1)
+    grids = [padded(c.room.grid.tolist()) for c in cases]
+    world = GridWorld(grids[0], 1, 1, 0, 1)
     pset = make_deap_pset(world)
-    grids = [c.room.grid.tolist() for c in cases]
     out = []
     for prog in programs:
         routine = gp.compile(tree_from_program(prog, pset), pset)
         row = []
         for case, grid, budget in zip(cases, grids, budgets):
             p = case.pose
-            world.grid, world.rows, world.cols, world.budget = grid, len(grid), len(grid[0]), int(budget)
-            world.reset(p.row, p.col, p.heading)
+            world.set_case(grid, p.row, p.col, p.heading, budget)
             row.append(world.run(routine))
         out.append(row)
     return out
+
+
+def stock_toolbox(config, cases, budgets):
+    """DEAP's stock toolbox for ``config`` (the operators ``eaSimple`` calls, DEAP's own
+    copies and heights), whose ``evaluate`` compiles a tree and runs it on every case of the
+    one Python world, scoring it with the config's fitness function and bump penalty.
+    Returns (toolbox, DEAP primitive set)."""
+    plain = [(padded(c.room.grid.tolist()), c.pose, int(b), c.reachable) for c, b in zip(cases, budgets)]
+    world = GridWorld(plain[0][0], 1, 1, 0, 1)
+    pset = make_deap_pset(world, "STOCK")
+    if not hasattr(creator, "StockFitness"):
+        creator.create("StockFitness", base.Fitness, weights=(1.0,))
+        creator.create("StockIndividual", gp.PrimitiveTree, fitness=creator.StockFitness)
+    pop, sel, var, fit = config.population, config.selection, config.variation, config.fitness
+    tb = base.Toolbox()
+    tb.register("expr", gp.genHalfAndHalf, pset=pset, min_=pop.init_min_height, max_=pop.init_max_height)
+    tb.register("individual", tools.initIterate, creator.StockIndividual, tb.expr)
+    tb.register("population", tools.initRepeat, list, tb.individual)
+    if sel.method == "tournament":
+        tb.register("select", tools.selTournament, tournsize=sel.tournament_size)
+    else:
+        tb.register("select", tools.selDoubleTournament, fitness_size=sel.tournament_size,
+                    parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
+    if var.crossover == "one_point":
+        tb.register("mate", gp.cxOnePoint)
+    else:
+        tb.register("mate", gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
+    tb.register("expr_mut", gp.genFull, min_=0, max_=var.mutation_max_height)
+    tb.register("mutate", gp.mutUniform, expr=tb.expr_mut, pset=pset)
+    limit = gp.staticLimit(key=operator.attrgetter("height"), max_value=var.max_height)
+    tb.decorate("mate", limit)
+    tb.decorate("mutate", limit)
+
+    def evaluate(individual):
+        routine = gp.compile(individual, pset)
+        total = 0.0
+        for grid, p, budget, reach in plain:
+            world.set_case(grid, p.row, p.col, p.heading, budget)
+            cleaned = world.run(routine)
+            value = cleaned / reach if fit.function == "coverage" else world.auc / (budget * reach)
+            total += value - fit.bump_penalty * world.bumps / reach
+        return (total / len(plain),)
+
+    tb.register("evaluate", evaluate)
+    return tb, pset

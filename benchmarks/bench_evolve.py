@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import operator
 import random
 import os
 import statistics
@@ -32,7 +31,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +40,10 @@ sys.path.insert(0, str(ROOT))
 
 from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, load_config  # noqa: E402
 from gpvac.evolve.run import PHASES  # noqa: E402
-from gpvac.sim.evaluate import cases_for, padded_grid  # noqa: E402
+from gpvac.sim.evaluate import cases_for  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _deap_grid import stock_toolbox  # noqa: E402
 
 PAPER = ROOT / "experiments" / "vacuum.toml"
 
@@ -118,153 +119,9 @@ def whole_run_speedup(config_path: str, generations: int, repeats: int) -> dict:
 
 
 # -- 3. DEAP stock ------------------------------------------------------------------------------
-DR, DC = (-1, 0, 1, 0), (0, 1, 0, -1)
-
-
-class PythonGridWorld:
-    """The vacuum grid world in plain Python, driven by gp.compile closures (DEAP ant style)."""
-
-    def __init__(self, cases, budget_factor: float):
-        self.cases = []
-        for case in cases:
-            grid = padded_grid(case.room).astype(bool).tolist()
-            p = case.pose
-            reach = case.reachable
-            self.cases.append((grid, p.row + 1, p.col + 1, p.heading, max(1, round(budget_factor * reach)), reach))
-
-    def reset(self, case):
-        self.grid, self.r, self.c, self.h, self.budget, self.reach = case
-        self.cleaned = [[False] * len(row) for row in self.grid]
-        self.cleaned[self.r][self.c] = True
-        self.n_clean, self.actions, self.bumps, self.auc = 1, 0, 0, 0
-
-    def forward(self):
-        if self.actions >= self.budget:
-            return
-        self.actions += 1
-        nr, nc = self.r + DR[self.h], self.c + DC[self.h]
-        if self.grid[nr][nc]:
-            self.bumps += 1
-        else:
-            self.r, self.c = nr, nc
-            if not self.cleaned[nr][nc]:
-                self.cleaned[nr][nc] = True
-                self.n_clean += 1
-        self.auc += self.n_clean
-
-    def turn_left(self):
-        if self.actions < self.budget:
-            self.actions += 1
-            self.h = (self.h + 3) % 4
-            self.auc += self.n_clean
-
-    def turn_right(self):
-        if self.actions < self.budget:
-            self.actions += 1
-            self.h = (self.h + 1) % 4
-            self.auc += self.n_clean
-
-    def _cell(self, heading):
-        return self.r + DR[heading], self.c + DC[heading]
-
-    def ahead(self):
-        r, c = self._cell(self.h)
-        return self.grid[r][c]
-
-    def left(self):
-        r, c = self._cell((self.h + 3) % 4)
-        return self.grid[r][c]
-
-    def right(self):
-        r, c = self._cell((self.h + 1) % 4)
-        return self.grid[r][c]
-
-    def cleaned_ahead(self):
-        r, c = self._cell(self.h)
-        return self.cleaned[r][c]
-
-    def passed_left(self):
-        hb = (self.h + 2) % 4
-        r, c = self._cell((self.h + 3) % 4)
-        return (not self.grid[r][c]) and self.grid[r + DR[hb]][c + DC[hb]]
-
-    def north(self):
-        return self.h == 0
-
-    @staticmethod
-    def _if(cond, a, b):
-        a() if cond() else b()
-
-    @staticmethod
-    def _seq(*parts):
-        for part in parts:
-            part()
-
-    def sensor(self, cond):
-        return lambda a, b: partial(self._if, cond, a, b)
-
-    def seq(self, *parts):
-        return partial(self._seq, *parts)
-
-    def run(self, routine):
-        while self.actions < self.budget:
-            routine()
-
-
-def stock_toolbox(config, world):
-    from deap import algorithms, base, creator, gp, tools  # noqa: F401
-
-    pset = gp.PrimitiveSet("STOCK", 0)
-    for name, cond in (("if_obstacle_ahead", world.ahead), ("if_obstacle_left", world.left),
-                       ("if_obstacle_right", world.right), ("if_cleaned_ahead", world.cleaned_ahead),
-                       ("if_passed_obstacle_left", world.passed_left), ("if_facing_north", world.north)):
-        pset.addPrimitive(world.sensor(cond), 2, name=name)
-    pset.addPrimitive(world.seq, 2, name="prog2")
-    pset.addPrimitive(world.seq, 3, name="prog3")
-    for name in ("forward", "turn_left", "turn_right"):
-        pset.addTerminal(getattr(world, name), name=name)
-    if not hasattr(creator, "StockFitness"):
-        creator.create("StockFitness", base.Fitness, weights=(1.0,))
-        creator.create("StockIndividual", gp.PrimitiveTree, fitness=creator.StockFitness)
-    pop, sel, var, fit = config.population, config.selection, config.variation, config.fitness
-    tb = base.Toolbox()
-    tb.register("expr", gp.genHalfAndHalf, pset=pset, min_=pop.init_min_height, max_=pop.init_max_height)
-    tb.register("individual", tools.initIterate, creator.StockIndividual, tb.expr)
-    tb.register("population", tools.initRepeat, list, tb.individual)
-    if sel.method == "tournament":
-        tb.register("select", tools.selTournament, tournsize=sel.tournament_size)
-    else:
-        tb.register("select", tools.selDoubleTournament, fitness_size=sel.tournament_size,
-                    parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
-    if var.crossover == "one_point":
-        tb.register("mate", gp.cxOnePoint)
-    else:
-        tb.register("mate", gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
-    tb.register("expr_mut", gp.genFull, min_=0, max_=var.mutation_max_height)
-    tb.register("mutate", gp.mutUniform, expr=tb.expr_mut, pset=pset)
-    limit = gp.staticLimit(key=operator.attrgetter("height"), max_value=var.max_height)
-    tb.decorate("mate", limit)
-    tb.decorate("mutate", limit)
-
-    def evaluate(individual):
-        routine = gp.compile(individual, pset)
-        total = 0.0
-        for case in world.cases:
-            world.reset(case)
-            world.run(routine)
-            total += world.auc / (world.budget * world.reach) - fit.bump_penalty * world.bumps / world.reach
-        return (total / len(world.cases),)
-
-    tb.register("evaluate", evaluate)
-    return tb, pset
-
-
 def check_python_world(config, problem, tb, samples: int = 40):
     """The Python world and the numba kernel agree on random programs (same work, same fitness)."""
-    from gpvac.evolve._deap import deap_set
-
     random.seed(12345)
-    ours = deap_set(config.primitive_set)
     trees = [tb.individual() for _ in range(samples)]
     mine = problem.evaluator()
     from gpvac.primitives import parse_program
@@ -275,7 +132,6 @@ def check_python_world(config, problem, tb, samples: int = 40):
     got = np.array([tb.evaluate(t)[0] for t in trees])
     worst = float(np.max(np.abs(expected - got)))
     assert worst < 1e-9, f"the Python world disagrees with the kernel by {worst}"
-    del ours
     return worst
 
 
@@ -283,8 +139,8 @@ def stock_run(config, generations: int) -> dict:
     from deap import algorithms, tools
 
     problem = Problem(config)
-    world = PythonGridWorld(cases_for(problem.train_rooms), config.fitness.budget_factor)
-    tb, _ = stock_toolbox(config, world)
+    budgets = problem.evaluator().grid.budgets
+    tb, _ = stock_toolbox(config, cases_for(problem.train_rooms), budgets)
     check_python_world(config, problem, tb)
     random.seed(config.run.seed)
     t = time.perf_counter()

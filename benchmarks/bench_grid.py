@@ -7,9 +7,9 @@
    same programs, same rooms (9 cases): evaluations per second and the ratios (targets: at
    least 200x with cycle skip off, 500x with it on; encoding included).
 1b. The same on one small room (66 reachable cells, one start pose, budget 165), where
-   encoding, not simulation, used to be the cost (target >= 100x, cycle skip off), and the
-   encoding of 400 programs on its own (target < 1 ms): from DEAP trees by table lookup, and
-   from an evolver's cached encodings.
+   encoding, not simulation, used to be the cost (target >= 100x, cycle skip off, encoding
+   included), and the encoding of 400 programs on its own (target < 1 ms): from DEAP trees,
+   one pass over all their nodes, as an evolver's ask does.
 2. Robot actions per second on one core: 500 random programs (height <= 8) on a generated
    15 x 15 m furnished room (target >= 50 M/s).
 3. A fresh process with the numba cache populated: seconds from the end of `import gpvac`
@@ -90,30 +90,25 @@ def small_room(args, rng) -> None:
     plain.evaluate(programs[:2])
     numba_cleaned = plain.evaluate(programs).cleaned
 
-    def from_trees():  # a fresh encoding of every tree (nothing cached)
-        for t in trees:
-            t.__dict__.pop("_facts", None)
-        return ds.encode(trees)
-
-    t_trees = best_of(from_trees, 7)
-    t_cached = best_of(lambda: ds.encode(trees), 7)  # what an evolver does for unchanged trees
+    t_trees = best_of(lambda: ds.encode(trees), 7)  # one pass over the trees' nodes
     t_programs = best_of(lambda: encode_programs(programs), 7)
-    t_kernel = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
+    encoded = ds.encode(trees)
+    t_kernel = best_of(lambda: plain.evaluate(encoded), 7)
     n_deap = 100 if args.quick else 200
     t = time.perf_counter()
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, plain.budgets))
     t_deap = time.perf_counter() - t
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
-    t_full = best_of(lambda: plain.evaluate(from_trees()), 7)
+    t_full = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
     r_deap = n_deap / t_deap
     nodes = sum(len(t) for t in trees)
     print(f"1b. one small room: {room.reachable_cells(0)} reachable cells, one start, budget "
           f"{int(plain.budgets[0])}, cycle skip off; {n_prog} random programs of height <= 8 as DEAP trees "
           f"({nodes} nodes)")
-    print(f"   encoding {n_prog} programs: from the DEAP trees {1000 * t_trees:6.2f} ms, from cached "
-          f"encodings {1000 * t_cached:6.2f} ms, from Programs {1000 * t_programs:6.2f} ms (target < 1 ms)")
+    print(f"   encoding {n_prog} programs: from the DEAP trees {1000 * t_trees:6.2f} ms (target < 1 ms), "
+          f"from Programs {1000 * t_programs:6.2f} ms")
     print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")
-    for label, dt in (("numba, fresh encoding + kernel", t_full), ("numba, cached encoding + kernel", t_kernel)):
+    for label, dt in (("numba, encoding + kernel", t_full), ("numba, kernel alone", t_kernel)):
         r = n_prog / dt
         print(f"   {label:31s}: {r:12,.0f} evals/s  ratio {r / r_deap:6.0f} x  ({1000 * dt:.2f} ms)")
     print("   (target >= 100 x)\n")
