@@ -1,9 +1,11 @@
 """Numba kernels of the grid simulator: pure functions over arrays and scalars.
 
-Strategy: a program is a prefix opcode array with subtree ends; it runs with an explicit
-stack of pending siblings (a prog node goes on into its first child, an if into its branch). The root
-runs again and again until the action budget is spent, or until a whole pass executes no
-motor primitive (Koza's semantics). The grid is padded with one ring of obstacle, so a move
+Strategy: a program is a prefix opcode array with subtree ends. Before it runs, one pass
+threads it (``thread_programs``): where execution goes after each motor node and after each
+if's two outcomes is fixed by the tree's shape, so it is written down once per program, and
+prog nodes, which only pass control on, are never visited while running. The root runs
+again and again until the action budget is spent, or until a whole pass executes no motor
+primitive (Koza's semantics). The grid is padded with one ring of obstacle, so a move
 never leaves the array. Sensor noise flips a reading with probability ``noise``, drawn from
 a 32-bit xorshift stream seeded per fitness case, identical in the Python reference.
 
@@ -24,6 +26,11 @@ MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
 PROG2, PROG3 = V.PROG2, V.PROG3
+
+#: A sensor ``op`` is bit ``op - IF_AHEAD`` of a cell's :func:`sense_table` entry (the
+#: sensors' opcodes are consecutive). ``if_cleaned_ahead`` changes as the robot works, so its
+#: bit comes from the cleaned map while running.
+CLEANED_BIT = IF_CLEANED - IF_AHEAD
 
 DROW = np.array([-1, 0, 1, 0], dtype=np.int64)
 DCOL = np.array([0, 1, 0, -1], dtype=np.int64)
@@ -53,20 +60,96 @@ def case_seed(seed, case):
 
 
 @njit(cache=True, nogil=True)
-def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
-               cleaned, stack, record, path, curve, skip_cycles):
+def sense_table(grid):
+    """What every fixed sensor reads in every cell and heading: uint8 (cells * 4), entry
+    ``cell * 4 + heading``, bit ``op - IF_AHEAD`` for sensor ``op`` (the obstacle ahead, left
+    and right, the passed-obstacle trigger, facing north; 0 in the cleaned bit). The outer
+    ring of the padded grid is obstacle and never stood on: its entries stay 0."""
+    rows, width = grid.shape
+    flat = grid.ravel()
+    step = np.array([-width, 1, width, -1], dtype=np.int64)
+    out = np.zeros(rows * width * 4, dtype=np.uint8)
+    for r in range(1, rows - 1):
+        for c in range(1, width - 1):
+            pos = r * width + c
+            for h in range(4):
+                left = pos + step[(h + 3) & 3]
+                bits = 0
+                if flat[pos + step[h]]:
+                    bits |= 1 << (IF_AHEAD - IF_AHEAD)
+                if flat[left]:
+                    bits |= 1 << (IF_LEFT - IF_AHEAD)
+                if flat[pos + step[(h + 1) & 3]]:
+                    bits |= 1 << (IF_RIGHT - IF_AHEAD)
+                if flat[left] == 0 and flat[left + step[(h + 2) & 3]] != 0:
+                    bits |= 1 << (IF_PASSED - IF_AHEAD)
+                if h == 0:
+                    bits |= 1 << (IF_NORTH - IF_AHEAD)
+                out[pos * 4 + h] = bits
+    return out
+
+
+@njit(cache=True, nogil=True)
+def thread_programs(codes, ends, offsets):
+    """Where control goes next, for every node of every program: (go, alt, roots).
+
+    For a motor node ``go`` is the node that runs after it, or -1 when the pass ends; for an
+    if, ``go`` is the first node of its then-branch and ``alt`` of its else-branch. A node
+    "that runs" is never a prog: entering a prog is entering its first child. ``roots[k]`` is
+    the first node program k runs in a pass. Two passes per program: backwards for where
+    entering a node leads, forwards for what follows each node (parents before children).
+    """
+    n = codes.shape[0]
+    go = np.empty(n, dtype=np.int32)   # a prog's entries are never read
+    alt = np.empty(n, dtype=np.int32)
+    entry = np.empty(n + 1, dtype=np.int32)
+    after = np.empty(n, dtype=np.int32)  # the node that runs when the subtree here is done
+    roots = np.empty(offsets.shape[0] - 1, dtype=np.int32)
+    for k in range(offsets.shape[0] - 1):
+        a, b = offsets[k], offsets[k + 1]
+        for i in range(b - 1, a - 1, -1):
+            entry[i] = entry[i + 1] if codes[i] >= PROG2 else i  # a select, not a branch
+        roots[k] = entry[a]
+        after[a] = -1
+        for i in range(a, b):
+            op = codes[i]
+            if op >= PROG2:
+                c1 = i + 1
+                c2 = ends[c1]
+                after[c1] = entry[c2]
+                if op == PROG3:
+                    c3 = ends[c2]
+                    after[c2] = entry[c3]
+                    after[c3] = after[i]
+                else:
+                    after[c2] = after[i]
+            elif op >= IF_AHEAD:
+                c1 = i + 1
+                c2 = ends[c1]
+                after[c1] = after[i]
+                after[c2] = after[i]
+                go[i] = entry[c1]
+                alt[i] = entry[c2]
+            else:
+                go[i] = after[i]
+    return go, alt, roots
+
+
+@njit(cache=True, nogil=True)
+def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng,
+               cleaned, record, path, curve, skip_cycles):
     """Run one program on one fitness case.
 
-    ``grid``: uint8 (rows+2, cols+2), 1 = obstacle, padded. ``cleaned``: uint8 scratch of the
-    same shape (zeroed here). ``stack``: int32 scratch at least as long as the program.
-    ``(r0, c0)`` are padded coordinates. With ``record``, ``path`` (budget+1, 2) receives the
+    ``go``, ``alt``, ``root``: the program threaded by :func:`thread_programs`. ``grid``:
+    uint8 (rows+2, cols+2), 1 = obstacle, padded; ``sense`` its :func:`sense_table`. ``cleaned``: uint8 scratch of the same
+    shape (zeroed here). ``(r0, c0)`` are padded coordinates. With ``record``, ``path`` (budget+1, 2) receives the
     cell after every action (row 0 = start) and ``curve`` (budget+1,) the cleaned count.
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve).
 
-    The walk keeps the current node in ``i`` and pushes only pending siblings: a control node
-    continues into its first child, an if into the chosen branch; every leaf is a motor, so
-    the stack is popped only after an action. Cells are addressed by their flat index in the
-    padded grid, so a move is one addition.
+    The walk keeps the current node in ``i``: a motor node acts and goes on to ``go[i]`` (the
+    pass ends at -1), an if goes to ``go[i]`` or ``alt[i]``. A sensor is one bit of the
+    cell's sense-table entry for the heading (the cleaned bit from the cleaned map). Cells are addressed by their
+    flat index in the padded grid, so a move is one addition.
 
     With ``skip_cycles`` (only valid without noise and without ``record``), a run whose
     passes have fallen into a cycle is fast-forwarded: at the start of a pass the whole state
@@ -127,8 +210,7 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                 ref_actions, ref_bumps, ref_turns = actions, bumps, turns
                 ref_pass = passes
         passes += 1
-        i = start
-        sp = 0
+        i = root
         while True:
             op = codes[i]
             if op < MOTOR_BELOW:
@@ -179,42 +261,19 @@ def run_vacuum(codes, ends, start, grid, r0, c0, h0, budget, noise, rng,
                 if actions >= budget:
                     spent = True
                     break
-                if sp == 0:
+                i = go[i]
+                if i < 0:
                     break
-                sp -= 1
-                i = stack[sp]
-            elif op == PROG2:
-                stack[sp] = ends[i + 1]
-                sp += 1
-                i += 1
-            elif op == PROG3:
-                c2 = ends[i + 1]
-                stack[sp] = ends[c2]
-                stack[sp + 1] = c2
-                sp += 2
-                i += 1
             else:
-                if op == IF_AHEAD:
-                    cond = flat[pos + step[h]] != 0
-                elif op == IF_LEFT:
-                    cond = flat[pos + step[(h + 3) & 3]] != 0
-                elif op == IF_RIGHT:
-                    cond = flat[pos + step[(h + 1) & 3]] != 0
-                elif op == IF_CLEANED:
-                    cond = seen[pos + step[h]] != 0
-                elif op == IF_PASSED:
-                    left = pos + step[(h + 3) & 3]
-                    cond = flat[left] == 0 and flat[left + step[(h + 2) & 3]] != 0
-                else:  # IF_NORTH
-                    cond = h == 0
+                # bit op - IF_AHEAD of: if_obstacle_ahead, _left, _right (the grid), if_cleaned_ahead
+                # (the cleaned map), if_passed_obstacle_left (the grid), if_facing_north (heading)
+                word = sense[pos * 4 + h] | (seen[pos + step[h]] << CLEANED_BIT)
+                cond = ((word >> (op - IF_AHEAD)) & 1) != 0
                 if noise > 0.0:
                     rng[0] = xorshift32(rng[0])
                     if rng[0] * 2.3283064365386963e-10 < noise:
                         cond = not cond
-                if cond:
-                    i += 1
-                else:
-                    i = ends[i + 1]
+                i = go[i] if cond else alt[i]
     auc += (budget - actions) * n_clean
     return n_clean, actions, bumps, turns, auc
 
@@ -236,20 +295,18 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
     dummy_path = np.zeros((1, 2), dtype=np.int32)
     dummy_curve = np.zeros(1, dtype=np.int32)
     rng = np.zeros(1, dtype=np.int64)
-    longest = 1
-    for k in range(n_prog):
-        longest = max(longest, offsets[k + 1] - offsets[k])
-    stack = np.empty(longest + 1, dtype=np.int32)
+    go, alt, roots = thread_programs(codes, ends, offsets)
     for j in range(n_case):
         rows = shapes[j, 0]
         cols = shapes[j, 1]
         grid = grids[grid_offsets[j]:grid_offsets[j] + rows * cols].reshape((rows, cols))
         scratch = np.zeros((rows, cols), dtype=np.uint8)
+        sense = sense_table(grid)
         s = case_seed(seed, j)
         for k in range(n_prog):
             rng[0] = s
-            res = run_vacuum(codes, ends, offsets[k], grid, starts[j, 0], starts[j, 1],
-                             starts[j, 2], budgets[j], noise, rng, scratch, stack, False, dummy_path, dummy_curve,
+            res = run_vacuum(codes, go, alt, roots[k], grid, sense, starts[j, 0], starts[j, 1],
+                             starts[j, 2], budgets[j], noise, rng, scratch, False, dummy_path, dummy_curve,
                              skip)
             for q in range(5):
                 out[k, j, q] = res[q]

@@ -181,10 +181,10 @@ def run_program(program: Program, room: Room, start: int = 0, budget_factor: flo
     scratch = np.zeros_like(grid)
     rng = np.array([K.case_seed(int(seed) & 0xFFFFFFFF, case_index)], dtype=np.int64)
     p = case.pose
-    stack = np.empty(len(batch.codes) + 1, dtype=np.int32)
+    go, alt, roots = K.thread_programs(batch.codes, batch.ends, batch.offsets)
     cleaned, actions, bumps, turns, _ = K.run_vacuum(
-        batch.codes, batch.ends, 0, grid, p.row + 1, p.col + 1, p.heading,
-        budget, float(noise), rng, scratch, stack, True, path, curve, False)
+        batch.codes, go, alt, roots[0], grid, K.sense_table(grid), p.row + 1, p.col + 1, p.heading,
+        budget, float(noise), rng, scratch, True, path, curve, False)
     return RunResult(room.name, case.reachable, int(cleaned), int(actions), int(bumps), int(turns), budget,
                      path[: actions + 1] - 1, curve[: actions + 1].copy(), scratch[1:-1, 1:-1].astype(bool))
 
