@@ -22,7 +22,8 @@ from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
 from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, code_table,
-                                     encode_ids, id_table, object_ids, program_texts)
+                                     encode_ids, height_from_ids, id_table, object_ids,
+                                     scratch_ids, program_texts)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -50,6 +51,14 @@ def _copy_individual(self, memo=None):
 
 #: id(DEAP primitive object) -> arity, for every primitive of every mirrored set (they live forever).
 _PRIMITIVE_ARITY: dict[int, int] = {}
+#: The same as an :func:`~gpvac.primitives.encode.id_table`, for :func:`height_from_ids`.
+_ARITY_TABLE = id_table([], [])
+
+
+def _register_arities(arities: dict[int, int]) -> None:
+    global _ARITY_TABLE
+    _PRIMITIVE_ARITY.update(arities)
+    _ARITY_TABLE = id_table(list(_PRIMITIVE_ARITY), list(_PRIMITIVE_ARITY.values()))
 
 
 def _fast_height(self) -> int:
@@ -84,8 +93,8 @@ def _cached_height(self) -> int:
     the hall of fame) share it. Every list method that changes a gpvac individual drops it
     (DEAP's operators change trees in place by item and slice assignment)."""
     h = self.__dict__.get(HEIGHT)
-    if h is None:
-        h = self.__dict__[HEIGHT] = _fast_height(self)
+    if h is None:  # one numba pass over the node ids (a Python loop costs 7x more at size 170)
+        h = self.__dict__[HEIGHT] = int(height_from_ids(scratch_ids(self), *_ARITY_TABLE))
     return h
 
 
@@ -106,8 +115,14 @@ _CHANGING = ("__setitem__", "__delitem__", "__iadd__", "__imul__", "append", "ex
              "pop", "remove", "reverse", "sort", "clear")
 
 
+def fitness_gt(self, other) -> bool:
+    """``Fitness.__gt__`` in one step: DEAP's is ``not self.__le__(other)``, the same answer
+    for finite values (the tournaments compare fitness with it thousands of times a generation)."""
+    return self.wvalues > other.wvalues
+
+
 if not hasattr(creator, FITNESS_CLASS):
-    creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,))
+    creator.create(FITNESS_CLASS, base.Fitness, weights=(1.0,), __gt__=fitness_gt)
 if not hasattr(creator, INDIVIDUAL_CLASS):
     creator.create(INDIVIDUAL_CLASS, gp.PrimitiveTree, fitness=getattr(creator, FITNESS_CLASS),
                    __deepcopy__=_copy_individual, height=property(_cached_height),
@@ -151,8 +166,7 @@ class DeapSet:
                 self.deap.addPrimitive(_never_called, prim.arity, name=prim.name)
             else:
                 self.deap.addTerminal(_never_called, name=prim.name)
-        for prim in pset.functions:
-            _PRIMITIVE_ARITY[id(self.deap.mapping[prim.name])] = prim.arity
+        _register_arities({id(self.deap.mapping[prim.name]): prim.arity for prim in pset.functions})
         self.constant_class = None
         if pset.constant is not None:
             c = pset.constant

@@ -40,6 +40,7 @@ import numpy as np
 from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
+from gpvac.evolve._deap import fitness_gt
 from gpvac.evolve.toolbox import build_toolbox
 from gpvac.primitives import Program, parse_program
 from gpvac.primitives.encode import ProgramBatch, program_texts
@@ -64,6 +65,7 @@ class StagedFitness(base.Fitness):
     """A staged run's fitness: (tier, value); tier 1 = robot fitness, 0 = grid fitness only."""
 
     weights = (1.0, 1.0)
+    __gt__ = fitness_gt
 
 
 def _wvalues(ind):

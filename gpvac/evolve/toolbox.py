@@ -2,7 +2,8 @@
 
 Rules:
 - The static limits (height, Koza's 17; optional size) wrap the variation operators where
-  they are defined, ``staticLimit(...)(operator)``, not through ``toolbox.decorate``.
+  they are defined (DEAP's ``staticLimit`` twice, in one wrapper), not through
+  ``toolbox.decorate``.
 - Mutation picks one of the configured operators uniformly at random, each limited.
 - ``fitness_proportionate`` is Koza's selection with greedy over-selection (``_koza_select``).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
@@ -10,7 +11,6 @@ Rules:
 
 from __future__ import annotations
 
-import operator
 import random
 from functools import partial
 
@@ -21,10 +21,29 @@ from gpvac.evolve._koza_select import overselection, select_fitness_proportionat
 
 
 def _limited(op, max_height: int, max_size: int):
-    op = gp.staticLimit(key=operator.attrgetter("height"), max_value=max_height)(op)
-    if max_size:
-        op = gp.staticLimit(key=len, max_value=max_size)(op)
-    return op
+    """``gp.staticLimit(len, max_size)(gp.staticLimit(height, max_height)(op))``, with the same
+    random draws and the same results, but each parent copied once before ``op`` (DEAP's two
+    wrappers copy it twice, through ``copy.deepcopy``). A child over the size limit gets a
+    copy of a parent's first copy, made then, as the outer wrapper's own copy would be."""
+
+    def limited(*args):
+        keep = [ind.__deepcopy__({}) for ind in args]
+        new = list(op(*args))
+        for i, ind in enumerate(new):
+            if ind.height > max_height:
+                new[i] = random.choice(keep)
+        if max_size:
+            spare = [None] * len(keep)  # the outer wrapper's copies
+            for i, ind in enumerate(new):
+                if len(ind) > max_size:
+                    j = random.choice(range(len(keep)))  # = random.choice(its copies)
+                    if spare[j] is None:
+                        spare[j] = keep[j].__deepcopy__({})
+                    new[i] = spare[j]
+        return new
+
+    limited.__name__ = getattr(op, "__name__", "limited")
+    return limited
 
 
 def _mutate_one_of(individual, operators):

@@ -67,6 +67,30 @@ def _pointer_copy_works() -> bool:
 _FAST_IDS = _pointer_copy_works()
 
 
+def _scratch(n: int) -> tuple[np.ndarray, int]:
+    buf = np.zeros(n, dtype=np.int64)
+    return buf, buf.ctypes.data
+
+
+_SCRATCH = [_scratch(1024)]
+
+
+def scratch_ids(items: list) -> np.ndarray:
+    """:func:`object_ids` into a buffer that the next call overwrites (for a caller that is
+    done with the ids before it calls again: one copy, no allocation)."""
+    n = len(items)
+    if not (_FAST_IDS and n):
+        return object_ids(items)
+    buf, address = _SCRATCH[0]
+    if len(buf) < n:
+        buf, address = _SCRATCH[0] = _scratch(2 * n)
+    ctypes.memmove(address, ctypes.c_void_p.from_address(id(items) + _OB_ITEM).value, 8 * n)
+    ids = buf[:n]
+    if ids[0] == id(items[0]) and ids[-1] == id(items[-1]):
+        return ids
+    return object_ids(items)
+
+
 def object_ids(items: list) -> np.ndarray:
     """``id()`` of every item of a list (a ``list`` or a list subclass such as a DEAP tree),
     as int64, read-only.
@@ -230,6 +254,34 @@ def encode_ids(ids, offsets, keys, values, other, arities):
             sp += 1
         heights[k] = stack_height[0]
     return codes, ends, heights
+
+
+@njit(cache=True, nogil=True)
+def height_from_ids(ids, keys, arities):
+    """Height of one tree (the root is depth 0, as in DEAP) from its nodes' ids, by an
+    :func:`id_table` of arities; an id not in it is a leaf (a constant)."""
+    mask = keys.shape[0] - 1
+    left = np.empty(ids.shape[0] + 1, dtype=np.int32)  # per open call: arguments still to finish
+    sp = 0
+    best = 0
+    for i in range(ids.shape[0]):
+        x = ids[i]
+        slot = (x >> _ID_SHIFT) & mask
+        while keys[slot] != x and keys[slot] != -1:
+            slot = (slot + 1) & mask
+        a = arities[slot] if keys[slot] == x else 0
+        if a > 0:
+            left[sp] = a
+            sp += 1
+            if sp > best:
+                best = sp
+        else:
+            while sp > 0:
+                left[sp - 1] -= 1
+                if left[sp - 1] > 0:
+                    break
+                sp -= 1
+    return best
 
 
 @njit(cache=True, nogil=True)

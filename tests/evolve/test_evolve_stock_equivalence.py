@@ -1,0 +1,110 @@
+"""The speed-ups around DEAP change nothing: a run with gpvac's toolbox gives the same
+generations as the same run with DEAP's stock pieces (``gp.staticLimit`` twice, DEAP's own
+``PrimitiveTree.height`` and ``Fitness.__gt__``) put back in their place."""
+
+import random
+
+from deap import base, creator, gp
+
+import gpvac.evolve.toolbox as toolbox_module
+from gpvac.evolve import Evolver, Problem, load_config
+from gpvac.evolve._deap import FITNESS_CLASS
+from gpvac.evolve.evolver import StagedFitness
+
+CONFIG = """
+[run]
+name = "stock"
+seed = 3
+generations = 5
+
+[population]
+size = 80
+init_min_height = 2
+init_max_height = 6
+
+[selection]
+method = "double_tournament"
+tournament_size = 5
+parsimony_size = 1.4
+fitness_first = true
+
+[variation]
+crossover_probability = 0.9
+crossover = "leaf_biased"
+mutation_probability = 0.3
+mutation = ["uniform", "node_replacement", "shrink", "insert"]
+max_height = 7
+max_size = 40
+
+[elitism]
+hall_of_fame = 5
+elites = 2
+
+[rooms]
+train = ["empty_rectangle", "bedroom"]
+random_starts = 1
+held_out = []
+
+[parallel]
+workers = 1
+"""
+
+
+def _stock_limited(op, max_height, max_size):
+    op = gp.staticLimit(key=gp.PrimitiveTree.height.fget, max_value=max_height)(op)
+    if max_size:
+        op = gp.staticLimit(key=len, max_value=max_size)(op)
+    return op
+
+
+def _run(config):
+    problem, evolver = Problem(config), Evolver(config)
+    fitness = problem.evaluator()
+    while not evolver.done:
+        programs = evolver.ask()
+        evolver.tell(fitness.fitness(programs.encoded, evolver.eval_seed))
+    state = evolver.state
+    rows = [{k: v for k, v in row.items() if k != "seconds"} for row in state.logbook]
+    return rows, state.population, state.hall_of_fame, random.getstate()
+
+
+def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch):
+    path = tmp_path / "stock.toml"
+    path.write_text(CONFIG)
+    config = load_config(path)
+    ours = _run(config)
+    monkeypatch.setattr(toolbox_module, "_limited", _stock_limited)
+    monkeypatch.setattr(getattr(creator, FITNESS_CLASS), "__gt__", base.Fitness.__gt__)
+    monkeypatch.setattr(StagedFitness, "__gt__", base.Fitness.__gt__)
+    stock = _run(config)
+    assert ours[0] == stock[0]  # every logbook row: sizes, heights, fitness statistics
+    assert ours[1:] == stock[1:]
+
+
+def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
+    from gpvac.evolve._deap import Individual, deap_set
+    from gpvac.primitives import VACUUM
+
+    ds = deap_set(VACUUM)
+    mate = gp.cxOnePoint
+    mutate = lambda ind: gp.mutUniform(ind, lambda pset, type_: gp.genFull(pset, 1, 4), ds.deap)  # noqa: E731
+    random.seed(8)
+    trees = [Individual(gp.genHalfAndHalf(ds.deap, 2, 6)) for _ in range(120)]
+    for op, arity in ((mate, 2), (mutate, 1)):
+        ours, stock = toolbox_module._limited(op, 6, 30), _stock_limited(op, 6, 30)
+        for k in range(0, len(trees) - 1, arity):
+            parents = trees[k:k + arity]
+            state = random.getstate()
+            a = ours(*[t.__deepcopy__({}) for t in parents])
+            after = random.getstate()
+            random.setstate(state)
+            b = stock(*[t.__deepcopy__({}) for t in parents])
+            assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
+            assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
+            random.setstate(after)
+    # the limits bit: some children came back as a parent's copy
+    random.seed(8)
+    limited = toolbox_module._limited(mate, 4, 12)
+    replaced = sum(str(c) in {str(trees[k]), str(trees[k + 1])}
+                   for k in range(0, 100, 2) for c in limited(trees[k].__deepcopy__({}), trees[k + 1].__deepcopy__({})))
+    assert replaced > 10
