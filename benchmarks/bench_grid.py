@@ -3,6 +3,9 @@
     python benchmarks/bench_grid.py            # full run (about a minute)
     python benchmarks/bench_grid.py --quick    # smaller samples
 
+Speeds in 1, 1b and 2 are this thread's CPU time, so other work on a shared machine does
+not bend the ratios.
+
 1. numba batch evaluator vs the DEAP-standard way (gp.compile closures + Python grid world),
    same programs, same rooms (9 cases): evaluations per second and the ratios (targets: at
    least 200x with cycle skip off, 500x with it on; encoding included).
@@ -66,12 +69,18 @@ print(f"{t1 - t0:.4f} {t2 - t1:.4f}")
 """
 
 
+def clock() -> float:
+    """This thread's CPU seconds: both sides of a ratio run on this one thread, so time the
+    machine's other users take from it counts on neither side (the machine may be shared)."""
+    return time.thread_time()
+
+
 def best_of(fn, repeats):
     times = []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        times.append(time.perf_counter() - t)
+        times.append(clock() - t)
     return min(times)
 
 
@@ -95,9 +104,9 @@ def small_room(args, rng) -> None:
     encoded = ds.encode(trees)
     t_kernel = best_of(lambda: plain.evaluate(encoded), 7)
     n_deap = 100 if args.quick else 200
-    t = time.perf_counter()
+    t = clock()
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, plain.budgets))
-    t_deap = time.perf_counter() - t
+    t_deap = clock() - t
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
     t_full = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
     r_deap = n_deap / t_deap
@@ -134,9 +143,9 @@ def main() -> int:
     t_numba = best_of(lambda: ev.evaluate(programs), 5)
     t_plain = best_of(lambda: plain.evaluate(programs), 5)
     n_deap = n_prog // 4
-    t = time.perf_counter()
+    t = clock()
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, ev.budgets))
-    t_deap = time.perf_counter() - t
+    t_deap = clock() - t
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
     evals = len(cases)
     r_numba = n_prog * evals / t_numba
