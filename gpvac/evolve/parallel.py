@@ -6,6 +6,11 @@ Strategy:
   encoded once in the parent (an evolver's programs arrive encoded) and each chunk is a slice
   of it, sent whole: joblib has a ~10 ms floor per call, so a call must carry a lot of work,
   never one program.
+- Locally, the parent is one of the ``workers``: it evaluates the first chunk itself, in a
+  thread (the kernels release the GIL, so the run's bookkeeping goes on beside it), and
+  ``workers - 1`` loky processes take the others. Otherwise the parent would only wait, and
+  a whole run would start one more process (an interpreter, gpvac and its kernels) on the
+  same cores.
 - :func:`start_workers` starts the local workers and loads the numba kernels in them while
   the parent is still loading rooms and building generation 0; the pool then sends each
   worker the spec to build its evaluator from, before the first generation is ready.
@@ -23,6 +28,7 @@ Strategy:
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence
 
 import numpy as np
@@ -49,13 +55,14 @@ def _local_executor(workers: int):
 
 
 def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):
-    """Start the local worker processes and load ``kind``'s kernels in them, without waiting
-    (nothing to do for one worker or dask). The pool opened later finds them warm. Returns
-    what :func:`stop_workers` takes (None when nothing was started)."""
+    """Start the local worker processes (``workers - 1``: the parent is the other) and load
+    ``kind``'s kernels in them, without waiting (nothing to do for one worker or dask). The
+    pool opened later finds them warm. Returns what :func:`stop_workers` takes (None when
+    nothing was started)."""
     if backend == "dask" or workers < 2:
         return None
-    executor = _local_executor(int(workers))
-    for _ in range(int(workers)):
+    executor = _local_executor(int(workers) - 1)
+    for _ in range(int(workers) - 1):
         executor.submit(prepare, None, kind)
     return executor
 
@@ -88,6 +95,7 @@ class EvaluationPool:
         self.spec, self.workers, self.backend, self.address = spec, int(workers), backend, address
         self._local = None
         self._executor = None
+        self._thread = None  # the parent's own chunk runs here
         self._client = None
         self._spec_future = None
         #: Seconds spent so far encoding programs (in this process) and waiting for fitness.
@@ -98,9 +106,10 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
-            self._executor = _local_executor(self.workers)
-            for _ in range(self.workers):  # each worker builds its evaluator while we breed
+            self._executor = _local_executor(self.workers - 1)
+            for _ in range(self.workers - 1):  # each worker builds its evaluator while we breed
                 self._executor.submit(prepare, self.spec, self.spec.kind)
+            self._thread = ThreadPoolExecutor(1, thread_name_prefix="gpvac-eval")
         return self
 
     def __exit__(self, *exc):
@@ -108,6 +117,9 @@ class EvaluationPool:
 
     def close(self):
         self._executor = None  # the reusable workers stay up for the next pool (loky's idle timeout ends them)
+        if self._thread is not None:
+            self._thread.shutdown(wait=True)
+            self._thread = None
         if self._client is not None:
             self._client.close()
             self._client = None
@@ -157,8 +169,14 @@ class EvaluationPool:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
                        for b in parts]
         else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts]
+            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts[1:]]
+            futures.insert(0, self._thread.submit(self._evaluate_here, parts[0], int(seed), world))
         return PendingFitness(self, n, chunks, futures=futures)
+
+    def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str) -> np.ndarray:
+        if self._local is None:
+            self._local = self.spec.build()
+        return self._local.fitness(batch, seed, world)
 
 
 class PendingFitness:
