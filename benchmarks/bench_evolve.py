@@ -15,6 +15,7 @@
     .venv/bin/python benchmarks/bench_evolve.py                  # all three (about 5 minutes)
     .venv/bin/python benchmarks/bench_evolve.py --stock-generations 1 --json out.json
     .venv/bin/python benchmarks/bench_evolve.py --skip-stock --whole-repeat 5
+    .venv/bin/python benchmarks/bench_evolve.py --skip-stock --skip-evaluation --whole-repeat 2
 
 The stock baseline compiles trees with ``gp.compile`` (eval): it runs only on trees DEAP
 generated here, never on text from a file.
@@ -179,6 +180,8 @@ def main(argv=None) -> int:
     ap.add_argument("--whole-repeat", type=int, default=3,
                     help="1-vs-2-worker pairs of whole runs (median; 0 skips them)")
     ap.add_argument("--skip-stock", action="store_true")
+    ap.add_argument("--skip-evaluation", action="store_true",
+                    help="skip the evaluation-only worker comparison (2., first line)")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     args = ap.parse_args(argv)
     config = load_config(args.config)
@@ -191,7 +194,7 @@ def main(argv=None) -> int:
     print(f"1. generation split: gpvac evolve {Path(args.config).name}, 2 workers, generations 2..{args.generations} "
           f"({split['cases']} training cases), per generation:")
     notes = {"variation": "selection, crossover, mutation, describing new trees (ask)",
-             "encode": "prefix arrays for the workers",
+             "encode": "chunks of the encoded batch sent (ask encodes)",
              "bookkeeping": "logbook.csv + checkpoint of the previous generation, during evaluation",
              "evaluation": "rest of the wait for the workers", "tell": "statistics, hall of fame"}
     for k in PHASES:
@@ -200,11 +203,12 @@ def main(argv=None) -> int:
     print(f"   outside evaluation (variation + encode + tell + bookkeeping not hidden "
           f"{1000 * split['bookkeeping_exposed']:.1f} ms): {100 * split['outside_share']:.1f} % (target <= 10 %)")
 
-    populations = asked_populations(config, args.generations)
-    speed = worker_speedup(config, populations[1:], args.repeat)
-    results["workers"] = speed
-    print(f"2. evaluation of {speed['generations']} generations: 1 worker {speed['one_worker_s']:.3f} s, "
-          f"2 workers {speed['two_workers_s']:.3f} s -> {speed['speedup']:.2f}x (target >= 1.85x)")
+    if not args.skip_evaluation:
+        populations = asked_populations(config, args.generations)
+        speed = worker_speedup(config, populations[1:], args.repeat)
+        results["workers"] = speed
+        print(f"2. evaluation of {speed['generations']} generations: 1 worker {speed['one_worker_s']:.3f} s, "
+              f"2 workers {speed['two_workers_s']:.3f} s -> {speed['speedup']:.2f}x (target >= 1.85x)")
     if args.whole_repeat:
         whole = whole_run_speedup(args.config, args.generations, args.whole_repeat)
         results["whole_run_workers"] = whole
