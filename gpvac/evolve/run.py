@@ -37,7 +37,8 @@ OUTPUT_FILES = ("logbook.csv", "best.json", "fitness.png", CONFIG_FILE)
 
 
 #: Seconds per phase of a generation, summed over generations 1.. (``RunOutcome.phases``):
-#: variation (ask: selection, variation, describing the new trees), encode, bookkeeping
+#: variation (ask: selection, variation, encoding and describing the new trees), encode (the
+#: encoded batch cut into chunks and sent to the workers), bookkeeping
 #: (writing the previous generation's files, overlapped with evaluation), evaluation (the
 #: rest of the wait for the workers), tell (statistics, hall of fame).
 PHASES = ("variation", "encode", "bookkeeping", "evaluation", "tell")
