@@ -166,26 +166,32 @@ def subtree_ends(codes, arities, offsets):
     return ends
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _height_step(left, sp, best, a):
+    """One node of a prefix walk for the height: ``left`` holds, per open call, the arguments
+    still to finish; a node of arity ``a`` opens a call or finishes arguments up the stack.
+    Returns the new (sp, best) (best = the deepest open depth so far)."""
+    if a > 0:
+        left[sp] = a
+        sp += 1
+        if sp > best:
+            best = sp
+    else:
+        while sp > 0:
+            left[sp - 1] -= 1
+            if left[sp - 1] > 0:
+                break
+            sp -= 1
+    return sp, best
+
+
 @njit(cache=True, nogil=True)
 def tree_height(codes, arities):
     """Depth of the deepest node of one prefix program (the root is depth 0, as in DEAP)."""
-    n = codes.shape[0]
-    left = np.empty(n + 1, dtype=np.int32)  # per open call: arguments still to finish
-    sp = 0
-    best = 0
-    for i in range(n):
-        if sp > best:
-            best = sp
-        a = arities[codes[i]]
-        if a > 0:
-            left[sp] = a
-            sp += 1
-        else:
-            while sp > 0:
-                left[sp - 1] -= 1
-                if left[sp - 1] > 0:
-                    break
-                sp -= 1
+    left = np.empty(codes.shape[0] + 1, dtype=np.int32)
+    sp, best = 0, 0
+    for i in range(codes.shape[0]):
+        sp, best = _height_step(left, sp, best, arities[codes[i]])
     return best
 
 
@@ -269,18 +275,7 @@ def height_from_ids(ids, keys, arities):
         slot = (x >> _ID_SHIFT) & mask
         while keys[slot] != x and keys[slot] != -1:
             slot = (slot + 1) & mask
-        a = arities[slot] if keys[slot] == x else 0
-        if a > 0:
-            left[sp] = a
-            sp += 1
-            if sp > best:
-                best = sp
-        else:
-            while sp > 0:
-                left[sp - 1] -= 1
-                if left[sp - 1] > 0:
-                    break
-                sp -= 1
+        sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
     return best
 
 
