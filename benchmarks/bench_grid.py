@@ -3,8 +3,8 @@
     python benchmarks/bench_grid.py            # full run (about a minute)
     python benchmarks/bench_grid.py --quick    # smaller samples
 
-Speeds in 1, 1b and 2 are this thread's CPU time, so other work on a shared machine does
-not bend the ratios.
+Speeds in 1, 1b and 2 are this thread's CPU time, the best of a few repeats on both sides
+of a ratio, so other work on a shared machine bends the ratios as little as it can.
 
 1. numba batch evaluator vs the DEAP-standard way (gp.compile closures + Python grid world),
    same programs, same rooms (9 cases): evaluations per second and the ratios (targets: at
@@ -104,9 +104,8 @@ def small_room(args, rng) -> None:
     encoded = ds.encode(trees)
     t_kernel = best_of(lambda: plain.evaluate(encoded), 7)
     n_deap = 100 if args.quick else 200
-    t = clock()
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, plain.budgets))
-    t_deap = clock() - t
+    t_deap = best_of(lambda: deap_evaluate(programs[:n_deap], cases, plain.budgets), 3)
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
     t_full = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
     r_deap = n_deap / t_deap
@@ -143,9 +142,8 @@ def main() -> int:
     t_numba = best_of(lambda: ev.evaluate(programs), 5)
     t_plain = best_of(lambda: plain.evaluate(programs), 5)
     n_deap = n_prog // 4
-    t = clock()
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, ev.budgets))
-    t_deap = clock() - t
+    t_deap = best_of(lambda: deap_evaluate(programs[:n_deap], cases, ev.budgets), 3)
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
     evals = len(cases)
     r_numba = n_prog * evals / t_numba
