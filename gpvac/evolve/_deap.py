@@ -23,7 +23,7 @@ from deap import base, creator, gp
 from gpvac.primitives import Node, Program, PrimitiveSet
 from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, code_table,
                                      encode_ids, height_from_ids, id_table, object_ids,
-                                     scratch_ids, program_texts)
+                                     scratch_ids)
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -228,17 +228,6 @@ class DeapSet:
     def encode(self, trees) -> EncodedBatch:
         """The trees' :class:`EncodedBatch`."""
         return self.encode_with_heights(trees)[0]
-
-    def describe_batch(self, trees) -> EncodedBatch | None:
-        """Set ``text`` (= ``str(tree)``) and ``tree_height`` on every tree (one numba pass
-        writes all the texts) and return the trees' batch."""
-        if not trees:
-            return None
-        batch, heights = self.encode_with_heights(trees)
-        for tree, text, h in zip(trees, program_texts(batch, self.pset), heights):
-            tree.text = text
-            tree.tree_height = h
-        return batch
 
     def program_batch(self, trees) -> ProgramBatch:
         """The trees as a :class:`ProgramBatch` (their encoding, Programs built when read)."""

@@ -6,13 +6,15 @@ node, the absolute index one past the end of its subtree) and ``consts`` (the co
 of each node, zeros elsewhere).
 
 Strategy (encoding must cost next to nothing beside a millisecond kernel):
-- A node becomes its opcode by one table lookup, done for a whole batch at once by
-  ``np.fromiter`` over C-level ``map`` calls: no Python code runs per node. Only the nodes of
-  an ephemeral constant (the lawnmower's ``vec``) are visited in Python, for their values.
-- The DEAP side (``gpvac.evolve._deap``) keeps each individual's opcode array while its tree
-  is unchanged; :func:`batch_from_codes` joins such arrays with one ``np.concatenate``.
-- Everything per node that is not a lookup (subtree ends, heights, the program text) is one
-  numba pass over the whole batch.
+- DEAP trees (``gpvac.evolve._deap``): the ids of all nodes of a batch are copied out of the
+  trees' item arrays (:func:`object_ids`), and one numba pass (:func:`encode_ids`) looks
+  each up in an id table and writes opcodes, subtree ends and heights: no Python code runs
+  per node. Only the nodes of an ephemeral constant (the lawnmower's ``vec``) are visited in
+  Python, for their values.
+- Programs (:func:`encode_programs`): a node becomes its opcode by one table lookup, done for
+  a whole batch by ``np.fromiter`` over C-level ``map`` calls.
+- Everything else per node (subtree ends, heights, the program text) is one numba pass over
+  the whole batch.
 - :class:`ProgramBatch` is a sequence of Programs that carries its encoding: the Programs
   themselves are built only when someone reads them, and ``encode_programs`` returns the
   carried batch as it is.
@@ -410,24 +412,6 @@ def _offsets(lengths) -> np.ndarray:
     offsets = np.zeros(len(lengths) + 1, dtype=np.int64)
     np.cumsum(lengths, out=offsets[1:])
     return offsets
-
-
-def batch_from_codes(pset, code_arrays: Sequence[np.ndarray],
-                     const_rows: Sequence[np.ndarray | None] | None = None) -> EncodedBatch:
-    """An :class:`EncodedBatch` from per-program opcode arrays (int16), with, for sets with a
-    constant, each program's (n_nodes, dims) constant values or None where it has none."""
-    if not len(code_arrays):
-        raise ValueError("a batch needs at least one program")
-    table = code_table(pset)
-    offsets = _offsets(np.fromiter(map(len, code_arrays), np.int64, len(code_arrays)))
-    codes = np.concatenate(code_arrays) if len(code_arrays) > 1 else np.asarray(code_arrays[0])
-    codes = codes.astype(np.int16, copy=False)
-    consts = np.zeros((len(codes), 2), dtype=np.int16)
-    if const_rows is not None:
-        for k, rows in enumerate(const_rows):
-            if rows is not None:
-                consts[offsets[k]:offsets[k + 1], :rows.shape[1]] = rows
-    return EncodedBatch(codes, subtree_ends(codes, table.arities, offsets), offsets, consts)
 
 
 def encode_programs(programs: Sequence[Program]) -> EncodedBatch:
