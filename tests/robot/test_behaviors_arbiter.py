@@ -1,13 +1,14 @@
 """The priority resolver (ARIA's worked cases), the fuzzy blend (Saphira's), the paper's
-Turn90Degrees / Constant_Velocity example, and the behavior lifecycle."""
+Turn90Degrees / Constant_Velocity example (built from TurnBy and a constant-speed behavior),
+and the behavior lifecycle."""
 
 import math
 
 import numpy as np
 import pytest
 
-from gpvac.robot.behaviors import (Behavior, ConstantVelocity, Desire, FuzzyArbiter, PriorityArbiter,
-                                   Sequence, Turn90Degrees, Want, fuzzy_blend, resolve_priority)
+from gpvac.robot.behaviors import (Behavior, Desire, FuzzyArbiter, PriorityArbiter, TurnBy, Want,
+                                   fuzzy_blend, resolve_priority)
 from gpvac.robot.interface import RobotState
 from gpvac.sim.continuous import PIONEER1_BODY
 
@@ -78,6 +79,20 @@ def test_channels_not_commanded_stay_none_and_order_of_groups_does_not_matter():
 
 
 # ------------------------------------------------------------------ the paper's example
+class ConstantVelocity(Behavior):
+    """The paper's Constant_Velocity: one value on the speed channel, forever."""
+
+    def __init__(self, speed=0.3, strength=1.0):
+        self.speed, self.strength = speed, strength
+
+    def update(self, s):
+        return Desire(speed=(self.speed, self.strength))
+
+
+def Turn90Degrees(hold_speed=False, strength=1.0):  # noqa: N802 -- the paper's name
+    return TurnBy(math.pi / 2, hold_speed=hold_speed, strength=strength)
+
+
 def run_cycles(arbiter, n=3):
     cmd = None
     for k in range(n):
@@ -175,21 +190,6 @@ def test_lifecycle_order_finish_and_interrupt():
     assert len(arb) == 1
     arb.stop()
     assert log[-1] == ("b", "end", True) and len(arb) == 0
-
-
-def test_sequence_hands_over_in_the_same_cycle_and_timeout_interrupts():
-    log = []
-    seq = Sequence(Recorder(log, "a", 1), Recorder(log, "b", 1), Recorder(log, "c", 50).with_timeout(0.25))
-    arb = PriorityArbiter([(seq, 1)])
-    arb.step(state(t=0.0))
-    assert [e[:2] for e in log] == [("a", "init"), ("a", "update"), ("a", "end"), ("b", "init"),
-                                    ("b", "update"), ("b", "end"), ("c", "init"), ("c", "update")]
-    t = 0.1
-    while len(arb):
-        arb.step(state(t=t))
-        t += 0.1
-    assert log[-1] == ("c", "end", True)
-    assert t == pytest.approx(0.4)
 
 
 def test_arbiter_refuses_non_behaviors_and_duplicates():

@@ -1,4 +1,4 @@
-"""Basic behaviors: constant speed, turns, heading hold, driving a distance, settling,
+"""Basic behaviors: turns, heading hold, driving a distance, settling,
 Avoid and Wander. Units: m, m/s, rad, rad/s; headings in the pose-estimate frame
 (0 = east, counter-clockwise)."""
 
@@ -10,7 +10,7 @@ import numpy as np
 
 from gpvac.robot.behaviors._behavior import Behavior
 from gpvac.robot.behaviors._desire import NOTHING, Desire
-from gpvac.robot.behaviors._sensing import (LightMemory, clearance_ahead, heading_error, keep_off,
+from gpvac.robot.behaviors._sensing import (LightMemory, Recall, clearance_ahead, heading_error, keep_off,
                                             side_pressure, wrap)
 
 #: Cruise speed used by the strategies (m/s); the Pioneer 1 tops out at 0.40.
@@ -77,21 +77,11 @@ class StuckWatch:
         return False
 
 
-class ConstantVelocity(Behavior):
-    """The paper's Constant_Velocity: one value on the speed channel, forever."""
-
-    def __init__(self, speed: float = CRUISE, strength: float = 1.0):
-        self.speed, self.strength = float(speed), float(strength)
-
-    def update(self, state) -> Desire:
-        return Desire(speed=(self.speed, self.strength))
-
-
 class TurnBy(Behavior):
     """Turn by ``angle`` radians (odometry heading) on the turn channel; finishes when there.
 
-    ``hold_speed`` also commands speed 0 on the speed channel (the paper's Turn90Degrees that
-    "gives commands on the speed channel" and so overrides a lower Constant_Velocity).
+    ``hold_speed`` also commands speed 0 on the speed channel (like the paper's Turn90Degrees
+    that "gives commands on the speed channel" and so overrides a lower Constant_Velocity).
     """
 
     def __init__(self, angle: float, tolerance: float = 0.03, hold_speed: bool = False,
@@ -118,13 +108,6 @@ class TurnBy(Behavior):
 
     def is_finished(self) -> bool:
         return self._done
-
-
-class Turn90Degrees(TurnBy):
-    """The paper's example behavior: a quarter turn to the left (``direction=-1``: right)."""
-
-    def __init__(self, direction: int = 1, hold_speed: bool = False, strength: float = 1.0):
-        super().__init__(math.copysign(math.pi / 2, direction), hold_speed=hold_speed, strength=strength)
 
 
 class TurnTo(TurnBy):
@@ -237,13 +220,17 @@ class Avoid(Behavior):
     before contact where the sonar cannot see (within a foot). With ``bumps`` (default off)
     a wheel stall while driving forward leaves an obstacle where the robot touched it: the
     way ahead reads as blocked until the robot has turned ``bump_turn`` radians away or moved
-    ``bump_reach`` metres, so it does not drive into the same corner again and again.
+    ``bump_reach`` metres, so it does not drive into the same corner again and again. With
+    ``recall`` (default off) the clearance and the side to turn to also use what was seen in
+    the last seconds (:class:`~gpvac.robot.behaviors._sensing.Recall`), so an obstacle the
+    sonar loses at close range, or one beside the front diagonals that no sensor looks at,
+    still counts.
     """
 
     def __init__(self, slow_clearance: float = 0.45, turn_clearance: float = 0.15,
                  stop_clearance: float = STOP_CLEARANCE, cruise: float = CRUISE, turn: bool = True,
                  turn_rate: float = 0.9, reach: float = 0.9, lights: bool = False, bumps: bool = False,
-                 bump_turn: float = 0.7, bump_reach: float = 0.25):
+                 bump_turn: float = 0.7, bump_reach: float = 0.25, recall: bool = False):
         self.slow_clearance = slow_clearance
         self.turn_clearance = turn_clearance
         self.stop_clearance = stop_clearance
@@ -259,6 +246,7 @@ class Avoid(Behavior):
         self.bump_turn = bump_turn
         self.bump_reach = bump_reach
         self._bump = None
+        self.recall = Recall() if recall else None
 
     def _bumped(self, state) -> bool:
         x, y, th = state.pose
@@ -272,6 +260,8 @@ class Avoid(Behavior):
 
     def update(self, state) -> Desire:
         clear = clearance_ahead(state) if self.memory is None else self.memory.clearance(state)
+        if self.recall is not None:
+            clear = min(clear, self.recall.clearance(state))
         if self.bumps and self._bumped(state):
             clear = 0.0
         self.active = False
@@ -285,6 +275,9 @@ class Avoid(Behavior):
         self.last_active_time = state.time
         if self.direction == 0:
             left, right = side_pressure(state, self.reach)
+            if self.recall is not None:
+                rl, rr = self.recall.pressure(state, self.reach)
+                left, right = max(left, rl), max(right, rr)
             self.direction = -1 if left > right else 1
         span = max(self.turn_clearance - self.stop_clearance, 1e-6)
         strength = min(max((self.turn_clearance - clear) / span, 0.2), 1.0)

@@ -189,3 +189,85 @@ def keep_off(state, angle: float = 0.08) -> float:
     if left == right:
         return 0.0
     return -angle if left else angle
+
+
+class Recall:
+    """A short memory of what was seen near the robot (Saphira's local perceptual space).
+
+    The sonar loses close echoes (within a foot) and no sonar or light module looks at the
+    front diagonals, so an obstacle seen a moment ago can vanish from one cycle's readings
+    while the robot turns beside it. Each cycle :meth:`update` stores, in the pose-estimate
+    frame, the sonar echoes within ``near`` metres of the robot and a point for each lit light
+    module (half its range out from the module); points older than ``keep`` seconds, farther
+    than ``near`` or inside the robot's own disc (it is standing there: a stale point) are
+    dropped. :meth:`clearance` is the room free ahead against these points (the disc plus
+    ``margin`` at the sides), :meth:`pressure` their (left, right) nearness in front."""
+
+    def __init__(self, keep: float = 6.0, near: float = 0.9, margin: float = 0.02):
+        self.keep, self.near, self.margin = keep, near, margin
+        self._pts = np.empty((0, 2))
+        self._t = np.empty(0)
+        self._cycle = None
+        self._light_table = None
+
+    def _lights(self, state) -> np.ndarray:
+        from gpvac.sim.continuous import light_poses_for  # the mountings, one definition
+
+        if self._light_table is None or self._light_table[0] != state.radius:
+            self._light_table = (state.radius, np.asarray(light_poses_for(state.radius), dtype=float))
+        table = self._light_table[1]
+        lit = [k for k in range(8) if state.lights >> k & 1]
+        if not lit:
+            return np.empty((0, 2))
+        t = table[lit]
+        d = 0.5 * state.light_range
+        return np.column_stack((t[:, 0] + d * np.cos(t[:, 2]), t[:, 1] + d * np.sin(t[:, 2])))
+
+    def update(self, state) -> None:
+        if self._cycle is not None and self._cycle == (state.time, state.pose):
+            return
+        self._cycle = (state.time, state.pose)
+        x, y, th = state.pose
+        c, s = math.cos(th), math.sin(th)
+        local = echo_points(state)
+        local = local[np.hypot(local[:, 0], local[:, 1]) < self.near] if len(local) else local
+        local = np.vstack((local, self._lights(state)))
+        if len(local):
+            world = np.column_stack((x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]))
+            self._pts = np.vstack((self._pts, world))
+            self._t = np.concatenate((self._t, np.full(len(world), state.time)))
+        d = np.hypot(self._pts[:, 0] - x, self._pts[:, 1] - y)
+        keep = (state.time - self._t <= self.keep) & (d < self.near) & (d > state.radius - 0.01)
+        self._pts, self._t = self._pts[keep], self._t[keep]
+
+    def _local(self, state) -> np.ndarray:
+        self.update(state)
+        x, y, th = state.pose
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = self._pts[:, 0] - x, self._pts[:, 1] - y
+        return np.column_stack((c * dx + s * dy, -s * dx + c * dy))
+
+    def clearance(self, state) -> float:
+        pts = self._local(state)
+        if not len(pts):
+            return INF
+        half = state.radius + self.margin
+        near = (pts[:, 0] > 0) & (np.abs(pts[:, 1]) < half)
+        if not near.any():
+            return INF
+        travel = pts[near, 0] - np.sqrt(half * half - pts[near, 1] ** 2)
+        return max(float(travel.min()), 0.0)
+
+    def pressure(self, state, reach: float = 1.0) -> tuple[float, float]:
+        """(left, right) nearness in [0, 1] of remembered points ahead of the robot's centre."""
+        pts = self._local(state)
+        left = right = 0.0
+        if len(pts):
+            ahead = pts[:, 0] > -0.05
+            dist = np.hypot(pts[:, 0], pts[:, 1]) - state.radius
+            near = np.clip(1.0 - dist / reach, 0.0, 1.0)
+            lm = ahead & (pts[:, 1] > 0)
+            rm = ahead & (pts[:, 1] < 0)
+            left = float(near[lm].max()) if lm.any() else 0.0
+            right = float(near[rm].max()) if rm.any() else 0.0
+        return left, right
