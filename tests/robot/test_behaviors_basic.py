@@ -7,7 +7,7 @@ import pytest
 
 from gpvac.robot.behaviors import (Avoid, DriveDistance, Escape, PriorityArbiter, TurnBy, TurnTo,
                                    Wander, approach_speed)
-from gpvac.robot.behaviors._sensing import (LIGHTS_FRONT, clearance_ahead, clearance_side,
+from gpvac.robot.behaviors._sensing import (LIGHTS_FRONT, Recall, clearance_ahead, clearance_side,
                                             echo_points_world, keep_off, snap_heading)
 from gpvac.robot.interface import RobotState
 from gpvac.sim.continuous import PIONEER1_BODY
@@ -64,6 +64,25 @@ def test_avoid_limits_speed_near_obstacles_and_turns_away_from_the_nearer_side()
     d = avoid.update(close_right)
     assert d.turn.value > 0  # turns left, away from the right side
     assert avoid.active
+
+
+def test_recall_keeps_an_obstacle_the_sonar_lost_for_two_seconds():
+    # an echo 0.10 m ahead of the 15-degree sonar, then the sonar loses it (reads its maximum)
+    seen = state([FAR, FAR, 0.10, FAR, FAR, FAR, FAR], t=0.0)
+    lost = [state(t=0.1 * k) for k in range(1, 30)]
+    plain, recall = Avoid(recall=False), Avoid(recall=True)
+    assert plain.update(seen).max_speed.value < 0.30 and recall.update(seen).max_speed.value < 0.30
+    assert plain.update(lost[0]).channels() == ()  # forgotten at once
+    d = recall.update(lost[0])
+    assert d.turn is not None and d.max_speed.value <= 0.08  # still there: turns, creeps
+    assert recall.update(lost[18]).channels() != ()  # 1.9 s later
+    assert recall.update(lost[21]).channels() == ()  # 2.2 s later: gone
+    # a lit left-front module leaves a point beside the robot, pushing the turn to the right
+    m = Recall()
+    m.update(state(lights=0b10000000))
+    left, right = m.pressure(state(t=0.1))
+    assert left > 0.5 and right == 0.0
+    assert m.clearance(state(t=0.1)) == math.inf  # beside, not ahead
 
 
 def test_turn_by_finishes_at_the_target_heading():

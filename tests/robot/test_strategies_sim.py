@@ -59,3 +59,16 @@ def test_same_seed_same_run_other_seed_other_run():
     c = simulate("random-bounce", room, minutes=1.0, seed=4)[0]
     assert a == b
     assert a["coverage_curve"] != c["coverage_curve"]
+
+
+def test_concentric_squares_turns_before_contact_under_either_arbiter():
+    """Avoid's short memory (sonar lost within a foot, nothing looking at the front diagonals)
+    keeps Concentric Squares off the furniture; the fuzzy variant blends the same behaviors."""
+    from gpvac.robot.behaviors import FuzzyArbiter, PriorityArbiter
+
+    room = load_room("living_room")
+    for what, kind in (("concentric-squares", PriorityArbiter), ("concentric-squares-fuzzy", FuzzyArbiter)):
+        result, robot, plan, stats = simulate(what, room, minutes=3.0, seed=0)
+        assert isinstance(plan.arbiter, kind)
+        assert result["collisions"] <= 2, (what, result["collisions"])
+        assert result["coverage"] >= 0.30, (what, result["coverage"])

@@ -240,6 +240,7 @@ class Avoid(Behavior):
         self.reach = reach
         self.direction = 0
         self.active = False
+        self.level = 0.0  # the strength of this cycle's turn (0 when not turning)
         self.last_active_time = -math.inf
         self.memory = LightMemory() if lights else None
         self.bumps = bumps
@@ -265,6 +266,7 @@ class Avoid(Behavior):
         if self.bumps and self._bumped(state):
             clear = 0.0
         self.active = False
+        self.level = 0.0
         if clear >= self.slow_clearance:
             self.direction = 0
             return NOTHING
@@ -281,6 +283,7 @@ class Avoid(Behavior):
             self.direction = -1 if left > right else 1
         span = max(self.turn_clearance - self.stop_clearance, 1e-6)
         strength = min(max((self.turn_clearance - clear) / span, 0.2), 1.0)
+        self.level = strength
         return Desire(turn=(self.direction * self.turn_rate, strength), max_speed=limit)
 
 
@@ -302,6 +305,11 @@ class Escape(Behavior):
         self._target = 0.0
         self._t0 = 0.0
         self.escapes = 0
+
+    @property
+    def active(self) -> bool:
+        """True while backing up or turning away."""
+        return bool(self._phase)
 
     def update(self, state) -> Desire:
         x, y, th = state.pose

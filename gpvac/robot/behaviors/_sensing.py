@@ -203,7 +203,7 @@ class Recall:
     dropped. :meth:`clearance` is the room free ahead against these points (the disc plus
     ``margin`` at the sides), :meth:`pressure` their (left, right) nearness in front."""
 
-    def __init__(self, keep: float = 6.0, near: float = 0.9, margin: float = 0.02):
+    def __init__(self, keep: float = 2.0, near: float = 0.6, margin: float = 0.0):
         self.keep, self.near, self.margin = keep, near, margin
         self._pts = np.empty((0, 2))
         self._t = np.empty(0)

@@ -21,7 +21,8 @@ from pathlib import Path
 
 from gpvac.errors import GpvacError
 
-STRATEGY_NAMES = ("north-south", "concentric-squares", "boustrophedon", "random-bounce")
+STRATEGY_NAMES = ("north-south", "concentric-squares", "concentric-squares-fuzzy", "boustrophedon",
+                  "random-bounce")
 
 
 @dataclass
@@ -50,15 +51,19 @@ def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, see
         arb = north_south()
         loc = Localizer(None) if localize else None
         return Plan("north-south", arb, loc, "North/South (the paper's, sensor-driven)", arb.behaviors[-1][0])
-    if key in ("concentric-squares", "concentric", "cs"):
+    if key in ("concentric-squares", "concentric", "cs", "concentric-squares-fuzzy", "cs-fuzzy"):
+        fuzzy = key.endswith("fuzzy")
         if room is None:
             raise GpvacError("concentric-squares lays its goals out from the room map: give --room ROOM")
         from gpvac.robot.interface import default_start_pose
         from gpvac.robot.strategies.concentric_squares import concentric_squares
 
         pose = start_pose if start_pose is not None else default_start_pose(room, start)
-        arb = concentric_squares(room, pose[:2], start=start, seed=seed)
+        arb = concentric_squares(room, pose[:2], start=start, seed=seed, arbiter="fuzzy" if fuzzy else "priority")
         loc = Localizer(room) if localize else None
+        if fuzzy:
+            return Plan("concentric-squares-fuzzy", arb, loc,
+                        "Concentric Squares, behaviors blended by Saphira's fuzzy arbiter", arb.track)
         return Plan("concentric-squares", arb, loc, "Concentric Squares (the paper's, goals from the map)",
                     arb.track)
     if key in ("boustrophedon", "bcd"):

@@ -6,7 +6,7 @@ room. Four behaviors, resolved by priority:
 
 - **Avoid** (100): slows and turns away from an obstacle ahead before touching it (sonar and
   the front light modules: an obstacle a light sees is that light's range ahead, less what
-  the robot drove since it came on).
+  the robot drove since it came on; and what sonar and lights saw in the last 2 s nearby).
 - **Straight** (60): turns the robot back onto the line from the last goal to the current one
   (strength grows with the distance off the line).
 - **Seek** (50): turns toward the current goal, drives on (turning in place at corners) and
@@ -17,6 +17,15 @@ After an obstacle (Avoid active), Straight and Seek stay quiet until the robot h
 it for ``free_time`` seconds, so the sequence is the paper's: slow and turn away, wander until
 free, then resume the line -- beyond the obstacle, so the space behind it is not neglected.
 Uses the pose estimate (odometry, corrected by :mod:`gpvac.robot.localize` when enabled).
+``concentric-squares-fuzzy`` runs the same behaviors under Saphira's fuzzy blending instead
+of ARIA's priorities (see :func:`concentric_squares`).
+
+Departures from the paper's text (one line each):
+
+1. Goals: the map's structure is cut into rectangles, each swept by an inward spiral, joined by shortest paths; free-standing furniture is left to the behaviors (:mod:`._layout`).
+2. Escape (110, not in the paper) backs off and turns after repeated wheel stalls, where nothing was seen.
+3. Avoid remembers nearby sonar echoes and lit light modules for 2 s (:class:`~gpvac.robot.behaviors._sensing.Recall`): the sonar loses echoes within a foot and nothing looks at the front diagonals, so without it the robot turned beside an obstacle and drove into it.
+4. A goal not reached in time (three times the straight-line time plus 20 s) is given up; at the end the spiral runs back out and in again until the time is up.
 """
 
 from __future__ import annotations
@@ -25,7 +34,7 @@ import math
 
 import numpy as np
 
-from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter, Wander
+from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, FuzzyArbiter, PriorityArbiter, Wander
 from gpvac.robot.behaviors._basic import turn_rate_for
 from gpvac.robot.behaviors._sensing import wrap
 from gpvac.robot.strategies._layout import INSET, LANE, concentric_goals
@@ -124,6 +133,31 @@ class Seek(Behavior):
         return self.track.done
 
 
+class _InContext(Behavior):
+    """``inner`` with the strengths of its speed and turn wants scaled by ``context(state)``
+    in [0, 1] (Saphira's context of activity, for the fuzzy arbiter)."""
+
+    def __init__(self, inner: Behavior, context):
+        self.inner, self.context = inner, context
+        self.name = inner.label
+
+    def initialize(self, state) -> None:
+        self.inner.initialize(state)
+
+    def update(self, state) -> Desire:
+        d = self.inner.update(state)
+        c = self.context(state)
+        scaled = {ch: (None if (w := d.get(ch)) is None else (w.value, w.strength * c, w.spread))
+                  for ch in ("speed", "turn")}
+        return Desire(speed=scaled["speed"], turn=scaled["turn"], max_speed=d.max_speed, max_turn=d.max_turn)
+
+    def is_finished(self) -> bool:
+        return self.inner.is_finished()
+
+    def end(self, interrupted: bool) -> None:
+        self.inner.end(interrupted)
+
+
 class Straight(Behavior):
     """Turn back toward the line between the previous goal and the current one."""
 
@@ -155,16 +189,35 @@ class Straight(Behavior):
 
 def concentric_squares(room, start_xy, *, start: int = 0, seed: int = 0, lane: float = LANE,
                        inset: float = INSET, cruise: float = CRUISE, free_time: float = 2.0,
-                       goals=None) -> PriorityArbiter:
-    """The arbiter for Concentric Squares in ``room`` starting at ``start_xy`` (room frame)."""
+                       goals=None, arbiter: str = "priority", recall: bool = True):
+    """The arbiter for Concentric Squares in ``room`` starting at ``start_xy`` (room frame).
+
+    ``arbiter``: ``"priority"`` (ARIA's priorities, as listed in the module doc) or ``"fuzzy"``
+    (Saphira's context-dependent blending: the same behaviors, each want weighted by its
+    context -- Escape's when it is active; Avoid's turn by its own urgency; Straight and Seek
+    by "free of obstacles" times "Avoid not turning"; Wander by "not free yet" times
+    "Avoid not turning" -- and blended by :class:`~gpvac.robot.behaviors.FuzzyArbiter`).
+    ``recall=False`` turns Avoid's short memory off (the build before it, for comparison)."""
+    if arbiter not in ("priority", "fuzzy"):
+        raise ValueError(f"arbiter must be 'priority' or 'fuzzy', got {arbiter!r}")
     if goals is None:
         goals = concentric_goals(room, start_xy, start, lane, inset)
     track = GoalTrack(goals, start_xy, cruise=cruise)
-    avoid = Avoid(cruise=cruise, lights=True, bumps=True)
+    avoid = Avoid(cruise=cruise, lights=True, bumps=True, recall=recall)
     quiet = _Quiet(avoid, free_time)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xC5]))
+    escape = Escape(rng)
     seek = Seek(track, quiet, cruise)
-    arb = PriorityArbiter([(Escape(rng), 110), (avoid, 100), (Straight(track, quiet), 60), (seek, 50),
-                           (Wander(rng, speed=cruise * 0.8, turn_sd=0.25), 10)])
+    straight = Straight(track, quiet)
+    wander = Wander(rng, speed=cruise * 0.8, turn_sd=0.25)
+    if arbiter == "priority":
+        arb = PriorityArbiter([(escape, 110), (avoid, 100), (straight, 60), (seek, 50), (wander, 10)])
+    else:
+        def calm(state):
+            return 0.0 if escape.active else 1.0 - avoid.level
+
+        arb = FuzzyArbiter([(escape, 0), (_InContext(avoid, lambda s: 0.0 if escape.active else 1.0), 0),
+                            (_InContext(straight, calm), 0), (_InContext(seek, calm), 0),
+                            (_InContext(wander, lambda s: calm(s) * (1.0 - quiet.factor(s.time))), 0)])
     arb.track = track
     return arb
