@@ -26,11 +26,11 @@ Frame: the room frame (x east, y north, m). The result is a list of waypoints.
 from __future__ import annotations
 
 import math
-from collections import deque
 
 import numpy as np
 
 from gpvac.errors import GpvacError
+from gpvac.robot.strategies._grid_path import grid_path
 
 LANE = 0.40
 RESOLUTION = 0.05
@@ -121,24 +121,9 @@ def _path(free: np.ndarray, a, b) -> list[tuple[int, int]]:
     """Shortest 4-connected raster path from a to b (inclusive), reduced by line of sight."""
     if a == b:
         return [a]
-    ny, nx = free.shape
-    prev = {a: None}
-    queue = deque([a])
-    while queue:
-        cur = queue.popleft()
-        if cur == b:
-            break
-        i, j = cur
-        for nb in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
-            if 0 <= nb[0] < ny and 0 <= nb[1] < nx and free[nb] and nb not in prev:
-                prev[nb] = cur
-                queue.append(nb)
-    if b not in prev:
+    cells = grid_path(free, a, b, ((1, 0), (-1, 0), (0, 1), (0, -1)))
+    if not cells:
         return [a, b]
-    cells = [b]
-    while cells[-1] != a:
-        cells.append(prev[cells[-1]])
-    cells.reverse()
     out = [cells[0]]
     k = 0
     while k < len(cells) - 1:

@@ -24,6 +24,7 @@ from collections import deque
 
 import numpy as np
 
+from gpvac.robot.strategies._grid_path import grid_path
 from gpvac.sim.room import Room
 
 LANE = 0.40
@@ -147,24 +148,7 @@ def _cell_centre(room: Room, r: int, c: int) -> tuple[float, float]:
 
 
 def _path(allowed: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> list[tuple[int, int]]:
-    rows, cols = allowed.shape
-    prev = {a: None}
-    queue = deque([a])
-    while queue:
-        cur = queue.popleft()
-        if cur == b:
-            break
-        for dr, dc in ((-1, 0), (0, 1), (1, 0), (0, -1)):
-            n = (cur[0] + dr, cur[1] + dc)
-            if 0 <= n[0] < rows and 0 <= n[1] < cols and allowed[n] and n not in prev:
-                prev[n] = cur
-                queue.append(n)
-    if b not in prev:
-        return []
-    out = [b]
-    while prev[out[-1]] is not None:
-        out.append(prev[out[-1]])
-    return out[::-1]
+    return grid_path(allowed, a, b, ((-1, 0), (0, 1), (1, 0), (0, -1)))
 
 
 def _turns(cells: list[tuple[int, int]]) -> list[tuple[int, int]]:
