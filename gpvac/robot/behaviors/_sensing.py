@@ -24,6 +24,8 @@ LIGHTS_RIGHT = 0b00001100
 LIGHTS_BACK = 0b00110000
 LIGHTS_LEFT = 0b11000000
 INF = math.inf
+#: A lit side module means "grazing" only while its range is at most this (m): 4 in, not 1 ft.
+GRAZE_RANGE = 0.12
 #: A reading at or above this fraction of the maximum range is "no echo" (NaN too).
 ECHO_FRACTION = 0.98
 
@@ -183,9 +185,11 @@ def snap_heading(theta: float, quantum: float = math.pi / 2) -> float:
 def keep_off(state, angle: float = 0.08) -> float:
     """Heading offset (rad) that steers away from a wall grazing one side: the front light
     module of the left side lit (or a left gap under 3 cm) gives ``-angle``, of the right
-    side ``+angle``."""
-    left = bool(state.lights & 0b10000000) or clearance_side(state, 1) < 0.03
-    right = bool(state.lights & 0b00000100) or clearance_side(state, -1) < 0.03
+    side ``+angle``. A lit module counts only while its range is a graze (standard light,
+    4 in); under half light (1 ft) it would push the robot off every wall it sweeps along."""
+    lights = state.lights if state.light_range <= GRAZE_RANGE else 0
+    left = bool(lights & 0b10000000) or clearance_side(state, 1) < 0.03
+    right = bool(lights & 0b00000100) or clearance_side(state, -1) < 0.03
     if left == right:
         return 0.0
     return -angle if left else angle
