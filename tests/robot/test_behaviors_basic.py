@@ -40,6 +40,9 @@ def test_a_wall_beside_the_path_is_not_ahead_but_is_beside():
     assert clearance_side(s, 1) == pytest.approx(0.24 - 0.22, abs=1e-6)
     assert clearance_side(s, -1) == math.inf
     assert keep_off(state([0.10, FAR, FAR, FAR, FAR, FAR, FAR])) < 0  # steer right, away from it
+    lit = state(lights=0b10000000)  # the left-front module lit, the sonar sees nothing
+    assert keep_off(lit) < 0  # standard light: within 4 in, a graze
+    assert keep_off(RobotState(**{**lit.__dict__, "light_range": 12 * 0.0254})) == 0.0  # 1 ft: not one
 
 
 def test_echo_points_are_placed_with_the_pose():
