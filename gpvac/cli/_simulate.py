@@ -10,8 +10,8 @@ from pathlib import Path
 from gpvac.cli import _args as A
 from gpvac.cli import add_command
 
-WHAT_HELP = ("north-south, concentric-squares, boustrophedon, random-bounce, or a program file / best.json "
-             "written by gpvac evolve")
+WHAT_HELP = ("north-south, concentric-squares, concentric-squares-fuzzy (the same behaviors under Saphira's "
+             "fuzzy blending), boustrophedon, random-bounce, or a program file / best.json written by gpvac evolve")
 
 SIM_EXAMPLES = """\
   gpvac simulate north-south --room empty_rectangle

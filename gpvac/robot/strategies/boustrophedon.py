@@ -27,8 +27,8 @@ import math
 import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
-from gpvac.robot.behaviors._basic import STOP_CLEARANCE, stopping_speed, turn_rate_for
-from gpvac.robot.behaviors._sensing import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
+from gpvac.robot.behaviors import STOP_CLEARANCE, stopping_speed, turn_rate_for
+from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
 

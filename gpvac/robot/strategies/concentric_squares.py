@@ -35,8 +35,8 @@ import math
 import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, FuzzyArbiter, PriorityArbiter, Wander
-from gpvac.robot.behaviors._basic import turn_rate_for
-from gpvac.robot.behaviors._sensing import wrap
+from gpvac.robot.behaviors import turn_rate_for
+from gpvac.robot.behaviors import wrap
 from gpvac.robot.strategies._layout import INSET, LANE, concentric_goals
 
 

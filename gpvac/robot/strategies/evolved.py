@@ -61,8 +61,8 @@ from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, NORTH_TOLERANCE
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
-from gpvac.robot.behaviors._sensing import (clearance_ahead, clearance_side, echo_points_world,
-                                            snap_heading, wrap)
+from gpvac.robot.behaviors import (clearance_ahead, clearance_side, echo_points_world,
+                                   snap_heading, wrap)
 
 CELL = ROBOT_CELL
 MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random")

@@ -13,8 +13,8 @@ import math
 import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
-from gpvac.robot.behaviors._basic import StuckWatch, approach_speed, turn_rate_for
-from gpvac.robot.behaviors._sensing import clearance_ahead, heading_error, keep_off, wrap
+from gpvac.robot.behaviors import StuckWatch, approach_speed, turn_rate_for
+from gpvac.robot.behaviors import clearance_ahead, heading_error, keep_off, wrap
 
 
 class RandomBounce(Behavior):
