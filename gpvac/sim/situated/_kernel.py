@@ -47,6 +47,7 @@ DECEL = 0.25
 CREEP = 0.08
 STOP_CLEARANCE = 0.06
 ECHO_FRACTION = 0.98
+GRAZE_RANGE = 0.12  # behaviors._sensing.GRAZE_RANGE: a lit side module is a graze only in standard light
 
 # program parameters vector (ProgramBehavior's keywords)
 P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE, P_FLOW = range(6)
@@ -143,8 +144,9 @@ def _clearance_side(ex, ey, seen, lights, side, radius, light_range):
 
 @njit(cache=True)
 def _keep_off(ex, ey, seen, lights, radius, light_range):
-    left = (lights & 0b10000000) != 0 or _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < 0.03
-    right = (lights & 0b00000100) != 0 or _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < 0.03
+    lit = lights if light_range <= GRAZE_RANGE else 0
+    left = (lit & 0b10000000) != 0 or _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < 0.03
+    right = (lit & 0b00000100) != 0 or _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < 0.03
     if left == right:
         return 0.0
     return -0.08 if left else 0.08
