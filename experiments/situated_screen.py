@@ -38,6 +38,13 @@ ROOMS = {
 }
 
 
+def _is_file(what: str) -> bool:
+    try:
+        return Path(what).is_file()
+    except OSError:  # program text longer than a file name may be
+        return False
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("programs", nargs="+", help="program files, best.json files or program text")
@@ -49,7 +56,7 @@ def main(argv=None) -> int:
     cases = [SituatedCase(r, 0, s) for r in rooms for s in range(args.seeds)]
     print("rooms: " + ", ".join(ROOMS[args.rooms]))
     for what in args.programs:
-        prog = (load_any_program(what) if Path(what).is_file()
+        prog = (load_any_program(what) if _is_file(what)
                 else parse_program(what, get_primitive_set(args.pset)))
         for minutes in (10.0, 20.0):
             res = SituatedEvaluator(cases, minutes=minutes).evaluate([prog])
