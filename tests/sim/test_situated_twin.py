@@ -108,10 +108,3 @@ def test_cases_and_fitness():
     assert np.all(r.fitness(bump_penalty=0.01) <= base)
     assert np.all(r.fitness("auc") <= base + 1e-12)
 
-
-def test_the_kernel_copies_of_the_behaviors_constants_agree():
-    from gpvac.robot.behaviors import _sensing
-    from gpvac.sim.situated import _kernel
-
-    assert _kernel.GRAZE_RANGE == _sensing.GRAZE_RANGE
-    assert _kernel.ECHO_FRACTION == _sensing.ECHO_FRACTION

@@ -15,7 +15,8 @@ from gpvac._lazy import lazy_names
 _NAMES = {
     "Arbiter": "_arbiter", "Command": "_arbiter", "FuzzyArbiter": "_arbiter",
     "PriorityArbiter": "_arbiter",
-    "CRUISE": "_basic", "Avoid": "_basic", "DriveDistance": "_basic",
+    "CRUISE": "_basic", "CREEP": "_basic", "DECEL": "_basic", "TURN_DECEL": "_basic",
+    "TURN_RATE": "_basic", "Avoid": "_basic", "DriveDistance": "_basic",
     "Escape": "_basic", "HoldHeading": "_basic", "Settle": "_basic",
     "TurnBy": "_basic", "TurnTo": "_basic", "Wander": "_basic", "approach_speed": "_basic",
     "turn_rate_for": "_basic",
@@ -25,7 +26,7 @@ _NAMES = {
     "clamp_strength": "_desire",
     "fuzzy_blend": "_resolve", "resolve_fuzzy": "_resolve", "resolve_priority": "_resolve",
     # what strategies build on: reading the sensors, steering helpers
-    "ECHO_FRACTION": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
+    "ECHO_FRACTION": "_sensing", "GRAZE_RANGE": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
     "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
     "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
     "snap_heading": "_sensing", "wrap": "_sensing",

@@ -24,6 +24,12 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
+# The behaviors' own constants (defined once, in gpvac.robot.behaviors): this kernel is their
+# numba twin. numba freezes them at compile time and its cache keys on this file only, so after
+# changing one there, clear gpvac's __pycache__ (the twin tests fail on a stale cache).
+from gpvac.robot.behaviors import (
+    CREEP, DECEL, ECHO_FRACTION, GRAZE_RANGE, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
+)
 from gpvac.sim.continuous import _kernels as K
 
 # opcodes of vacuum-1 and vacuum-2 (gpvac.primitives.vacuum)
@@ -40,14 +46,6 @@ AXIS_SNAP = V.AXIS_SNAP
 NORTH_TOLERANCE = V.NORTH_TOLERANCE
 TURN_LO, TURN_HI = V.RANDOM_TURN
 
-# behavior constants (gpvac.robot.behaviors._basic)
-TURN_RATE = 1.2
-TURN_DECEL = 1.2
-DECEL = 0.25
-CREEP = 0.08
-STOP_CLEARANCE = 0.06
-ECHO_FRACTION = 0.98
-GRAZE_RANGE = 0.12  # behaviors._sensing.GRAZE_RANGE: a lit side module is a graze only in standard light
 
 # program parameters vector (ProgramBehavior's keywords)
 P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE, P_FLOW = range(6)
