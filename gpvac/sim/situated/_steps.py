@@ -1,0 +1,247 @@
+"""The situated kernel's parts below the program run: the behaviors' steering helpers, the
+sensor readings of ``behaviors._sensing``, the robot's cell maps, and the resumable program
+walk (the numba twins of their Python counterparts; see ``_kernel``'s docstring)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from gpvac.primitives import vacuum as V
+# The behaviors' own constants (defined once, in gpvac.robot.behaviors): this kernel is their
+# numba twin. numba freezes them at compile time and its cache keys on this file only, so after
+# changing one there, clear gpvac's __pycache__ (the twin tests fail on a stale cache).
+from gpvac.robot.behaviors import (
+    CREEP, DECEL, ECHO_FRACTION, GRAZE_RANGE, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
+)
+from gpvac.sim.continuous import _kernels as K
+
+# opcodes of vacuum-1 and vacuum-2 (gpvac.primitives.vacuum)
+FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
+RUN, TURN_RANDOM = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM
+MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
+IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
+IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = (V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT,
+                                                              V.IF_FACING_NORTH)
+PROG2, PROG3 = V.PROG2, V.PROG3
+# the robot meanings' numbers (the primitive table's)
+RUN_CELLS = V.RUN_CELLS
+AXIS_SNAP = V.AXIS_SNAP
+NORTH_TOLERANCE = V.NORTH_TOLERANCE
+TURN_LO, TURN_HI = V.RANDOM_TURN
+
+
+# program parameters vector (ProgramBehavior's keywords)
+P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE, P_FLOW = range(6)
+N_PARAMS = 6
+
+# results vector
+R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS = range(5)
+N_RESULTS = 5
+
+INF = math.inf
+
+
+@njit(cache=True)
+def _wrap(a):
+    a = math.atan2(math.sin(a), math.cos(a))
+    if a <= -math.pi + 1e-12:
+        return math.pi
+    return a
+
+
+@njit(cache=True)
+def _snap(theta):
+    q = math.pi / 2
+    return _wrap(np.rint(theta / q) * q)
+
+
+@njit(cache=True)
+def _turn_rate_for(error, rate):
+    mag = min(rate, math.sqrt(2 * TURN_DECEL * 0.8 * abs(error)), 4.0 * abs(error))
+    return math.copysign(mag, error)
+
+
+@njit(cache=True)
+def _approach_speed(clearance, cruise, stop):
+    if clearance <= stop:
+        return 0.0
+    return min(cruise, max(CREEP, 1.0 * (clearance - stop)))
+
+
+@njit(cache=True)
+def _stopping_speed(remaining, cruise):
+    if remaining <= 0:
+        return 0.0
+    return min(cruise, max(0.04, math.sqrt(2 * DECEL * remaining)))
+
+
+@njit(cache=True)
+def _clearance_ahead(ex, ey, seen, lights, stall_any, v, radius, light_range):
+    best = INF
+    if lights & 0b00000011:
+        best = light_range
+    if stall_any and v >= -1e-3:
+        best = 0.0
+    half = radius
+    found = False
+    tmin = INF
+    for k in range(ex.shape[0]):
+        if not seen[k]:
+            continue
+        x = ex[k]
+        y = ey[k]
+        if x > 0 and abs(y) < half:
+            t = x - math.sqrt(half * half - y * y)
+            if not found or t < tmin:
+                tmin = t
+                found = True
+    if found:
+        best = min(best, max(tmin, 0.0))
+    return best
+
+
+@njit(cache=True)
+def _clearance_side(ex, ey, seen, lights, side, radius, light_range):
+    best = INF
+    mask = 0b11000000 if side > 0 else 0b00001100
+    if lights & mask:
+        best = light_range
+    found = False
+    gmin = INF
+    for k in range(ex.shape[0]):
+        if not seen[k]:
+            continue
+        x = ex[k]
+        y = ey[k] * side
+        if y > 0 and abs(x) <= radius:
+            g = y - radius
+            if not found or g < gmin:
+                gmin = g
+                found = True
+    if found:
+        best = min(best, max(gmin, 0.0))
+    return best
+
+
+@njit(cache=True)
+def _keep_off(ex, ey, seen, lights, radius, light_range):
+    lit = lights if light_range <= GRAZE_RANGE else 0
+    left = (lit & 0b10000000) != 0 or _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < 0.03
+    right = (lit & 0b00000100) != 0 or _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < 0.03
+    if left == right:
+        return 0.0
+    return -0.08 if left else 0.08
+
+
+@njit(cache=True)
+def _side_pressure(recent, sonar_th, max_range, lights, reach):
+    left = 0.0
+    right = 0.0
+    lim80 = math.radians(80)
+    for k in range(recent.shape[0]):
+        th = sonar_th[k]
+        r = recent[k]
+        if abs(th) >= lim80 or not r < max_range * ECHO_FRACTION:
+            continue
+        near = max(0.0, 1.0 - r / reach)
+        if th > 1e-6:
+            left = max(left, near)
+        elif th < -1e-6:
+            right = max(right, near)
+        else:
+            left = max(left, near * 0.5)
+            right = max(right, near * 0.5)
+    if lights & 0b10000001:
+        left = 1.0
+    if lights & 0b00000110:
+        right = 1.0
+    return left, right
+
+
+@njit(cache=True)
+def _key(v, cell):
+    return int(math.floor(v / cell))
+
+
+@njit(cache=True)
+def _map_get(grid, margin, kx, ky):
+    i = kx + margin
+    j = ky + margin
+    if i < 0 or j < 0 or i >= grid.shape[0] or j >= grid.shape[1]:
+        return False
+    return grid[i, j]
+
+
+@njit(cache=True)
+def _map_set(grid, margin, kx, ky):
+    i = kx + margin
+    j = ky + margin
+    if 0 <= i < grid.shape[0] and 0 <= j < grid.shape[1]:
+        grid[i, j] = True
+
+
+@njit(cache=True)
+def _offset_key(x, y, th, cell, forward, left):
+    h = _snap(th)
+    c = math.cos(h)
+    s = math.sin(h)
+    return (_key(x + cell * (forward * c - left * s), cell), _key(y + cell * (forward * s + left * c), cell))
+
+
+WALK_ALL, WALK_QUICK, WALK_NONE = 0, 1, 2
+
+
+@njit(cache=True)
+def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell, ahead,
+           side_gap, cleaned_map, evidence, margin):
+    """ProgramBehavior.sense for sensor opcode ``op``."""
+    if op == IF_OBSTACLE_AHEAD:
+        return _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range) < ahead
+    if op == IF_OBSTACLE_LEFT:
+        return _clearance_side(ex, ey, seen, lights, 1, radius, light_range) < side_gap
+    if op == IF_OBSTACLE_RIGHT:
+        return _clearance_side(ex, ey, seen, lights, -1, radius, light_range) < side_gap
+    if op == IF_CLEANED_AHEAD:
+        kx, ky = _offset_key(px, py, pth, cell, 1.0, 0.0)
+        return _map_get(cleaned_map, margin, kx, ky)
+    if op == IF_PASSED_OBSTACLE_LEFT:
+        if not _clearance_side(ex, ey, seen, lights, 1, radius, light_range) >= side_gap:
+            return False
+        kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
+        return _map_get(evidence, margin, kx, ky)
+    return abs(_wrap(pth - math.pi / 2)) < NORTH_TOLERANCE  # IF_FACING_NORTH
+
+
+@njit(cache=True)
+def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, vel, radius, light_range,
+          px, py, pth, cell, ahead, side_gap, cleaned_map, evidence, margin):
+    """Walk.next / try_next: pop to the next motor node; returns (opcode, stack size), or
+    (-1, _) when ``mode`` forbids the sensor reached (WALK_QUICK: sonar sensors; WALK_NONE: all)."""
+    while True:
+        if sp == 0:
+            stack[0] = root
+            sp = 1
+        sp -= 1
+        i = stack[sp]
+        op = codes[i]
+        if op < MOTOR_BELOW:
+            return op, sp
+        if op == PROG2 or op == PROG3:
+            c1 = i + 1
+            c2 = ends[c1]
+            if op == PROG3:
+                stack[sp] = ends[c2]
+                sp += 1
+            stack[sp] = c2
+            stack[sp + 1] = c1
+            sp += 2
+            continue
+        if mode == WALK_NONE or (mode == WALK_QUICK and op != IF_CLEANED_AHEAD and op != IF_FACING_NORTH):
+            return -1, sp
+        cond = _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell,
+                      ahead, side_gap, cleaned_map, evidence, margin)
+        stack[sp] = i + 1 if cond else ends[i + 1]
+        sp += 1
