@@ -238,8 +238,9 @@ class Problem:
     def evaluator(self) -> Fitness:
         return self.spec.build()
 
-    def report(self, program: Program, seed: int = 0) -> dict:
-        """Per-room coverage (vacuum) or mowing counts (lawnmower) of one program."""
+    def report(self, program: Program, seed: int = 0, held_out_runs: dict | None = None) -> dict:
+        """Per-room coverage (vacuum) or mowing counts (lawnmower) of one program; the held-out
+        rooms' from ``held_out_runs`` (:meth:`room_runs`) when given, so nothing runs twice."""
         if self.kind == "lawnmower":
             from gpvac.sim.evaluate import LawnEvaluator
 
@@ -249,8 +250,9 @@ class Problem:
                                    .evaluate([program])[0])
             return {"lawn": {"rows": lawn.rows, "cols": lawn.cols, "squares": lawn.rows * lawn.cols,
                              "mowed": mowed, "moves": moves, "turns": turns}}
-        return {"training": self.room_coverage(program, self.train_rooms, seed),
-                "held_out": self.room_coverage(program, self.held_out_rooms, seed)}
+        held_out = (self.room_coverage(program, self.held_out_rooms, seed) if held_out_runs is None
+                    else runs_coverage(held_out_runs))
+        return {"training": self.room_coverage(program, self.train_rooms, seed), "held_out": held_out}
 
     def room_coverage(self, program: Program, rooms: Sequence[Room], seed: int = 0) -> dict:
         """{room: {"coverage": mean over its starts, "starts": [...], "bumps": mean}}."""
@@ -275,12 +277,40 @@ class Problem:
             out, j = {}, 0
             for room in rooms:
                 n = len(room.starts)
-                out[room.name] = {"coverage": round(float(cov[j:j + n].mean()), 6),
-                                  "starts": [round(float(v), 6) for v in cov[j:j + n]],
-                                  "bumps": round(float(bumps[j:j + n].mean()), 3)}
+                out[room.name] = _room_entry(cov[j:j + n], bumps[j:j + n])
                 j += n
             outs.append(out)
         return outs
+
+    def room_runs(self, program: Program, rooms: Sequence[Room], seed: int = 0) -> dict:
+        """{room: [RunResult per start]}: every case of ``rooms`` run once with its path
+        (:func:`gpvac.sim.evaluate.run_program`), under the spec's evaluation parameters and the
+        case seeds :meth:`room_coverages` uses, so the counts are the ones it gives."""
+        from gpvac.sim.evaluate import run_program
+
+        spec = self.spec
+        out, j = {}, 0
+        for room in rooms:
+            out[room.name] = [run_program(program, room, k, budget_factor=spec.budget_factor, noise=spec.noise,
+                                          seed=seed, case_index=j + k) for k in range(len(room.starts))]
+            j += len(room.starts)
+        return out
+
+
+def _room_entry(coverage: np.ndarray, bumps: np.ndarray) -> dict:
+    """One room's entry in :meth:`Problem.room_coverage` from its per-start numbers."""
+    return {"coverage": round(float(coverage.mean()), 6), "starts": [round(float(v), 6) for v in coverage],
+            "bumps": round(float(bumps.mean()), 3)}
+
+
+def runs_coverage(runs: dict) -> dict:
+    """:meth:`Problem.room_coverage` of :meth:`Problem.room_runs`' results."""
+    out = {}
+    for name, results in runs.items():
+        cleaned = np.array([r.cells_cleaned for r in results], dtype=np.int64)
+        reachable = np.array([r.reachable_cells for r in results], dtype=np.int64)
+        out[name] = _room_entry(cleaned / reachable, np.array([r.bumps for r in results], dtype=np.int64))
+    return out
 
 
 def mean_coverage(per_room: dict) -> float | None:

@@ -38,8 +38,9 @@ def write_logbook_csv(path: Path, rows) -> None:
     write_atomic(Path(path), logbook_csv_text(rows))
 
 
-def best_record(state, config, problem: Problem) -> dict:
-    """The content of ``best.json`` (its schema: :mod:`gpvac.primitives.best_json`)."""
+def best_record(state, config, problem: Problem, held_out_runs: dict | None = None) -> dict:
+    """The content of ``best.json`` (its schema: :mod:`gpvac.primitives.best_json`); the
+    held-out coverage from ``held_out_runs`` (:meth:`Problem.room_runs`) when given."""
     best = state.best
     pset = config.primitive_set
     program = parse_program(best["program"], pset)
@@ -59,7 +60,7 @@ def best_record(state, config, problem: Problem) -> dict:
             record["robot_fitness"]["staged_k"] = fit.staged_k
     if state.solved_generation is not None:
         record["solved_generation"] = state.solved_generation
-    details = problem.report(program, seed=config.run.seed)
+    details = problem.report(program, seed=config.run.seed, held_out_runs=held_out_runs)
     if "lawn" in details:
         record["lawn"] = details["lawn"]
     else:
@@ -89,18 +90,16 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "room"
 
 
-def coverage_pictures(run_dir: Path, program: Program, problem: Problem) -> list[Path]:
-    """``best_<room>.png``: the best program's route from each held-out room's first start."""
+def coverage_pictures(run_dir: Path, problem: Problem, held_out_runs: dict) -> list[Path]:
+    """``best_<room>.png``: the best program's route from each held-out room's first start
+    (``held_out_runs`` from :meth:`Problem.room_runs`, the runs best.json's numbers come from)."""
     if problem.kind != "vacuum":
         return []
-    from gpvac.sim.evaluate import run_program
     from gpvac.sim.render import render_room_png
 
-    spec = problem.spec  # the evaluation parameters of training, as the table's numbers use
     written = []
     for room in problem.held_out_rooms:
-        res = run_program(program, room, 0, budget_factor=spec.budget_factor, noise=spec.noise,
-                          seed=problem.config.run.seed)
+        res = held_out_runs[room.name][0]
         written.append(render_room_png(room, Path(run_dir) / f"best_{_safe(room.name)}.png",
                                        cleaned=res.cleaned, route=res.path, start=0))
     return written

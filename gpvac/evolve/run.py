@@ -359,11 +359,13 @@ def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Probl
     """Write best.json, fitness.png, the route pictures; print the comparison table."""
     state = evolver.state
     report.write_logbook_csv(run_dir / "logbook.csv", state.logbook)
-    record = report.best_record(state, config, problem)
+    best = parse_program(state.best["program"], config.primitive_set)
+    # the best is scored once: its held-out runs give both best.json's numbers and the pictures
+    runs = problem.room_runs(best, problem.held_out_rooms, config.run.seed) if problem.kind == "vacuum" else None
+    record = report.best_record(state, config, problem, held_out_runs=runs)
     report.write_best_json(run_dir / "best.json", record)
     report.plot_fitness(run_dir / "fitness.png", state.logbook, title=config.run.name)
-    best = parse_program(record["program"], config.primitive_set)
-    report.coverage_pictures(run_dir, best, problem)
+    report.coverage_pictures(run_dir, problem, runs)
     table = report.comparison_table(problem, best, record)
     echo(table)
     echo(f"best fitness {record['fitness']:.6g} (generation {record['generation_found']}): "

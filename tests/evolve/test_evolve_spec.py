@@ -32,3 +32,20 @@ def test_the_report_scores_under_the_spec_training_used(problem):
     problem.spec = dataclasses.replace(problem.spec, budget_factor=3.0)
     longer = problem.room_coverage(program, problem.train_rooms, seed)
     assert np.mean([v["coverage"] for v in longer.values()]) > np.mean([v["coverage"] for v in per_room.values()])
+
+
+def test_the_pictures_runs_are_the_runs_best_json_reports():
+    # under sensor noise each case has its own random stream: the runs the route pictures draw
+    # (one per start, with paths) must be the cases the batch evaluator scores, number for number
+    from gpvac.evolve.problem import runs_coverage
+
+    cfg = load_config(experiments_dir() / "quickstart.toml",
+                      ["fitness.sensor_noise=0.05", "rooms.held_out=[]", "rooms.held_out_robot_minutes=0"])
+    noisy = Problem(cfg)
+    program = load_program_file(experiments_dir() / "programs" / "north_south.txt")
+    seed = cfg.run.seed
+    runs = noisy.room_runs(program, noisy.train_rooms, seed)
+    assert sum(len(v) for v in runs.values()) == noisy.n_train_cases > len(noisy.train_rooms)
+    assert runs_coverage(runs) == noisy.room_coverage(program, noisy.train_rooms, seed)
+    report = noisy.report(program, seed, held_out_runs=runs)
+    assert report["held_out"] == report["training"]
