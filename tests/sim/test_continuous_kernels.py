@@ -30,22 +30,25 @@ def test_disc_collision_agrees(seed):
 @pytest.mark.parametrize("seed", range(4))
 def test_ray_cast_agrees(seed):
     occ, rng = random_raster(seed, density=0.08)
+    occp = K.pad_raster(occ)
     h, w = occ.shape[0] * RES, occ.shape[1] * RES
     for _ in range(300):
         x, y = rng.uniform(0, w), rng.uniform(0, h)
         a = rng.uniform(-math.pi, math.pi)
         m = rng.uniform(0.05, 1.5)
-        assert K.cast_ray(occ, RES, x, y, a, m) == pytest.approx(R.cast_ray(occ, RES, x, y, a, m), abs=1e-9)
+        assert K.cast_ray_padded(occp, RES, x, y, a, m) == pytest.approx(R.cast_ray(occ, RES, x, y, a, m), abs=1e-9)
 
 
 def test_ray_cast_axis_aligned_and_outside_is_wall():
     occ = np.zeros((10, 10), dtype=bool)
+    occp = K.pad_raster(occ)
     # from the middle of an empty raster, every direction ends at the raster's edge
     for a, expect in ((0.0, 0.25), (math.pi / 2, 0.25), (math.pi, 0.25), (-math.pi / 2, 0.25)):
-        assert K.cast_ray(occ, RES, 0.25, 0.25, a, 5.0) == pytest.approx(expect, abs=1e-12)
-    assert K.cast_ray(occ, RES, 0.25, 0.25, 0.0, 0.1) == 0.1
+        assert K.cast_ray_padded(occp, RES, 0.25, 0.25, a, 5.0) == pytest.approx(expect, abs=1e-12)
+    assert K.cast_ray_padded(occp, RES, 0.25, 0.25, 0.0, 0.1) == 0.1
+    assert K.cast_ray_padded(occp, RES, -0.01, 0.25, 0.0, 5.0) == 0.0  # from outside: in the wall
     occ[5, 5] = True
-    assert K.cast_ray(occ, RES, 0.275, 0.275, 0.3, 5.0) == 0.0
+    assert K.cast_ray_padded(K.pad_raster(occ), RES, 0.275, 0.275, 0.3, 5.0) == 0.0
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -55,7 +58,7 @@ def test_sense_agrees(seed):
     out_k, out_r = np.empty(7), np.empty(7)
     for _ in range(30):
         x, y, th = rng.uniform(0.2, 0.6), rng.uniform(0.2, 0.6), rng.uniform(-4, 4)
-        K.sense(occ, RES, x, y, th, poses, 2.0, out_k)
+        K.sense_padded(K.pad_raster(occ), RES, x, y, th, poses, 2.0, out_k)
         R.sense(occ, RES, x, y, th, poses, 2.0, out_r)
         np.testing.assert_allclose(out_k, out_r, atol=1e-9)
 
@@ -153,11 +156,13 @@ def test_row_skipping_disc_test_gives_the_same_answers():
         assert K.disc_collides_rows(occ, rows, RES, x, y, r) == K.disc_collides(occ, RES, x, y, r)
 
 
-def test_padded_rays_give_the_same_ranges():
+def test_rays_from_anywhere_agree_with_the_reference():
+    # origins on and beyond the raster's edge, and axis-aligned rays, where the border matters
     rng = np.random.default_rng(9)
     occ = rng.random((40, 50)) < 0.08
     occp = K.pad_raster(occ)
     for _ in range(400):
         ox, oy = rng.uniform(-0.1, 50 * RES + 0.1), rng.uniform(-0.1, 40 * RES + 0.1)
         ang = rng.uniform(-math.pi, math.pi) if rng.random() < 0.8 else float(rng.integers(-2, 3)) * math.pi / 2
-        assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == K.cast_ray(occ, RES, ox, oy, ang, 3.0)
+        assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == pytest.approx(
+            R.cast_ray(occ, RES, ox, oy, ang, 3.0), abs=1e-9)

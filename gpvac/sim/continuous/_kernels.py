@@ -4,6 +4,8 @@ Raster convention (all kernels): ``occ[i, j]`` is the fine cell spanning
 x in [j*res, (j+1)*res], y in [i*res, (i+1)*res] -- row 0 is the SOUTH edge here, unlike the
 room grid. Everything outside the raster counts as obstacle. Each kernel has a plain-Python
 twin in ``_reference.py`` (by a different method where one exists) and tests that they agree.
+The sensors' ray kernels live in ``_rays.py`` and are imported here, so ``_kernels`` stays
+the one name for all of them.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from gpvac.sim.continuous._rays import cast_ray_padded, pad_raster, sense_padded  # noqa: F401 (one import path)
 
 # state vector of :func:`advance` (float64)
 # S_STILL: 1 when the last sub-step stood still and swept the disc at (S_X, S_Y)
@@ -30,162 +34,7 @@ def _occupied(occ, i, j):
 @njit(cache=True)
 def disc_collides(occ, res, x, y, r):
     """True when the open disc (centre x, y; radius r) overlaps an obstacle cell."""
-    i0 = int(math.floor((y - r) / res))
-    i1 = int(math.floor((y + r) / res))
-    j0 = int(math.floor((x - r) / res))
-    j1 = int(math.floor((x + r) / res))
-    r2 = r * r
-    for i in range(i0, i1 + 1):
-        lo = i * res
-        cy = min(max(y, lo), lo + res)
-        dy2 = (y - cy) * (y - cy)
-        if dy2 >= r2:
-            continue
-        for j in range(j0, j1 + 1):
-            if not _occupied(occ, i, j):
-                continue
-            lx = j * res
-            cx = min(max(x, lx), lx + res)
-            if (x - cx) * (x - cx) + dy2 < r2:
-                return True
-    return False
-
-
-@njit(cache=True)
-def cast_ray(occ, res, ox, oy, angle, max_range):
-    """Distance from (ox, oy) along ``angle`` to the first obstacle cell, at most ``max_range``.
-
-    Grid traversal (one cell at a time, in the order the ray enters them); 0 when the
-    origin itself is in an obstacle.
-    """
-    j = int(math.floor(ox / res))
-    i = int(math.floor(oy / res))
-    if _occupied(occ, i, j):
-        return 0.0
-    dx = math.cos(angle)
-    dy = math.sin(angle)
-    inf = 1e300
-    if dx > 0:
-        step_j = 1
-        t_max_x = ((j + 1) * res - ox) / dx
-        t_dx = res / dx
-    elif dx < 0:
-        step_j = -1
-        t_max_x = (j * res - ox) / dx
-        t_dx = -res / dx
-    else:
-        step_j = 0
-        t_max_x = inf
-        t_dx = inf
-    if dy > 0:
-        step_i = 1
-        t_max_y = ((i + 1) * res - oy) / dy
-        t_dy = res / dy
-    elif dy < 0:
-        step_i = -1
-        t_max_y = (i * res - oy) / dy
-        t_dy = -res / dy
-    else:
-        step_i = 0
-        t_max_y = inf
-        t_dy = inf
-    while True:
-        if t_max_x < t_max_y:
-            t = t_max_x
-            j += step_j
-            t_max_x += t_dx
-        else:
-            t = t_max_y
-            i += step_i
-            t_max_y += t_dy
-        if t >= max_range:
-            return max_range
-        if _occupied(occ, i, j):
-            return max(t, 0.0)
-
-
-def pad_raster(occ):
-    """``occ`` with a one-cell obstacle border: index (i + 1, j + 1) for cell (i, j), so a ray
-    needs no bounds test (everything outside the raster is obstacle anyway)."""
-    out = np.ones((occ.shape[0] + 2, occ.shape[1] + 2), dtype=np.bool_)
-    out[1:-1, 1:-1] = occ
-    return out
-
-
-@njit(cache=True)
-def cast_ray_padded(occp, res, ox, oy, angle, max_range):
-    """:func:`cast_ray` on a :func:`pad_raster` raster: the same traversal and the same floats,
-    without the bounds tests."""
-    j = int(math.floor(ox / res))
-    i = int(math.floor(oy / res))
-    if i < -1 or j < -1 or i >= occp.shape[0] - 1 or j >= occp.shape[1] - 1:
-        return 0.0
-    if occp[i + 1, j + 1]:
-        return 0.0
-    i += 1
-    j += 1
-    dx = math.cos(angle)
-    dy = math.sin(angle)
-    inf = 1e300
-    if dx > 0:
-        step_j = 1
-        t_max_x = ((j - 1 + 1) * res - ox) / dx
-        t_dx = res / dx
-    elif dx < 0:
-        step_j = -1
-        t_max_x = ((j - 1) * res - ox) / dx
-        t_dx = -res / dx
-    else:
-        step_j = 0
-        t_max_x = inf
-        t_dx = inf
-    if dy > 0:
-        step_i = 1
-        t_max_y = ((i - 1 + 1) * res - oy) / dy
-        t_dy = res / dy
-    elif dy < 0:
-        step_i = -1
-        t_max_y = ((i - 1) * res - oy) / dy
-        t_dy = -res / dy
-    else:
-        step_i = 0
-        t_max_y = inf
-        t_dy = inf
-    while True:
-        if t_max_x < t_max_y:
-            t = t_max_x
-            j += step_j
-            t_max_x += t_dx
-        else:
-            t = t_max_y
-            i += step_i
-            t_max_y += t_dy
-        if t >= max_range:
-            return max_range
-        if occp[i, j]:
-            return max(t, 0.0)
-
-
-@njit(cache=True)
-def sense_padded(occp, res, x, y, th, poses, max_range, out):
-    """:func:`sense` on a :func:`pad_raster` raster (the same floats)."""
-    c = math.cos(th)
-    s = math.sin(th)
-    for k in range(poses.shape[0]):
-        px = x + c * poses[k, 0] - s * poses[k, 1]
-        py = y + s * poses[k, 0] + c * poses[k, 1]
-        out[k] = cast_ray_padded(occp, res, px, py, th + poses[k, 2], max_range)
-
-
-@njit(cache=True)
-def sense(occ, res, x, y, th, poses, max_range, out):
-    """Ray-cast every sensor pose (robot frame rows x, y, theta) from robot pose (x, y, th)."""
-    c = math.cos(th)
-    s = math.sin(th)
-    for k in range(poses.shape[0]):
-        px = x + c * poses[k, 0] - s * poses[k, 1]
-        py = y + s * poses[k, 0] + c * poses[k, 1]
-        out[k] = cast_ray(occ, res, px, py, th + poses[k, 2], max_range)
+    return disc_collides_rows(occ, np.zeros((0, 0), dtype=np.int32), res, x, y, r)
 
 
 @njit(cache=True)
@@ -228,10 +77,11 @@ def cspace_free(occ, res, r):
     """Fine cells whose centre can hold the robot disc's centre without overlapping obstacles."""
     ny, nx = occ.shape
     free = np.zeros((ny, nx), dtype=np.bool_)
+    every_row = np.zeros((0, 0), dtype=np.int32)
     for i in range(ny):
         for j in range(nx):
             if not occ[i, j]:
-                free[i, j] = not disc_collides(occ, res, (j + 0.5) * res, (i + 0.5) * res, r)
+                free[i, j] = not disc_collides_rows(occ, every_row, res, (j + 0.5) * res, (i + 0.5) * res, r)
     return free
 
 
@@ -309,7 +159,7 @@ def row_counts(occ):
 @njit(cache=True)
 def disc_collides_rows(occ, rows, res, x, y, r):
     """:func:`disc_collides`, skipping raster rows with no obstacle in the disc's span
-    (``rows`` from :func:`row_counts`); the same answer."""
+    (``rows`` from :func:`row_counts`, or a 0 x 0 array to look at every row); the same answer."""
     i0 = int(math.floor((y - r) / res))
     i1 = int(math.floor((y + r) / res))
     j0 = int(math.floor((x - r) / res))
@@ -322,7 +172,7 @@ def disc_collides_rows(occ, rows, res, x, y, r):
         dy2 = (y - cy) * (y - cy)
         if dy2 >= r2:
             continue
-        if 0 <= i < ny and 0 <= j0 and j1 < nx and rows[i, j1 + 1] == rows[i, j0]:
+        if rows.shape[0] > 0 and 0 <= i < ny and 0 <= j0 and j1 < nx and rows[i, j1 + 1] == rows[i, j0]:
             continue  # no obstacle cell in this row's span
         for j in range(j0, j1 + 1):
             if not _occupied(occ, i, j):
@@ -341,9 +191,7 @@ def _collides(occ, safe, rows, res, x, y, r):
         j = int(math.floor(x / res))
         if 0 <= i < safe.shape[0] and 0 <= j < safe.shape[1] and safe[i, j]:
             return False
-    if rows.shape[0] > 0:
-        return disc_collides_rows(occ, rows, res, x, y, r)
-    return disc_collides(occ, res, x, y, r)
+    return disc_collides_rows(occ, rows, res, x, y, r)
 
 
 @njit(cache=True)

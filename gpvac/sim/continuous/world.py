@@ -81,6 +81,7 @@ class ContinuousWorld:
                              f"heading drift), got {odometry_error!r}")
         self.odometry_error = tuple(float(e) for e in odometry_error)
         self._map = room_floor(room, body.radius, start, resolution, start_pose)
+        self._occ_padded = K.pad_raster(self._map.occ)  # for the sensors' rays
         (x, y), theta = self._map.start_xy, self._map.start_theta
         self.resolution = self._map.res
 
@@ -203,8 +204,8 @@ class ContinuousWorld:
     def true_sonar(self) -> np.ndarray:
         """Noise-free ranges (m) from each transducer; ``sonar_max_range`` when nothing is seen."""
         s = self._state
-        K.sense(self._map.occ, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._sonar_poses,
-                self.body.sonar_max_range, self._sonar_out)
+        K.sense_padded(self._occ_padded, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._sonar_poses,
+                       self.body.sonar_max_range, self._sonar_out)
         return self._sonar_out.reshape(self._n_sonar, -1).min(axis=1)
 
     def sonar(self) -> np.ndarray:
@@ -225,8 +226,8 @@ class ContinuousWorld:
     def light_ranges(self) -> np.ndarray:
         """Distance (m) each light module sees along its axis, capped at its current range."""
         s = self._state
-        K.sense(self._map.occ, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._light_poses,
-                self.light_range, self._light_out)
+        K.sense_padded(self._occ_padded, self.resolution, s[K.S_X], s[K.S_Y], s[K.S_TH], self._light_poses,
+                       self.light_range, self._light_out)
         return self._light_out.copy()
 
     def lights(self) -> int:
