@@ -23,6 +23,17 @@ def pad_raster(occ):
 
 
 @njit(cache=True)
+def _first_crossing(origin, direction, cell, res):
+    """Along one axis of a ray from ``origin`` in ``cell``: the cell step, the distance to the
+    first cell boundary and the distance between boundaries (1e300 for a ray along the other axis)."""
+    if direction > 0:
+        return 1, ((cell + 1) * res - origin) / direction, res / direction
+    if direction < 0:
+        return -1, (cell * res - origin) / direction, -res / direction
+    return 0, 1e300, 1e300
+
+
+@njit(cache=True)
 def cast_ray_padded(occp, res, ox, oy, angle, max_range):
     """Distance from (ox, oy) along ``angle`` to the first obstacle cell of the
     :func:`pad_raster` raster ``occp``, at most ``max_range``; 0 when the origin itself is in an
@@ -36,35 +47,10 @@ def cast_ray_padded(occp, res, ox, oy, angle, max_range):
         return 0.0
     if occp[i + 1, j + 1]:
         return 0.0
+    step_j, t_max_x, t_dx = _first_crossing(ox, math.cos(angle), j, res)
+    step_i, t_max_y, t_dy = _first_crossing(oy, math.sin(angle), i, res)
     i += 1
     j += 1
-    dx = math.cos(angle)
-    dy = math.sin(angle)
-    inf = 1e300
-    if dx > 0:
-        step_j = 1
-        t_max_x = ((j - 1 + 1) * res - ox) / dx
-        t_dx = res / dx
-    elif dx < 0:
-        step_j = -1
-        t_max_x = ((j - 1) * res - ox) / dx
-        t_dx = -res / dx
-    else:
-        step_j = 0
-        t_max_x = inf
-        t_dx = inf
-    if dy > 0:
-        step_i = 1
-        t_max_y = ((i - 1 + 1) * res - oy) / dy
-        t_dy = res / dy
-    elif dy < 0:
-        step_i = -1
-        t_max_y = ((i - 1) * res - oy) / dy
-        t_dy = -res / dy
-    else:
-        step_i = 0
-        t_max_y = inf
-        t_dy = inf
     while True:
         if t_max_x < t_max_y:
             t = t_max_x
