@@ -14,13 +14,14 @@ sources, so estimated here: the P2/P3 wheel base (0.33 m), the accelerations (P2
 ("Pioneer", "Pioneer", "psos1m" -- the ARIA subtype for PSOS Pioneer 1s), and the P3-DX
 speed limits (taken equal to the P2-DX ones). The Pioneer 1's geometry, limits and sonar
 (radius, wheel base, speeds, accelerations, sonar poses and range) are defined once, in the
-continuous world's ``PIONEER1_BODY``, and taken from there.
+continuous world's ``PIONEER1_BODY``, which is the model's ``geometry``; the P2-DX and P3-DX
+share one body.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from difflib import get_close_matches
 
 from gpvac.robot.pioneer.p2os import Cmd
@@ -49,7 +50,9 @@ class RobotModel:
     Factors convert raw SIP units: ``dist_conv`` mm per position unit, ``vel_conv`` mm/s per
     wheel-velocity unit, ``angle_conv`` rad per heading unit, ``range_conv`` mm per sonar unit.
     Sizes and limits are SI (m, m/s, rad/s, m/s^2, rad/s^2). Sonar poses are (x forward,
-    y left, heading) in m and rad in the robot frame.
+    y left, heading) in m and rad in the robot frame. The radius, wheel base, speed and
+    acceleration limits and the sonar (poses, range) are the ``geometry``'s, a continuous-world
+    :class:`RobotBody`, and read as the model's own (``model.max_speed``).
     """
 
     name: str
@@ -64,22 +67,20 @@ class RobotModel:
     range_conv: float
     diff_conv: float
     vel2_divisor: int
-    radius: float
+    geometry: RobotBody
     width: float
     length: float
-    wheel_base: float
-    max_speed: float
-    max_rot_speed: float
-    accel: float
-    rot_accel: float
-    sonar_poses: tuple[tuple[float, float, float], ...]
-    sonar_max_range: float
     commands: frozenset = field(repr=False)
     sonar_per_sip: int
     battery: float = 13.0
     baud: int = 9600
     switch_to_baud: int = 0
     subclass_aliases: tuple[str, ...] = ()
+
+    def __getattr__(self, name):
+        if name in _BODY_FIELDS:
+            return getattr(self.geometry, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @property
     def sonar_count(self) -> int:
@@ -143,18 +144,13 @@ class RobotModel:
         return s == self.subclass or s in self.subclass_aliases
 
     def body(self) -> RobotBody:
-        """This model as a continuous-world ``RobotBody`` (same geometry, limits and sonar)."""
-        return RobotBody(radius=self.radius, wheel_base=self.wheel_base, max_speed=self.max_speed,
-                         max_rot_speed=self.max_rot_speed, accel=self.accel, rot_accel=self.rot_accel,
-                         sonar_poses=self.sonar_poses, sonar_max_range=self.sonar_max_range)
+        """This model as a continuous-world ``RobotBody`` (its geometry, limits and sonar)."""
+        return self.geometry
 
 
-def _geometry(body: RobotBody) -> dict:
-    """The RobotModel fields a continuous-world body defines."""
-    return dict(radius=body.radius, wheel_base=body.wheel_base, max_speed=body.max_speed,
-                max_rot_speed=body.max_rot_speed, accel=body.accel, rot_accel=body.rot_accel,
-                sonar_poses=body.sonar_poses, sonar_max_range=body.sonar_max_range)
-
+#: The RobotBody fields a model reads as its own.
+_BODY_FIELDS = frozenset(("radius", "wheel_base", "max_speed", "max_rot_speed", "accel", "rot_accel",
+                          "sonar_poses", "sonar_max_range", "sonar_min_reliable", "light_poses"))
 
 _P2_SONAR = _poses([(69, 136, 90), (114, 119, 50), (148, 78, 30), (166, 27, 10), (166, -27, -10),
                     (148, -78, -30), (114, -119, -50), (69, -136, -90), (-157, -136, -90),
@@ -166,30 +162,27 @@ PIONEER1 = RobotModel(
     sync_name="Pioneer", robot_class="Pioneer", subclass="psos1m",
     angle_conv=2 * math.pi / 1024, dist_conv=0.05066, vel_conv=2.5332, range_conv=0.1734,
     diff_conv=1 / 300, vel2_divisor=4,
-    width=0.40, length=0.50, **_geometry(PIONEER1_BODY), commands=PSOS_COMMANDS, sonar_per_sip=4,
+    geometry=PIONEER1_BODY, width=0.40, length=0.50, commands=PSOS_COMMANDS, sonar_per_sip=4,
     subclass_aliases=("pion1m", "pion1x", "psos1x", "psos43m"),
 )
+
+#: The Pioneer 2-DX and 3-DX share a body (ARIA p2dx.p / p3dx.p).
+_P2_BODY = RobotBody(radius=0.25, wheel_base=0.33, max_speed=2.2, max_rot_speed=math.radians(500), accel=0.30,
+                     rot_accel=math.radians(100), sonar_poses=_P2_SONAR, sonar_max_range=4.335)
 
 P2DX = RobotModel(
     name="p2dx", description="Pioneer 2-DX with P2OS", firmware="P2OS",
     sync_name="Pioneer", robot_class="Pioneer", subclass="p2dx",
     angle_conv=2 * math.pi / 4096, dist_conv=0.84, vel_conv=1.0, range_conv=0.268,
     diff_conv=0.0056, vel2_divisor=20,
-    radius=0.25, width=0.425, length=0.511, wheel_base=0.33,
-    max_speed=2.2, max_rot_speed=math.radians(500), accel=0.30, rot_accel=math.radians(100),
-    sonar_poses=_P2_SONAR, sonar_max_range=4.335, commands=P2OS_COMMANDS, sonar_per_sip=8,
+    geometry=_P2_BODY, width=0.425, length=0.511, commands=P2OS_COMMANDS, sonar_per_sip=8,
     switch_to_baud=38400, subclass_aliases=("p2de", "p2ce", "p2df"),
 )
 
-P3DX = RobotModel(
-    name="p3dx", description="Pioneer 3-DX with ARCOS", firmware="ARCOS",
-    sync_name="Pioneer", robot_class="Pioneer", subclass="p3dx",
-    angle_conv=2 * math.pi / 4096, dist_conv=0.485, vel_conv=1.0, range_conv=1.0,
-    diff_conv=0.0056, vel2_divisor=20,
-    radius=0.25, width=0.425, length=0.511, wheel_base=0.33,
-    max_speed=2.2, max_rot_speed=math.radians(500), accel=0.30, rot_accel=math.radians(100),
-    sonar_poses=_P2_SONAR, sonar_max_range=4.335, commands=ARCOS_COMMANDS, sonar_per_sip=8,
-    switch_to_baud=38400, subclass_aliases=("p3dx-sh",),
+#: The P3-DX is a P2-DX (body, speeds, conversions) but for its firmware and two factors.
+P3DX = replace(
+    P2DX, name="p3dx", description="Pioneer 3-DX with ARCOS", firmware="ARCOS", subclass="p3dx",
+    dist_conv=0.485, range_conv=1.0, commands=ARCOS_COMMANDS, subclass_aliases=("p3dx-sh",),
 )
 
 #: Every model by its command-line name.
