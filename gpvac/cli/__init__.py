@@ -108,3 +108,11 @@ def add_command(sub, name: str, help: str, description: str, examples: str) -> a
         epilog="examples:\n" + examples,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+
+
+def add_command_group(sub, name: str, help: str, description: str, examples: str):
+    """Add a command of sub-commands (``gpvac rooms list``); alone it prints its help and exits 2.
+    Returns the sub-parsers to add the sub-commands to."""
+    p = add_command(sub, name, help=help, description=description, examples=examples)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+    return p.add_subparsers(title="sub-commands", metavar="SUBCOMMAND")

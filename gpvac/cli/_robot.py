@@ -8,7 +8,7 @@ import sys
 import time
 
 from gpvac.cli import _args as A
-from gpvac.cli import add_command
+from gpvac.cli import add_command, add_command_group
 
 INFO_EXAMPLES = """\
   gpvac robot info --port /dev/ttyUSB0                   the real Pioneer 1 on a USB serial cable
@@ -33,11 +33,9 @@ def _common(p) -> None:
 
 
 def register(sub) -> None:
-    p = add_command(sub, "robot", help="connect to a Pioneer: info, keyboard drive",
-                    description="Talk to a Pioneer robot, MobileSim or `gpvac emulate` over a serial "
-                                "port or TCP.", examples=INFO_EXAMPLES)
-    robot_sub = p.add_subparsers(title="sub-commands", metavar="SUBCOMMAND")
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+    robot_sub = add_command_group(sub, "robot", help="connect to a Pioneer: info, keyboard drive",
+                                  description="Talk to a Pioneer robot, MobileSim or `gpvac emulate` over "
+                                              "a serial port or TCP.", examples=INFO_EXAMPLES)
 
     ip = add_command(robot_sub, "info", help="connect, print the robot's identity and sensors, close",
                      description="Connect, print the robot's name, class, subclass, battery, pose, "

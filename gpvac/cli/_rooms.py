@@ -7,7 +7,7 @@ import json
 import numpy as np
 
 from gpvac.cli import _args as A
-from gpvac.cli import add_command
+from gpvac.cli import add_command, add_command_group
 
 ROOM_FORMS = """\
 ROOM, here and in every other command, is one of:
@@ -45,11 +45,10 @@ SHOW_EXAMPLES = """\
 
 
 def register(sub) -> None:
-    p = add_command(sub, "rooms", help="list and look at rooms",
-                    description="List the built-in rooms or look at any room.",
-                    examples="  gpvac rooms list\n  gpvac rooms show living_room --png r.png\n\n" + ROOM_FORMS)
-    rooms_sub = p.add_subparsers(title="sub-commands", metavar="SUBCOMMAND")
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+    rooms_sub = add_command_group(sub, "rooms", help="list and look at rooms",
+                                  description="List the built-in rooms or look at any room.",
+                                  examples="  gpvac rooms list\n  gpvac rooms show living_room --png r.png\n\n"
+                                           + ROOM_FORMS)
 
     lp = add_command(rooms_sub, "list", help="the built-in rooms with size, floor and starts",
                      description="List the built-in rooms (experiments/rooms/*.txt): name, floor "
