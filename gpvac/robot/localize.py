@@ -60,6 +60,12 @@ def fit_line(points: np.ndarray, max_rms: float, keep: float):
     return None
 
 
+def _runs(mask) -> list[tuple[int, int]]:
+    """(first, one past the last) index of every run of True in a 1-d boolean array."""
+    edges = np.flatnonzero(np.diff(np.concatenate(([False], mask, [False])).astype(np.int8)))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
+
+
 def map_segments(room) -> list[tuple[int, float, float, float, int]]:
     """Obstacle boundaries of ``room`` as (axis, position, lo, hi, free_side) in the room frame.
 
@@ -76,30 +82,13 @@ def map_segments(room) -> list[tuple[int, float, float, float, int]]:
     for r in range(rows + 1):
         north, south = padded[r, 1:-1], padded[r + 1, 1:-1]
         y = (rows - r) * cs
-        for side, mask in ((+1, south & ~north), (-1, north & ~south)):
-            # side +1: the obstacle is south, floor north
-            c = 0
-            while c < cols:
-                if mask[c]:
-                    c0 = c
-                    while c < cols and mask[c]:
-                        c += 1
-                    out.append((0, y, c0 * cs, c * cs, side))
-                else:
-                    c += 1
+        for side, mask in ((+1, south & ~north), (-1, north & ~south)):  # +1: obstacle south, floor north
+            out += [(0, y, c0 * cs, c1 * cs, side) for c0, c1 in _runs(mask)]
     for c in range(cols + 1):
         west, east = padded[1:-1, c], padded[1:-1, c + 1]
         x = c * cs
         for side, mask in ((+1, west & ~east), (-1, east & ~west)):
-            r = 0
-            while r < rows:
-                if mask[r]:
-                    r0 = r
-                    while r < rows and mask[r]:
-                        r += 1
-                    out.append((1, x, (rows - r) * cs, (rows - r0) * cs, side))
-                else:
-                    r += 1
+            out += [(1, x, (rows - r1) * cs, (rows - r0) * cs, side) for r0, r1 in _runs(mask)]
     return out
 
 
