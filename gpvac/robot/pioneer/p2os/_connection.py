@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from gpvac.errors import LocalProtocolError
 from gpvac.robot.pioneer.p2os import _state as st
 from gpvac.robot.pioneer.p2os._commands import ClientCommand, P2osCommand, decode_command, encode_command
-from gpvac.robot.pioneer.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, BadFrame, Frame, FrameDecoder
+from gpvac.robot.pioneer.p2os._framing import MAX_RECEIVE_COUNT, MAX_SEND_COUNT, Corrupt, Frame, FrameDecoder
 from gpvac.robot.pioneer.p2os._packets import (
-    Corrupt, Sip, Sync2Reply, SyncEcho, encode_config, encode_sip, encode_sync2_reply, encode_sync_echo,
+    Sip, Sync2Reply, SyncEcho, encode_config, encode_sip, encode_sync2_reply, encode_sync_echo,
     parse_server_packet,
 )
 
@@ -69,9 +69,8 @@ class _FrameReader:
         item = self._frames.next()
         if item is None:
             return NEED_DATA
-        if isinstance(item, BadFrame):
+        if isinstance(item, Corrupt):
             self.corrupt_count += 1
-            return Corrupt(item.reason, item.raw)
         return item
 
 
@@ -94,10 +93,9 @@ class ClientConnection(_FrameReader):
     def flush(self):
         """The line went quiet mid-packet: return ``Corrupt`` for the partial packet, or None."""
         bad = self._frames.flush()
-        if bad is None:
-            return None
-        self.corrupt_count += 1
-        return Corrupt(bad.reason, bad.raw)
+        if bad is not None:
+            self.corrupt_count += 1
+        return bad
 
     def next_event(self):
         item = self._next_frame()

@@ -60,15 +60,17 @@ class Frame:
 
 
 @dataclass(frozen=True)
-class BadFrame:
-    """A candidate packet that was dropped: ``reason`` says why, ``raw`` holds its bytes."""
+class Corrupt:
+    """Bytes that were dropped: a bad checksum, an impossible count or a malformed packet
+    (``reason`` says which, ``raw`` holds the bytes). The decoder yields it for a bad frame,
+    and the connections pass it on as their event."""
 
     reason: str
     raw: bytes
 
 
 class FrameDecoder:
-    """Turn a byte stream in any chunking into :class:`Frame` / :class:`BadFrame` items.
+    """Turn a byte stream in any chunking into :class:`Frame` / :class:`Corrupt` items.
 
     ``feed(data)`` buffers; ``next()`` returns the next item or ``None`` when more bytes are
     needed. ``flush()`` says "no more bytes are coming for now": an incomplete packet left in
@@ -108,14 +110,14 @@ class FrameDecoder:
             self._skip(idx)
         return True
 
-    def _bad(self, reason: str, n: int) -> BadFrame:
+    def _bad(self, reason: str, n: int) -> Corrupt:
         raw = bytes(self._buf[:n])
         self.bad_frames += 1
         self.skipped_bytes += 1
         self._skip(1)  # resume hunting right after the false header's first byte
-        return BadFrame(reason, raw)
+        return Corrupt(reason, raw)
 
-    def next(self) -> Frame | BadFrame | None:
+    def next(self) -> Frame | Corrupt | None:
         if not self._hunt() or len(self._buf) < 3:
             return None
         count = self._buf[2]
@@ -134,7 +136,7 @@ class FrameDecoder:
         self.frames += 1
         return Frame(body, raw)
 
-    def flush(self) -> BadFrame | None:
+    def flush(self) -> Corrupt | None:
         """Give up on an incomplete packet at the front of the buffer (the sender paused)."""
         if not self._hunt() or len(self._buf) < 2:
             return None

@@ -18,7 +18,7 @@ import struct
 from dataclasses import dataclass, field
 
 from gpvac.errors import LocalProtocolError
-from gpvac.robot.pioneer.p2os._framing import frame
+from gpvac.robot.pioneer.p2os._framing import Corrupt, frame
 
 SIP_STOPPED = 0x32
 SIP_MOVING = 0x33
@@ -115,14 +115,6 @@ class OtherPacket:
 
     ptype: int
     data: bytes
-
-
-@dataclass(frozen=True)
-class Corrupt:
-    """Bytes that were dropped: a bad checksum, an impossible count or a malformed packet."""
-
-    reason: str
-    raw: bytes
 
 
 #: CONFIG packet fields in order: (name, kind) with kind str / u8 / u16 / s16.
