@@ -29,7 +29,7 @@ _NAMES = {
     "ECHO_FRACTION": "_sensing", "GRAZE_RANGE": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
     "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
     "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
-    "snap_heading": "_sensing", "wrap": "_sensing",
+    "snap_heading": "_sensing", "sonar_pose_table": "_sensing", "wrap": "_sensing",
     "STOP_CLEARANCE": "_basic", "StuckWatch": "_basic", "stopping_speed": "_basic",
 }
 

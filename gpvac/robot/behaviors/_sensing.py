@@ -45,7 +45,7 @@ _POSES: dict = {}
 _LAST: list = [None, None]  # the last state seen and its echo points (one cycle's cache)
 
 
-def _pose_table(sonar_poses) -> np.ndarray:
+def sonar_pose_table(sonar_poses) -> np.ndarray:
     """Rows (x, y, cos, sin) of the mountings, computed once per mounting table."""
     key = id(sonar_poses)
     hit = _POSES.get(key)
@@ -63,7 +63,7 @@ def echo_points(state) -> np.ndarray:
     if _LAST[0] is state:
         return _LAST[1]
     ranges = _ranges(state)
-    table = _pose_table(state.sonar_poses)
+    table = sonar_pose_table(state.sonar_poses)
     n = min(len(ranges), len(table))
     ranges, table = ranges[:n], table[:n]
     seen = ranges < state.sonar_max_range * ECHO_FRACTION

@@ -30,7 +30,7 @@ class _Prepared:
     """One case's world, built once: rasters, start, body vectors, sensor tables."""
 
     def __init__(self, case, lighting, noise):
-        from gpvac.robot.behaviors._sensing import _pose_table
+        from gpvac.robot.behaviors import sonar_pose_table
         from gpvac.sim.continuous import ContinuousWorld
         from gpvac.sim.continuous.world import MAX_SUBSTEP
 
@@ -52,7 +52,7 @@ class _Prepared:
         self.odometry_error = w.odometry_error
         self.wheel_base = b.wheel_base
         self.sonar_poses = w._sonar_poses
-        self.sonar_table = _pose_table(b.sonar_poses)
+        self.sonar_table = sonar_pose_table(b.sonar_poses)
         self.light_poses = w._light_poses
         self.sonar_max = b.sonar_max_range
         self.sonar_min_rel = b.sonar_min_reliable
