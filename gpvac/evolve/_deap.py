@@ -21,9 +21,9 @@ import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
-from gpvac.primitives.encode import (EncodedBatch, ProgramBatch, code_table,
-                                     encode_ids, height_from_ids, id_table, object_ids,
-                                     scratch_ids)
+from gpvac.primitives._node_ids import (encode_ids, height_from_ids, id_table, object_ids,
+                                        scratch_ids)
+from gpvac.primitives.encode import EncodedBatch, ProgramBatch, code_table
 
 FITNESS_CLASS = "GpvacFitnessMax"
 INDIVIDUAL_CLASS = "GpvacIndividual"
@@ -51,7 +51,7 @@ def _copy_individual(self, memo=None):
 
 #: id(DEAP primitive object) -> arity, for every primitive of every mirrored set (they live forever).
 _PRIMITIVE_ARITY: dict[int, int] = {}
-#: The same as an :func:`~gpvac.primitives.encode.id_table`, for :func:`height_from_ids`.
+#: The same as an :func:`~gpvac.primitives._node_ids.id_table`, for :func:`height_from_ids`.
 _ARITY_TABLE = id_table([], [])
 
 

@@ -8,7 +8,7 @@ of each node, zeros elsewhere).
 Strategy (encoding must cost next to nothing beside a millisecond kernel):
 - DEAP trees (``gpvac.evolve._deap``): the ids of all nodes of a batch are copied out of the
   trees' item arrays (:func:`object_ids`), and one numba pass (:func:`encode_ids`) looks
-  each up in an id table and writes opcodes, subtree ends and heights: no Python code runs
+  each up in an id table (both in ``gpvac.primitives._node_ids``, re-exported here) and writes opcodes, subtree ends and heights: no Python code runs
   per node. Only the nodes of an ephemeral constant (the lawnmower's ``vec``) are visited in
   Python, for their values.
 - Programs (:func:`encode_programs`): a node becomes its opcode by one table lookup, done for
@@ -22,10 +22,6 @@ Strategy (encoding must cost next to nothing beside a millisecond kernel):
 
 from __future__ import annotations
 
-import ctypes
-import struct
-import sys
-import sysconfig
 from dataclasses import dataclass
 from itertools import chain
 from operator import attrgetter
@@ -34,82 +30,12 @@ from typing import Sequence
 import numpy as np
 from numba import njit
 
+from gpvac.primitives._node_ids import (_height_step, encode_ids, height_from_ids,  # noqa: F401
+                                        id_table, object_ids, scratch_ids)
 from gpvac.primitives.text import Node, Program
 
 _NAME = attrgetter("name")
 _NODES = attrgetter("nodes")
-
-
-def _ids_by_iteration(items: list) -> np.ndarray:
-    return np.fromiter(map(id, items), np.int64, len(items))
-
-
-#: Where a list keeps its item pointers on 64-bit CPython with the GIL (``PyListObject.ob_item``).
-_OB_ITEM = 24
-_POINTERS_READABLE = (sys.implementation.name == "cpython" and struct.calcsize("P") == 8
-                      and not sysconfig.get_config_var("Py_GIL_DISABLED"))
-
-
-def _ids_by_pointer_copy(items: list) -> np.ndarray:
-    n = len(items)
-    address = ctypes.c_void_p.from_address(id(items) + _OB_ITEM).value
-    return np.frombuffer(ctypes.string_at(address, 8 * n), dtype=np.int64)
-
-
-def _pointer_copy_works() -> bool:
-    if not _POINTERS_READABLE:
-        return False
-    probe = [object() for _ in range(5)]
-    try:
-        return _ids_by_pointer_copy(probe).tolist() == [id(x) for x in probe]
-    except (ValueError, OSError):
-        return False
-
-
-_FAST_IDS = _pointer_copy_works()
-
-
-def _scratch(n: int) -> tuple[np.ndarray, int]:
-    buf = np.zeros(n, dtype=np.int64)
-    return buf, buf.ctypes.data
-
-
-_SCRATCH = [_scratch(1024)]
-
-
-def scratch_ids(items: list) -> np.ndarray:
-    """:func:`object_ids` into a buffer that the next call overwrites (for a caller that is
-    done with the ids before it calls again: one copy, no allocation)."""
-    n = len(items)
-    if not (_FAST_IDS and n):
-        return object_ids(items)
-    buf, address = _SCRATCH[0]
-    if len(buf) < n:
-        buf, address = _SCRATCH[0] = _scratch(2 * n)
-    ctypes.memmove(address, ctypes.c_void_p.from_address(id(items) + _OB_ITEM).value, 8 * n)
-    ids = buf[:n]
-    if ids[0] == id(items[0]) and ids[-1] == id(items[-1]):
-        return ids
-    return object_ids(items)
-
-
-def object_ids(items: list) -> np.ndarray:
-    """``id()`` of every item of a list (a ``list`` or a list subclass such as a DEAP tree),
-    as int64, read-only.
-
-    On CPython an object's id is its address and a list holds its items as an array of
-    addresses, so the array is copied in one step (no Python code per item); the first and
-    last ids are checked against ``id()``, and anywhere else (or if that check ever fails)
-    the ids are collected item by item."""
-    global _FAST_IDS
-    if not items:
-        return np.zeros(0, dtype=np.int64)
-    if _FAST_IDS:
-        ids = _ids_by_pointer_copy(items)
-        if ids[0] == id(items[0]) and ids[-1] == id(items[-1]):
-            return ids
-        _FAST_IDS = False
-    return _ids_by_iteration(items)
 
 
 @dataclass(frozen=True)
@@ -168,25 +94,6 @@ def subtree_ends(codes, arities, offsets):
     return ends
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _height_step(left, sp, best, a):
-    """One node of a prefix walk for the height: ``left`` holds, per open call, the arguments
-    still to finish; a node of arity ``a`` opens a call or finishes arguments up the stack.
-    Returns the new (sp, best) (best = the deepest open depth so far)."""
-    if a > 0:
-        left[sp] = a
-        sp += 1
-        if sp > best:
-            best = sp
-    else:
-        while sp > 0:
-            left[sp - 1] -= 1
-            if left[sp - 1] > 0:
-                break
-            sp -= 1
-    return sp, best
-
-
 @njit(cache=True, nogil=True)
 def tree_height(codes, arities):
     """Depth of the deepest node of one prefix program (the root is depth 0, as in DEAP)."""
@@ -194,90 +101,6 @@ def tree_height(codes, arities):
     sp, best = 0, 0
     for i in range(codes.shape[0]):
         sp, best = _height_step(left, sp, best, arities[codes[i]])
-    return best
-
-
-#: Bits of an id below the slot of :func:`id_table` (objects are 16-byte aligned).
-_ID_SHIFT = 4
-
-
-def id_table(ids, codes) -> tuple[np.ndarray, np.ndarray]:
-    """An open-addressing table (keys, values) mapping object ids to opcodes, for
-    :func:`encode_ids`: the slot of an id is ``(id >> 4) & (size - 1)``, then the next free
-    slot; empty slots hold key -1."""
-    size = 16
-    while size < 4 * len(ids):
-        size *= 2
-    keys = np.full(size, -1, dtype=np.int64)
-    values = np.zeros(size, dtype=np.int16)
-    for x, c in zip(ids, codes):
-        slot = (int(x) >> _ID_SHIFT) & (size - 1)
-        while keys[slot] != -1:
-            slot = (slot + 1) & (size - 1)
-        keys[slot], values[slot] = int(x), int(c)
-    return keys, values
-
-
-@njit(cache=True, nogil=True)
-def encode_ids(ids, offsets, keys, values, other, arities):
-    """Opcodes, subtree ends and heights of trees given their nodes' ids, in one pass.
-
-    ``ids`` (int64) holds every node of every tree back to back (tree k is
-    ``ids[offsets[k]:offsets[k+1]]``); ``keys``/``values`` are an :func:`id_table` of the
-    primitives; an id not in it gets ``other`` (the constant's opcode). Each tree is walked
-    backwards with a stack of finished subtrees (their end and height), so a node's end is
-    its last child's end and its height one more than its children's highest.
-    Returns (codes int16, ends int32, heights int64 per tree)."""
-    n = ids.shape[0]
-    mask = keys.shape[0] - 1
-    codes = np.empty(n, dtype=np.int16)
-    ends = np.empty(n, dtype=np.int32)
-    n_trees = offsets.shape[0] - 1
-    heights = np.zeros(n_trees, dtype=np.int64)
-    stack_end = np.empty(n + 1, dtype=np.int32)
-    stack_height = np.empty(n + 1, dtype=np.int32)
-    for k in range(n_trees):
-        sp = 0
-        for i in range(offsets[k + 1] - 1, offsets[k] - 1, -1):
-            x = ids[i]
-            slot = (x >> _ID_SHIFT) & mask
-            while keys[slot] != x and keys[slot] != -1:
-                slot = (slot + 1) & mask
-            c = values[slot] if keys[slot] == x else other
-            codes[i] = c
-            a = arities[c]
-            if a == 0:
-                end = i + 1
-                h = 0
-            else:  # the children are on the stack, the first on top
-                end = stack_end[sp - a]
-                h = stack_height[sp - 1]
-                for j in range(sp - a, sp - 1):
-                    h = max(h, stack_height[j])
-                h += 1
-                sp -= a
-            ends[i] = end
-            stack_end[sp] = end
-            stack_height[sp] = h
-            sp += 1
-        heights[k] = stack_height[0]
-    return codes, ends, heights
-
-
-@njit(cache=True, nogil=True)
-def height_from_ids(ids, keys, arities):
-    """Height of one tree (the root is depth 0, as in DEAP) from its nodes' ids, by an
-    :func:`id_table` of arities; an id not in it is a leaf (a constant)."""
-    mask = keys.shape[0] - 1
-    left = np.empty(ids.shape[0] + 1, dtype=np.int32)  # per open call: arguments still to finish
-    sp = 0
-    best = 0
-    for i in range(ids.shape[0]):
-        x = ids[i]
-        slot = (x >> _ID_SHIFT) & mask
-        while keys[slot] != x and keys[slot] != -1:
-            slot = (slot + 1) & mask
-        sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
     return best
 
 
