@@ -16,6 +16,7 @@ from gpvac.errors import SimError
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.primitives.text import Program
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
+from gpvac.sim import _grid_table as TK
 from gpvac.sim import _kernels as K
 from gpvac.sim import _lawn_kernels as LK
 from gpvac.sim.room import Pose, Room
@@ -133,9 +134,14 @@ class GridEvaluator:
     def evaluate(self, programs: Sequence[Program] | EncodedBatch) -> GridResults:
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(programs)
         out = np.zeros((batch.n_programs, self.n_cases, 5), dtype=np.int64)
-        K.evaluate_vacuum_batch(batch.codes, batch.ends, batch.offsets, self.grids, self.grid_offsets,
-                                self.shapes, self.starts, self.budgets, self.noise, self.seed,
-                                self.skip_cycles, out)
+        if self.noise == 0.0:  # a table per program (gpvac.sim._grid_table)
+            TK.evaluate_noise_free_batch(batch.codes, batch.ends, batch.offsets, self.grids,
+                                         self.grid_offsets, self.shapes, self.starts, self.budgets,
+                                         self.seed, self.skip_cycles, out)
+        else:
+            K.evaluate_vacuum_batch(batch.codes, batch.ends, batch.offsets, self.grids, self.grid_offsets,
+                                    self.shapes, self.starts, self.budgets, self.noise, self.seed,
+                                    self.skip_cycles, out)
         return GridResults(out[:, :, 0], out[:, :, 1], out[:, :, 2], out[:, :, 3], out[:, :, 4],
                            self.reachable, self.budgets)
 

@@ -1,0 +1,182 @@
+"""The noise-free grid batch kernel: a program as a table from (where control stands, what
+the robot reads) to its next action.
+
+Between two actions the robot's state does not change, so the ifs that run between them all
+read the same six sensor bits (obstacle ahead, left and right, cleaned ahead, passed
+obstacle left, facing north). Which action runs next is therefore a function of the node
+control stands on (a "row": the node after the last action, or the pass's first node) and
+of that 6-bit reading (a "word"): 64 entries per node. An entry holds the action's opcode,
+whether the pass ends after it, and the row it leaves control on. Entries are filled
+lazily, the first time one is needed, by walking the ifs once (as
+:func:`gpvac.sim._kernels.run_vacuum` does every time), and kept over all fitness cases of
+the program: the batch runs program by program. An entry carries its program's stamp, so a
+new program needs no clearing. An action is one table lookup where the interpreter walks a
+chain of ifs whose outcomes the CPU mispredicts: about 1.6x faster on long runs, as fast
+where cycle skip leaves only a few dozen actions per run (bench_grid).
+
+Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
+the same passes, the same cycle skip. With sensor noise every if draws from the case's
+stream, so noisy evaluation stays with ``run_vacuum``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from gpvac.sim._kernels import (CLEANED_BIT, FORWARD, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
+                                case_seed, sense_table, thread_programs, xorshift32)
+
+WORDS = 64            # 6 sensor bits
+STAMP_SHIFT = 32      # a slot is (program + 1) << 32 | entry: other programs' entries are stale
+STAMP_MASK = -1 << STAMP_SHIFT
+ENTRY_MASK = (1 << STAMP_SHIFT) - 1
+OP_MASK, PASS_ENDS, ROW_SHIFT = 7, 8, 4  # entry = row << 4 | pass_ends << 3 | opcode
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _fill(table, stamp, row, word, codes, go, alt, a, root):
+    """The entry of (row, word): walk the ifs from the row's node (``a + row``) with that
+    reading to the action they lead to; the entry's row is the node that runs after it
+    (``root`` where the pass ends)."""
+    i = a + row
+    while codes[i] >= IF_AHEAD:
+        i = go[i] if (word >> (codes[i] - IF_AHEAD)) & 1 else alt[i]
+    nxt = go[i]
+    if nxt >= 0:
+        e = ((nxt - a) << ROW_SHIFT) | codes[i]
+    else:
+        e = ((root - a) << ROW_SHIFT) | PASS_ENDS | codes[i]
+    table[row * WORDS + word] = stamp | e
+    return e
+
+
+@njit(cache=True, nogil=True, inline="always")
+def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps, pos, h,
+              budget, rng, skip_cycles):
+    """One noise-free run, as ``run_vacuum`` without noise or path. Cells are indices into
+    all cases' padded grids back to back (``grids``; ``senses`` their sense tables, ``seen``
+    scratch of the same size, this case's part zeroed); ``steps`` the case's four moves.
+    Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
+    seen[pos] = 1
+    n_clean = 1
+    actions, bumps, turns, auc = 0, 0, 0, 0
+    spent = budget <= 0
+    ref_pos, ref_h, ref_clean = -1, -1, -1
+    ref_actions, ref_bumps, ref_turns = 0, 0, 0
+    passes, ref_pass, window = 0, 0, 1
+    row = root - a
+    while not spent:
+        if skip_cycles:  # as in run_vacuum
+            if pos == ref_pos and h == ref_h and n_clean == ref_clean:
+                period = actions - ref_actions
+                if period > 0:
+                    cycles = (budget - actions) // period
+                    auc += cycles * period * n_clean
+                    bumps += cycles * (bumps - ref_bumps)
+                    turns += cycles * (turns - ref_turns)
+                    actions += cycles * period
+                skip_cycles = False
+                if actions >= budget:
+                    break
+            elif n_clean != ref_clean or passes - ref_pass >= window:
+                window = 1 if n_clean != ref_clean else window * 2
+                ref_pos, ref_h, ref_clean = pos, h, n_clean
+                ref_actions, ref_bumps, ref_turns = actions, bumps, turns
+                ref_pass = passes
+        passes += 1
+        while True:
+            word = senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT)
+            e = table[row * WORDS + word]
+            if e & STAMP_MASK == stamp:
+                e &= ENTRY_MASK
+            else:
+                e = _fill(table, stamp, row, word, codes, go, alt, a, root)
+            op = e & OP_MASK
+            if op == FORWARD:
+                if word & 1:  # the obstacle-ahead bit
+                    bumps += 1
+                else:
+                    pos += steps[h]
+                    if seen[pos] == 0:
+                        seen[pos] = 1
+                        n_clean += 1
+                actions += 1
+                auc += n_clean
+            elif op == TURN_LEFT:
+                h = (h + 3) & 3
+                turns += 1
+                actions += 1
+                auc += n_clean
+            elif op < RUN:  # turn_right
+                h = (h + 1) & 3
+                turns += 1
+                actions += 1
+                auc += n_clean
+            elif op == RUN and not word & 1:  # one action per cell, as run_vacuum
+                moved = 0
+                while True:
+                    actions += 1
+                    pos += steps[h]
+                    if seen[pos] == 0:
+                        seen[pos] = 1
+                        n_clean += 1
+                    moved += 1
+                    auc += n_clean
+                    if actions >= budget or moved >= RUN_CELLS or grids[pos + steps[h]]:
+                        break
+            elif op == RUN:  # into an obstacle: a bump
+                bumps += 1
+                actions += 1
+                auc += n_clean
+            else:  # TURN_RANDOM
+                rng[0] = xorshift32(rng[0])
+                k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                h = (h + (3 if k == 0 else k)) & 3
+                turns += 1
+                skip_cycles = False
+                actions += 1
+                auc += n_clean
+            row = e >> ROW_SHIFT
+            if actions >= budget:
+                spent = True
+                break
+            if skip_cycles and e & PASS_ENDS:  # passes matter only to the cycle skip
+                break
+    auc += (budget - actions) * n_clean
+    return n_clean, actions, bumps, turns, auc
+
+
+@njit(cache=True, nogil=True)
+def evaluate_noise_free_batch(codes, ends, offsets, grids, grid_offsets, shapes, starts,
+                              budgets, seed, skip_cycles, out):
+    """``evaluate_vacuum_batch`` without noise (same arguments, less ``noise``): program by
+    program, each one's table kept over all its cases."""
+    n_prog = offsets.shape[0] - 1
+    n_case = starts.shape[0]
+    go, alt, roots = thread_programs(codes, ends, offsets)
+    senses = np.empty(4 * grids.shape[0], dtype=np.uint8)
+    steps = np.empty((n_case, 4), dtype=np.int64)
+    for j in range(n_case):
+        a = grid_offsets[j]
+        rows, width = shapes[j, 0], shapes[j, 1]
+        senses[4 * a:4 * (a + rows * width)] = sense_table(grids[a:a + rows * width].reshape((rows, width)))
+        steps[j, 0], steps[j, 1], steps[j, 2], steps[j, 3] = -width, 1, width, -1
+    seen = np.empty(grids.shape[0], dtype=np.uint8)
+    longest = 0
+    for k in range(n_prog):
+        longest = max(longest, offsets[k + 1] - offsets[k])
+    table = np.zeros(longest * WORDS, dtype=np.int64)
+    rng = np.zeros(1, dtype=np.int64)
+    for k in range(n_prog):
+        stamp = (k + 1) << STAMP_SHIFT
+        for j in range(n_case):
+            g = grid_offsets[j]
+            width = shapes[j, 1]
+            seen[g:g + shapes[j, 0] * width] = 0
+            rng[0] = case_seed(seed, j)
+            res = run_table(table, stamp, codes, go, alt, offsets[k], roots[k], grids, senses, seen,
+                            steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2],
+                            budgets[j], rng, skip_cycles)
+            for q in range(5):
+                out[k, j, q] = res[q]
