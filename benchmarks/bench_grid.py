@@ -8,7 +8,8 @@ of a ratio, so other work on a shared machine bends the ratios as little as it c
 
 1. numba batch evaluator vs the DEAP-standard way (gp.compile closures + Python grid world),
    same programs, same rooms (9 cases): evaluations per second and the ratios (targets: at
-   least 200x with cycle skip off, 500x with it on; encoding included).
+   least 200x with cycle skip off, 500x with it on; encoding from DEAP trees included, as an
+   evolver holds its programs), and the cost of one robot action on each side.
 1b. The same on one small room (66 reachable cells, one start pose, budget 165), where
    encoding, not simulation, used to be the cost (target >= 100x, cycle skip off, encoding
    included), and the encoding of 400 programs on its own (target < 1 ms): from DEAP trees,
@@ -130,17 +131,21 @@ def main() -> int:
     print("gpvac grid benchmark (one core, numba kernels warmed up first)\n")
 
     # 1. numba vs DEAP-standard
+    from gpvac.evolve._deap import deap_set
+
     rooms = [load_room(n) for n in ("empty_rectangle", "living_room", "cluttered_office")]
     cases = cases_for(rooms)
     n_prog = 60 if args.quick else 200
     programs = [random_program(VACUUM, rng, max_height=8, min_height=2) for _ in range(n_prog)]
+    ds = deap_set(VACUUM)
+    trees = [ds.to_tree(p) for p in programs]  # as an evolver holds them, encoded in every repeat
     ev = GridEvaluator(cases)
     plain = GridEvaluator(cases, skip_cycles=False)
     ev.evaluate(programs[:2])  # compile / load cache
     numba_cleaned = ev.evaluate(programs).cleaned
     assert np.array_equal(numba_cleaned, plain.evaluate(programs).cleaned)
-    t_numba = best_of(lambda: ev.evaluate(programs), 5)
-    t_plain = best_of(lambda: plain.evaluate(programs), 5)
+    t_numba = best_of(lambda: ev.evaluate(ds.encode(trees)), 5)
+    t_plain = best_of(lambda: plain.evaluate(ds.encode(trees)), 5)
     n_deap = n_prog // 4
     deap_cleaned = np.array(deap_evaluate(programs[:n_deap], cases, ev.budgets))
     t_deap = best_of(lambda: deap_evaluate(programs[:n_deap], cases, ev.budgets), 3)
@@ -148,12 +153,16 @@ def main() -> int:
     evals = len(cases)
     r_numba = n_prog * evals / t_numba
     r_deap = n_deap * evals / t_deap
-    print(f"1. evaluations/s, {len(cases)} cases in {len(rooms)} rooms, random programs of height <= 8")
-    print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")
+    per_program = int(ev.budgets.sum())  # every run spends its whole budget (cycle skip off)
+    print(f"1. evaluations/s, {len(cases)} cases in {len(rooms)} rooms, random programs of height <= 8, "
+          f"encoding from DEAP trees included")
+    print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)"
+          f"  {1e9 * t_deap / (n_deap * per_program):6.0f} ns/action")
     r_plain = n_prog * evals / t_plain
-    print(f"   numba, cycle skip off          : {r_plain:12,.0f} evals/s  ratio {r_plain / r_deap:6.0f} x")
+    print(f"   numba, cycle skip off          : {r_plain:12,.0f} evals/s  ratio {r_plain / r_deap:6.0f} x"
+          f"  {1e9 * t_plain / (n_prog * per_program):6.1f} ns/action")
     print(f"   numba batch evaluator (default): {r_numba:12,.0f} evals/s  ratio {r_numba / r_deap:6.0f} x"
-          f"  ({n_prog} programs, incl. encoding)")
+          f"  ({n_prog} programs)")
     print("   (targets: >= 200 x cycle skip off, >= 500 x on)\n")
 
     small_room(args, rng)

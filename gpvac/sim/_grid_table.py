@@ -86,21 +86,20 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
                 ref_pass = passes
         passes += 1
         while True:
-            word = senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT)
+            # int(): without the JIT, uint8 arithmetic would wrap
+            word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
             e = table[row * WORDS + word]
             if e & STAMP_MASK == stamp:
                 e &= ENTRY_MASK
             else:
                 e = _fill(table, stamp, row, word, codes, go, alt, a, root)
             op = e & OP_MASK
-            if op == FORWARD:
-                if word & 1:  # the obstacle-ahead bit
-                    bumps += 1
-                else:
-                    pos += steps[h]
-                    if seen[pos] == 0:
-                        seen[pos] = 1
-                        n_clean += 1
+            if op == FORWARD:  # without a branch on bump or move, new cell or not
+                blocked = word & 1  # the obstacle-ahead bit
+                bumps += blocked
+                pos += steps[h] * (1 - blocked)
+                n_clean += 1 - int(seen[pos])
+                seen[pos] = 1
                 actions += 1
                 auc += n_clean
             elif op == TURN_LEFT:
