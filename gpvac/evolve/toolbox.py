@@ -6,6 +6,9 @@ Rules:
   ``toolbox.decorate``.
 - Mutation picks one of the configured operators uniformly at random, each limited.
 - ``fitness_proportionate`` is Koza's selection with greedy over-selection (``_koza_select``).
+- ``tournament`` and ``double_tournament`` are DEAP's ``selTournament`` and
+  ``selDoubleTournament`` written out (:func:`_tournament`, :func:`_double_tournament`): the
+  same draws from ``random`` and the same choices, without Python calls per aspirant.
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -46,6 +49,68 @@ def _limited(op, max_height: int, max_size: int):
     return limited
 
 
+def _fittest(below, n, keys, size):
+    """One draw of ``max(tools.selRandom(individuals, size), key=fitness)``, as an index."""
+    def fittest():
+        best = below(n)
+        best_key = keys[best]
+        for _ in range(size - 1):
+            j = below(n)
+            if keys[j] > best_key:
+                best, best_key = j, keys[j]
+        return best
+    return fittest
+
+
+def _tournament(individuals, k, tournsize):
+    """``tools.selTournament(individuals, k, tournsize)``, the same draws and choices (see
+    :func:`_double_tournament`)."""
+    if not individuals:
+        raise IndexError("Cannot choose from an empty sequence")
+    fittest = _fittest(random.choice.__self__._randbelow, len(individuals),
+                       [ind.fitness.wvalues for ind in individuals], tournsize)
+    return [individuals[fittest()] for _ in range(k)]
+
+
+def _double_tournament(individuals, k, fitness_size, parsimony_size, fitness_first):
+    """``tools.selDoubleTournament(individuals, k, fitness_size, parsimony_size, fitness_first)``:
+    the same draws in the same order (``random.choice`` is ``seq[_randbelow(len(seq))]``, and
+    ``random.random``), the same choices (``max`` keeps the first of equal fitnesses; comparing
+    ``wvalues`` is how gpvac's fitness classes compare), a third of the time (a fifth of ``ask``
+    at paper scale went to DEAP's Python calls per aspirant)."""
+    assert 1 <= parsimony_size <= 2, "Parsimony tournament size has to be in the range [1, 2]."
+    n = len(individuals)
+    if not n:
+        raise IndexError("Cannot choose from an empty sequence")
+    below = random.choice.__self__._randbelow  # what random.choice draws with
+    uniform = random.random
+    keys = [ind.fitness.wvalues for ind in individuals]
+    sizes = [len(ind) for ind in individuals]
+    half = parsimony_size / 2.
+    fittest = _fittest(below, n, keys, fitness_size)
+
+    def smaller(first, second):  # Luke & Panait's size tournament of two
+        a, b = first(), second()
+        prob = half
+        if sizes[a] > sizes[b]:
+            a, b = b, a
+        elif sizes[a] == sizes[b]:
+            prob = 0.5
+        return a if uniform() < prob else b
+
+    if fitness_first:
+        return [individuals[smaller(fittest, fittest)] for _ in range(k)]
+    chosen = []
+    for _ in range(k):
+        best = smaller(lambda: below(n), lambda: below(n))
+        for _ in range(fitness_size - 1):
+            j = smaller(lambda: below(n), lambda: below(n))
+            if keys[j] > keys[best]:
+                best = j
+        chosen.append(individuals[best])
+    return chosen
+
+
 def _mutate_one_of(individual, operators):
     return random.choice(operators)(individual)
 
@@ -53,11 +118,11 @@ def _mutate_one_of(individual, operators):
 def _register_select(tb: base.Toolbox, config) -> None:
     sel = config.selection
     if sel.method == "tournament":
-        tb.register("select", tools.selTournament, tournsize=sel.tournament_size)
+        tb.register("select", _tournament, tournsize=sel.tournament_size)
     elif sel.method == "fitness_proportionate":
         tb.register("select", select_fitness_proportionate, **overselection(config))
     else:
-        tb.register("select", tools.selDoubleTournament, fitness_size=sel.tournament_size,
+        tb.register("select", _double_tournament, fitness_size=sel.tournament_size,
                     parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
 
 

@@ -1,10 +1,11 @@
 """The speed-ups around DEAP change nothing: a run with gpvac's toolbox gives the same
 generations as the same run with DEAP's stock pieces (``gp.staticLimit`` twice, DEAP's own
-``PrimitiveTree.height`` and ``Fitness.__gt__``) put back in their place."""
+``PrimitiveTree.height`` and ``Fitness.__gt__``, its tournaments) put back in their place."""
 
 import random
 
-from deap import base, creator, gp
+import pytest
+from deap import base, creator, gp, tools
 
 import gpvac.evolve.toolbox as toolbox_module
 from gpvac.evolve import Evolver, Problem, load_config
@@ -76,6 +77,7 @@ def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch):
     monkeypatch.setattr(toolbox_module, "_limited", _stock_limited)
     monkeypatch.setattr(getattr(creator, FITNESS_CLASS), "__gt__", base.Fitness.__gt__)
     monkeypatch.setattr(StagedFitness, "__gt__", base.Fitness.__gt__)
+    monkeypatch.setattr(toolbox_module, "_double_tournament", tools.selDoubleTournament)
     stock = _run(config)
     assert ours[0] == stock[0]  # every logbook row: sizes, heights, fitness statistics
     assert ours[1:] == stock[1:]
@@ -108,3 +110,30 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     replaced = sum(str(c) in {str(trees[k]), str(trees[k + 1])}
                    for k in range(0, 100, 2) for c in limited(trees[k].__deepcopy__({}), trees[k + 1].__deepcopy__({})))
     assert replaced > 10
+
+
+@pytest.mark.parametrize("fitness_first", [True, False])
+def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first):
+    from gpvac.evolve._deap import Individual, deap_set
+    from gpvac.primitives import VACUUM
+
+    ds = deap_set(VACUUM)
+    random.seed(5)
+    for _ in range(30):
+        pop = [Individual(gp.genHalfAndHalf(ds.deap, 1, 4)) for _ in range(random.randint(1, 60))]
+        for ind in pop:  # many ties, in fitness and in size
+            ind.fitness.values = (random.choice([0.1, 0.2, 0.3, random.random()]),)
+        for size in (1, 2, 7):
+            for parsimony in (1.0, 1.4, 2.0):
+                state = random.getstate()
+                stock = tools.selDoubleTournament(pop, 37, size, parsimony, fitness_first)
+                after = random.getstate()
+                random.setstate(state)
+                ours = toolbox_module._double_tournament(pop, 37, size, parsimony, fitness_first)
+                assert [id(x) for x in ours] == [id(x) for x in stock] and random.getstate() == after
+            state = random.getstate()
+            stock = tools.selTournament(pop, 23, size)
+            after = random.getstate()
+            random.setstate(state)
+            assert [id(x) for x in toolbox_module._tournament(pop, 23, size)] == [id(x) for x in stock]
+            assert random.getstate() == after
