@@ -21,8 +21,7 @@ import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
-from gpvac.primitives._node_ids import (encode_ids, height_from_ids, id_table, object_ids,
-                                        scratch_ids)
+from gpvac.primitives._node_ids import encode_ids, id_table, list_height, tree_ids
 from gpvac.primitives.encode import EncodedBatch, ProgramBatch, code_table
 
 FITNESS_CLASS = "GpvacFitnessMax"
@@ -51,7 +50,7 @@ def _copy_individual(self, memo=None):
 
 #: id(DEAP primitive object) -> arity, for every primitive of every mirrored set (they live forever).
 _PRIMITIVE_ARITY: dict[int, int] = {}
-#: The same as an :func:`~gpvac.primitives._node_ids.id_table`, for :func:`height_from_ids`.
+#: The same as an :func:`~gpvac.primitives._node_ids.id_table`, for :func:`~gpvac.primitives._node_ids.list_height`.
 _ARITY_TABLE = id_table([], [])
 
 
@@ -94,7 +93,7 @@ def _cached_height(self) -> int:
     (DEAP's operators change trees in place by item and slice assignment)."""
     h = self.__dict__.get(HEIGHT)
     if h is None:  # one numba pass over the node ids (a Python loop costs 7x more at size 170)
-        h = self.__dict__[HEIGHT] = int(height_from_ids(scratch_ids(self), *_ARITY_TABLE))
+        h = self.__dict__[HEIGHT] = list_height(self, *_ARITY_TABLE)
     return h
 
 
@@ -191,13 +190,14 @@ class DeapSet:
         return encode_ids(ids, offsets, self._id_keys, self._id_codes, self._const_code,
                           self.table.arities)
 
-    def _const_rows(self, nodes, codes: np.ndarray) -> np.ndarray | None:
-        """The constants' values, (len(nodes), dims) int16, or None where there are none."""
+    def _const_rows(self, trees, codes: np.ndarray) -> np.ndarray | None:
+        """The constants' values, (len(codes), dims) int16, or None where there are none."""
         if self._const_code < 0:
             return None
         where = np.flatnonzero(codes == self._const_code)  # not a primitive: a constant
         if not len(where):
             return None
+        nodes = [node for t in trees for node in t]
         rows = np.zeros((len(nodes), self.pset.constant.dims), dtype=np.int16)
         for i in where.tolist():
             rows[i] = nodes[i].value
@@ -205,14 +205,10 @@ class DeapSet:
 
     def _encode_all(self, trees) -> tuple[EncodedBatch, np.ndarray]:
         """Encode trees in one pass over all their nodes: the batch and the heights."""
-        flat: list = []
-        for t in trees:
-            flat += t
-        offsets = np.zeros(len(trees) + 1, dtype=np.int64)
-        np.cumsum(np.fromiter(map(len, trees), np.int64, len(trees)), out=offsets[1:])
-        codes, ends, heights = self._lookup(object_ids(flat), offsets)
+        ids, offsets = tree_ids(trees)
+        codes, ends, heights = self._lookup(ids, offsets)
         consts = np.zeros((len(codes), 2), dtype=np.int16)
-        rows = self._const_rows(flat, codes)
+        rows = self._const_rows(trees, codes)
         if rows is not None:
             consts[:, :rows.shape[1]] = rows
         return EncodedBatch(codes, ends, offsets, consts), heights

@@ -5,6 +5,11 @@ addresses, so the ids of all nodes of a batch of trees are copied out in one ste
 (:func:`object_ids`); an open-addressing table of the primitives' ids (:func:`id_table`)
 then turns them into opcodes, subtree ends and heights in one numba pass
 (:func:`encode_ids`, :func:`height_from_ids`). Used by ``gpvac.evolve._deap``.
+
+Compiled, the ids are read straight from the lists' memory (:func:`tree_ids`,
+:func:`list_height`: a list's length and item pointer, then its items), so a batch of trees
+needs no Python list of all their nodes; the reader checks itself on a probe first, and
+without it (or without the JIT) the ids are copied per list as above.
 """
 
 from __future__ import annotations
@@ -14,15 +19,20 @@ import struct
 import sys
 import sysconfig
 
+import numba
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
 
 def _ids_by_iteration(items: list) -> np.ndarray:
     return np.fromiter(map(id, items), np.int64, len(items))
 
 
-#: Where a list keeps its item pointers on 64-bit CPython with the GIL (``PyListObject.ob_item``).
-_OB_ITEM = 24
+#: Where a list keeps its item pointers on 64-bit CPython with the GIL (``PyListObject.ob_item``),
+#: and its length (``ob_size``).
+_OB_ITEM, _OB_SIZE = 24, 16
 _POINTERS_READABLE = (sys.implementation.name == "cpython" and struct.calcsize("P") == 8
                       and not sysconfig.get_config_var("Py_GIL_DISABLED"))
 
@@ -190,3 +200,84 @@ def height_from_ids(ids, keys, arities):
             slot = (slot + 1) & mask
         sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
     return best
+
+
+@intrinsic
+def _word_at(typingctx, address):
+    """The 8-byte integer at ``address`` (callers read only lists that they hold)."""
+    if not isinstance(address, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.load(builder.inttoptr(args[0], ir.IntType(64).as_pointer()))
+
+    return types.int64(address), codegen
+
+
+@njit(cache=True)  # not nogil: with the GIL held no Python code changes the lists meanwhile
+def _gather_ids(addresses):
+    """The items' ids of the lists at ``addresses``, back to back, and where each list starts."""
+    n = addresses.shape[0]
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    for k in range(n):
+        offsets[k + 1] = offsets[k] + _word_at(addresses[k] + _OB_SIZE)
+    ids = np.empty(offsets[n], dtype=np.int64)
+    for k in range(n):
+        items = _word_at(addresses[k] + _OB_ITEM)
+        a = offsets[k]
+        for i in range(offsets[k + 1] - a):
+            ids[a + i] = _word_at(items + 8 * i)
+    return ids, offsets
+
+
+@njit(cache=True)
+def _list_height(address, keys, arities):
+    """:func:`height_from_ids` of the list at ``address``, its ids read in place."""
+    n = _word_at(address + _OB_SIZE)
+    items = _word_at(address + _OB_ITEM)
+    mask = keys.shape[0] - 1
+    left = np.empty(n + 1, dtype=np.int32)
+    sp = 0
+    best = 0
+    for i in range(n):
+        x = _word_at(items + 8 * i)
+        slot = (x >> _ID_SHIFT) & mask
+        while keys[slot] != x and keys[slot] != -1:
+            slot = (slot + 1) & mask
+        sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
+    return best
+
+
+_DIRECT: list = []  # [True/False] once probed
+
+
+def _direct() -> bool:
+    if not _DIRECT:
+        works = _FAST_IDS and not numba.config.DISABLE_JIT
+        if works:
+            probe = [[object() for _ in range(3)], [], [object()]]
+            ids, offsets = _gather_ids(object_ids(probe))
+            works = (offsets.tolist() == [0, 3, 3, 4]
+                     and ids.tolist() == [id(x) for lst in probe for x in lst])
+        _DIRECT.append(works)
+    return _DIRECT[0]
+
+
+def tree_ids(trees: list) -> tuple[np.ndarray, np.ndarray]:
+    """The ids of all items of ``trees`` (a list of lists, e.g. DEAP trees) back to back, and
+    the offsets (tree k is ``ids[offsets[k]:offsets[k+1]]``)."""
+    if trees and _direct():
+        return _gather_ids(object_ids(trees))
+    offsets = np.zeros(len(trees) + 1, dtype=np.int64)
+    np.cumsum(np.fromiter(map(len, trees), np.int64, len(trees)), out=offsets[1:])
+    flat: list = []
+    for t in trees:
+        flat += t
+    return object_ids(flat), offsets
+
+
+def list_height(tree: list, keys, arities) -> int:
+    """:func:`height_from_ids` of ``tree``'s items (``keys``/``arities``: an :func:`id_table`)."""
+    if _direct():
+        return int(_list_height(id(tree), keys, arities))
+    return int(height_from_ids(scratch_ids(tree), keys, arities))

@@ -107,3 +107,28 @@ def test_hall_of_fame_rebuilds_in_the_same_order():
         again.insert(ind)
     assert [str(i) for i in again] == [str(i) for i in hof]
     assert isinstance(hof[0], Individual) and isinstance(again[0], gp.PrimitiveTree)
+
+
+@pytest.mark.parametrize("direct", [True, False], ids=["read-in-place", "copied"])
+def test_encoding_and_heights_of_trees_agree_with_deap(direct, monkeypatch):
+    import gpvac.primitives._node_ids as node_ids
+    from gpvac.primitives.encode import encode_programs, program_heights
+
+    if not direct:
+        monkeypatch.setattr(node_ids, "_DIRECT", [False])
+    random.seed(11)
+    for pset in (VACUUM, LAWNMOWER):
+        ds = deap_set(pset)
+        trees = [Individual(gp.genHalfAndHalf(ds.deap, 0, 7)) for _ in range(60)]
+        ids, offsets = node_ids.tree_ids(trees)
+        assert ids.tolist() == [id(node) for t in trees for node in t]
+        assert offsets.tolist() == [0] + np.cumsum([len(t) for t in trees]).tolist()
+        stock = [gp.PrimitiveTree.height.fget(t) for t in trees]
+        assert [t.height for t in trees] == stock
+        batch, heights = ds.encode_with_heights(trees)
+        assert heights == stock
+        programs = [ds.to_program(t) for t in trees]
+        expected = encode_programs(programs)
+        for name in ("codes", "ends", "offsets", "consts"):
+            assert np.array_equal(getattr(batch, name), getattr(expected, name)), name
+        assert program_heights(batch, pset).tolist() == stock
