@@ -11,8 +11,12 @@ lazily, the first time one is needed, by walking the ifs once (as
 :func:`gpvac.sim._kernels.run_vacuum` does every time), and kept over all fitness cases of
 the program: the batch runs program by program. An entry carries its program's stamp, so a
 new program needs no clearing. An action is one table lookup where the interpreter walks a
-chain of ifs whose outcomes the CPU mispredicts: about 1.6x faster on long runs, as fast
-where cycle skip leaves only a few dozen actions per run (bench_grid).
+chain of ifs whose outcomes the CPU mispredicts. The cycle skip's check at each pass start
+is made in the same loop, where the pass before ends. Side by side with ``run_vacuum``'s
+batch: 1.6x faster on random programs that run their whole budget (bench_grid 1 and 2,
+cycle skip off), 1.35x on a paper-scale generation (evolved programs find new cells for
+two thirds of their budget, so the cycle skip saves a third), as fast where the skip leaves
+a few dozen actions per run.
 
 Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
 the same passes, the same cycle skip. With sensor noise every if draws from the case's
@@ -61,13 +65,67 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
     seen[pos] = 1
     n_clean = 1
     actions, bumps, turns, auc = 0, 0, 0, 0
-    spent = budget <= 0
-    ref_pos, ref_h, ref_clean = -1, -1, -1
+    # the cycle skip of run_vacuum, its check at every pass start made where the pass before
+    # ends (the first pass's check, done here, sets the reference to the start)
+    ref_pos, ref_h, ref_clean = pos, h, n_clean
     ref_actions, ref_bumps, ref_turns = 0, 0, 0
-    passes, ref_pass, window = 0, 0, 1
+    passes, ref_pass, window = 1, 0, 1
     row = root - a
-    while not spent:
-        if skip_cycles:  # as in run_vacuum
+    while budget > 0:
+        # int(): without the JIT, uint8 arithmetic would wrap
+        word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
+        e = table[row * WORDS + word]
+        if e & STAMP_MASK == stamp:
+            e &= ENTRY_MASK
+        else:
+            e = _fill(table, stamp, row, word, codes, go, alt, a, root)
+        op = e & OP_MASK
+        if op == FORWARD:  # without a branch on bump or move, new cell or not
+            blocked = word & 1  # the obstacle-ahead bit
+            bumps += blocked
+            pos += steps[h] * (1 - blocked)
+            n_clean += 1 - int(seen[pos])
+            seen[pos] = 1
+            actions += 1
+            auc += n_clean
+        elif op == TURN_LEFT:
+            h = (h + 3) & 3
+            turns += 1
+            actions += 1
+            auc += n_clean
+        elif op < RUN:  # turn_right
+            h = (h + 1) & 3
+            turns += 1
+            actions += 1
+            auc += n_clean
+        elif op == RUN and not word & 1:  # one action per cell, as run_vacuum
+            moved = 0
+            while True:
+                actions += 1
+                pos += steps[h]
+                if seen[pos] == 0:
+                    seen[pos] = 1
+                    n_clean += 1
+                moved += 1
+                auc += n_clean
+                if actions >= budget or moved >= RUN_CELLS or grids[pos + steps[h]]:
+                    break
+        elif op == RUN:  # into an obstacle: a bump
+            bumps += 1
+            actions += 1
+            auc += n_clean
+        else:  # TURN_RANDOM
+            rng[0] = xorshift32(rng[0])
+            k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+            h = (h + (3 if k == 0 else k)) & 3
+            turns += 1
+            skip_cycles = False
+            actions += 1
+            auc += n_clean
+        row = e >> ROW_SHIFT
+        if actions >= budget:
+            break
+        if skip_cycles and e & PASS_ENDS:  # a pass starts: the check of run_vacuum
             if pos == ref_pos and h == ref_h and n_clean == ref_clean:
                 period = actions - ref_actions
                 if period > 0:
@@ -84,64 +142,7 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
                 ref_pos, ref_h, ref_clean = pos, h, n_clean
                 ref_actions, ref_bumps, ref_turns = actions, bumps, turns
                 ref_pass = passes
-        passes += 1
-        while True:
-            # int(): without the JIT, uint8 arithmetic would wrap
-            word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
-            e = table[row * WORDS + word]
-            if e & STAMP_MASK == stamp:
-                e &= ENTRY_MASK
-            else:
-                e = _fill(table, stamp, row, word, codes, go, alt, a, root)
-            op = e & OP_MASK
-            if op == FORWARD:  # without a branch on bump or move, new cell or not
-                blocked = word & 1  # the obstacle-ahead bit
-                bumps += blocked
-                pos += steps[h] * (1 - blocked)
-                n_clean += 1 - int(seen[pos])
-                seen[pos] = 1
-                actions += 1
-                auc += n_clean
-            elif op == TURN_LEFT:
-                h = (h + 3) & 3
-                turns += 1
-                actions += 1
-                auc += n_clean
-            elif op < RUN:  # turn_right
-                h = (h + 1) & 3
-                turns += 1
-                actions += 1
-                auc += n_clean
-            elif op == RUN and not word & 1:  # one action per cell, as run_vacuum
-                moved = 0
-                while True:
-                    actions += 1
-                    pos += steps[h]
-                    if seen[pos] == 0:
-                        seen[pos] = 1
-                        n_clean += 1
-                    moved += 1
-                    auc += n_clean
-                    if actions >= budget or moved >= RUN_CELLS or grids[pos + steps[h]]:
-                        break
-            elif op == RUN:  # into an obstacle: a bump
-                bumps += 1
-                actions += 1
-                auc += n_clean
-            else:  # TURN_RANDOM
-                rng[0] = xorshift32(rng[0])
-                k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
-                h = (h + (3 if k == 0 else k)) & 3
-                turns += 1
-                skip_cycles = False
-                actions += 1
-                auc += n_clean
-            row = e >> ROW_SHIFT
-            if actions >= budget:
-                spent = True
-                break
-            if skip_cycles and e & PASS_ENDS:  # passes matter only to the cycle skip
-                break
+            passes += 1
     auc += (budget - actions) * n_clean
     return n_clean, actions, bumps, turns, auc
 
