@@ -50,12 +50,33 @@ def _limited(op, max_height: int, max_size: int):
 
 
 def _fittest(below, n, keys, size):
-    """One draw of ``max(tools.selRandom(individuals, size), key=fitness)``, as an index."""
+    """One draw of ``max(tools.selRandom(individuals, size), key=fitness)``, as an index.
+
+    Where ``random`` is CPython's Mersenne Twister, whose ``_randbelow(n)`` draws
+    ``getrandbits(n.bit_length())`` until the value is below n, those draws are made here
+    without a call per aspirant."""
+    rng = below.__self__
+    if type(rng)._randbelow is not random.Random._randbelow_with_getrandbits:
+        def fittest():
+            best = below(n)
+            best_key = keys[best]
+            for _ in range(size - 1):
+                j = below(n)
+                if keys[j] > best_key:
+                    best, best_key = j, keys[j]
+            return best
+        return fittest
+    getrandbits, bits = rng.getrandbits, n.bit_length()
+
     def fittest():
-        best = below(n)
+        best = getrandbits(bits)
+        while best >= n:
+            best = getrandbits(bits)
         best_key = keys[best]
         for _ in range(size - 1):
-            j = below(n)
+            j = getrandbits(bits)
+            while j >= n:
+                j = getrandbits(bits)
             if keys[j] > best_key:
                 best, best_key = j, keys[j]
         return best

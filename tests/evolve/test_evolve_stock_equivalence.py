@@ -112,10 +112,15 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     assert replaced > 10
 
 
+@pytest.mark.parametrize("draws", ["inline", "through _randbelow"])
 @pytest.mark.parametrize("fitness_first", [True, False])
-def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first):
+def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first, draws, monkeypatch):
     from gpvac.evolve._deap import Individual, deap_set
     from gpvac.primitives import VACUUM
+
+    if draws != "inline":  # a _randbelow that is not CPython's own: drawn through it
+        own = random.Random._randbelow_with_getrandbits
+        monkeypatch.setattr(random.Random, "_randbelow", lambda self, n: own(self, n))
 
     ds = deap_set(VACUUM)
     random.seed(5)
