@@ -110,13 +110,16 @@ def whole_run_speedup(config_path: str, generations: int, repeats: int) -> dict:
             subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
             return time.perf_counter() - t
         once(1)  # numba cache, font cache and the like: not part of any pair
+        loads = []
         for k in range(repeats):
             order = (1, 2) if k % 2 == 0 else (2, 1)
+            load = os.getloadavg()[0]
             got = {w: once(w) for w in order}
             pairs.append((got[1], got[2]))
+            loads.append((load, os.getloadavg()[0]))
     ratios = [a / b for a, b in pairs]
     return {"pairs_s": pairs, "ratios": ratios, "speedup": statistics.median(ratios),
-            "generations": generations}
+            "generations": generations, "load_before_after": loads}
 
 
 # -- 3. DEAP stock ------------------------------------------------------------------------------
@@ -189,6 +192,8 @@ def main(argv=None) -> int:
         args.generations = config.run.generations
     results = {"config": args.config}
 
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (wall-clock numbers: other work "
+          f"on the machine inflates them)")
     split = generation_split(config, args.generations, workers=2)
     results["split"] = split
     print(f"1. generation split: gpvac evolve {Path(args.config).name}, 2 workers, generations 2..{args.generations} "
@@ -214,8 +219,9 @@ def main(argv=None) -> int:
         results["whole_run_workers"] = whole
         print(f"   whole run, `gpvac evolve {Path(args.config).name}` ({args.generations} generations) in a "
               f"fresh process, 1 vs 2 workers:")
-        for (a, b), r in zip(whole["pairs_s"], whole["ratios"]):
-            print(f"      1 worker {a:7.2f} s, 2 workers {b:7.2f} s -> {r:.2f}x")
+        for (a, b), r, (l0, l1) in zip(whole["pairs_s"], whole["ratios"], whole["load_before_after"]):
+            print(f"      1 worker {a:7.2f} s, 2 workers {b:7.2f} s -> {r:.2f}x   (load {l0:.1f} -> {l1:.1f} "
+                  f"on {os.cpu_count()} cores)")
         print(f"      median {whole['speedup']:.2f}x, spread {min(whole['ratios']):.2f}-{max(whole['ratios']):.2f}x "
               f"(target >= 1.6x)")
 

@@ -128,7 +128,8 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="smaller samples")
     args = ap.parse_args()
     rng = np.random.default_rng(12345)
-    print("gpvac grid benchmark (one core, numba kernels warmed up first)\n")
+    print(f"gpvac grid benchmark (one core, numba kernels warmed up first; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)\n")
 
     # 1. numba vs DEAP-standard
     from gpvac.evolve._deap import deap_set
