@@ -3,6 +3,8 @@
 A fitness case is a room and one of its start poses. ``GridEvaluator`` packs its cases once
 (padded grids back to back) and evaluates a whole batch of programs on all of them in one
 kernel call; it is a plain object of numpy arrays, so it pickles cheaply to worker processes.
+Without sensor noise a batch runs on ``_grid_table``'s per-program tables, with noise on
+``_kernels.run_vacuum``; both give the Python reference's numbers.
 """
 
 from __future__ import annotations
