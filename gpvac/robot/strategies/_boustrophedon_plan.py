@@ -97,11 +97,13 @@ def _lanes(cell: _Cell, lane_px: float) -> list[int]:
     return sorted({int(round(k * width / (count - 1))) for k in range(count)})
 
 
-def _extend(column: np.ndarray, lo: int, hi: int) -> tuple[int, int]:
-    """The interval lo..hi run on along ``column`` while it stays free."""
-    while lo > 0 and column[lo - 1]:
+def _extend(column: np.ndarray, lo: int, hi: int, most: int) -> tuple[int, int]:
+    """The interval lo..hi run on along ``column`` while it stays free, by at most ``most``
+    cells each way (toward the wall ahead, not on along the side of an obstacle)."""
+    a, b = lo, hi
+    while lo > 0 and a - lo < most and column[lo - 1]:
         lo -= 1
-    while hi < len(column) - 1 and column[hi + 1]:
+    while hi < len(column) - 1 and hi - b < most and column[hi + 1]:
         hi += 1
     return lo, hi
 
@@ -179,6 +181,7 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     cells = decompose(free)
     lane_px = lane / res
     inset = int(round(CROSS_INSET / res))
+    run_on = int(math.ceil((margin - END_MARGIN) / res))
 
     def xy(i, j):
         return ((j + 0.5) * res, (i + 0.5) * res)
@@ -212,7 +215,7 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
         for n, k in enumerate(lanes):
             lo, hi = cell.intervals[k]
             col = cell.cols[k]
-            lo, hi = _extend(tight[:, col], lo, hi)
+            lo, hi = _extend(tight[:, col], lo, hi, run_on)
             a, b = ((lo, col), (hi, col)) if up else ((hi, col), (lo, col))
             if n:
                 # cross from the previous lane end at a row every column between them shares

@@ -29,6 +29,7 @@ import numpy as np
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import STOP_CLEARANCE, stopping_speed, turn_rate_for
 from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
+from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
 
@@ -37,7 +38,7 @@ class FollowPath(Behavior):
 
     def __init__(self, waypoints, start_xy, cruise: float = CRUISE, reach: float = 0.12,
                  face: float = 0.35, slack: float = 12.0, repeat: bool = True, line_gain: float = 1.5,
-                 router=None):
+                 router=None, stuck: float = 5.0):
         self.router = router
         self.lights = LightMemory()
         self.goals = [tuple(map(float, g)) for g in waypoints]
@@ -55,6 +56,10 @@ class FollowPath(Behavior):
         self._blocked = 0
         self._stalls = 0  # stall cycles on the way to this waypoint: it cannot be reached
         self._detours = 0  # routed detours in a row (reset when a waypoint is reached)
+        self.stuck = stuck
+        self._anchor = None  # (x, y, time) where the robot last made progress
+        self._backing = None  # (x, y, time) where a back-off after being stuck began
+        self.stucks = 0
 
     @property
     def done(self) -> bool:
@@ -80,6 +85,17 @@ class FollowPath(Behavior):
         self._stalls = 0
         self._arm(now, here)
 
+    def _give_up(self, now: float, here) -> None:
+        self.skipped += 1
+        self._advance(now, here)
+        self.previous = here
+        if self.router is not None and not self.done and self._detours < 3:
+            # the straight way to the next waypoint may be what failed: go round
+            way = self.router.route(here, self.goal)
+            self.goals[self.index:self.index + 1] = way
+            self._detours += 1
+            self._arm(now, here)
+
     def update(self, state) -> Desire:
         x, y, th = state.pose
         here = (x, y)
@@ -96,20 +112,31 @@ class FollowPath(Behavior):
                 self._advance(state.time, here)
                 self._detours = 0
             elif state.time > self.deadline or self._blocked > 40 or self._stalls >= 3:
-                self.skipped += 1
-                self._advance(state.time, here)
-                self.previous = here
-                if self.router is not None and not self.done and self._detours < 3:
-                    # the straight way to the next waypoint may be what failed: go round
-                    way = self.router.route(here, self.goal)
-                    self.goals[self.index:self.index + 1] = way
-                    self._detours += 1
-                    self._arm(state.time, here)
+                self._give_up(state.time, here)
                 break
             else:
                 break
         if self.done:
             return Desire(speed=0.0, turn=0.0)
+        # no progress for `stuck` seconds (held between an obstacle and the way to the
+        # waypoint): give the waypoint up and back off before going on
+        if self._anchor is None or math.dist(here, self._anchor[:2]) > 0.08:
+            self._anchor = (x, y, state.time)
+        elif self._backing is None and state.time - self._anchor[2] > self.stuck:
+            self.stucks += 1
+            self._give_up(state.time, here)
+            self._backing = (x, y, state.time)
+        if self._backing is not None:
+            bx, by, bt = self._backing
+            if (math.dist(here, (bx, by)) < 0.12 and state.time - bt < 2.0
+                    and not state.lights & LIGHTS_BACK):
+                return Desire(speed=-0.10, turn=0.0)
+            self._backing = None
+            self._anchor = (x, y, state.time)
+            self.previous = here
+            self._arm(state.time, here)
+            if self.done:
+                return Desire(speed=0.0, turn=0.0)
         gx, gy = self.goal
         px, py = self.previous
         dist = math.dist(here, (gx, gy))
