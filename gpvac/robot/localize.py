@@ -14,6 +14,8 @@ points and spans ``min_length`` metres is taken to be a wall or a furniture side
   to the nearest segment with the same orientation, facing the robot, overlapping the line,
   within ``max_offset`` and unambiguous; the estimate moves along the segment's normal by
   ``position_gain`` times the offset.
+- Contact (only with ``contact``, off by default; boustrophedon turns it on): a front light
+  module coming on while driving toward a map face puts that face the light's range ahead.
 
 The correction is one rigid transform applied to the raw odometry, so stored points stay
 consistent after every correction.
@@ -112,7 +114,8 @@ class Localizer:
                  gap: float = 0.20, min_points: int = 16, min_length: float = 0.8,
                  max_points: int = 60, refit_every: int = 10, rms_base: float = 0.004,
                  rms_per_m: float = 0.008, halves_agree: float = math.radians(4),
-                 keep: float = 0.75, max_offset: float = 0.25, straight_w: float = 0.4):
+                 keep: float = 0.75, max_offset: float = 0.25, straight_w: float = 0.4,
+                 contact: bool = False, contact_offset: float = 0.4):
         self.room = room
         self.heading = heading
         self.position = position and room is not None
@@ -132,6 +135,9 @@ class Localizer:
         self.max_offset = max_offset
         self.straight_w = straight_w
         self.segments = map_segments(room) if self.position else []
+        self.contact = contact and self.position
+        self.contact_offset = contact_offset
+        self._front_lit = False
         # correction: corrected = R(a) raw + t
         self.a = 0.0
         self.t = np.zeros(2)
@@ -159,7 +165,34 @@ class Localizer:
     def correct(self, state):
         raw = state.pose
         self._observe(state, raw)
+        if self.contact:
+            self._touch(state, raw)
         return replace(state, pose=self._apply(*raw))
+
+    def _touch(self, state, raw) -> None:
+        """With ``contact``: a front light module coming on while driving straight toward a
+        map face says that face is the light's range ahead of the robot's front; the estimate
+        moves along the heading axis by ``position_gain`` times the offset (within
+        ``contact_offset``, the nearest face unambiguous)."""
+        lit = bool(state.lights & 0b11)
+        onset, self._front_lit = lit and not self._front_lit, lit
+        if not onset or state.v < 0.03 or abs(state.w) > self.straight_w:
+            return
+        x, y, th = self._apply(*raw)
+        axis_angle = round(th / (math.pi / 2)) * (math.pi / 2)
+        if abs(wrap(th - axis_angle)) > self.axis_tolerance:
+            return
+        dx, dy = round(math.cos(axis_angle)), round(math.sin(axis_angle))
+        axis, pos, lat, ahead = (1, x, y, dx) if dx else (0, y, x, dy)
+        reach = state.radius + state.light_range
+        offs = sorted((s_pos - ahead * reach - pos for s_axis, s_pos, lo, hi, side in self.segments
+                       if s_axis == axis and side == -ahead and lo - 0.12 <= lat <= hi + 0.12
+                       and abs(s_pos - ahead * reach - pos) <= self.contact_offset), key=abs)
+        if not offs or len(offs) > 1 and abs(offs[1] - offs[0]) < 0.15:
+            return
+        shift = offs[0] * self.position_gain
+        self.t[0 if axis == 1 else 1] += shift
+        self.corrections.append((state.time, "x" if axis == 1 else "y", shift))
 
     def _observe(self, state, raw) -> None:
         straight = abs(state.w) < self.straight_w and abs(state.v) > 0.03

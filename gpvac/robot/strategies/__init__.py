@@ -71,7 +71,7 @@ def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, see
             raise GpvacError("boustrophedon plans its lanes from the room map: give --room ROOM")
         from gpvac.robot.interface import default_start_pose
         from gpvac.errors import SimError
-        from gpvac.robot.strategies.boustrophedon import boustrophedon
+        from gpvac.robot.strategies.boustrophedon import LOCALIZER, boustrophedon
 
         try:
             pose = start_pose if start_pose is not None else default_start_pose(room, start)
@@ -79,7 +79,7 @@ def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, see
             raise GpvacError(f"boustrophedon in room {room.name!r}: the map has no reachable floor "
                              f"({err})") from None
         arb = boustrophedon(room, pose[:2], start=start, seed=seed)
-        loc = Localizer(room) if localize else None
+        loc = Localizer(room, **LOCALIZER) if localize else None
         return Plan("boustrophedon", arb, loc, "boustrophedon (map-based: cell decomposition, lanes per cell)",
                     arb.track)
     if key in ("random-bounce", "random", "bounce"):

@@ -12,7 +12,8 @@ Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
 3. Each cell is covered by north-south lanes at most one lane (0.40 m, the robot's width)
    apart, the first and last at the cell's west and east edges, swept back and forth (lane
    ends are the column interval's ends, run on to ``END_MARGIN`` of the wall ahead, so a
-   lane reaches the walls north and south of it).
+   lane reaches the walls north and south of it; by at most ``MARGIN - END_MARGIN``, so a
+   lane never runs on along the side of an obstacle closer than the margin).
    Between two lanes the robot crosses ``CROSS_INSET`` inside the nearer of the lane ends that
    all columns between them share.
 4. Cells are visited nearest-first (from where the previous one ended, entering at whichever
@@ -20,7 +21,8 @@ Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
    4-connected path through the c-space, reduced to the points where it must turn (line of
    sight on the raster).
 
-Frame: the room frame (x east, y north, m). The result is a list of waypoints.
+Frame: the room frame (x east, y north, m). The result is a list of waypoints, and on
+request a :class:`Router` for the robot's detours and its pass over the leftovers.
 """
 
 from __future__ import annotations
@@ -138,20 +140,81 @@ def _path(free: np.ndarray, a, b) -> list[tuple[int, int]]:
 
 
 class Router:
-    """Shortest ways through the planning c-space (for a robot that had to give up a waypoint)."""
+    """Ways through the planning c-space, for a robot that had to give up a waypoint or must go
+    round, and the leftovers of a swept map (the floor it believes it has not swept yet)."""
 
-    def __init__(self, free: np.ndarray, res: float):
-        self.free, self.res = free, res
+    def __init__(self, free: np.ndarray, tight: np.ndarray, floor: np.ndarray, res: float):
+        self.free, self.tight, self.floor, self.res = free, tight, floor, res
         self._ii, self._jj = np.nonzero(free)
+        self._ti, self._tj = np.nonzero(tight)
 
     def _cell(self, x: float, y: float) -> tuple[int, int]:
         k = int(np.argmin((self._ii - y / self.res + 0.5) ** 2 + (self._jj - x / self.res + 0.5) ** 2))
         return int(self._ii[k]), int(self._jj[k])
 
+    def _xy(self, i, j) -> tuple[float, float]:
+        return ((j + 0.5) * self.res, (i + 0.5) * self.res)
+
+    def clear(self, a, b) -> bool:
+        """Whether the straight way from ``a`` to ``b`` (m) stays in the (tight) c-space."""
+        ij = [(int(p[1] / self.res), int(p[0] / self.res)) for p in (a, b)]
+        rows, cols = self.tight.shape
+        if not all(0 <= i < rows and 0 <= j < cols for i, j in ij):
+            return False
+        return _line_clear(self.tight, *ij)
+
     def route(self, a, b) -> list[tuple[float, float]]:
-        """Waypoints from near ``a`` to ``b`` (the turning points of a shortest raster path)."""
-        cells = _path(self.free, self._cell(*a), self._cell(*b))
-        return [((j + 0.5) * self.res, (i + 0.5) * self.res) for i, j in cells[1:-1]] + [tuple(b)]
+        """Waypoints from near ``a`` to ``b`` (the turning points of a shortest raster path; the
+        nearest c-space cell first when ``a`` is off it)."""
+        start = self._cell(*a)
+        cells = _path(self.free, start, self._cell(*b))
+        head = [self._xy(*start)] if math.dist(a, self._xy(*start)) > 2 * self.res else []
+        return head + [self._xy(i, j) for i, j in cells[1:-1]] + [tuple(b)]
+
+    def leftovers(self, swept: np.ndarray, here, reach: float = 0.20, least: int = 6,
+                  most: int = 400) -> list[tuple[float, float]]:
+        """Waypoints over the floor not in ``swept``, nearest first from ``here``: each the
+        c-space cell nearest the nearest leftover, kept when its disc of ``reach`` sweeps at
+        least ``least`` leftover cells; collinear points in a clear line merged."""
+        ii, jj = np.nonzero(self.floor & ~swept)
+        alive = np.ones(len(ii), dtype=bool)
+        r2 = (reach / self.res) ** 2
+        ci, cj = self._ti, self._tj
+        cur = (here[1] / self.res, here[0] / self.res)
+        out = []
+        while alive.any() and len(out) < most:
+            idx = np.flatnonzero(alive)
+            k = idx[int(np.argmin((ii[idx] - cur[0]) ** 2 + (jj[idx] - cur[1]) ** 2))]
+            d = (ci - ii[k]) ** 2 + (cj - jj[k]) ** 2
+            m = int(np.argmin(d))
+            if d[m] > r2:
+                alive[k] = False  # no centre sweeps it
+                continue
+            near = alive & ((ii - ci[m]) ** 2 + (jj - cj[m]) ** 2 <= r2)
+            alive &= ~near
+            if near.sum() >= least:
+                out.append(self._xy(ci[m], cj[m]))
+                cur = (ci[m], cj[m])
+        merged = out[:2]
+        for p in out[2:]:
+            a, b = merged[-2], merged[-1]
+            if _off_line(a, b, p) < 0.03 and self.clear(a, p):
+                merged[-1] = p
+            else:
+                merged.append(p)
+        return merged
+
+
+def _off_line(a, b, p) -> float:
+    """How far ``b`` lies off the straight line from ``a`` to ``p``, or inf when not between."""
+    sx, sy = p[0] - a[0], p[1] - a[1]
+    seg = math.hypot(sx, sy)
+    if seg < 1e-9:
+        return math.inf
+    t = ((b[0] - a[0]) * sx + (b[1] - a[1]) * sy) / seg
+    if not 0 < t < seg:
+        return math.inf
+    return abs((b[0] - a[0]) * sy - (b[1] - a[1]) * sx) / seg
 
 
 def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = LANE,
@@ -170,10 +233,10 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     free = fm.reach_centres
     res = fm.res
     try:
-        tight = FloorMap(room, radius + END_MARGIN, resolution, start_xy, explicit=False,
-                         where=where).reach_centres
+        tight_map = FloorMap(room, radius + END_MARGIN, resolution, start_xy, explicit=False, where=where)
+        tight = tight_map.reach_centres
     except SimError:
-        tight = free
+        tight_map, tight = None, free
     tight = tight | free
     if int(free.sum()) < 4:
         raise GpvacError(f"{where}: the map has no reachable floor beyond the start itself; "
@@ -238,4 +301,9 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     for p in out[1:]:
         if math.dist(p, clean[-1]) > 1e-6:
             clean.append(p)
-    return (clean, Router(free, res)) if router else clean
+    if not router:
+        return clean
+    floor = fm.floor
+    if tight_map is not None:
+        floor = floor | tight_map.floor
+    return clean, Router(free, tight, floor, res)

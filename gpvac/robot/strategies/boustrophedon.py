@@ -14,10 +14,22 @@ loop, on SimRobot, the emulator or a Pioneer:
   waypoints (but never toward a side whose light modules are lit: the estimate is off toward
   that wall) and slowing to stop at each turn. A waypoint counts when reached (within
   ``reach``), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
-  wheels stalled on the way: the map or the estimate is off there); when the list is done it is run
-  again backwards, so what was missed gets another chance.
+  wheels stalled on the way: the map or the estimate is off there). When the straight way to
+  the next waypoint is not clear on the map (after a give-up, or on the leftover pass) it goes
+  round by a shortest path; a way round that fails is tried again, up to ``tries`` times.
+  Held in place for ``stuck`` seconds (an obstacle between it and its waypoint that the map
+  does not show where the estimate puts it), it backs off 0.12 m and gives the waypoint up;
+  stuck at the same spot a third time, it backs off 0.30 m and leaves the waypoints within
+  0.8 m of it for later.
+- **The leftover pass.** FollowPath keeps the floor it believes it has swept (a 0.20 m disc
+  at each pose estimate, :class:`SweptMap`); when the list is done, the plan's router gives
+  waypoints over what is left (nearest first), and only when nothing is left is the plan run
+  again backwards.
 
-Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`).
+Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`),
+with :data:`LOCALIZER`'s settings: a heading within 20 degrees of a wall's is corrected (its
+many turns in place leave it up to 12 degrees off, beyond the default 6), a position up to
+0.35 m off, and a front light coming on at a map face re-anchors the position along the heading.
 """
 
 from __future__ import annotations
@@ -32,16 +44,21 @@ from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
+#: The localizer's settings for this strategy (see the module doc).
+LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
+
 
 class FollowPath(Behavior):
     """Drive through ``waypoints`` in order (see the module docstring)."""
 
     def __init__(self, waypoints, start_xy, cruise: float = CRUISE, reach: float = 0.12,
                  face: float = 0.35, slack: float = 12.0, repeat: bool = True, line_gain: float = 1.5,
-                 router=None, stuck: float = 5.0):
+                 router=None, stuck: float = 5.0, tries: int = 3, swept_radius: float = 0.20):
         self.router = router
         self.lights = LightMemory()
-        self.goals = [tuple(map(float, g)) for g in waypoints]
+        self.plan = [tuple(map(float, g)) for g in waypoints]
+        self.goals = list(self.plan)
+        self.detour: list[tuple[float, float]] = []  # the way round to goals[index]
         self.previous = tuple(map(float, start_xy))
         self.index = 0
         self.cruise = cruise
@@ -50,16 +67,20 @@ class FollowPath(Behavior):
         self.slack = slack
         self.repeat = repeat and len(self.goals) > 1
         self.line_gain = line_gain
+        self.stuck = stuck
+        self.tries = tries
         self.deadline = math.inf
         self.skipped = 0
+        self.stucks = 0
         self.laps = 0
+        self.passes = 0  # passes over the leftovers of the estimated swept map
         self._blocked = 0
         self._stalls = 0  # stall cycles on the way to this waypoint: it cannot be reached
-        self._detours = 0  # routed detours in a row (reset when a waypoint is reached)
-        self.stuck = stuck
+        self._tries = 0  # routes tried to goals[index]
         self._anchor = None  # (x, y, time) where the robot last made progress
-        self._backing = None  # (x, y, time) where a back-off after being stuck began
-        self.stucks = 0
+        self._backing = None  # (x, y, time, how far, again) of a back-off after being stuck
+        self._stuck_at: list[tuple[float, float]] = []  # where the robot was stuck lately
+        self.swept = None if router is None else SweptMap(router.floor.shape, router.res, swept_radius)
 
     @property
     def done(self) -> bool:
@@ -67,50 +88,74 @@ class FollowPath(Behavior):
 
     @property
     def goal(self):
-        return None if self.done else self.goals[self.index]
+        """The point driven to now (the next point of a detour, or the next waypoint)."""
+        if self.done:
+            return None
+        return self.detour[0] if self.detour else self.goals[self.index]
 
     def _arm(self, now: float, here) -> None:
+        self._blocked = 0
+        self._stalls = 0
         if not self.done:
             d = math.dist(here, self.goal)
             self.deadline = now + 2.5 * d / self.cruise + self.slack
 
-    def _advance(self, now: float, here) -> None:
-        self.previous = self.goal
+    def _next_goal(self, here) -> None:
+        """On to the next waypoint; at the end, over the leftovers or the plan backwards."""
         self.index += 1
-        if self.done and self.repeat:
-            self.goals.reverse()
-            self.index = 1
+        self._tries = 0
+        if not self.done:
+            return
+        more = [] if self.swept is None else self.router.leftovers(self.swept.mask, here)
+        if more:
+            self.goals, self.index = more, 0
+            self.passes += 1
+        elif self.repeat:
+            self.goals, self.index = self.plan[::-1], 0
+            self.plan = self.goals
             self.laps += 1
-        self._blocked = 0
-        self._stalls = 0
+
+    def _route(self, now: float, here) -> None:
+        """Go round when the straight way from ``here`` to the waypoint is not clear on the map."""
+        self.detour = []
+        if self.router is not None and not self.done and not self.router.clear(here, self.goal):
+            self.detour = self.router.route(here, self.goal)[:-1]
+            self._tries += 1
         self._arm(now, here)
 
     def _give_up(self, now: float, here) -> None:
         self.skipped += 1
-        self._advance(now, here)
+        if not (self.detour and self._tries < self.tries):
+            self._next_goal(here)  # else: another way round to the same waypoint
         self.previous = here
-        if self.router is not None and not self.done and self._detours < 3:
-            # the straight way to the next waypoint may be what failed: go round
-            way = self.router.route(here, self.goal)
-            self.goals[self.index:self.index + 1] = way
-            self._detours += 1
-            self._arm(now, here)
+        self._route(now, here)
 
     def update(self, state) -> Desire:
         x, y, th = state.pose
         here = (x, y)
+        if self.swept is not None:
+            self.swept.mark(x, y)
         self._stalls += any(state.stall)
         if self.deadline == math.inf:
-            self._arm(state.time, here)
-        while not self.done:
+            self._route(state.time, here)
+        for _ in range(8):  # waypoints reached (or passed) this cycle; a few at most
+            if self.done:
+                break
             gx, gy = self.goal
             px, py = self.previous
             sx, sy = gx - px, gy - py
             seg = math.hypot(sx, sy)
             passed = seg > 1e-6 and ((x - px) * sx + (y - py) * sy) / seg > seg + 0.03
             if math.dist(here, (gx, gy)) < self.reach or passed:
-                self._advance(state.time, here)
-                self._detours = 0
+                self.previous = (gx, gy)
+                if self.swept is not None:
+                    self.swept.mark(gx, gy)
+                if self.detour:
+                    self.detour.pop(0)
+                    self._arm(state.time, here)
+                else:
+                    self._next_goal(here)
+                    self._route(state.time, here)
             elif state.time > self.deadline or self._blocked > 40 or self._stalls >= 3:
                 self._give_up(state.time, here)
                 break
@@ -119,22 +164,30 @@ class FollowPath(Behavior):
         if self.done:
             return Desire(speed=0.0, turn=0.0)
         # no progress for `stuck` seconds (held between an obstacle and the way to the
-        # waypoint): give the waypoint up and back off before going on
+        # waypoint): back off, give the waypoint up and go on from where the robot is
         if self._anchor is None or math.dist(here, self._anchor[:2]) > 0.08:
             self._anchor = (x, y, state.time)
         elif self._backing is None and state.time - self._anchor[2] > self.stuck:
             self.stucks += 1
-            self._give_up(state.time, here)
-            self._backing = (x, y, state.time)
+            again = sum(math.dist(here, p) < 0.3 for p in self._stuck_at)
+            self._stuck_at = self._stuck_at[-5:] + [here]
+            self._backing = (x, y, state.time, 0.12 if again < 2 else 0.30, again >= 2)
         if self._backing is not None:
-            bx, by, bt = self._backing
-            if (math.dist(here, (bx, by)) < 0.12 and state.time - bt < 2.0
+            bx, by, bt, back, again = self._backing
+            if (math.dist(here, (bx, by)) < back and state.time - bt < 1.0 + 10 * back
                     and not state.lights & LIGHTS_BACK):
                 return Desire(speed=-0.10, turn=0.0)
             self._backing = None
             self._anchor = (x, y, state.time)
-            self.previous = here
-            self._arm(state.time, here)
+            if again:
+                # stuck here for the third time: the map and the estimate disagree here; leave
+                # the waypoints near it for later (the leftover pass)
+                self.detour = []
+                while (self.index < len(self.goals) - 1
+                       and math.dist((bx, by), self.goals[self.index]) < 0.8):
+                    self.index += 1
+                self._stuck_at = []
+            self._give_up(state.time, here)
             if self.done:
                 return Desire(speed=0.0, turn=0.0)
         gx, gy = self.goal
@@ -167,6 +220,28 @@ class FollowPath(Behavior):
 
     def is_finished(self) -> bool:
         return self.done
+
+
+class SweptMap:
+    """The floor the robot believes it has swept: a disc of ``radius`` at each pose estimate."""
+
+    def __init__(self, shape, res: float, radius: float):
+        self.mask = np.zeros(shape, dtype=bool)
+        self.res = res
+        n = int(math.ceil(radius / res))
+        di, dj = np.mgrid[-n:n + 1, -n:n + 1]
+        keep = (di * di + dj * dj) * res * res <= radius * radius
+        self._di, self._dj = di[keep], dj[keep]
+        self._last = None
+
+    def mark(self, x: float, y: float) -> None:
+        if self._last is not None and math.dist(self._last, (x, y)) < 0.02:
+            return
+        self._last = (x, y)
+        i = self._di + int(y / self.res)
+        j = self._dj + int(x / self.res)
+        ok = (i >= 0) & (j >= 0) & (i < self.mask.shape[0]) & (j < self.mask.shape[1])
+        self.mask[i[ok], j[ok]] = True
 
 
 def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: float = CRUISE,
