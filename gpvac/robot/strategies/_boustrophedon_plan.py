@@ -153,7 +153,7 @@ class Router:
         return int(self._ii[k]), int(self._jj[k])
 
     def _xy(self, i, j) -> tuple[float, float]:
-        return ((j + 0.5) * self.res, (i + 0.5) * self.res)
+        return (float((j + 0.5) * self.res), float((i + 0.5) * self.res))
 
     def clear(self, a, b) -> bool:
         """Whether the straight way from ``a`` to ``b`` (m) stays in the (tight) c-space."""
