@@ -14,15 +14,13 @@ Departures from the paper's text (one line each):
 1. A shift blocked before half a lane (furniture in the corner) just reverses: the lane is swept back and the shift is tried at its other end.
 2. Blocked at both ends of a lane means the far wall (the paper does not say): the robot turns its lanes by 90 degrees (east-west lanes, shifting away from the wall it is at), so the second pass reaches what the first pass's lanes could not; the next far wall turns them back.
 3. Doors: on the leg swept back after a blocked shift (the last lane before a wall), an opening on the sweep side (the side sonar sees nothing within a metre for 0.35 m of travel, after a wall beside it) is a door: the robot turns through it and sweeps on beyond it.
-4. "Immediately on its left" means within two lanes (``near``, 1.0 m) of the robot's edge (side sonar or a left light module), seen for 0.30 m while facing along the leg: lanes alternate, so the first North lane clear of an object can run two lanes from it (the lane between, a South one, starts below it); "just passed" means that side clear for 0.25 m of travel while the way ahead is open (over 1 m), so a wall ending in a corner never triggers it.
+4. "Immediately on its left" means within ``near`` (0.25 m) of the robot's edge (side sonar or a left light module), seen for 0.30 m; "just passed" means that side clear for 0.25 m of travel while the way ahead is open (over 1 m), so a wall ending in a corner never triggers it.
 5. Turn to face east and follow the top edge: facing east the object (west of the robot) cannot be on its left, so the robot moves on until its body clears the top edge, faces west (the object on its left, to the south), follows the edge until it drops off, moves on one robot radius, faces north again.
-6. A trigger within ``memory`` (1 m, pose estimate) of an earlier one is ignored: without a map the same object would trigger again on every later pass.
+6. A trigger within ``memory`` (1 m, pose estimate) of an earlier one is ignored: without a map the same object would trigger again on every later pass (the one use of a position estimate).
 7. With the lanes turned (2.), "north" is the leg heading of that pass and "east" its sweep direction; the rules are the same.
-8. The trigger is armed only ``short_by`` (0.3 m) beyond where the pass's previous North leg was blocked (pose estimate): where that leg got further north, the lanes have swept north of the object already.
 
 Sensor-driven: the pose information used is the odometry heading (to face N/S/E/W), the
-distance driven within one manoeuvre, the trigger memory (6.) and the end of the previous
-North leg (8.) -- never a map.
+distance driven within one manoeuvre, and the trigger memory above -- never a map.
 """
 
 from __future__ import annotations
@@ -38,11 +36,6 @@ NORTH, EAST, SOUTH, WEST = math.pi / 2, 0.0, -math.pi / 2, math.pi
 LANE = 0.40
 
 
-def _along(pose, heading: float) -> float:
-    """How far (m) ``pose`` lies along ``heading`` (its projection on that direction)."""
-    return pose[0] * math.cos(heading) + pose[1] * math.sin(heading)
-
-
 def _side_near(state, side: int) -> float:
     """Gap (m) beside the robot on ``side`` (+1 left, -1 right), 0 when a light there is lit."""
     if state.lights & (LIGHTS_LEFT if side > 0 else LIGHTS_RIGHT):
@@ -52,13 +45,11 @@ def _side_near(state, side: int) -> float:
 
 class _Leg(Behavior):
     """Drive along ``heading`` until an obstacle ahead. Optionally watch ``watch_side`` for a
-    passed object (outcome "passed", only beyond ``armed_beyond`` along the heading) and
-    ``door_side`` for an opening (outcome "door")."""
+    passed object (outcome "passed") and ``door_side`` for an opening (outcome "door")."""
 
-    def __init__(self, heading: float, speed: float, watch_side: int = 0, near: float = 1.0,
+    def __init__(self, heading: float, speed: float, watch_side: int = 0, near: float = 0.25,
                  seen_for: float = 0.30, clear_for: float = 0.25, open_ahead: float = 1.0,
-                 door_side: int = 0, door_open: float = 1.0, door_for: float = 0.35,
-                 aligned: float = 0.25, armed_beyond: float = -math.inf):
+                 door_side: int = 0, door_open: float = 1.0, door_for: float = 0.35):
         self.hold = HoldHeading(heading, speed)
         self.heading = heading
         self.speed = speed
@@ -70,8 +61,6 @@ class _Leg(Behavior):
         self.door_side = door_side
         self.door_open = door_open
         self.door_for = door_for
-        self.aligned = aligned
-        self.armed_beyond = armed_beyond
         self.outcome = ""  # "blocked", "passed" or "door"
         self.travelled = 0.0
 
@@ -94,14 +83,14 @@ class _Leg(Behavior):
         if self._stuck.update(state, True) or self._zero >= 2:
             self.outcome = "blocked"
             return Desire(speed=0.0, turn=0.0)
-        if self.watch_side and abs(wrap(state.pose[2] - self.heading)) < self.aligned:
+        if self.watch_side:
             side = _side_near(state, self.watch_side)
             if side < self.near:
                 self._seen += step
                 self._clear = 0.0
             elif self._seen >= self.seen_for and side > self.near + LANE and clear > self.open_ahead:
                 self._clear += step
-                if self._clear >= self.clear_for and _along(state.pose, self.heading) > self.armed_beyond:
+                if self._clear >= self.clear_for:
                     self.outcome = "passed"
             elif side > self.near + LANE:
                 self._seen = self._clear = 0.0
@@ -185,8 +174,7 @@ class NorthSouth(Behavior):
     name = "NorthSouth"
 
     def __init__(self, lane: float = LANE, speed: float = CRUISE, traverse: bool = True,
-                 memory: float = 1.0, doors: bool = True, turn_lanes: bool = True,
-                 short_by: float = 0.3):
+                 memory: float = 1.0, doors: bool = True, turn_lanes: bool = True):
         self.lane = lane
         self.memory = memory
         self.speed = speed
@@ -194,8 +182,6 @@ class NorthSouth(Behavior):
         self.doors = doors
         self.turn_lanes = turn_lanes
         self.triggers: list[tuple[float, float]] = []
-        self.short_by = short_by
-        self.north_end: float | None = None  # where the last North leg was blocked, along "north"
         self._here = (0.0, 0.0)
         self.up = NORTH          # the pass's "north": the leg heading that watches for objects
         self.sweep = EAST        # direction of the shifts
@@ -215,10 +201,8 @@ class NorthSouth(Behavior):
         up = abs(wrap(heading - self.up)) < 0.1
         watch = self._against_side(heading) if (up and self.traverse) else 0
         door = -self._against_side(heading) if (self.doors and self.blocked_shifts == 1) else 0
-        beyond = -math.inf if self.north_end is None else self.north_end + self.short_by
         self._plan("North" if up else "South",
-                   [("leg", _Leg(heading, self.speed, watch_side=watch, door_side=door,
-                                 armed_beyond=beyond))])
+                   [("leg", _Leg(heading, self.speed, watch_side=watch, door_side=door))])
 
     def _shift(self, after: float) -> None:
         self._after = after
@@ -249,7 +233,6 @@ class NorthSouth(Behavior):
     def initialize(self, state) -> None:
         self.up, self.sweep = NORTH, EAST
         self.blocked_shifts = 0
-        self.north_end = None
         self.triggers = []
         self.history = []
         self._leg(NORTH)
@@ -283,7 +266,6 @@ class NorthSouth(Behavior):
         else:  # TraverseObstacle, Door
             if self.mode == "Door":
                 self.blocked_shifts = 0
-                self.north_end = None
             self._leg(self.up)
 
     def _near_old_trigger(self, here) -> bool:
@@ -292,7 +274,6 @@ class NorthSouth(Behavior):
     def _far_wall(self) -> None:
         """Blocked at both ends of a lane: turn the lanes (or, without that, sweep back)."""
         self.blocked_shifts = 0
-        self.north_end = None
         if not self.turn_lanes:
             self.sweep = _opposite(self.sweep)
             return
@@ -323,8 +304,6 @@ class NorthSouth(Behavior):
                     self.blocked_shifts = 0
             if self.mode == "TraverseObstacle" and self._tag == "follow" and finished.outcome == "blocked":
                 self.steps = [("turn2", TurnTo(self.up))]  # blocked while following: straight on
-            if self.mode == "North" and finished.outcome == "blocked":
-                self.north_end = _along(state.pose, self.up)
             if self.mode in ("North", "South"):
                 self.steps = []
         return Desire(speed=0.0, turn=0.0)
