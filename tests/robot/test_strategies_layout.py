@@ -84,9 +84,10 @@ def test_goal_track_moves_on_when_reached_passed_or_late():
     assert track.done and track.skipped == 1
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9: the passed-object trigger now needs the object within "
-                   "0.25 m of the robot's edge and the way ahead open; in this room the North leg beside "
-                   "the block runs 0.40 m from it, so the trigger does not fire (open)")
+@pytest.mark.xfail(strict=True, reason="issue 9: the passed-object trigger needs the object within "
+                   "0.25 m of the robot's edge; in this room the North lane that passes the block runs "
+                   "0.93 m from it, so the trigger does not fire. A trigger reaching two lanes passes this "
+                   "test but loses 23 points in gen:room:11 (docs/results.md section 6.4)")
 def test_north_south_traverses_behind_furniture_and_sweeps_north_of_it():
     robot = SimRobot(BLOCK, seed=0)
     arb = north_south()
