@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._kernels import (CLEANED_BIT, FORWARD, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
+from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
                                 case_seed, sense_table, thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
@@ -67,9 +67,8 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
     actions, bumps, turns, auc = 0, 0, 0, 0
     # the cycle skip of run_vacuum, its check at every pass start made where the pass before
     # ends (the first pass's check, done here, sets the reference to the start)
-    ref_pos, ref_h, ref_clean = pos, h, n_clean
-    ref_actions, ref_bumps, ref_turns = 0, 0, 0
-    passes, ref_pass, window = 1, 0, 1
+    ref = (pos, h, n_clean, 0, 0, 0, 0, 1)
+    passes = 1
     row = root - a
     while budget > 0:
         # int(): without the JIT, uint8 arithmetic would wrap
@@ -126,22 +125,10 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
         if actions >= budget:
             break
         if skip_cycles and e & PASS_ENDS:  # a pass starts: the check of run_vacuum
-            if pos == ref_pos and h == ref_h and n_clean == ref_clean:
-                period = actions - ref_actions
-                if period > 0:
-                    cycles = (budget - actions) // period
-                    auc += cycles * period * n_clean
-                    bumps += cycles * (bumps - ref_bumps)
-                    turns += cycles * (turns - ref_turns)
-                    actions += cycles * period
-                skip_cycles = False
-                if actions >= budget:
-                    break
-            elif n_clean != ref_clean or passes - ref_pass >= window:
-                window = 1 if n_clean != ref_clean else window * 2
-                ref_pos, ref_h, ref_clean = pos, h, n_clean
-                ref_actions, ref_bumps, ref_turns = actions, bumps, turns
-                ref_pass = passes
+            skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
+                pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref)
+            if not skip_cycles and actions >= budget:
+                break
             passes += 1
     auc += (budget - actions) * n_clean
     return n_clean, actions, bumps, turns, auc

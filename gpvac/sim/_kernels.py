@@ -135,6 +135,31 @@ def thread_programs(codes, ends, offsets):
     return go, alt, roots
 
 
+@njit(cache=True, nogil=True, inline="always")
+def cycle_check(pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref):
+    """The cycle skip, checked where a pass starts (run_vacuum and the table kernel share it).
+    ``ref`` = (pos, h, cleaned, actions, bumps, turns, pass, window) of the reference pass. The
+    cleaned set only grows, so the same cell, heading and cleaned count as the reference means
+    the passes since repeat exactly: they are fast-forwarded to the budget and the skip ends.
+    Otherwise the reference moves on when something was cleaned or after ``window`` passes
+    (doubling, so that long periods are found too). Returns (skip still on, actions, bumps,
+    turns, auc, ref)."""
+    ref_pos, ref_h, ref_clean, ref_actions, ref_bumps, ref_turns, ref_pass, window = ref
+    if pos == ref_pos and h == ref_h and n_clean == ref_clean:
+        period = actions - ref_actions
+        if period > 0:
+            cycles = (budget - actions) // period
+            auc += cycles * period * n_clean
+            bumps += cycles * (bumps - ref_bumps)
+            turns += cycles * (turns - ref_turns)
+            actions += cycles * period
+        return False, actions, bumps, turns, auc, ref
+    if n_clean != ref_clean or passes - ref_pass >= window:
+        window = 1 if n_clean != ref_clean else window * 2
+        ref = (pos, h, n_clean, actions, bumps, turns, passes, window)
+    return True, actions, bumps, turns, auc, ref
+
+
 @njit(cache=True, nogil=True)
 def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng,
                cleaned, record, path, curve, skip_cycles):
@@ -188,27 +213,14 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
         path[0, 1] = c0
         curve[0] = 1
     spent = budget <= 0
-    ref_pos, ref_h, ref_clean = -1, -1, -1
-    ref_actions, ref_bumps, ref_turns = 0, 0, 0
-    passes, ref_pass, window = 0, 0, 1
+    ref = (-1, -1, -1, 0, 0, 0, 0, 1)  # cycle_check's reference: pos, h, cleaned, actions, bumps, turns, pass, window
+    passes = 0
     while not spent:
         if skip_cycles:
-            if pos == ref_pos and h == ref_h and n_clean == ref_clean:
-                period = actions - ref_actions
-                if period > 0:
-                    cycles = (budget - actions) // period
-                    auc += cycles * period * n_clean
-                    bumps += cycles * (bumps - ref_bumps)
-                    turns += cycles * (turns - ref_turns)
-                    actions += cycles * period
-                skip_cycles = False
-                if actions >= budget:
-                    break
-            elif n_clean != ref_clean or passes - ref_pass >= window:
-                window = 1 if n_clean != ref_clean else window * 2
-                ref_pos, ref_h, ref_clean = pos, h, n_clean
-                ref_actions, ref_bumps, ref_turns = actions, bumps, turns
-                ref_pass = passes
+            skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
+                pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref)
+            if not skip_cycles and actions >= budget:
+                break
         passes += 1
         i = root
         while True:
