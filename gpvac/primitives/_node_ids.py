@@ -139,6 +139,17 @@ def id_table(ids, codes) -> tuple[np.ndarray, np.ndarray]:
     return keys, values
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _lookup(keys, values, missing, x):
+    """The value of id ``x`` in an :func:`id_table` (``keys``, ``values``), ``missing`` when
+    it is not there."""
+    mask = keys.shape[0] - 1
+    slot = (x >> _ID_SHIFT) & mask
+    while keys[slot] != x and keys[slot] != -1:
+        slot = (slot + 1) & mask
+    return values[slot] if keys[slot] == x else missing
+
+
 @njit(cache=True, nogil=True)
 def encode_ids(ids, offsets, keys, values, other, arities):
     """Opcodes, subtree ends and heights of trees given their nodes' ids, in one pass.
@@ -150,7 +161,6 @@ def encode_ids(ids, offsets, keys, values, other, arities):
     its last child's end and its height one more than its children's highest.
     Returns (codes int16, ends int32, heights int64 per tree)."""
     n = ids.shape[0]
-    mask = keys.shape[0] - 1
     codes = np.empty(n, dtype=np.int16)
     ends = np.empty(n, dtype=np.int32)
     n_trees = offsets.shape[0] - 1
@@ -161,10 +171,7 @@ def encode_ids(ids, offsets, keys, values, other, arities):
         sp = 0
         for i in range(offsets[k + 1] - 1, offsets[k] - 1, -1):
             x = ids[i]
-            slot = (x >> _ID_SHIFT) & mask
-            while keys[slot] != x and keys[slot] != -1:
-                slot = (slot + 1) & mask
-            c = values[slot] if keys[slot] == x else other
+            c = _lookup(keys, values, other, x)
             codes[i] = c
             a = arities[c]
             if a == 0:
@@ -189,16 +196,12 @@ def encode_ids(ids, offsets, keys, values, other, arities):
 def height_from_ids(ids, keys, arities):
     """Height of one tree (the root is depth 0, as in DEAP) from its nodes' ids, by an
     :func:`id_table` of arities; an id not in it is a leaf (a constant)."""
-    mask = keys.shape[0] - 1
     left = np.empty(ids.shape[0] + 1, dtype=np.int32)  # per open call: arguments still to finish
     sp = 0
     best = 0
     for i in range(ids.shape[0]):
         x = ids[i]
-        slot = (x >> _ID_SHIFT) & mask
-        while keys[slot] != x and keys[slot] != -1:
-            slot = (slot + 1) & mask
-        sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
+        sp, best = _height_step(left, sp, best, _lookup(keys, arities, 0, x))
     return best
 
 
@@ -235,16 +238,12 @@ def _list_height(address, keys, arities):
     """:func:`height_from_ids` of the list at ``address``, its ids read in place."""
     n = _word_at(address + _OB_SIZE)
     items = _word_at(address + _OB_ITEM)
-    mask = keys.shape[0] - 1
     left = np.empty(n + 1, dtype=np.int32)
     sp = 0
     best = 0
     for i in range(n):
         x = _word_at(items + 8 * i)
-        slot = (x >> _ID_SHIFT) & mask
-        while keys[slot] != x and keys[slot] != -1:
-            slot = (slot + 1) & mask
-        sp, best = _height_step(left, sp, best, arities[slot] if keys[slot] == x else 0)
+        sp, best = _height_step(left, sp, best, _lookup(keys, arities, 0, x))
     return best
 
 
