@@ -122,11 +122,15 @@ def _config_path(spec: str) -> str:
     builtin = builtin_config_path(spec)
     if builtin is not None:
         return str(builtin)
-    if "/" not in spec and not spec.endswith(".toml"):
-        from gpvac.errors import ConfigError
+    from gpvac.errors import ConfigError
 
+    if "/" not in spec and not spec.endswith(".toml"):
         raise ConfigError(f"{spec!r}: no such config file and no built-in config of that name "
                           f"(built-in: {', '.join(builtin_config_names())})")
+    stem = os.path.splitext(os.path.basename(spec))[0]
+    if stem in builtin_config_names():  # e.g. experiments/quickstart.toml outside the project folder
+        raise ConfigError(f"{spec}: no such config file here; the built-in one of that name runs "
+                          f"from any folder: gpvac evolve {stem}")
     return spec
 
 

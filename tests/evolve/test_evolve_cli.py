@@ -60,6 +60,11 @@ def test_cli_refusals_exit_2_with_a_clear_message(tmp_path, capsys):
     assert main(["resume", str(tmp_path)]) == 2
     assert "no checkpoint" in capsys.readouterr().err
     assert main(["evolve"]) == 2 and "needs a CONFIG" in capsys.readouterr().err
+    # the README's path, typed outside the project folder: point to the built-in of that name
+    missing = str(tmp_path / "experiments" / "quickstart.toml")
+    assert main(["evolve", missing]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "gpvac evolve quickstart" in err and not (tmp_path / "checkpoints").exists()
     assert main(["evolve", "--list-keys"]) == 0
     listed = capsys.readouterr().out
     assert "[variation]" in listed and "max_height = 17" in listed and "[parallel]" in listed
