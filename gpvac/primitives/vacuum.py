@@ -1,6 +1,9 @@
 """The ``vacuum`` primitive sets: a robot one cell wide on a grid of robot-width cells.
 
 - ``vacuum-1`` is the seed paper's pool: one-cell moves, quarter turns, cell sensors.
+- ``vacuum-3`` is vacuum-2 plus ``goto_uncleaned``: the first leg of a shortest path to the
+  nearest cell not yet cleaned, planned on the room map and the robot's cleaned-cell map (a
+  map-based move, as boustrophedon's planner uses the map; see ``_goto_plan``).
 - ``vacuum-2`` keeps every vacuum-1 primitive (same names, same opcodes) and adds two moves
   that a small tree needs to cover a room the way the robot's hand-designed strategies do:
   ``forward_until_obstacle`` (a straight run to the next obstacle: lanes and bouncing) and
@@ -32,6 +35,7 @@ from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, Primitive
 # have opcodes below 10, sensors 10..19, control 20 and up (the kernels dispatch on ranges).
 FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
+GOTO_UNCLEANED = 5  # vacuum-3
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
 PROG2, PROG3 = 20, 21
@@ -56,6 +60,17 @@ AXIS_SNAP = 0.10
 #: ``turn_random`` on the robot: a turn by an angle drawn uniformly from this range, to a
 #: side drawn with even odds (random bounce's turn).
 RANDOM_TURN = (math.pi / 2, math.pi)
+#: ``goto_uncleaned`` on the robot turns in place first when the bearing to its target is
+#: more than this off the heading, and otherwise steers onto it while it drives.
+GOTO_TURN = 0.25
+#: ``goto_uncleaned`` on the robot drives to its target cell's centre moved this far from a
+#: side where the map has an obstacle (the body's radius, 0.22 m, and 0.04 m of clearance,
+#: less half a cell), so that it sweeps along walls and furniture without rubbing them.
+GOTO_OFFSET = 0.06
+#: ``goto_uncleaned``'s drive on the robot holds its room axis and steers onto its lane (the
+#: line through its target along the axis): this many rad per metre off the lane, at most
+#: ``LANE_MAX`` rad.
+LANE_GAIN, LANE_MAX = 1.5, 0.35
 
 
 
@@ -136,4 +151,29 @@ VACUUM2 = register(PrimitiveSet(
                   "bounce's turn), from the program's own generator seeded by the world seed; it "
                   "leaves the room axes, which forward and the turns snap back to."),
     ) + _VACUUM1[3:],
+))
+
+_GOTO = Primitive(
+    "goto_uncleaned", 0, GOTO_UNCLEANED, MOTOR,
+    "Face the first move of a shortest path (through free cells) to the nearest cell not yet "
+    "vacuumed (ties: ahead, left, right, back), turning by quarter turns (one action each), and "
+    "move along it cell by cell (one action each): the path's straight first leg, and when the "
+    f"path is that one leg, on through free unvacuumed cells, at most {RUN_CELLS} cells. With "
+    "every reachable cell vacuumed it is a forward.",
+    f"The same plan on the robot's {ROBOT_CELL:.2f} m cell maps from the pose estimate (the room "
+    "map's free cells less those where this drive was blocked since the last new pass; the "
+    "cleaned-cell map). The robot turns in place to the leg's room axis when it is more than "
+    f"{GOTO_TURN:.2f} rad off, then drives along the axis to the leg's last cell under Avoid, "
+    f"steering onto the leg's lane: the cells' centre line, moved {GOTO_OFFSET:.2f} m away from "
+    "a side where the map has an obstacle beside the leg (the body is wider than a cell). The "
+    "drive ends 0.06 m short of an obstacle or on a stall; one that ends over half a cell short "
+    "marks the cell ahead blocked and counts a bump. With every reachable cell in the cleaned "
+    "map, both maps start afresh (a new pass) and the plan is made again; one action per whole "
+    "cell driven (at least one).")
+
+VACUUM3 = register(PrimitiveSet(
+    name="vacuum",
+    version=3,
+    doc="vacuum-2 plus goto_uncleaned, a map-based move to the nearest cell not yet vacuumed.",
+    primitives=VACUUM2.primitives[:5] + (_GOTO,) + VACUUM2.primitives[5:],
 ))

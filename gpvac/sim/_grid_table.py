@@ -28,7 +28,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
+from gpvac.sim._grid_goto import goto_scratch, grid_goto
+from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
                                 case_seed, sense_table, thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
@@ -57,11 +58,15 @@ def _fill(table, stamp, row, word, codes, go, alt, a, root):
 
 @njit(cache=True, nogil=True, inline="always")
 def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps, pos, h,
-              budget, rng, skip_cycles):
+              budget, rng, skip_cycles, goto):
     """One noise-free run, as ``run_vacuum`` without noise or path. Cells are indices into
     all cases' padded grids back to back (``grids``; ``senses`` their sense tables, ``seen``
     scratch of the same size, this case's part zeroed); ``steps`` the case's four moves.
+    ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``).
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
+    gmark, gcame, gqueue, gstamp = goto
+    no_path = np.zeros((1, 2), dtype=np.int32)
+    no_curve = np.zeros(1, dtype=np.int32)
     seen[pos] = 1
     n_clean = 1
     actions, bumps, turns, auc = 0, 0, 0, 0
@@ -113,6 +118,10 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
             bumps += 1
             actions += 1
             auc += n_clean
+        elif op == GOTO:
+            pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
+                grids, seen, pos, h, steps, budget, actions, bumps, turns, n_clean, auc, gmark, gcame, gqueue,
+                gstamp, False, no_path, no_curve, 1)
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
@@ -155,6 +164,7 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, grid_offsets, shapes,
         longest = max(longest, offsets[k + 1] - offsets[k])
     table = np.zeros(longest * WORDS, dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
+    goto = goto_scratch(grids.shape[0] if (codes == GOTO).any() else 1)
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT
         for j in range(n_case):
@@ -164,6 +174,6 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, grid_offsets, shapes,
             rng[0] = case_seed(seed, j)
             res = run_table(table, stamp, codes, go, alt, offsets[k], roots[k], grids, senses, seen,
                             steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2],
-                            budgets[j], rng, skip_cycles)
+                            budgets[j], rng, skip_cycles, goto)
             for q in range(5):
                 out[k, j, q] = res[q]

@@ -19,9 +19,11 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
+from gpvac.sim._grid_goto import goto_scratch, grid_goto
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
+GOTO = V.GOTO_UNCLEANED  # vacuum-3
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
@@ -190,6 +192,8 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     row, per cell) that stops before an obstacle, after ``RUN_CELLS`` cells or when the
     budget is spent; into an obstacle it is a bump, as ``forward``. ``turn_random`` draws the
     case stream once: three equal ranges of the 32-bit value give left, right, around.
+    vacuum-3's ``goto_uncleaned`` is ``_grid_goto.grid_goto`` (its turns and moves, one action
+    and one path row each); it reads the cleaned set, which the cycle skip's state holds.
     """
     width = grid.shape[1]
     flat = grid.ravel()
@@ -215,6 +219,7 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     spent = budget <= 0
     ref = (-1, -1, -1, 0, 0, 0, 0, 1)  # cycle_check's reference: pos, h, cleaned, actions, bumps, turns, pass, window
     passes = 0
+    gmark, gcame, gqueue, gstamp = goto_scratch(1)  # sized on the first goto_uncleaned
     while not spent:
         if skip_cycles:
             skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
@@ -226,7 +231,13 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
         while True:
             op = codes[i]
             if op < MOTOR_BELOW:
-                if op == RUN and not flat[pos + step[h]]:
+                if op == GOTO:
+                    if gmark.shape[0] < flat.shape[0]:
+                        gmark, gcame, gqueue, gstamp = goto_scratch(flat.shape[0])
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
+                        flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, gmark, gcame,
+                        gqueue, gstamp, record, path, curve, width)
+                elif op == RUN and not flat[pos + step[h]]:
                     moved = 0
                     while True:  # one action (and one path row) per cell
                         actions += 1

@@ -7,6 +7,7 @@ no padding) so that the tests comparing the two catch mistakes in either.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 
 from gpvac.primitives.text import Program
@@ -76,11 +77,70 @@ class ReferenceWorld:
         self.auc += len(self.cleaned)
         self.path.append((self.row, self.col))
 
+    def _turn(self, by: int) -> None:
+        self.actions += 1
+        self.heading = (self.heading + by) % 4
+        self.turns += 1
+        self.auc += len(self.cleaned)
+        self.path.append((self.row, self.col))
+
+    def _goto_uncleaned(self) -> None:
+        """vacuum-3: a breadth-first search (ties: ahead, left, right, back) to the nearest
+        uncleaned free cell; turn to the path's first move, drive its straight first leg (on
+        through uncleaned free cells when the path is that one leg), at most RUN_CELLS."""
+        h = self.heading
+        turns = (0, -1, 1, 2)  # ahead, left, right, back
+        came = {(self.row, self.col): None}
+        todo = deque([(self.row, self.col)])
+        target = None
+        while todo and target is None:
+            r, c = todo.popleft()
+            for t in turns:
+                d = (h + t) % 4
+                n = (r + _DR[d], c + _DC[d])
+                if n in came or self.blocked(*n):
+                    continue
+                came[n] = (r, c, d)
+                if n not in self.cleaned:
+                    target = n
+                    break
+                todo.append(n)
+        if target is None:
+            self._step()  # nothing left: a forward
+            return
+        moves = []
+        n = target
+        while came[n] is not None:
+            r, c, d = came[n]
+            moves.append(d)
+            n = (r, c)
+        moves.reverse()
+        d = moves[0]
+        leg = next((i for i, m in enumerate(moves) if m != d), len(moves))
+        if leg == len(moves):
+            r, c = target
+            while leg < RUN_CELLS and not self.blocked(r + _DR[d], c + _DC[d]) and (r + _DR[d], c + _DC[d]) not in self.cleaned:
+                r, c = r + _DR[d], c + _DC[d]
+                leg += 1
+        t = (d - h) % 4  # 0 ahead, 1 right, 2 back, 3 left
+        for by in {0: (), 1: (1,), 2: (1, 1), 3: (-1,)}[t]:
+            if self.actions >= self.budget:
+                return
+            self._turn(by)
+        for _ in range(min(leg, RUN_CELLS)):
+            if self.actions >= self.budget:
+                return
+            self._step()
+
     def act(self, name: str) -> None:
         """Carry out motor primitive ``name``: one action, or (``forward_until_obstacle``)
-        one action per cell moved, never past the budget."""
+        one action per cell moved, or (``goto_uncleaned``) its turns and moves, never past
+        the budget."""
         if name == "forward":
             self._step()
+            return
+        if name == "goto_uncleaned":
+            self._goto_uncleaned()
             return
         if name == "forward_until_obstacle":
             self._step()  # into an obstacle: a bump, as forward

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, load_program_file, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, load_program_file, parse_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS, ProgramBehavior, actions
@@ -19,9 +19,18 @@ from gpvac.cli._simulate import simulate
 
 
 def test_every_vacuum_primitive_has_a_robot_meaning_and_an_implementation():
-    assert set(VACUUM2.names()) == set(MACROS) | set(SENSORS) | set(CONTROLS)
-    assert set(VACUUM.names()) < set(VACUUM2.names())
-    assert all(p.robot for p in VACUUM2.primitives)
+    assert set(VACUUM3.names()) == set(MACROS) | set(SENSORS) | set(CONTROLS)
+    assert set(VACUUM.names()) < set(VACUUM2.names()) < set(VACUUM3.names())
+    assert all(p.robot for p in VACUUM3.primitives)
+    # later pools keep the earlier pools' opcodes: a vacuum-1 or -2 program means the same
+    for old in (VACUUM, VACUUM2):
+        assert all(VACUUM3[p.name].opcode == p.opcode for p in old.primitives)
+
+
+def test_goto_uncleaned_needs_the_room_map():
+    program = parse_program("goto_uncleaned", VACUUM3)
+    with pytest.raises(ProgramError, match="needs a room"):
+        ProgramBehavior(program)
 
 
 def test_a_lawnmower_program_is_refused():

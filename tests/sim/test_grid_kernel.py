@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, get_primitive_set, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, get_primitive_set, parse_program
 from gpvac.primitives.encode import encode_programs
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
@@ -42,7 +42,8 @@ def _reference(prog, case, budget, noise, seed, case_index):
     return reference_run(prog, case.room.grid, p.row, p.col, p.heading, budget, noise, seed, case_index)
 
 
-@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000)], ids=lambda x: getattr(x, "id", str(x)))
+@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000)],
+                         ids=lambda x: getattr(x, "id", str(x)))
 def test_kernel_matches_reference_on_random_programs(pset, n):
     rng = np.random.default_rng(2024)
     cases = cases_for(ROOMS)
@@ -57,7 +58,7 @@ def test_kernel_matches_reference_on_random_programs(pset, n):
                 assert got == (len(ref.cleaned), ref.actions, ref.bumps, ref.turns, ref.auc), (str(prog), case.label)
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3], ids=lambda p: p.id)
 def test_recorded_path_matches_reference_path(pset):
     rng = np.random.default_rng(5)
     for _ in range(300):

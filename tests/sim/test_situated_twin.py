@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpvac.primitives import VACUUM, VACUUM2, parse_program
+from gpvac.primitives import VACUUM, VACUUM2, VACUUM3, parse_program
 from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
@@ -44,7 +44,7 @@ def _programs(n: int, seed: int, pset=VACUUM):
     return [random_program(pset, rng, max_height=6, min_height=2) for _ in range(n)]
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3], ids=lambda p: p.id)
 def test_kernel_equals_python_twin_on_random_programs(pset):
     programs = _programs(20, 8, pset)
     cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
@@ -88,6 +88,26 @@ def test_vacuum2_kernel_equals_twin_over_minutes(text, flow):
     for f in FIELDS:
         assert getattr(k, f)[0, 0] == ref[f], f
     assert ref["distance"] > 5.0 and ref["actions"] > 10  # long straight runs, each many cells
+
+
+#: vacuum-3: the map-based move alone, and under a reactive bounce
+GOTO = "goto_uncleaned"
+GOTO_BOUNCE = "prog2(goto_uncleaned, if_obstacle_ahead(turn_random, forward_until_obstacle))"
+
+
+@pytest.mark.parametrize("text,room,minutes", [(GOTO, "living_room", 4.0), (GOTO, "box", 6.0),
+                                               (GOTO_BOUNCE, "two_rooms_door", 3.0)])
+def test_vacuum3_kernel_equals_twin_over_minutes(text, room, minutes):
+    """goto_uncleaned's plans, turns, drives, blocked cells and (in the small box, where every
+    cell is soon cleaned) new passes: the same floats in the kernel and on SimRobot."""
+    program = parse_program(text, VACUUM3)
+    r = parse_ascii_room(BOX, "box") if room == "box" else load_room(room)
+    case = SituatedCase(r, 0, 5)
+    k = SituatedEvaluator([case], minutes=minutes).evaluate([program])
+    ref = reference_run(program, case, minutes)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+    assert ref["coverage"] > 0.3 and ref["actions"] > 20
 
 
 def test_cases_and_fitness():

@@ -179,8 +179,12 @@ class DriveDistance(Behavior):
             self.blocked = True
             self._done = True
             v = 0.0
-        err = heading_error(self.heading + keep_off(state), th)
+        err = heading_error(self.heading + keep_off(state) + self.steer(state), th)
         return Desire(speed=v, turn=max(-TURN_RATE, min(TURN_RATE, self.gain * err)))
+
+    def steer(self, state) -> float:
+        """A heading offset on top of ``heading`` (none here; a lane drive steers onto its lane)."""
+        return 0.0
 
     def is_finished(self) -> bool:
         return self._done

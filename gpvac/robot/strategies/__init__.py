@@ -93,7 +93,7 @@ def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, see
         from gpvac.robot.strategies.evolved import program_strategy
 
         program = load_any_program(path)
-        arb = program_strategy(program, seed=seed)
+        arb = program_strategy(program, seed=seed, room=room)
         loc = Localizer(room) if localize else None
         return Plan(f"program {path.name}", arb, loc,
                     f"program {path.name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])

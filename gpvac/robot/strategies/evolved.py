@@ -56,8 +56,10 @@ import numpy as np
 
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
-from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
-                                     RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
+from gpvac.primitives._goto_plan import (MAP_MARGIN, goto_point, plan_uncleaned, robot_free_map, robot_steps,
+                                         scratch)
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX,
+                                     NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL, RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
@@ -65,7 +67,7 @@ from gpvac.robot.behaviors import (clearance_ahead, clearance_side, echo_points_
                                    snap_heading, wrap)
 
 CELL = ROBOT_CELL
-MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random")
+MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
            "if_passed_obstacle_left", "if_facing_north")
 
@@ -89,18 +91,78 @@ class GridMaps:
     """The robot's own cell maps, kept from the pose estimate: cleaned cells and cells where
     sonar echoes landed (obstacle evidence)."""
 
-    def __init__(self, cell: float = CELL, evidence_range: float = 1.2):
+    def __init__(self, cell: float = CELL, evidence_range: float = 1.2, free: np.ndarray | None = None):
         self.cell = cell
         self.evidence_range = evidence_range
         self.cleaned: set[tuple[int, int]] = set()
         self.evidence: dict[tuple[int, int], int] = {}
+        # goto_uncleaned's plan: the cleaned map again as an array over the room map (``free``,
+        # MAP_MARGIN cells around the room), and the cells the plan may not enter
+        self.free = free
+        if free is not None:
+            self.cleaned_grid = np.zeros(free.shape, dtype=np.bool_)
+            self.obstacle = (~free).astype(np.uint8)
+            self._scratch = scratch(free.size)
+            self._stamp = 0
+
+    def _index(self, key: tuple[int, int]) -> tuple[int, int] | None:
+        i, j = key[0] + MAP_MARGIN, key[1] + MAP_MARGIN
+        nx, ny = self.free.shape
+        return (i, j) if 0 <= i < nx and 0 <= j < ny else None
+
+    def clear_cleaned(self, pose) -> None:
+        """A new pass: forget which cells were cleaned, but the one under ``pose``, and which
+        were blocked."""
+        self.cleaned.clear()
+        self.cleaned_grid[:] = False
+        self.obstacle[:] = ~self.free
+        k = self.key(pose[0], pose[1])
+        self.cleaned.add(k)
+        ij = self._index(k)
+        if ij is not None:
+            self.cleaned_grid[ij] = True
+
+    def block(self, x: float, y: float) -> None:
+        """The plan may not enter the cell at (x, y) again (a drive into it was blocked)."""
+        ij = self._index(self.key(x, y))
+        if ij is not None:
+            self.obstacle[ij] = 1
+
+    def plan(self, pose) -> tuple[int, int, int]:
+        """goto_uncleaned's first leg from the cell of ``pose``: (room axis, cells, start
+        element as i * ny + j), or (-1, 0, -1) when no reachable cell is uncleaned."""
+        ij = self._index(self.key(pose[0], pose[1]))
+        nx, ny = self.free.shape
+        if ij is None or not (0 < ij[0] < nx - 1 and 0 < ij[1] < ny - 1):
+            return -1, 0, -1
+        axis = int(round(snap_heading(pose[2]) / (math.pi / 2))) % 4
+        start = ij[0] * ny + ij[1]
+        self._stamp += 1
+        mark, came, queue = self._scratch
+        q, n = plan_uncleaned(self.obstacle.ravel(), self.cleaned_grid.ravel(), start, robot_steps(axis, ny),
+                              RUN_CELLS, mark, self._stamp, came, queue)
+        if q < 0:
+            return -1, 0, -1
+        return (axis + (0, 1, 3, 2)[q]) % 4, n, start
+
+    def target(self, start: int, axis: int, n: int) -> tuple[float, float]:
+        """Where goto_uncleaned drives for the leg of ``n`` cells from map element ``start``
+        (``i * ny + j``) along room axis ``axis`` (``goto_point``)."""
+        ny = self.free.shape[1]
+        return goto_point(self.obstacle.ravel(), start, (ny, 1, -ny, -1)[axis], n, ny, MAP_MARGIN, self.cell,
+                          GOTO_OFFSET)
 
     def key(self, x: float, y: float) -> tuple[int, int]:
         return (int(math.floor(x / self.cell)), int(math.floor(y / self.cell)))
 
     def observe(self, state) -> None:
         x, y, th = state.pose
-        self.cleaned.add(self.key(x, y))
+        k = self.key(x, y)
+        self.cleaned.add(k)
+        if self.free is not None:
+            ij = self._index(k)
+            if ij is not None:
+                self.cleaned_grid[ij] = True
         pts = echo_points_world(state)
         for px, py in pts:
             d = math.hypot(px - x, py - y)
@@ -117,6 +179,20 @@ class GridMaps:
         h = snap_heading(th)
         c, s = math.cos(h), math.sin(h)
         return self.key(x + self.cell * (forward * c - left * s), y + self.cell * (forward * s + left * c))
+
+
+class LaneDrive(DriveDistance):
+    """goto_uncleaned's drive: ``distance`` along room axis ``heading``, steering onto the lane
+    through ``point`` along it (``LANE_GAIN`` rad per metre off the lane, at most ``LANE_MAX``)."""
+
+    def __init__(self, distance: float, heading: float, point: tuple[float, float], speed: float):
+        super().__init__(distance, heading, speed)
+        self.point = point
+
+    def steer(self, state) -> float:
+        x, y, _ = state.pose
+        off = (y - self.point[1]) * math.cos(self.heading) - (x - self.point[0]) * math.sin(self.heading)
+        return max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
 
 
 class ProgramBehavior(Behavior):
@@ -137,8 +213,12 @@ class ProgramBehavior(Behavior):
     def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE,
                  settle: int = SETTLE_CYCLES, ahead: float = AHEAD_CLEARANCE, side: float = SIDE_GAP,
                  max_actions: int | None = None, flow: bool = True, predict: bool = True,
-                 rng: np.random.Generator | None = None):
+                 rng: np.random.Generator | None = None, room=None):
         check_robot_support(program)
+        plans = any(n.name == "goto_uncleaned" for n in program.nodes)
+        if plans and room is None:
+            raise ProgramError("goto_uncleaned plans on the room map: this program needs a room "
+                               "(give --room ROOM)")
         self.program = program
         self.cell = cell
         self.speed = speed
@@ -149,7 +229,7 @@ class ProgramBehavior(Behavior):
         self.flow = flow
         self.predict = predict
         self.rng = rng if rng is not None else turn_random_generator(0)
-        self.maps = GridMaps(cell)
+        self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None)
         self.actions = 0
         self.bumps = 0
         self.turns = 0
@@ -159,6 +239,8 @@ class ProgramBehavior(Behavior):
         self._walk: Walk | None = None
         self._drive: DriveDistance | None = None
         self._run = False  # the drive is a forward_until_obstacle
+        self._goto: tuple[float, float] | None = None  # goto_uncleaned's target (x, y)
+        self._lane = 0.0  # ... and its room axis
         self._moving = False
         self._next: str | None = None
 
@@ -193,7 +275,27 @@ class ProgramBehavior(Behavior):
         self.last_action = name
         self.actions += 1
         self._run = name == "forward_until_obstacle"
-        if name == "forward":
+        self._goto = None
+        if name == "goto_uncleaned":
+            axis, n, start = self.maps.plan(state.pose)
+            if axis < 0:  # every reachable cell is in the map: a new pass
+                self.maps.clear_cleaned(state.pose)
+                axis, n, start = self.maps.plan(state.pose)
+            if axis < 0:
+                name = "forward"
+            else:
+                self._goto = self.maps.target(start, axis, n)
+                self._lane = wrap(axis * math.pi / 2)
+                if abs(wrap(self._lane - th)) > GOTO_TURN:
+                    self.turns += 1
+                    self._drive = None
+                    self.current = TurnTo(self._lane)
+                else:
+                    self._drive = self._goto_drive(state)
+                    self.current = self._drive
+        if self._goto is not None:
+            pass
+        elif name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
             self.current = self._drive
         elif self._run:
@@ -213,6 +315,13 @@ class ProgramBehavior(Behavior):
         self._moving = True
         self._next = None
         self.current.initialize(state)
+
+    def _goto_drive(self, state) -> DriveDistance:
+        """goto_uncleaned's drive along its axis to its target, from where the robot is now."""
+        gx, gy = self._goto
+        x, y, _ = state.pose
+        h = self._lane
+        return LaneDrive((gx - x) * math.cos(h) + (gy - y) * math.sin(h), h, self._goto, self.speed)
 
     def _extend(self, state) -> None:
         """Flow, half a cell before the drive's end (before it brakes). With ``predict``: walk
@@ -254,7 +363,8 @@ class ProgramBehavior(Behavior):
             if not self._budget_left():
                 return Desire(speed=0.0, turn=0.0)
             self._begin(self._walk.next(self.sense), state)
-        elif self.flow and self._moving and self._drive is not None and not self._run and self._next is None:
+        elif (self.flow and self._moving and self._drive is not None and not self._run and self._goto is None
+              and self._next is None):
             self._extend(state)
         while True:
             desire = self.current.update(state)
@@ -265,7 +375,18 @@ class ProgramBehavior(Behavior):
                 self.current = None
                 return desire
             d = self._drive
-            if d is not None and self._run:  # one action per whole cell driven, at least one
+            if self._goto is not None and d is None:  # goto_uncleaned turned: now it drives
+                self._drive = self._goto_drive(state)
+                self.current = self._drive
+                self.current.initialize(state)
+                continue
+            if d is not None and self._goto is not None:
+                self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
+                if d.blocked or d.travelled < d.distance - self.cell / 2:
+                    self.bumps += 1
+                    x, y, _ = state.pose
+                    self.maps.block(x + self.cell * math.cos(d.heading), y + self.cell * math.sin(d.heading))
+            elif d is not None and self._run:  # one action per whole cell driven, at least one
                 self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
                 if d.travelled < self.cell / 2:
                     self.bumps += 1
@@ -291,7 +412,8 @@ class ProgramBehavior(Behavior):
 
 
 def program_strategy(program: Program, seed: int = 0, **kwargs) -> PriorityArbiter:
-    """The arbiter for an evolved program: Escape, Avoid (speed guard), the program."""
+    """The arbiter for an evolved program: Escape, Avoid (speed guard), the program
+    (``room``: the map that ``goto_uncleaned`` plans on)."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
     kwargs.setdefault("rng", turn_random_generator(seed))
     arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False), 100),

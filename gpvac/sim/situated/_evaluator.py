@@ -9,6 +9,7 @@ import numpy as np
 
 from gpvac.primitives import Node, Program, get_primitive_set
 from gpvac.primitives import vacuum as V
+from gpvac.primitives._goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.sim.continuous import LIGHT_RANGES
 from gpvac.sim.situated._cases import SituatedCase, SituatedResults
@@ -18,12 +19,11 @@ from gpvac.sim.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
-VACUUM_SETS = ("vacuum-1", "vacuum-2")
+VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3")
 KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
 #: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side,
 #: flow: 0 stop-and-go, 1 flow, 2 flow with predict)
 PROGRAM_PARAMS = (V.ROBOT_CELL, 0.30, V.SETTLE_CYCLES, V.AHEAD_CLEARANCE, V.SIDE_GAP, 2)
-MAP_MARGIN = 16  # cells of pose-estimate map kept outside the room on each side
 
 
 class _Prepared:
@@ -60,11 +60,10 @@ class _Prepared:
         self.light_range = w.light_range
         self.dt = 0.1
         self.nsub = max(1, int(math.ceil(self.dt / MAX_SUBSTEP - 1e-9)))
-        room = case.room
         cell = PROGRAM_PARAMS[0]
-        nx = int(math.ceil(room.cols * room.cell_size / cell)) + 1 + 2 * MAP_MARGIN
-        ny = int(math.ceil(room.rows * room.cell_size / cell)) + 1 + 2 * MAP_MARGIN
-        self.map_shape = np.array([nx, ny], dtype=np.int64)
+        self.map_shape = np.array(robot_map_shape(case.room, cell, MAP_MARGIN), dtype=np.int64)
+        # goto_uncleaned's map of cells it may not enter (ProgramBehavior's GridMaps.obstacle)
+        self.plan_obst = (~robot_free_map(case.room, cell, MAP_MARGIN)).astype(np.uint8).ravel()
         self._times = None
 
     def times(self, minutes):
@@ -102,7 +101,7 @@ def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
                    prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
                    prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
                    prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,
-                   odo_rng, sonar_rng, esc_rng, turn_rng, out)
+                   odo_rng, sonar_rng, esc_rng, turn_rng, prep.plan_obst.copy(), out)
 
 
 def decode_batch(batch: EncodedBatch, pset_id: str | None = None) -> list[Program]:

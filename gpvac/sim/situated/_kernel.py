@@ -24,9 +24,10 @@ import math
 import numpy as np
 from numba import njit
 
+from gpvac.primitives._goto_plan import goto_point, plan_uncleaned
 from gpvac.sim.continuous import _kernels as K
 from gpvac.sim.situated._steps import (  # noqa: F401  (R_* and P_* are the evaluator's too)
-    AXIS_SNAP, ECHO_FRACTION, FORWARD, N_PARAMS, N_RESULTS, P_AHEAD, P_CELL, P_FLOW, P_SETTLE, P_SIDE, P_SPEED, RUN,
+    AXIS_SNAP, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX, N_PARAMS, N_RESULTS, P_AHEAD, P_CELL, P_FLOW, P_SETTLE, P_SIDE, P_SPEED, RUN,
     RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_DISTANCE, STOP_CLEARANCE, TURN_HI,
     TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, WALK_ALL, WALK_NONE, WALK_QUICK, _approach_speed,
     _clearance_ahead, _keep_off, _key, _map_set, _side_pressure, _snap, _stopping_speed,
@@ -38,9 +39,11 @@ from gpvac.sim.situated._steps import (  # noqa: F401  (R_* and P_* are the eval
 def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, count0, floor_cells, start, body, odo,
                 sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
                 light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
-                odo_rng, sonar_rng, esc_rng, turn_rng, out):
+                odo_rng, sonar_rng, esc_rng, turn_rng, plan_obst, out):
     """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
-    docstring. ``cleaned`` (the fine raster, with the start already swept) is mutated."""
+    docstring. ``cleaned`` (the fine raster, with the start already swept) is mutated, and so
+    is ``plan_obst`` (goto_uncleaned's map of cells it may not enter, flat over the cell maps:
+    the room map's obstacles, then the cells where its drives were blocked)."""
     radius = body[0]
     max_v = body[2]
     max_w = body[3]
@@ -112,6 +115,22 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     trail = np.empty((12, 2))
     trail_n = 0
     t_target = 0.0
+    # goto_uncleaned
+    nx = map_shape[0]
+    ny = map_shape[1]
+    gmark = np.zeros(nx * ny, dtype=np.int64)
+    gcame = np.zeros(nx * ny, dtype=np.int8)
+    gqueue = np.zeros(nx * ny, dtype=np.int64)
+    gstamp = 0
+    gorder = np.empty(4, dtype=np.int64)
+    unit = np.array([ny, 1, -ny, -1], dtype=np.int64)
+    g_on = False  # the macro is a goto_uncleaned
+    g_turning = False  # ... and turns before it drives
+    gx = 0.0
+    gy = 0.0
+    lane = 0.0
+    plan_obst0 = plan_obst.copy()
+    cleaned_flat = cleaned_map.reshape(nx * ny)
 
     for cyc in range(n_cycles + 1):
         if cyc > 0:
@@ -246,7 +265,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, ex, ey, seen, lights, stall_any, vel,
                                 radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
                                 evidence, margin)
-        elif flow and cur == 0 and d_next < 0 and not d_run:
+        elif flow and cur == 0 and d_next < 0 and not d_run and not g_on:
             travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
             if d_dist - travelled <= cell / 2:
                 trial[:sp] = stack[:sp]
@@ -278,8 +297,57 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             if pending >= 0:
                 actions += 1
                 h = _snap(pth)
+                g_on = False
+                g_turning = False
+                if pending == GOTO:
+                    axis = int(np.rint(h / (math.pi / 2))) % 4
+                    for attempt in range(2):  # the second after a new pass
+                        kx = _key(px, cell)
+                        ky = _key(py, cell)
+                        i0 = kx + margin
+                        j0 = ky + margin
+                        q = -1
+                        n_leg = 0
+                        if 0 < i0 < nx - 1 and 0 < j0 < ny - 1:
+                            gorder[0] = unit[axis]
+                            gorder[1] = unit[(axis + 1) % 4]
+                            gorder[2] = unit[(axis + 3) % 4]
+                            gorder[3] = unit[(axis + 2) % 4]
+                            gstamp += 1
+                            q, n_leg = plan_uncleaned(plan_obst, cleaned_flat, i0 * ny + j0, gorder, RUN_CELLS,
+                                                      gmark, gstamp, gcame, gqueue)
+                        if q >= 0 or attempt == 1:
+                            break
+                        cleaned_map[:, :] = False  # every reachable cell is in the map: a new pass
+                        _map_set(cleaned_map, margin, kx, ky)
+                        plan_obst[:] = plan_obst0
+                    if q < 0:
+                        pending = FORWARD
+                    else:
+                        g_on = True
+                        new_axis = (axis + (0, 1, 3, 2)[q]) % 4
+                        gx, gy = goto_point(plan_obst, i0 * ny + j0, unit[new_axis], n_leg, ny, margin, cell,
+                                            GOTO_OFFSET)
+                        lane = _wrap(new_axis * math.pi / 2)
+                        if abs(_wrap(lane - pth)) > GOTO_TURN:
+                            g_turning = True
+                            cur = 1
+                            t_target = _wrap(lane)
+                        else:
+                            cur = 0
+                            d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
+                            d_heading = lane
+                            d_sx = px
+                            d_sy = py
+                            d_travelled = 0.0
+                            d_blocked = False
+                            stalls = 0
+                            trail_n = 0
+                            d_zero = 0
                 d_run = pending == RUN
-                if pending == FORWARD or d_run:
+                if g_on:
+                    pass
+                elif pending == FORWARD or d_run:
                     cur = 0
                     if d_run:
                         d_dist = RUN_CELLS * cell
@@ -338,7 +406,11 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                         d_blocked = True
                         done = True
                         v = 0.0
-                    err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) - pth)
+                    steer = 0.0
+                    if g_on:  # goto_uncleaned's drive steers onto its lane
+                        off = (py - gy) * math.cos(d_heading) - (px - gx) * math.sin(d_heading)
+                        steer = max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
+                    err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) + steer - pth)
                     prog_v = v
                     prog_w = max(-TURN_RATE, min(TURN_RATE, 2.5 * err))
             elif cur == 1:
@@ -354,6 +426,26 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 done = settle_left <= 0
             if not done:
                 break
+            if cur == 1 and g_turning:  # goto_uncleaned has turned: now it drives
+                g_turning = False
+                cur = 0
+                d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
+                d_heading = lane
+                d_sx = px
+                d_sy = py
+                d_travelled = 0.0
+                d_blocked = False
+                stalls = 0
+                trail_n = 0
+                d_zero = 0
+                continue
+            if cur == 0 and g_on:
+                actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
+                if d_blocked or d_travelled < d_dist - cell / 2:  # do not plan into that cell again
+                    bi = _key(px + cell * math.cos(d_heading), cell) + margin
+                    bj = _key(py + cell * math.sin(d_heading), cell) + margin
+                    if 0 <= bi < nx and 0 <= bj < ny:
+                        plan_obst[bi * ny + bj] = 1
             if cur == 0 and d_run:  # one action per whole cell driven, at least one
                 actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
             if cur == 2:

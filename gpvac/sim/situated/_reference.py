@@ -32,7 +32,7 @@ def reference_run(program, case, minutes: float = 10.0, *, lighting: str = "stan
 
     minutes = check_minutes(minutes)
     robot = SimRobot(case.room, seed=case.seed, start=case.start, lighting=lighting, **world_options(noise))
-    arb = program_strategy(program, seed=case.seed, flow=flow, predict=predict)
+    arb = program_strategy(program, seed=case.seed, flow=flow, predict=predict, room=case.room)
     behavior = arb.behaviors[-1][0]
     loc = Localizer(case.room) if localize else None
     run_loop(robot, arb, duration=minutes * 60.0, localizer=loc)
