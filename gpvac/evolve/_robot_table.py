@@ -1,10 +1,12 @@
 """The closing table's robot column: held-out rooms on the simulated Pioneer.
 
-The evolved best (and the grid baselines) run in the situated evaluator; the paper's
-strategies and random bounce run through :func:`gpvac.science.simulation.simulate`, the run
-behind ``gpvac simulate``, in worker processes. Every program and strategy gets the same
-cases: each held-out room from its first start, one world seed per room derived from
-``[rooms] seed``, ``[rooms] held_out_robot_minutes`` simulated minutes.
+Every program (the evolved best, the grid baselines) and strategy (the paper's two and random
+bounce) runs through :func:`gpvac.science.simulation.simulate`, the run behind ``gpvac
+simulate`` (SimRobot with sonar noise, odometry drift and the pose corrector), in worker
+processes, on the same cases: each held-out room from its first start, one world seed per room
+derived from ``[rooms] seed``, ``[rooms] held_out_robot_minutes`` simulated minutes. (The
+situated kernel, which fitness uses, has no corrector; a map-based vacuum-3 program scored
+there with drift on would be judged in a world the robot is not in.)
 """
 
 from __future__ import annotations
@@ -34,15 +36,9 @@ def held_out_cases(rooms: Sequence, base_seed: int) -> list:
 def robot_coverage(programs: dict, rooms: Sequence, minutes: float, base_seed: int,
                    workers: int = 1) -> dict[str, float]:
     """Mean final coverage over ``rooms`` of each program (label -> Program) and strategy."""
-    from gpvac.sim.situated import SituatedEvaluator
-
     cases = held_out_cases(rooms, base_seed)
-    out: dict[str, float] = {}
-    if programs:
-        res = SituatedEvaluator(cases, minutes=minutes).evaluate(list(programs.values()))
-        for k, label in enumerate(programs):
-            out[label] = float(np.mean(res.coverage[k]))
-    jobs = [(what, c.room, minutes, c.seed, c.start) for what, _ in STRATEGIES for c in cases]
+    runs = [(label, what) for label, what in programs.items()] + [(label, what) for what, label in STRATEGIES]
+    jobs = [(what, c.room, minutes, c.seed, c.start) for _, what in runs for c in cases]
     if workers > 1:
         from joblib import Parallel, delayed
 
@@ -50,6 +46,4 @@ def robot_coverage(programs: dict, rooms: Sequence, minutes: float, base_seed: i
             delayed(_strategy_coverage)(*job) for job in jobs)
     else:
         values = [_strategy_coverage(*job) for job in jobs]
-    for i, (_, label) in enumerate(STRATEGIES):
-        out[label] = float(np.mean(values[i * len(cases):(i + 1) * len(cases)]))
-    return out
+    return {label: float(np.mean(values[i * len(cases):(i + 1) * len(cases)])) for i, (label, _) in enumerate(runs)}

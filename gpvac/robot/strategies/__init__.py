@@ -36,13 +36,22 @@ class Plan:
     main: object = None  # the strategy's main behavior, for progress and tests
 
 
-def build_strategy(what: str, *, room=None, start_pose=None, start: int = 0, seed: int = 0,
+def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: int = 0,
                    localize: bool = True) -> Plan:
-    """A :class:`Plan` for ``what``: a strategy name or a program / best.json path.
+    """A :class:`Plan` for ``what``: a strategy name, a program / best.json path, or a
+    :class:`gpvac.primitives.Program`.
 
     ``start_pose`` (room frame) is where the robot starts; Concentric Squares needs ``room``.
     """
+    from gpvac.primitives import Program
     from gpvac.robot.localize import Localizer
+
+    if isinstance(what, Program):
+        from gpvac.robot.strategies.evolved import program_strategy
+
+        arb = program_strategy(what, seed=seed, room=room)
+        return Plan("program", arb, Localizer(room) if localize else None,
+                    f"program ({what.pset.id}, {len(what)} nodes)", arb.behaviors[-1][0])
 
     key = str(what).strip().lower().replace("_", "-")
     if key in ("north-south", "northsouth", "ns"):

@@ -22,7 +22,10 @@ nearest room axis (or the heading it has, when that is more than ``AXIS_SNAP`` o
 axis) that ends where a forward would stop short of an obstacle, counting one action per
 whole cell driven, and ``turn_random``, a turn in place by an angle drawn from
 ``RANDOM_TURN`` to a side drawn with even odds, from the behavior's own generator (``rng``;
-``program_strategy`` seeds it from the world seed). A run never flows into the next macro
+``program_strategy`` seeds it from the world seed). vacuum-3 adds ``goto_uncleaned``: the
+plan of :func:`gpvac.primitives._goto_plan.plan_uncleaned` on the robot's cell maps
+(:class:`GridMaps`: the room map, which it needs -- ``room`` -- and the cleaned-cell map), a
+turn in place to the leg's room axis, then a :class:`LaneDrive` along it to the leg's end. A run never flows into the next macro
 early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor

@@ -1,5 +1,5 @@
-"""Situated evaluation: vacuum programs (``vacuum-1`` and ``vacuum-2``) scored on the
-simulated Pioneer (the continuous world).
+"""Situated evaluation: vacuum programs (``vacuum-1``, ``vacuum-2`` and ``vacuum-3``) scored
+on the simulated Pioneer (the continuous world).
 
 :class:`SituatedEvaluator` runs a batch of programs x cases (room, start pose, world seed) in
 the numba kernel (``_kernel.py``); :func:`reference_run` is its Python twin -- ProgramBehavior
@@ -20,6 +20,13 @@ either way (the corrector never fires); where the drift matters it costs a few p
 program evolved here is scored slightly pessimistically against what ``gpvac simulate`` and
 ``gpvac deploy`` (corrector on) give. ``SituatedEvaluator(localize=True)`` runs the Python
 twin with the corrector instead of the kernel (slow; for checks).
+
+vacuum-3's ``goto_uncleaned`` plans on the robot's own maps, so its programs lean on the pose
+estimate: without the corrector and with drift on (the kernel's noisy world) the move alone
+covers 79.6 % of the six situated training rooms in 10 minutes against 94.0 % drift-free
+(seeds 0-1), while SimRobot with the corrector gives 87.9 % at 10 minutes over the ten compare
+rooms (docs/results.md section 7, round 4). So vacuum-3 is evolved drift-free, the closer twin
+of the corrected robot.
 
 Names load on first use (gpvac._lazy).
 """
