@@ -11,7 +11,9 @@
 :func:`build_strategy` turns any of these into a :class:`Plan`: the arbiter plus the pose
 corrector that suits it (North/South and programs without a room: heading only, from
 wall lines; Concentric Squares, boustrophedon and programs with a room: heading and position against the
-map; random bounce: none -- it uses no pose).
+map; boustrophedon and programs that plan on the map (vacuum-3's ``goto_uncleaned``) also
+re-anchor on walls they touch and correct wider errors, ``boustrophedon.LOCALIZER``; random
+bounce: none -- it uses no pose).
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
         from gpvac.robot.strategies.evolved import program_strategy
 
         arb = program_strategy(what, seed=seed, room=room)
-        return Plan("program", arb, Localizer(room) if localize else None,
+        return Plan("program", arb, _program_localizer(what, room) if localize else None,
                     f"program ({what.pset.id}, {len(what)} nodes)", arb.behaviors[-1][0])
 
     key = str(what).strip().lower().replace("_", "-")
@@ -103,11 +105,23 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
 
         program = load_any_program(path)
         arb = program_strategy(program, seed=seed, room=room)
-        loc = Localizer(room) if localize else None
+        loc = _program_localizer(program, room) if localize else None
         return Plan(f"program {path.name}", arb, loc,
                     f"program {path.name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])
     raise GpvacError(f"unknown strategy {what!r}: use one of {', '.join(STRATEGY_NAMES)}, "
                      f"or a program file / best.json path")
+
+
+def _program_localizer(program, room):
+    """A program's pose corrector: the map-based planner's (boustrophedon's) when the program
+    plans on the map (``goto_uncleaned``), else the default one (position only with a room)."""
+    from gpvac.robot.localize import Localizer
+
+    if room is not None and any(n.name == "goto_uncleaned" for n in program.nodes):
+        from gpvac.robot.strategies.boustrophedon import LOCALIZER
+
+        return Localizer(room, **LOCALIZER)
+    return Localizer(room)
 
 
 __all__ = ["Plan", "STRATEGY_NAMES", "build_strategy"]
