@@ -14,6 +14,15 @@ from gpvac.primitives.vacuum import RUN_CELLS
 _TURN = (0, 3, 1, 2)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _row(record, path, curve, actions, pos, width, n_clean):
+    """With ``record``: the path row and coverage-curve entry of action ``actions``."""
+    if record:
+        path[actions, 0] = pos // width
+        path[actions, 1] = pos % width
+        curve[actions] = n_clean
+
+
 @njit(cache=True, nogil=True)
 def goto_scratch(size):
     """``plan_uncleaned``'s scratch for a flat grid of ``size`` cells, and the stamp counter."""
@@ -40,10 +49,7 @@ def grid_goto(flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, 
         else:
             pos += step[h]
         auc += n_clean
-        if record:
-            path[actions, 0] = pos // width
-            path[actions, 1] = pos % width
-            curve[actions] = n_clean
+        _row(record, path, curve, actions, pos, width, n_clean)
         return pos, h, actions, bumps, turns, n_clean, auc
     quarter = 2 if q == 3 else (0 if q == 0 else 1)
     dh = 3 if q == 1 else 1
@@ -54,10 +60,7 @@ def grid_goto(flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, 
         actions += 1
         turns += 1
         auc += n_clean
-        if record:
-            path[actions, 0] = pos // width
-            path[actions, 1] = pos % width
-            curve[actions] = n_clean
+        _row(record, path, curve, actions, pos, width, n_clean)
     for _ in range(n):
         if actions >= budget:
             break
@@ -67,8 +70,5 @@ def grid_goto(flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, 
             n_clean += 1
         actions += 1
         auc += n_clean
-        if record:
-            path[actions, 0] = pos // width
-            path[actions, 1] = pos % width
-            curve[actions] = n_clean
+        _row(record, path, curve, actions, pos, width, n_clean)
     return pos, h, actions, bumps, turns, n_clean, auc

@@ -126,6 +126,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     unit = np.array([ny, 1, -ny, -1], dtype=np.int64)
     g_on = False  # the macro is a goto_uncleaned
     g_turning = False  # ... and turns before it drives
+    g_drive_now = False  # ... and starts its drive now
     gx = 0.0
     gy = 0.0
     lane = 0.0
@@ -334,16 +335,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                             cur = 1
                             t_target = _wrap(lane)
                         else:
-                            cur = 0
-                            d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
-                            d_heading = lane
-                            d_sx = px
-                            d_sy = py
-                            d_travelled = 0.0
-                            d_blocked = False
-                            stalls = 0
-                            trail_n = 0
-                            d_zero = 0
+                            g_drive_now = True
                 d_run = pending == RUN
                 if g_on:
                     pass
@@ -371,6 +363,18 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                     t_target = _wrap(_wrap(h + (math.pi / 2 if pending == TURN_LEFT else -math.pi / 2)))
                 pending = -1
                 d_next = -1
+            if g_drive_now:  # goto_uncleaned's drive along its lane, from here
+                g_drive_now = False
+                cur = 0
+                d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
+                d_heading = lane
+                d_sx = px
+                d_sy = py
+                d_travelled = 0.0
+                d_blocked = False
+                stalls = 0
+                trail_n = 0
+                d_zero = 0
             done = False
             if cur == 0:
                 cd = math.cos(d_heading)
@@ -428,16 +432,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 break
             if cur == 1 and g_turning:  # goto_uncleaned has turned: now it drives
                 g_turning = False
-                cur = 0
-                d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
-                d_heading = lane
-                d_sx = px
-                d_sy = py
-                d_travelled = 0.0
-                d_blocked = False
-                stalls = 0
-                trail_n = 0
-                d_zero = 0
+                g_drive_now = True
                 continue
             if cur == 0 and g_on:
                 actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
