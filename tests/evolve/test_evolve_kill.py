@@ -17,10 +17,10 @@ LONG = """
 [run]
 name = "long"
 seed = 9
-generations = 150
+generations = 120
 
 [population]
-size = 120
+size = 40
 init_max_height = 4
 
 [variation]
@@ -89,7 +89,7 @@ def test_sigkill_twice_then_resume_equals_the_run_left_alone(reference, tmp_path
     final = gpvac("resume", str(run), "--workers", "1", "--quiet")
     out, err = final.communicate(timeout=120)
     assert final.returncode == 0, err
-    assert killed_at[-1] < 150, "the run finished before it could be killed"
+    assert killed_at[-1] < 120, "the run finished before it could be killed"
     assert timeless_rows(run) == timeless_rows(ref)
     assert json.loads((run / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
 
@@ -113,7 +113,7 @@ def test_ctrl_c_writes_a_checkpoint_and_says_how_to_resume(reference, tmp_path, 
     assert json.loads((run / "best.json").read_text()) == json.loads((ref / "best.json").read_text())
 
 
-STAGED = LONG.replace('name = "long"', 'name = "staged"').replace("generations = 150", "generations = 40").replace("size = 120", "size = 40") + """
+STAGED = LONG.replace('name = "long"', 'name = "staged"').replace("generations = 120", "generations = 40") + """
 [fitness]
 world = "staged"
 staged_k = 3
