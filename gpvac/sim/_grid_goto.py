@@ -25,9 +25,10 @@ def _row(record, path, curve, actions, pos, width, n_clean):
 
 @njit(cache=True, nogil=True)
 def goto_scratch(size):
-    """``plan_uncleaned``'s scratch for a flat grid of ``size`` cells, and the stamp counter."""
+    """``plan_uncleaned``'s scratch for a flat grid of ``size`` cells, the stamp counter, and
+    an empty path and curve (for runs that record nothing)."""
     return (np.zeros(size, dtype=np.int64), np.zeros(size, dtype=np.int8), np.zeros(size, dtype=np.int64),
-            np.zeros(1, dtype=np.int64))
+            np.zeros(1, dtype=np.int64), np.zeros((1, 2), dtype=np.int32), np.zeros(1, dtype=np.int32))
 
 
 @njit(cache=True, nogil=True)

@@ -64,9 +64,6 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
     scratch of the same size, this case's part zeroed); ``steps`` the case's four moves.
     ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``).
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
-    gmark, gcame, gqueue, gstamp = goto
-    no_path = np.zeros((1, 2), dtype=np.int32)
-    no_curve = np.zeros(1, dtype=np.int32)
     seen[pos] = 1
     n_clean = 1
     actions, bumps, turns, auc = 0, 0, 0, 0
@@ -120,8 +117,8 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
             auc += n_clean
         elif op == GOTO:
             pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
-                grids, seen, pos, h, steps, budget, actions, bumps, turns, n_clean, auc, gmark, gcame, gqueue,
-                gstamp, False, no_path, no_curve, 1)
+                grids, seen, pos, h, steps, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
+                goto[2], goto[3], False, goto[4], goto[5], 1)
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around

@@ -164,7 +164,7 @@ def cycle_check(pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref
 
 @njit(cache=True, nogil=True)
 def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng,
-               cleaned, record, path, curve, skip_cycles):
+               cleaned, record, path, curve, skip_cycles, goto):
     """Run one program on one fitness case.
 
     ``go``, ``alt``, ``root``: the program threaded by :func:`thread_programs`. ``grid``:
@@ -194,6 +194,8 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     case stream once: three equal ranges of the 32-bit value give left, right, around.
     vacuum-3's ``goto_uncleaned`` is ``_grid_goto.grid_goto`` (its turns and moves, one action
     and one path row each); it reads the cleaned set, which the cycle skip's state holds.
+    ``goto`` is its scratch (``_grid_goto.goto_scratch`` of at least the grid's size when the
+    program has one; of any size otherwise).
     """
     width = grid.shape[1]
     flat = grid.ravel()
@@ -219,7 +221,6 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     spent = budget <= 0
     ref = (-1, -1, -1, 0, 0, 0, 0, 1)  # cycle_check's reference: pos, h, cleaned, actions, bumps, turns, pass, window
     passes = 0
-    gmark, gcame, gqueue, gstamp = goto_scratch(1)  # sized on the first goto_uncleaned
     while not spent:
         if skip_cycles:
             skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
@@ -231,13 +232,7 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
         while True:
             op = codes[i]
             if op < MOTOR_BELOW:
-                if op == GOTO:
-                    if gmark.shape[0] < flat.shape[0]:
-                        gmark, gcame, gqueue, gstamp = goto_scratch(flat.shape[0])
-                    pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
-                        flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, gmark, gcame,
-                        gqueue, gstamp, record, path, curve, width)
-                elif op == RUN and not flat[pos + step[h]]:
+                if op == RUN and not flat[pos + step[h]]:
                     moved = 0
                     while True:  # one action (and one path row) per cell
                         actions += 1
@@ -253,6 +248,10 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
                             curve[actions] = n_clean
                         if actions >= budget or moved >= RUN_CELLS or flat[pos + step[h]]:
                             break
+                elif op == GOTO:
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
+                        flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
+                        goto[2], goto[3], record, path, curve, width)
                 else:
                     actions += 1
                     if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
@@ -319,6 +318,10 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
     dummy_curve = np.zeros(1, dtype=np.int32)
     rng = np.zeros(1, dtype=np.int64)
     go, alt, roots = thread_programs(codes, ends, offsets)
+    largest = 0
+    for j in range(n_case):
+        largest = max(largest, shapes[j, 0] * shapes[j, 1])
+    goto = goto_scratch(largest if (codes == GOTO).any() else 0)
     for j in range(n_case):
         rows = shapes[j, 0]
         cols = shapes[j, 1]
@@ -330,6 +333,6 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
             rng[0] = s
             res = run_vacuum(codes, go, alt, roots[k], grid, sense, starts[j, 0], starts[j, 1],
                              starts[j, 2], budgets[j], noise, rng, scratch, False, dummy_path, dummy_curve,
-                             skip)
+                             skip, goto)
             for q in range(5):
                 out[k, j, q] = res[q]

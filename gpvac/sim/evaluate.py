@@ -18,6 +18,7 @@ from gpvac.errors import SimError
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.primitives.text import Program
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
+from gpvac.sim import _grid_goto as G
 from gpvac.sim import _grid_table as TK
 from gpvac.sim import _kernels as K
 from gpvac.sim import _lawn_kernels as LK
@@ -192,7 +193,7 @@ def run_program(program: Program, room: Room, start: int = 0, budget_factor: flo
     go, alt, roots = K.thread_programs(batch.codes, batch.ends, batch.offsets)
     cleaned, actions, bumps, turns, _ = K.run_vacuum(
         batch.codes, go, alt, roots[0], grid, K.sense_table(grid), p.row + 1, p.col + 1, p.heading,
-        budget, float(noise), rng, scratch, True, path, curve, False)
+        budget, float(noise), rng, scratch, True, path, curve, False, G.goto_scratch(grid.size))
     return RunResult(room.name, case.reachable, int(cleaned), int(actions), int(bumps), int(turns), budget,
                      path[: actions + 1] - 1, curve[: actions + 1].copy(), scratch[1:-1, 1:-1].astype(bool))
 
