@@ -128,9 +128,9 @@ def _mutate(ind, operators):
     return (ind,)
 
 
-def build_adf_toolbox(config, limited, select, mutation_table) -> tuple[base.Toolbox, AdfSet]:
-    """The toolbox for a config with [branches]; ``limited``/``select``/``mutation_table`` come
-    from the single-tree toolbox so both use the same operators and limits."""
+def build_adf_toolbox(config, limited, select, mutation_table, crossover) -> tuple[base.Toolbox, AdfSet]:
+    """The toolbox for a config with [branches]; ``limited``/``select``/``mutation_table``/
+    ``crossover`` come from the single-tree toolbox so both use the same operators and limits."""
     ads = AdfSet(config.primitive_set, config.branches)
     pop, var = config.population, config.variation
     tb = base.Toolbox()
@@ -139,12 +139,7 @@ def build_adf_toolbox(config, limited, select, mutation_table) -> tuple[base.Too
     tb.register("individual", _new_individual, exprs)
     tb.register("population", tools.initRepeat, list, tb.individual)
     select(tb)
-    if var.crossover == "one_point":
-        mate = gp.cxOnePoint
-    else:
-        mate = partial(gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
-    limited_mate = limited(mate)
-    tb.register("mate", _mate, operators=[limited_mate] * len(ads.branch_sets))
+    tb.register("mate", _mate, operators=[limited(crossover(ds)) for ds in ads.branch_sets])
     per_branch = []
     for ds in ads.branch_sets:
         table = mutation_table(ds)

@@ -9,6 +9,9 @@ Rules:
 - ``tournament`` and ``double_tournament`` are DEAP's ``selTournament`` and
   ``selDoubleTournament`` written out (:func:`_tournament`, :func:`_double_tournament`): the
   same draws from ``random`` and the same choices, without Python calls per aspirant.
+- Crossover, uniform mutation and shrink mutation are DEAP's, written out in
+  :mod:`gpvac.evolve._variation` (the same draws and trees, one numba pass per tree instead
+  of Python per node).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -21,6 +24,8 @@ from deap import base, gp, tools
 
 from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
 from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
+from gpvac.evolve._variation import (cx_one_point, cx_one_point_leaf_biased, mut_shrink, mut_uniform,
+                                     untyped)
 
 
 def _limited(op, max_height: int, max_size: int):
@@ -147,13 +152,32 @@ def _register_select(tb: base.Toolbox, config) -> None:
                     parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
 
 
+def _operators(pset) -> dict:
+    """DEAP's crossovers, uniform mutation and shrink mutation for DEAP set ``pset``: gpvac's
+    versions (:mod:`gpvac.evolve._variation`, the same draws and trees) for an untyped set."""
+    if untyped(pset):
+        return {"one_point": cx_one_point, "leaf_biased": cx_one_point_leaf_biased,
+                "uniform": mut_uniform, "shrink": mut_shrink}
+    return {"one_point": gp.cxOnePoint, "leaf_biased": gp.cxOnePointLeafBiased,
+            "uniform": gp.mutUniform, "shrink": gp.mutShrink}
+
+
+def _crossover(pset, config):
+    """The configured crossover for DEAP set ``pset`` (two trees in, two trees out)."""
+    var = config.variation
+    if var.crossover == "one_point":
+        return _operators(pset)["one_point"]
+    return partial(_operators(pset)["leaf_biased"], termpb=var.leaf_probability)
+
+
 def _mutation_table(ds: DeapSet, config) -> dict:
     pset = ds.deap
+    ops = _operators(pset)
     sub_expr = partial(gp.genFull, min_=0, max_=config.variation.mutation_max_height)
     return {
-        "uniform": partial(gp.mutUniform, expr=sub_expr, pset=pset),
+        "uniform": partial(ops["uniform"], expr=sub_expr, pset=pset),
         "node_replacement": partial(gp.mutNodeReplacement, pset=pset),
-        "shrink": gp.mutShrink,
+        "shrink": ops["shrink"],
         "insert": partial(gp.mutInsert, pset=pset),
         "ephemeral": partial(gp.mutEphemeral, mode="one"),
     }
@@ -168,7 +192,8 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
 
         return build_adf_toolbox(config, lambda op: _limited(op, var.max_height, var.max_size),
                                  lambda tb: _register_select(tb, config),
-                                 lambda ds: _mutation_table(ds, config))
+                                 lambda ds: _mutation_table(ds, config),
+                                 lambda ds: _crossover(ds.deap, config))
     ds = deap_set(config.primitive_set)
     pset = ds.deap
     pop = config.population
@@ -177,11 +202,7 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     tb.register("individual", tools.initIterate, Individual, tb.expr)
     tb.register("population", tools.initRepeat, list, tb.individual)
     _register_select(tb, config)
-    if var.crossover == "one_point":
-        mate = gp.cxOnePoint
-    else:
-        mate = partial(gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
-    tb.register("mate", _limited(mate, var.max_height, var.max_size))
+    tb.register("mate", _limited(_crossover(pset, config), var.max_height, var.max_size))
     table = _mutation_table(ds, config)
     operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)

@@ -1,8 +1,10 @@
 """The speed-ups around DEAP change nothing: a run with gpvac's toolbox gives the same
 generations as the same run with DEAP's stock pieces (``gp.staticLimit`` twice, DEAP's own
-``PrimitiveTree.height`` and ``Fitness.__gt__``, its tournaments) put back in their place."""
+``PrimitiveTree.height`` and ``Fitness.__gt__``, its tournaments, crossovers and mutations)
+put back in their place."""
 
 import random
+from functools import partial
 
 import pytest
 from deap import base, creator, gp, tools
@@ -11,6 +13,7 @@ import gpvac.evolve.toolbox as toolbox_module
 from gpvac.evolve import Evolver, Problem, load_config
 from gpvac.evolve._deap import FITNESS_CLASS
 from gpvac.evolve.evolver import StagedFitness
+from gpvac.primitives.encode import encode_programs
 
 CONFIG = """
 [run]
@@ -50,6 +53,59 @@ held_out = []
 workers = 1
 """
 
+#: Koza's lawnmower with two ADFs and one-point crossover: constants, argument terminals
+#: and ADF calls in the crossed subtrees.
+ADF_CONFIG = """
+[run]
+name = "stock-adf"
+seed = 4
+generations = 4
+
+[population]
+size = 120
+init_min_height = 2
+init_max_height = 5
+
+[selection]
+method = "tournament"
+tournament_size = 4
+
+[variation]
+crossover_probability = 0.8
+crossover = "one_point"
+mutation_probability = 0.3
+mutation = ["uniform", "shrink", "node_replacement"]
+max_height = 8
+
+[elitism]
+hall_of_fame = 5
+elites = 1
+
+[fitness]
+primitive_set = "lawnmower"
+function = "mowed"
+
+[lawn]
+rows = 6
+cols = 6
+max_moves = 60
+max_turns = 60
+
+[branches.adf0]
+arguments = 0
+functions = ["v8a", "progn2"]
+terminals = ["left", "mow", "vec"]
+calls = []
+
+[branches.rpb]
+functions = ["v8a", "progn2", "frog"]
+terminals = ["left", "mow", "vec"]
+calls = ["adf0"]
+
+[parallel]
+workers = 1
+"""
+
 
 def _stock_limited(op, max_height, max_size):
     op = gp.staticLimit(key=gp.PrimitiveTree.height.fget, max_value=max_height)(op)
@@ -63,17 +119,20 @@ def _run(config):
     fitness = problem.evaluator()
     while not evolver.done:
         programs = evolver.ask()
-        evolver.tell(fitness.fitness(programs.encoded, evolver.eval_seed))
+        batch = programs.encoded if hasattr(programs, "encoded") else encode_programs(programs)
+        evolver.tell(fitness.fitness(batch, evolver.eval_seed))
     state = evolver.state
     rows = [{k: v for k, v in row.items() if k != "seconds"} for row in state.logbook]
     return rows, state.population, state.hall_of_fame, random.getstate()
 
 
-def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch):
+@pytest.mark.parametrize("text", [CONFIG, ADF_CONFIG], ids=["vacuum", "lawnmower-adf"])
+def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch, text):
     path = tmp_path / "stock.toml"
-    path.write_text(CONFIG)
+    path.write_text(text)
     config = load_config(path)
     ours = _run(config)
+    monkeypatch.setattr(toolbox_module, "untyped", lambda pset: False)  # DEAP's own operators
     monkeypatch.setattr(toolbox_module, "_limited", _stock_limited)
     monkeypatch.setattr(getattr(creator, FITNESS_CLASS), "__gt__", base.Fitness.__gt__)
     monkeypatch.setattr(StagedFitness, "__gt__", base.Fitness.__gt__)
@@ -142,3 +201,51 @@ def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first, draws, monke
             random.setstate(state)
             assert [id(x) for x in toolbox_module._tournament(pop, 23, size)] == [id(x) for x in stock]
             assert random.getstate() == after
+
+
+def _trees(pset, n, seed):
+    from gpvac.evolve._deap import Individual
+
+    random.seed(seed)
+    return [Individual(gp.genHalfAndHalf(pset, 1, random.choice([2, 5, 9]))) for _ in range(n)]
+
+
+@pytest.mark.parametrize("ids", ["read in place", "copied out"])
+@pytest.mark.parametrize("set_name", ["vacuum", "lawnmower"])
+def test_the_crossovers_and_mutations_draw_and_change_trees_as_deaps_do(set_name, ids, monkeypatch):
+    """gpvac's cxOnePoint, cxOnePointLeafBiased, mutUniform and mutShrink against DEAP's, on
+    the same trees from the same random state: the same children (node by node, constants
+    included), the same heights after, and the same random state after."""
+    from gpvac.evolve import _variation
+    from gpvac.evolve._deap import deap_set
+    from gpvac.primitives import get_primitive_set
+
+    if ids != "read in place":
+        monkeypatch.setattr(_variation, "_direct", lambda: False)
+
+    ds = deap_set(get_primitive_set(set_name))
+    assert _variation.untyped(ds.deap)
+    expr = partial(gp.genFull, min_=0, max_=2)
+    pairs = [(gp.cxOnePoint, _variation.cx_one_point, 2),
+             (partial(gp.mutUniform, expr=expr, pset=ds.deap), partial(_variation.mut_uniform, expr=expr, pset=ds.deap), 1),
+             (gp.mutShrink, _variation.mut_shrink, 1)]
+    for termpb in (0.0, 0.1, 0.5, 1.0):
+        pairs.append((partial(gp.cxOnePointLeafBiased, termpb=termpb),
+                      partial(_variation.cx_one_point_leaf_biased, termpb=termpb), 2))
+    trees = _trees(ds.deap, 300, 11)
+    trees.append(type(trees[0])([ds.deap.terminals[object][0]]))  # a single leaf: nothing to cross
+    changed = 0
+    for stock, ours, arity in pairs:
+        for k in range(len(trees) - arity + 1):
+            parents = trees[k:k + arity]
+            state = random.getstate()
+            a = stock(*[t.__deepcopy__({}) for t in parents])
+            after = random.getstate()
+            random.setstate(state)
+            b = ours(*[t.__deepcopy__({}) for t in parents])
+            assert [str(t) for t in b] == [str(t) for t in a]
+            assert [[type(n) for n in t] for t in b] == [[type(n) for n in t] for t in a]
+            assert [t.height for t in b] == [gp.PrimitiveTree.height.fget(t) for t in a]
+            assert random.getstate() == after
+            changed += [str(t) for t in b] != [str(t) for t in parents]
+    assert changed > 1000  # the operators did change trees
