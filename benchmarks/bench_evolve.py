@@ -86,7 +86,8 @@ def worker_speedup(config, populations, repeats: int) -> dict:
     times = {}
     for workers in (1, 2):
         with EvaluationPool(spec, workers) as pool:
-            pool.evaluate(populations[0], 0)  # start the workers, load the numba cache
+            pool.evaluate(populations[0], 0)  # load the numba cache here
+            pool.workers_ready(wait=True)  # and in the workers (until then this process evaluates alone)
             runs = []
             for _ in range(repeats):
                 t = time.perf_counter()

@@ -104,11 +104,21 @@ def _evolve(args) -> int:
         overrides.append(f"run.seed={args.seed}")
     config = load_config(_config_path(args.config), overrides)
     _check_run_dir(args.out, config)
-    with _sigterm_as_interrupt():
-        outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
+    try:
+        with _sigterm_as_interrupt():
+            outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
+    finally:
+        _release_workers()
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0
+
+
+def _release_workers() -> None:
+    """The run is over: end its idle evaluation workers now rather than at interpreter exit."""
+    from gpvac.evolve.parallel import release_workers
+
+    release_workers()
 
 
 def _config_path(spec: str) -> str:
@@ -153,9 +163,12 @@ def _check_run_dir(out: str | None, config) -> None:
 def _resume(args) -> int:
     from gpvac.evolve import resume
 
-    with _sigterm_as_interrupt():
-        outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet,
-                         overrides=args.overrides)
+    try:
+        with _sigterm_as_interrupt():
+            outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet,
+                             overrides=args.overrides)
+    finally:
+        _release_workers()
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0

@@ -13,7 +13,11 @@ Strategy:
   same cores.
 - :func:`start_workers` starts the local workers and loads the numba kernels in them while
   the parent is still loading rooms and building generation 0; the pool then sends each
-  worker the spec to build its evaluator from, before the first generation is ready.
+  worker the spec to build its evaluator from. Until every worker has done so, the parent
+  evaluates whole generations itself (in its thread, beside the bookkeeping) rather than
+  wait for a worker that is still starting: the split never changes a fitness.
+- :func:`release_workers` ends the local workers at once when a command is done with them
+  (an idle loky worker otherwise takes a few tenths of a second to wind down at exit).
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
   same array as one in-process call, for any worker count.
 - Local workers are joblib's loky processes, driven through loky's reusable executor
@@ -74,6 +78,16 @@ def stop_workers(started) -> None:
         started.shutdown(wait=False, kill_workers=True)
 
 
+def release_workers() -> None:
+    """End the idle local workers now (a command that has finished with them calls this
+    before it exits; the next pool starts fresh ones)."""
+    from joblib.externals.loky import reusable_executor
+
+    executor = getattr(reusable_executor, "_executor", None)
+    if executor is not None:
+        executor.shutdown(wait=False, kill_workers=True)
+
+
 def balanced_chunks(sizes: np.ndarray, n_chunks: int) -> list[tuple[int, int]]:
     """Contiguous ``(start, stop)`` ranges of about equal total cost (``sizes``, one per program)."""
     n = len(sizes)
@@ -98,6 +112,7 @@ class EvaluationPool:
         self._thread = None  # the parent's own chunk runs here
         self._client = None
         self._spec_future = None
+        self._preparing = None  # the local workers' futures of building the evaluator
         #: Seconds spent so far encoding programs (in this process) and waiting for fitness.
         self.seconds = {"encode": 0.0, "evaluate": 0.0}
 
@@ -107,13 +122,25 @@ class EvaluationPool:
             self._open_dask()
         elif self.workers > 1:
             self._executor = _local_executor(self.workers - 1)
-            for _ in range(self.workers - 1):  # each worker builds its evaluator while we breed
-                self._executor.submit(prepare, self.spec, self.spec.kind)
+            # each worker builds its evaluator while we breed
+            self._preparing = [self._executor.submit(prepare, self.spec, self.spec.kind)
+                               for _ in range(self.workers - 1)]
             self._thread = ThreadPoolExecutor(1, thread_name_prefix="gpvac-eval")
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+    def workers_ready(self, wait: bool = False) -> bool:
+        """Whether the local workers have built their evaluators (True without local workers);
+        with ``wait``, wait until they have. Until then :meth:`submit` evaluates here."""
+        if self._preparing is not None:
+            if wait:
+                for f in self._preparing:
+                    f.result()
+            if all(f.done() for f in self._preparing):
+                self._preparing = None
+        return self._preparing is None
 
     def close(self):
         self._executor = None  # the reusable workers stay up for the next pool (loky's idle timeout ends them)
@@ -158,6 +185,10 @@ class EvaluationPool:
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world))
+        if self._client is None and not self.workers_ready():  # all here, in the thread
+            self.seconds["encode"] += time.perf_counter() - t0
+            return PendingFitness(self, n, [(0, n)], futures=[
+                self._thread.submit(self._evaluate_here, batch, int(seed), world)])
         # expected cost: on the grid, program size x actions per case, summed over the cases
         # (the same budget for every program of a spec, so the split follows the sizes); on the
         # robot every program runs the same simulated minutes, so the split is by count

@@ -41,11 +41,12 @@ def test_pool_gives_identical_fitness_for_any_worker_count(tmp_path):
     programs = [random_program(cfg.primitive_set, rng, max_height=6) for _ in range(67)]
     with EvaluationPool(spec, 1) as one:
         ref = one.evaluate(programs, seed=11)
-    with EvaluationPool(spec, 2) as two:
-        assert np.array_equal(two.evaluate(programs, seed=11), ref)
-        assert not np.array_equal(two.evaluate(programs, seed=12), ref)  # the seed drives the noise
-    with EvaluationPool(spec, 3) as three:
-        assert np.array_equal(three.evaluate(programs, seed=11), ref)
+    for workers in (2, 3):
+        with EvaluationPool(spec, workers) as pool:
+            assert np.array_equal(pool.evaluate(programs, seed=11), ref)  # here, while workers start
+            assert pool.workers_ready(wait=True)
+            assert np.array_equal(pool.evaluate(programs, seed=11), ref)  # split among the workers
+            assert not np.array_equal(pool.evaluate(programs, seed=12), ref)  # the seed drives the noise
 
 
 def test_same_seed_same_run_and_other_seed_other_run(tmp_path):
