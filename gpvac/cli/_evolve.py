@@ -87,7 +87,7 @@ def _sigterm_as_interrupt():
 
 
 def _evolve(args) -> int:
-    from gpvac.evolve import describe_keys, evolve, load_config
+    from gpvac.evolve import describe_keys, load_config
 
     if args.list_keys:
         print(describe_keys())
@@ -104,6 +104,12 @@ def _evolve(args) -> int:
         overrides.append(f"run.seed={args.seed}")
     config = load_config(_config_path(args.config), overrides)
     _check_run_dir(args.out, config)
+    from gpvac.evolve._workers import start_config_workers
+
+    start_config_workers(config)  # the workers load while this process imports the evolution modules
+    from gpvac.evolve import evolve
+
+    _keep_modules_out_of_gc()
     try:
         with _sigterm_as_interrupt():
             outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
@@ -114,9 +120,18 @@ def _evolve(args) -> int:
     return 130 if outcome.interrupted else 0
 
 
+def _keep_modules_out_of_gc() -> None:
+    """The objects loaded so far (numba, DEAP, gpvac's modules) live until exit: keep them out
+    of every garbage collection, so that neither the run's full collections nor the one at
+    interpreter exit walk them again (0.2 s of a paper-scale run's exit)."""
+    import gc
+
+    gc.freeze()
+
+
 def _release_workers() -> None:
     """The run is over: end its idle evaluation workers now rather than at interpreter exit."""
-    from gpvac.evolve.parallel import release_workers
+    from gpvac.evolve._workers import release_workers
 
     release_workers()
 
@@ -150,7 +165,7 @@ def _check_run_dir(out: str | None, config) -> None:
 
     from gpvac.cli import _args as A
     from gpvac.errors import ConfigError
-    from gpvac.evolve.run import default_run_dir
+    from gpvac.evolve.config import default_run_dir
 
     if out is not None:
         return  # checked when the command line was parsed
@@ -163,6 +178,7 @@ def _check_run_dir(out: str | None, config) -> None:
 def _resume(args) -> int:
     from gpvac.evolve import resume
 
+    _keep_modules_out_of_gc()
     try:
         with _sigterm_as_interrupt():
             outcome = resume(args.run_dir, generations=args.generations, workers=args.workers, quiet=args.quiet,

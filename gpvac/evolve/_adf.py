@@ -130,7 +130,8 @@ def _mutate(ind, operators):
 
 def build_adf_toolbox(config, limited, select, mutation_table, crossover) -> tuple[base.Toolbox, AdfSet]:
     """The toolbox for a config with [branches]; ``limited``/``select``/``mutation_table``/
-    ``crossover`` come from the single-tree toolbox so both use the same operators and limits."""
+    ``crossover`` (a DEAP set's crossover, limits included) come from the single-tree toolbox
+    so both use the same operators and limits."""
     ads = AdfSet(config.primitive_set, config.branches)
     pop, var = config.population, config.variation
     tb = base.Toolbox()
@@ -139,7 +140,7 @@ def build_adf_toolbox(config, limited, select, mutation_table, crossover) -> tup
     tb.register("individual", _new_individual, exprs)
     tb.register("population", tools.initRepeat, list, tb.individual)
     select(tb)
-    tb.register("mate", _mate, operators=[limited(crossover(ds)) for ds in ads.branch_sets])
+    tb.register("mate", _mate, operators=[crossover(ds) for ds in ads.branch_sets])
     per_branch = []
     for ds in ads.branch_sets:
         table = mutation_table(ds)

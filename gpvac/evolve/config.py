@@ -264,6 +264,11 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EvolveConfig
     return config_from_dict(data, str(path), overrides, base=path.resolve().parent)
 
 
+def default_run_dir(config: EvolveConfig) -> Path:
+    """A run's folder when none is given: ``<run.output>/<run.name>``."""
+    return Path(config.run.output) / config.run.name
+
+
 def describe_keys() -> str:
     """Every section and key with its default and doc (for ``--help`` and docs)."""
     lines = []

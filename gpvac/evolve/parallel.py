@@ -39,6 +39,7 @@ import numpy as np
 
 from gpvac.errors import ConfigError, GpvacError
 from gpvac.evolve._worker import evaluate_chunk, prepare
+from gpvac.evolve._workers import _local_executor, release_workers, start_workers, stop_workers  # noqa: F401
 from gpvac.evolve.problem import EvalSpec
 from gpvac.primitives import Program
 from gpvac.primitives.encode import EncodedBatch, encode_programs
@@ -47,45 +48,6 @@ from gpvac.primitives.encode import EncodedBatch, encode_programs
 MIN_PER_WORKER = 8
 #: Seconds to wait for a dask scheduler before giving up.
 DASK_CONNECT_TIMEOUT = 20
-
-
-def _local_executor(workers: int):
-    # joblib's own entry to loky's reusable executor: the same worker processes that
-    # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
-    # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
-    from joblib.executor import get_memmapping_executor
-
-    return get_memmapping_executor(workers)
-
-
-def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):
-    """Start the local worker processes (``workers - 1``: the parent is the other) and load
-    ``kind``'s kernels in them, without waiting (nothing to do for one worker or dask). The
-    pool opened later finds them warm. Returns what :func:`stop_workers` takes (None when
-    nothing was started)."""
-    if backend == "dask" or workers < 2:
-        return None
-    executor = _local_executor(int(workers) - 1)
-    for _ in range(int(workers) - 1):
-        executor.submit(prepare, None, kind)
-    return executor
-
-
-def stop_workers(started) -> None:
-    """End workers :func:`start_workers` started, at once (a run that fails before it begins
-    must not wait for them to finish loading)."""
-    if started is not None:
-        started.shutdown(wait=False, kill_workers=True)
-
-
-def release_workers() -> None:
-    """End the idle local workers now (a command that has finished with them calls this
-    before it exits; the next pool starts fresh ones)."""
-    from joblib.externals.loky import reusable_executor
-
-    executor = getattr(reusable_executor, "_executor", None)
-    if executor is not None:
-        executor.shutdown(wait=False, kill_workers=True)
 
 
 def balanced_chunks(sizes: np.ndarray, n_chunks: int) -> list[tuple[int, int]]:
@@ -199,9 +161,9 @@ class EvaluationPool:
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
                        for b in parts]
-        else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts[1:]]
-            futures.insert(0, self._thread.submit(self._evaluate_here, parts[0], int(seed), world))
+        else:  # this process's chunk first: it starts at once, while loky's thread sends the others
+            futures = [self._thread.submit(self._evaluate_here, parts[0], int(seed), world)]
+            futures += [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts[1:]]
         return PendingFitness(self, n, chunks, futures=futures)
 
     def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str) -> np.ndarray:

@@ -26,9 +26,10 @@ from gpvac.evolve import _runfiles, _verify, report
 from gpvac.evolve._lock import run_lock
 from gpvac.evolve._progress import Progress
 from gpvac.evolve.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
-from gpvac.evolve.config import EvolveConfig, config_from_dict, load_config
+from gpvac.evolve.config import EvolveConfig, config_from_dict, default_run_dir, load_config
 from gpvac.evolve.evolver import Evolver
-from gpvac.evolve.parallel import EvaluationPool, start_workers, stop_workers
+from gpvac.evolve._workers import start_config_workers, stop_workers
+from gpvac.evolve.parallel import EvaluationPool
 from gpvac.evolve.problem import Problem
 from gpvac.primitives import parse_program
 
@@ -52,10 +53,6 @@ class RunOutcome:
     interrupted: bool = False
     table: str = ""
     phases: dict = field(default_factory=dict)
-
-
-def default_run_dir(config: EvolveConfig) -> Path:
-    return Path(config.run.output) / config.run.name
 
 
 def _flat(d: dict, prefix: str = "") -> dict:
@@ -126,7 +123,7 @@ def write_config(run_dir: Path, config: EvolveConfig, note: str = "") -> None:
 
 
 def _start_workers(config: EvolveConfig):
-    return start_workers(config.parallel.workers, config.parallel.backend, config.primitive_set.name)
+    return start_config_workers(config)
 
 
 def _echo(quiet: bool) -> Callable[[str], None]:

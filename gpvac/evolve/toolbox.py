@@ -11,7 +11,8 @@ Rules:
   same draws from ``random`` and the same choices, without Python calls per aspirant.
 - Crossover, uniform mutation and shrink mutation are DEAP's, written out in
   :mod:`gpvac.evolve._variation` (the same draws and trees, one numba pass per tree instead
-  of Python per node).
+  of Python per node); the crossover and its limits are one step there
+  (``limited_crossover``: the same draws, children and sharing as ``_limited``).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -24,8 +25,7 @@ from deap import base, gp, tools
 
 from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
 from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
-from gpvac.evolve._variation import (cx_one_point, cx_one_point_leaf_biased, mut_shrink, mut_uniform,
-                                     untyped)
+from gpvac.evolve._variation import limited_crossover, mut_shrink, mut_uniform, untyped
 
 
 def _limited(op, max_height: int, max_size: int):
@@ -153,21 +153,23 @@ def _register_select(tb: base.Toolbox, config) -> None:
 
 
 def _operators(pset) -> dict:
-    """DEAP's crossovers, uniform mutation and shrink mutation for DEAP set ``pset``: gpvac's
-    versions (:mod:`gpvac.evolve._variation`, the same draws and trees) for an untyped set."""
+    """DEAP's uniform and shrink mutations for DEAP set ``pset``: gpvac's versions
+    (:mod:`gpvac.evolve._variation`, the same draws and trees) for an untyped set."""
     if untyped(pset):
-        return {"one_point": cx_one_point, "leaf_biased": cx_one_point_leaf_biased,
-                "uniform": mut_uniform, "shrink": mut_shrink}
-    return {"one_point": gp.cxOnePoint, "leaf_biased": gp.cxOnePointLeafBiased,
-            "uniform": gp.mutUniform, "shrink": gp.mutShrink}
+        return {"uniform": mut_uniform, "shrink": mut_shrink}
+    return {"uniform": gp.mutUniform, "shrink": gp.mutShrink}
 
 
-def _crossover(pset, config):
-    """The configured crossover for DEAP set ``pset`` (two trees in, two trees out)."""
+def _limited_crossover(pset, config):
+    """The configured crossover for DEAP set ``pset`` inside the static limits (two trees in,
+    two out): :func:`~gpvac.evolve._variation.limited_crossover` for an untyped set, else
+    DEAP's crossover in :func:`_limited`."""
     var = config.variation
-    if var.crossover == "one_point":
-        return _operators(pset)["one_point"]
-    return partial(_operators(pset)["leaf_biased"], termpb=var.leaf_probability)
+    termpb = None if var.crossover == "one_point" else var.leaf_probability
+    if untyped(pset):
+        return limited_crossover(termpb, var.max_height, var.max_size)
+    op = gp.cxOnePoint if termpb is None else partial(gp.cxOnePointLeafBiased, termpb=termpb)
+    return _limited(op, var.max_height, var.max_size)
 
 
 def _mutation_table(ds: DeapSet, config) -> dict:
@@ -193,7 +195,7 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
         return build_adf_toolbox(config, lambda op: _limited(op, var.max_height, var.max_size),
                                  lambda tb: _register_select(tb, config),
                                  lambda ds: _mutation_table(ds, config),
-                                 lambda ds: _crossover(ds.deap, config))
+                                 lambda ds: _limited_crossover(ds.deap, config))
     ds = deap_set(config.primitive_set)
     pset = ds.deap
     pop = config.population
@@ -202,7 +204,7 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     tb.register("individual", tools.initIterate, Individual, tb.expr)
     tb.register("population", tools.initRepeat, list, tb.individual)
     _register_select(tb, config)
-    tb.register("mate", _limited(_crossover(pset, config), var.max_height, var.max_size))
+    tb.register("mate", _limited_crossover(pset, config))
     table = _mutation_table(ds, config)
     operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)

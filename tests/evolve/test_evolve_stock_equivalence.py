@@ -163,6 +163,28 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
             assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
             assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
             random.setstate(after)
+    # the crossovers with their limits in one step, against DEAP's crossovers in both limits
+    from gpvac.evolve._variation import limited_crossover
+
+    trees += [Individual(gp.genFull(ds.deap, 0, 0))]  # a leaf: no crossover, only the limits
+    shared = 0
+    for termpb, stock_op in ((None, gp.cxOnePoint), (0.1, partial(gp.cxOnePointLeafBiased, termpb=0.1)),
+                             (0.6, partial(gp.cxOnePointLeafBiased, termpb=0.6))):
+        for max_height, max_size in ((6, 30), (5, 0), (17, 15), (4, 12)):
+            ours, stock = limited_crossover(termpb, max_height, max_size), _stock_limited(stock_op, max_height, max_size)
+            for k in range(len(trees) - 1):
+                parents = trees[k:k + 2]
+                state = random.getstate()
+                a = ours(*[t.__deepcopy__({}) for t in parents])
+                after = random.getstate()
+                random.setstate(state)
+                b = stock(*[t.__deepcopy__({}) for t in parents])
+                assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
+                assert [t.height for t in a] == [gp.PrimitiveTree.height.fget(t) for t in b]
+                assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
+                shared += a[0] is a[1]
+                random.setstate(after)
+    assert shared > 10  # both children replaced by one copy of a parent
     # the limits bit: some children came back as a parent's copy
     random.seed(8)
     limited = toolbox_module._limited(mate, 4, 12)

@@ -1,0 +1,59 @@
+"""Local evaluation workers' lifetime: start them early, end them at once.
+
+Rules:
+- This module imports only joblib (and the worker module, which imports numpy), not numba or
+  DEAP: ``gpvac evolve`` starts the workers from here as soon as the config is read, so the
+  worker processes load gpvac and their kernels while the parent is still importing its own.
+- The workers are loky's reusable processes (joblib's entry to them): starting again with
+  the same count finds the same processes; :class:`~gpvac.evolve.parallel.EvaluationPool`
+  uses them.
+"""
+
+from __future__ import annotations
+
+from gpvac.evolve._worker import prepare
+
+
+def _local_executor(workers: int):
+    # joblib's own entry to loky's reusable executor: the same worker processes that
+    # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
+    # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
+    from joblib.executor import get_memmapping_executor
+
+    return get_memmapping_executor(workers)
+
+
+def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):
+    """Start the local worker processes (``workers - 1``: the parent is the other) and load
+    ``kind``'s kernels in them, without waiting (nothing to do for one worker or dask). The
+    pool opened later finds them warm. Returns what :func:`stop_workers` takes (None when
+    nothing was started)."""
+    if backend == "dask" or workers < 2:
+        return None
+    executor = _local_executor(int(workers) - 1)
+    for _ in range(int(workers) - 1):
+        executor.submit(prepare, None, kind)
+    return executor
+
+
+def start_config_workers(config):
+    """:func:`start_workers` for a run config's ``[parallel]`` section."""
+    par = config.parallel
+    return start_workers(par.workers, par.backend, config.primitive_set.name)
+
+
+def stop_workers(started) -> None:
+    """End workers :func:`start_workers` started, at once (a run that fails before it begins
+    must not wait for them to finish loading)."""
+    if started is not None:
+        started.shutdown(wait=False, kill_workers=True)
+
+
+def release_workers() -> None:
+    """End the idle local workers now (a command that has finished with them calls this
+    before it exits; the next pool starts fresh ones)."""
+    from joblib.externals.loky import reusable_executor
+
+    executor = getattr(reusable_executor, "_executor", None)
+    if executor is not None:
+        executor.shutdown(wait=False, kill_workers=True)
