@@ -40,6 +40,7 @@ import numpy as np
 from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
+from gpvac.evolve._batch import select
 from gpvac.evolve._deap import fitness_gt
 from gpvac.evolve.run_state import (RunState, python_state_from_json,  # noqa: F401 (re-exported)
                                     python_state_to_json)
@@ -72,6 +73,16 @@ class StagedFitness(base.Fitness):
 
 def _wvalues(ind):
     return ind.fitness.wvalues
+
+
+def _update_hall_of_fame(hof: tools.HallOfFame, population: list) -> None:
+    """``hof.update(population)``, without the Python loop over those who cannot enter: the
+    worst of a full hall of fame only gets better during an update, so whoever is not better
+    than it now (compared as ``Fitness.__gt__`` does: their ``wvalues``) never enters."""
+    if hof.maxsize and len(hof) >= hof.maxsize:
+        worst = hof[-1].fitness.wvalues
+        population = [ind for ind in population if ind.fitness.wvalues > worst]
+    hof.update(population)
 
 
 @dataclass
@@ -259,7 +270,7 @@ class Evolver:
                 texts.append(ind.text)
                 chosen.append(k)
         if batch is not None:  # a ProgramBatch carries its encoding to the evaluator
-            programs = ProgramBatch(self.pset, batch if len(chosen) == len(invalid) else batch.select(chosen))
+            programs = ProgramBatch(self.pset, batch if len(chosen) == len(invalid) else select(batch, chosen))
         elif hasattr(ds, "program_batch"):
             programs = ds.program_batch([invalid[k] for k in chosen])
         else:
@@ -321,7 +332,7 @@ class Evolver:
         else:
             for ind in p.invalid:
                 ind.fitness.values = (by_text[ind.text],)
-        self._hof.update(population)
+        _update_hall_of_fame(self._hof, population)
         gen = self._generation + 1
         sizes = np.array([len(ind) for ind in population])
         heights = np.array([ind.tree_height for ind in population])

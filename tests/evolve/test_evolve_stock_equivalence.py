@@ -271,3 +271,22 @@ def test_the_crossovers_and_mutations_draw_and_change_trees_as_deaps_do(set_name
             assert random.getstate() == after
             changed += [str(t) for t in b] != [str(t) for t in parents]
     assert changed > 1000  # the operators did change trees
+
+
+@pytest.mark.parametrize("set_name", ["vacuum", "lawnmower"])
+def test_picking_programs_out_of_a_batch_gives_what_numpy_gives(set_name):
+    """The evolver's one-pass pick of distinct programs equals ``EncodedBatch.select``."""
+    import numpy as np
+
+    from gpvac.evolve._batch import select
+    from gpvac.primitives import get_primitive_set
+    from gpvac.primitives.random_programs import random_program
+
+    pset = get_primitive_set(set_name)
+    rng = np.random.default_rng(4)
+    batch = encode_programs([random_program(pset, rng, max_height=6) for _ in range(60)])
+    for picks in ([0], [59, 3, 3, 17], list(range(60))[::-1], list(rng.integers(0, 60, 200))):
+        ours, numpy_way = select(batch, picks), batch.select(picks)
+        for name in ("codes", "ends", "offsets", "consts"):
+            a, b = getattr(ours, name), getattr(numpy_way, name)
+            assert a.dtype == b.dtype and np.array_equal(a, b), name
