@@ -8,7 +8,9 @@ Rules:
 - ``fitness_proportionate`` is Koza's selection with greedy over-selection (``_koza_select``).
 - ``tournament`` and ``double_tournament`` are DEAP's ``selTournament`` and
   ``selDoubleTournament`` written out (:func:`_tournament`, :func:`_double_tournament`): the
-  same draws from ``random`` and the same choices, without Python calls per aspirant.
+  same draws from ``random`` and the same choices, in one numba pass over Python's
+  Mersenne Twister state where that is CPython's (``_select``), else without Python calls
+  per aspirant.
 - Crossover, uniform mutation and shrink mutation are DEAP's, written out in
   :mod:`gpvac.evolve._variation` (the same draws and trees, one numba pass per tree instead
   of Python per node); the crossover and its limits are one step there
@@ -25,6 +27,7 @@ from deap import base, gp, tools
 
 from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
 from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
+from gpvac.evolve._select import FITNESS_FIRST, SIZE_FIRST, TOURNAMENT, select_indices
 from gpvac.evolve._variation import limited_crossover, mut_shrink, mut_uniform, untyped
 
 
@@ -93,6 +96,9 @@ def _tournament(individuals, k, tournsize):
     :func:`_double_tournament`)."""
     if not individuals:
         raise IndexError("Cannot choose from an empty sequence")
+    picks = select_indices(individuals, k, TOURNAMENT, tournsize)
+    if picks is not None:
+        return [individuals[i] for i in picks.tolist()]
     fittest = _fittest(random.choice.__self__._randbelow, len(individuals),
                        [ind.fitness.wvalues for ind in individuals], tournsize)
     return [individuals[fittest()] for _ in range(k)]
@@ -108,6 +114,10 @@ def _double_tournament(individuals, k, fitness_size, parsimony_size, fitness_fir
     n = len(individuals)
     if not n:
         raise IndexError("Cannot choose from an empty sequence")
+    picks = select_indices(individuals, k, FITNESS_FIRST if fitness_first else SIZE_FIRST, fitness_size,
+                           parsimony_size)
+    if picks is not None:
+        return [individuals[i] for i in picks.tolist()]
     below = random.choice.__self__._randbelow  # what random.choice draws with
     uniform = random.random
     keys = [ind.fitness.wvalues for ind in individuals]

@@ -203,8 +203,17 @@ def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first, draws, monke
         own = random.Random._randbelow_with_getrandbits
         monkeypatch.setattr(random.Random, "_randbelow", lambda self, n: own(self, n))
 
+    from gpvac.evolve import _select
+
     ds = deap_set(VACUUM)
     random.seed(5)
+    probe = [Individual(gp.genHalfAndHalf(ds.deap, 1, 2)) for _ in range(3)]
+    for ind in probe:
+        ind.fitness.values = (1.0,)
+    state = random.getstate()
+    inline = _select.select_indices(probe, 2, _select.TOURNAMENT, 2) is not None
+    random.setstate(state)
+    assert inline == (draws == "inline")  # one numba pass over CPython's state, else through random
     for _ in range(30):
         pop = [Individual(gp.genHalfAndHalf(ds.deap, 1, 4)) for _ in range(random.randint(1, 60))]
         for ind in pop:  # many ties, in fitness and in size
