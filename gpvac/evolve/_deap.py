@@ -36,15 +36,14 @@ def _copy_individual(self, memo=None):
     DEAP deep-copies every individual in ``clone`` and, in ``staticLimit``, every parent of
     every variation; the generic ``copy.deepcopy`` path was the largest cost of a generation.
     """
-    cls = type(self)
-    new = list.__new__(cls)
+    new = list.__new__(type(self))
     list.extend(new, self)
     state = self.__dict__.copy()
     fit = state["fitness"]
     fit_copy = object.__new__(type(fit))
     fit_copy.wvalues = fit.wvalues
     state["fitness"] = fit_copy
-    new.__dict__.update(state)
+    new.__dict__ = state
     return new
 
 

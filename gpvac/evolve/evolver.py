@@ -75,6 +75,18 @@ def _wvalues(ind):
     return ind.fitness.wvalues
 
 
+#: The weights of a fitness to maximise (whose ``wvalues`` are its ``values``).
+_UNIT = (1.0,)
+
+
+def _first_values(population) -> np.ndarray:
+    """``[ind.fitness.values[0] for ind in population]`` as float64 (read from ``wvalues``
+    where every fitness class weighs by 1.0, as the getter would divide by 1.0)."""
+    if all(cls.weights == _UNIT for cls in {type(ind.fitness) for ind in population}):
+        return np.array([ind.fitness.wvalues[0] for ind in population])
+    return np.array([ind.fitness.values[0] for ind in population])
+
+
 def _update_hall_of_fame(hof: tools.HallOfFame, population: list) -> None:
     """``hof.update(population)``, without the Python loop over those who cannot enter: the
     worst of a full hall of fame only gets better during an update, so whoever is not better
@@ -312,7 +324,7 @@ class Evolver:
             raise ValueError(f"tell() got {len(values)} fitness values for {len(p.texts)} programs")
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
-        by_text = dict(zip(p.texts, (float(v) for v in values)))
+        by_text = dict(zip(p.texts, values.tolist()))
         population = p.population
         if self.staged:
             if p.world == "grid":
@@ -331,10 +343,14 @@ class Evolver:
                     self._hof.remove(i)
         else:
             for ind in p.invalid:
-                ind.fitness.values = (by_text[ind.text],)
+                f = ind.fitness
+                if f.weights == _UNIT:  # = f.values = (v,): the setter stores v * 1.0, which is v
+                    f.wvalues = (by_text[ind.text],)
+                else:
+                    f.values = (by_text[ind.text],)
         _update_hall_of_fame(self._hof, population)
         gen = self._generation + 1
-        sizes = np.array([len(ind) for ind in population])
+        sizes = np.fromiter(map(len, population), dtype=np.int64, count=len(population))
         heights = np.array([ind.tree_height for ind in population])
         if self.staged:
             fit = np.array([ind.grid for ind in population])
@@ -344,7 +360,7 @@ class Evolver:
             best_text, best_value = top.text, float(robot.max())
             evals = p.grid_evals
         else:
-            fit = np.array([ind.fitness.values[0] for ind in population])
+            fit = _first_values(population)
             k = int(np.argmax(fit))
             best_text, best_value = population[k].text, float(fit[k])
             evals = len(p.invalid)
