@@ -11,12 +11,15 @@ Strategy:
   ``workers - 1`` loky processes take the others. Otherwise the parent would only wait, and
   a whole run would start one more process (an interpreter, gpvac and its kernels) on the
   same cores.
-- :func:`start_workers` starts the local workers and loads the numba kernels in them while
-  the parent is still loading rooms and building generation 0; the pool then sends each
-  worker the spec to build its evaluator from. Until every worker has done so, the parent
-  evaluates whole generations itself (in its thread, beside the bookkeeping) rather than
-  wait for a worker that is still starting: the split never changes a fitness.
-- :func:`release_workers` ends the local workers at once when a command is done with them
+- ``start_workers`` (:mod:`gpvac.evolve._workers`, re-exported here) starts the local
+  workers and loads the numba kernels in them while the parent is still importing, loading
+  rooms and building generation 0 (``gpvac evolve`` calls it as soon as the config is read);
+  the pool then sends each worker the spec to build its evaluator from. Until every worker
+  has done so, the parent evaluates whole generations itself (in its thread, beside the
+  bookkeeping) rather than wait for a worker that is still starting: the split never
+  changes a fitness. The parent's chunk is handed to its thread before the workers' chunks
+  are sent, so it starts at once.
+- ``release_workers`` ends the local workers at once when a command is done with them
   (an idle loky worker otherwise takes a few tenths of a second to wind down at exit).
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
   same array as one in-process call, for any worker count.
