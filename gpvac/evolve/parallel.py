@@ -17,8 +17,8 @@ Strategy:
   the pool then sends each worker the spec to build its evaluator from. Until every worker
   has done so, the parent evaluates whole generations itself (in its thread, beside the
   bookkeeping) rather than wait for a worker that is still starting: the split never
-  changes a fitness. The parent's chunk is handed to its thread before the workers' chunks
-  are sent, so it starts at once.
+  changes a fitness. The parent's thread hands the workers their chunks, then evaluates
+  its own: the parent's main thread goes on to the bookkeeping at once.
 - ``release_workers`` ends the local workers at once when a command is done with them
   (an idle loky worker otherwise takes a few tenths of a second to wind down at exit).
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
@@ -164,10 +164,17 @@ class EvaluationPool:
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
                        for b in parts]
-        else:  # this process's chunk first: it starts at once, while loky's thread sends the others
-            futures = [self._thread.submit(self._evaluate_here, parts[0], int(seed), world)]
-            futures += [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts[1:]]
+        else:  # this process's thread sends the workers' chunks, then evaluates its own
+            futures = [self._thread.submit(self._send_then_evaluate, parts, int(seed), world)]
+            return PendingFitness(self, n, chunks, futures=futures, sending=True)
         return PendingFitness(self, n, chunks, futures=futures)
+
+    def _send_then_evaluate(self, parts: list[EncodedBatch], seed: int, world: str):
+        """In this process's evaluation thread: hand ``parts[1:]`` to the workers, evaluate
+        ``parts[0]``; (its fitness, the workers' futures). The caller goes on at once (to the
+        run's bookkeeping) instead of waiting on loky's threads for the hand-over."""
+        sent = [self._executor.submit(evaluate_chunk, self.spec, b, seed, world) for b in parts[1:]]
+        return self._evaluate_here(parts[0], seed, world), sent
 
     def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str) -> np.ndarray:
         if self._local is None:
@@ -178,8 +185,10 @@ class EvaluationPool:
 class PendingFitness:
     """Fitness on its way from the workers (``result()`` waits and assembles it in order)."""
 
-    def __init__(self, pool: EvaluationPool, n: int, chunks: list[tuple[int, int]], futures=None, local=None):
+    def __init__(self, pool: EvaluationPool, n: int, chunks: list[tuple[int, int]], futures=None, local=None,
+                 sending: bool = False):
         self.pool, self.n, self.chunks, self.futures, self.local = pool, n, chunks, futures, local
+        self.sending = sending  # futures[0] gives (the first chunk's fitness, the other chunks' futures)
         self.n_chunks = len(chunks)
         self.started = time.perf_counter()
 
@@ -197,6 +206,9 @@ class PendingFitness:
             return out
         if pool._client is not None:
             results = pool._client.gather(self.futures)
+        elif self.sending:
+            first, sent = self.futures[0].result()
+            results = [first] + [f.result() for f in sent]
         else:
             results = [f.result() for f in self.futures]
         out = np.empty(self.n, dtype=np.float64)
