@@ -263,9 +263,12 @@ class Evolver:
         everything = self.config.fitness.sensor_noise > 0 and self.world != "robot"
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
         ds = self.deap_set
-        fresh = [ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
+        encodes = hasattr(ds, "encode_with_heights") and bool(invalid)
+        # the new trees (not yet described), where they are needed
+        fresh = ([ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
+                 if self.staged or not encodes else [])
         batch = None
-        if hasattr(ds, "encode_with_heights") and invalid:  # one encoding, texts in one pass
+        if encodes:  # one encoding, texts in one pass
             batch, heights = ds.encode_with_heights(invalid)
             for ind, text, h in zip(invalid, program_texts(batch, self.pset), heights):
                 ind.text, ind.tree_height = text, h  # = str(tree), its height (unchanged if known)
