@@ -27,6 +27,7 @@ import argparse
 import json
 import random
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -104,23 +105,30 @@ def whole_run_speedup(config_path: str, generations: int, repeats: int) -> dict:
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     pairs = []
     with tempfile.TemporaryDirectory() as tmp:
+        cpu = {}
+
         def once(workers: int) -> float:
             cmd = [sys.executable, "-m", "gpvac", "evolve", config_path, "--out", str(Path(tmp) / f"w{workers}"),
                    "--force", "--quiet", "--workers", str(workers), "--set", f"run.generations={generations}"]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t = time.perf_counter()
             subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
-            return time.perf_counter() - t
+            wall = time.perf_counter() - t
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu[workers] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+            return wall
         once(1)  # numba cache, font cache and the like: not part of any pair
-        loads = []
+        loads, cpus = [], []
         for k in range(repeats):
             order = (1, 2) if k % 2 == 0 else (2, 1)
             load = os.getloadavg()[0]
             got = {w: once(w) for w in order}
             pairs.append((got[1], got[2]))
+            cpus.append((cpu[1], cpu[2]))
             loads.append((load, os.getloadavg()[0]))
     ratios = [a / b for a, b in pairs]
     return {"pairs_s": pairs, "ratios": ratios, "speedup": statistics.median(ratios),
-            "generations": generations, "load_before_after": loads}
+            "generations": generations, "load_before_after": loads, "cpu_s": cpus}
 
 
 # -- 3. DEAP stock ------------------------------------------------------------------------------
@@ -220,9 +228,11 @@ def main(argv=None) -> int:
         results["whole_run_workers"] = whole
         print(f"   whole run, `gpvac evolve {Path(args.config).name}` ({args.generations} generations) in a "
               f"fresh process, 1 vs 2 workers:")
-        for (a, b), r, (l0, l1) in zip(whole["pairs_s"], whole["ratios"], whole["load_before_after"]):
+        for (a, b), r, (l0, l1), (ca, cb) in zip(whole["pairs_s"], whole["ratios"], whole["load_before_after"],
+                                                  whole["cpu_s"]):
             print(f"      1 worker {a:7.2f} s, 2 workers {b:7.2f} s -> {r:.2f}x   (load {l0:.1f} -> {l1:.1f} "
-                  f"on {os.cpu_count()} cores)")
+                  f"on {os.cpu_count()} cores; CPU {ca:.1f} s and {cb:.1f} s)")
+        print("      (a 1-worker wall time well above its CPU time means other work held the cores)")
         print(f"      median {whole['speedup']:.2f}x, spread {min(whole['ratios']):.2f}-{max(whole['ratios']):.2f}x "
               f"(target >= 1.6x)")
 
