@@ -27,7 +27,6 @@ import argparse
 import json
 import random
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -36,6 +35,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+try:
+    import resource  # CPU seconds of the whole runs (POSIX)
+except ImportError:  # pragma: no cover - Windows
+    resource = None
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -110,12 +114,16 @@ def whole_run_speedup(config_path: str, generations: int, repeats: int) -> dict:
         def once(workers: int) -> float:
             cmd = [sys.executable, "-m", "gpvac", "evolve", config_path, "--out", str(Path(tmp) / f"w{workers}"),
                    "--force", "--quiet", "--workers", str(workers), "--set", f"run.generations={generations}"]
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            def used() -> float:
+                if resource is None:
+                    return float("nan")
+                r = resource.getrusage(resource.RUSAGE_CHILDREN)
+                return r.ru_utime + r.ru_stime
+            before = used()
             t = time.perf_counter()
             subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
             wall = time.perf_counter() - t
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu[workers] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+            cpu[workers] = used() - before
             return wall
         once(1)  # numba cache, font cache and the like: not part of any pair
         loads, cpus = [], []
