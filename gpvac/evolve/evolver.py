@@ -40,6 +40,7 @@ import numpy as np
 from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
+from gpvac.evolve._batch import select
 from gpvac.evolve._deap import fitness_gt
 from gpvac.evolve.run_state import (RunState, python_state_from_json,  # noqa: F401 (re-exported)
                                     python_state_to_json)
@@ -72,6 +73,28 @@ class StagedFitness(base.Fitness):
 
 def _wvalues(ind):
     return ind.fitness.wvalues
+
+
+#: The weights of a fitness to maximise (whose ``wvalues`` are its ``values``).
+_UNIT = (1.0,)
+
+
+def _first_values(population) -> np.ndarray:
+    """``[ind.fitness.values[0] for ind in population]`` as float64 (read from ``wvalues``
+    where every fitness class weighs by 1.0, as the getter would divide by 1.0)."""
+    if all(cls.weights == _UNIT for cls in {type(ind.fitness) for ind in population}):
+        return np.array([ind.fitness.wvalues[0] for ind in population])
+    return np.array([ind.fitness.values[0] for ind in population])
+
+
+def _update_hall_of_fame(hof: tools.HallOfFame, population: list) -> None:
+    """``hof.update(population)``, without the Python loop over those who cannot enter: the
+    worst of a full hall of fame only gets better during an update, so whoever is not better
+    than it now (compared as ``Fitness.__gt__`` does: their ``wvalues``) never enters."""
+    if hof.maxsize and len(hof) >= hof.maxsize:
+        worst = hof[-1].fitness.wvalues
+        population = [ind for ind in population if ind.fitness.wvalues > worst]
+    hof.update(population)
 
 
 @dataclass
@@ -240,9 +263,12 @@ class Evolver:
         everything = self.config.fitness.sensor_noise > 0 and self.world != "robot"
         invalid = [ind for ind in population if everything or not ind.fitness.valid]
         ds = self.deap_set
-        fresh = [ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
+        encodes = hasattr(ds, "encode_with_heights") and bool(invalid)
+        # the new trees (not yet described), where they are needed
+        fresh = ([ind for ind in invalid if not (ind.fitness.valid and hasattr(ind, "text"))]
+                 if self.staged or not encodes else [])
         batch = None
-        if hasattr(ds, "encode_with_heights") and invalid:  # one encoding, texts in one pass
+        if encodes:  # one encoding, texts in one pass
             batch, heights = ds.encode_with_heights(invalid)
             for ind, text, h in zip(invalid, program_texts(batch, self.pset), heights):
                 ind.text, ind.tree_height = text, h  # = str(tree), its height (unchanged if known)
@@ -259,7 +285,7 @@ class Evolver:
                 texts.append(ind.text)
                 chosen.append(k)
         if batch is not None:  # a ProgramBatch carries its encoding to the evaluator
-            programs = ProgramBatch(self.pset, batch if len(chosen) == len(invalid) else batch.select(chosen))
+            programs = ProgramBatch(self.pset, batch if len(chosen) == len(invalid) else select(batch, chosen))
         elif hasattr(ds, "program_batch"):
             programs = ds.program_batch([invalid[k] for k in chosen])
         else:
@@ -301,7 +327,7 @@ class Evolver:
             raise ValueError(f"tell() got {len(values)} fitness values for {len(p.texts)} programs")
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
-        by_text = dict(zip(p.texts, (float(v) for v in values)))
+        by_text = dict(zip(p.texts, values.tolist()))
         population = p.population
         if self.staged:
             if p.world == "grid":
@@ -320,10 +346,14 @@ class Evolver:
                     self._hof.remove(i)
         else:
             for ind in p.invalid:
-                ind.fitness.values = (by_text[ind.text],)
-        self._hof.update(population)
+                f = ind.fitness
+                if f.weights == _UNIT:  # = f.values = (v,): the setter stores v * 1.0, which is v
+                    f.wvalues = (by_text[ind.text],)
+                else:
+                    f.values = (by_text[ind.text],)
+        _update_hall_of_fame(self._hof, population)
         gen = self._generation + 1
-        sizes = np.array([len(ind) for ind in population])
+        sizes = np.fromiter(map(len, population), dtype=np.int64, count=len(population))
         heights = np.array([ind.tree_height for ind in population])
         if self.staged:
             fit = np.array([ind.grid for ind in population])
@@ -333,7 +363,7 @@ class Evolver:
             best_text, best_value = top.text, float(robot.max())
             evals = p.grid_evals
         else:
-            fit = np.array([ind.fitness.values[0] for ind in population])
+            fit = _first_values(population)
             k = int(np.argmax(fit))
             best_text, best_value = population[k].text, float(fit[k])
             evals = len(p.invalid)

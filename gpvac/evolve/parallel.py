@@ -11,9 +11,16 @@ Strategy:
   ``workers - 1`` loky processes take the others. Otherwise the parent would only wait, and
   a whole run would start one more process (an interpreter, gpvac and its kernels) on the
   same cores.
-- :func:`start_workers` starts the local workers and loads the numba kernels in them while
-  the parent is still loading rooms and building generation 0; the pool then sends each
-  worker the spec to build its evaluator from, before the first generation is ready.
+- ``start_workers`` (:mod:`gpvac.evolve._workers`, re-exported here) starts the local
+  workers and loads the numba kernels in them while the parent is still importing, loading
+  rooms and building generation 0 (``gpvac evolve`` calls it as soon as the config is read);
+  the pool then sends each worker the spec to build its evaluator from. Until every worker
+  has done so, the parent evaluates whole generations itself (in its thread, beside the
+  bookkeeping) rather than wait for a worker that is still starting: the split never
+  changes a fitness. The parent's thread hands the workers their chunks, then evaluates
+  its own: the parent's main thread goes on to the bookkeeping at once.
+- ``release_workers`` ends the local workers at once when a command is done with them
+  (an idle loky worker otherwise takes a few tenths of a second to wind down at exit).
 - Fitness is a pure function of (spec, program, seed), so concatenating the chunks gives the
   same array as one in-process call, for any worker count.
 - Local workers are joblib's loky processes, driven through loky's reusable executor
@@ -35,6 +42,7 @@ import numpy as np
 
 from gpvac.errors import ConfigError, GpvacError
 from gpvac.evolve._worker import evaluate_chunk, prepare
+from gpvac.evolve._workers import _local_executor, release_workers, start_workers, stop_workers  # noqa: F401
 from gpvac.evolve.problem import EvalSpec
 from gpvac.primitives import Program
 from gpvac.primitives.encode import EncodedBatch, encode_programs
@@ -43,35 +51,6 @@ from gpvac.primitives.encode import EncodedBatch, encode_programs
 MIN_PER_WORKER = 8
 #: Seconds to wait for a dask scheduler before giving up.
 DASK_CONNECT_TIMEOUT = 20
-
-
-def _local_executor(workers: int):
-    # joblib's own entry to loky's reusable executor: the same worker processes that
-    # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
-    # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
-    from joblib.executor import get_memmapping_executor
-
-    return get_memmapping_executor(workers)
-
-
-def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):
-    """Start the local worker processes (``workers - 1``: the parent is the other) and load
-    ``kind``'s kernels in them, without waiting (nothing to do for one worker or dask). The
-    pool opened later finds them warm. Returns what :func:`stop_workers` takes (None when
-    nothing was started)."""
-    if backend == "dask" or workers < 2:
-        return None
-    executor = _local_executor(int(workers) - 1)
-    for _ in range(int(workers) - 1):
-        executor.submit(prepare, None, kind)
-    return executor
-
-
-def stop_workers(started) -> None:
-    """End workers :func:`start_workers` started, at once (a run that fails before it begins
-    must not wait for them to finish loading)."""
-    if started is not None:
-        started.shutdown(wait=False, kill_workers=True)
 
 
 def balanced_chunks(sizes: np.ndarray, n_chunks: int) -> list[tuple[int, int]]:
@@ -98,6 +77,7 @@ class EvaluationPool:
         self._thread = None  # the parent's own chunk runs here
         self._client = None
         self._spec_future = None
+        self._preparing = None  # the local workers' futures of building the evaluator
         #: Seconds spent so far encoding programs (in this process) and waiting for fitness.
         self.seconds = {"encode": 0.0, "evaluate": 0.0}
 
@@ -107,13 +87,25 @@ class EvaluationPool:
             self._open_dask()
         elif self.workers > 1:
             self._executor = _local_executor(self.workers - 1)
-            for _ in range(self.workers - 1):  # each worker builds its evaluator while we breed
-                self._executor.submit(prepare, self.spec, self.spec.kind)
+            # each worker builds its evaluator while we breed
+            self._preparing = [self._executor.submit(prepare, self.spec, self.spec.kind)
+                               for _ in range(self.workers - 1)]
             self._thread = ThreadPoolExecutor(1, thread_name_prefix="gpvac-eval")
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+    def workers_ready(self, wait: bool = False) -> bool:
+        """Whether the local workers have built their evaluators (True without local workers);
+        with ``wait``, wait until they have. Until then :meth:`submit` evaluates here."""
+        if self._preparing is not None:
+            if wait:
+                for f in self._preparing:
+                    f.result()
+            if all(f.done() for f in self._preparing):
+                self._preparing = None
+        return self._preparing is None
 
     def close(self):
         self._executor = None  # the reusable workers stay up for the next pool (loky's idle timeout ends them)
@@ -158,6 +150,10 @@ class EvaluationPool:
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world))
+        if self._client is None and not self.workers_ready():  # all here, in the thread
+            self.seconds["encode"] += time.perf_counter() - t0
+            return PendingFitness(self, n, [(0, n)], futures=[
+                self._thread.submit(self._evaluate_here, batch, int(seed), world)])
         # expected cost: on the grid, program size x actions per case, summed over the cases
         # (the same budget for every program of a spec, so the split follows the sizes); on the
         # robot every program runs the same simulated minutes, so the split is by count
@@ -168,10 +164,17 @@ class EvaluationPool:
         if self._client is not None:
             futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
                        for b in parts]
-        else:
-            futures = [self._executor.submit(evaluate_chunk, self.spec, b, int(seed), world) for b in parts[1:]]
-            futures.insert(0, self._thread.submit(self._evaluate_here, parts[0], int(seed), world))
+        else:  # this process's thread sends the workers' chunks, then evaluates its own
+            futures = [self._thread.submit(self._send_then_evaluate, parts, int(seed), world)]
+            return PendingFitness(self, n, chunks, futures=futures, sending=True)
         return PendingFitness(self, n, chunks, futures=futures)
+
+    def _send_then_evaluate(self, parts: list[EncodedBatch], seed: int, world: str):
+        """In this process's evaluation thread: hand ``parts[1:]`` to the workers, evaluate
+        ``parts[0]``; (its fitness, the workers' futures). The caller goes on at once (to the
+        run's bookkeeping) instead of waiting on loky's threads for the hand-over."""
+        sent = [self._executor.submit(evaluate_chunk, self.spec, b, seed, world) for b in parts[1:]]
+        return self._evaluate_here(parts[0], seed, world), sent
 
     def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str) -> np.ndarray:
         if self._local is None:
@@ -182,8 +185,10 @@ class EvaluationPool:
 class PendingFitness:
     """Fitness on its way from the workers (``result()`` waits and assembles it in order)."""
 
-    def __init__(self, pool: EvaluationPool, n: int, chunks: list[tuple[int, int]], futures=None, local=None):
+    def __init__(self, pool: EvaluationPool, n: int, chunks: list[tuple[int, int]], futures=None, local=None,
+                 sending: bool = False):
         self.pool, self.n, self.chunks, self.futures, self.local = pool, n, chunks, futures, local
+        self.sending = sending  # futures[0] gives (the first chunk's fitness, the other chunks' futures)
         self.n_chunks = len(chunks)
         self.started = time.perf_counter()
 
@@ -201,6 +206,9 @@ class PendingFitness:
             return out
         if pool._client is not None:
             results = pool._client.gather(self.futures)
+        elif self.sending:
+            first, sent = self.futures[0].result()
+            results = [first] + [f.result() for f in sent]
         else:
             results = [f.result() for f in self.futures]
         out = np.empty(self.n, dtype=np.float64)

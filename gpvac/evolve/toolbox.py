@@ -8,7 +8,13 @@ Rules:
 - ``fitness_proportionate`` is Koza's selection with greedy over-selection (``_koza_select``).
 - ``tournament`` and ``double_tournament`` are DEAP's ``selTournament`` and
   ``selDoubleTournament`` written out (:func:`_tournament`, :func:`_double_tournament`): the
-  same draws from ``random`` and the same choices, without Python calls per aspirant.
+  same draws from ``random`` and the same choices, in one numba pass over Python's
+  Mersenne Twister state where that is CPython's (``_select``), else without Python calls
+  per aspirant.
+- Crossover, uniform mutation and shrink mutation are DEAP's, written out in
+  :mod:`gpvac.evolve._variation` (the same draws and trees, one numba pass per tree instead
+  of Python per node); the crossover and its limits are one step there
+  (``limited_crossover``: the same draws, children and sharing as ``_limited``).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -21,6 +27,8 @@ from deap import base, gp, tools
 
 from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
 from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
+from gpvac.evolve._select import FITNESS_FIRST, SIZE_FIRST, TOURNAMENT, select_indices
+from gpvac.evolve._variation import limited_crossover, mut_shrink, mut_uniform, untyped
 
 
 def _limited(op, max_height: int, max_size: int):
@@ -88,6 +96,9 @@ def _tournament(individuals, k, tournsize):
     :func:`_double_tournament`)."""
     if not individuals:
         raise IndexError("Cannot choose from an empty sequence")
+    picks = select_indices(individuals, k, TOURNAMENT, tournsize)
+    if picks is not None:
+        return [individuals[i] for i in picks.tolist()]
     fittest = _fittest(random.choice.__self__._randbelow, len(individuals),
                        [ind.fitness.wvalues for ind in individuals], tournsize)
     return [individuals[fittest()] for _ in range(k)]
@@ -103,6 +114,10 @@ def _double_tournament(individuals, k, fitness_size, parsimony_size, fitness_fir
     n = len(individuals)
     if not n:
         raise IndexError("Cannot choose from an empty sequence")
+    picks = select_indices(individuals, k, FITNESS_FIRST if fitness_first else SIZE_FIRST, fitness_size,
+                           parsimony_size)
+    if picks is not None:
+        return [individuals[i] for i in picks.tolist()]
     below = random.choice.__self__._randbelow  # what random.choice draws with
     uniform = random.random
     keys = [ind.fitness.wvalues for ind in individuals]
@@ -147,13 +162,34 @@ def _register_select(tb: base.Toolbox, config) -> None:
                     parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)
 
 
+def _operators(pset) -> dict:
+    """DEAP's uniform and shrink mutations for DEAP set ``pset``: gpvac's versions
+    (:mod:`gpvac.evolve._variation`, the same draws and trees) for an untyped set."""
+    if untyped(pset):
+        return {"uniform": mut_uniform, "shrink": mut_shrink}
+    return {"uniform": gp.mutUniform, "shrink": gp.mutShrink}
+
+
+def _limited_crossover(pset, config):
+    """The configured crossover for DEAP set ``pset`` inside the static limits (two trees in,
+    two out): :func:`~gpvac.evolve._variation.limited_crossover` for an untyped set, else
+    DEAP's crossover in :func:`_limited`."""
+    var = config.variation
+    termpb = None if var.crossover == "one_point" else var.leaf_probability
+    if untyped(pset):
+        return limited_crossover(termpb, var.max_height, var.max_size)
+    op = gp.cxOnePoint if termpb is None else partial(gp.cxOnePointLeafBiased, termpb=termpb)
+    return _limited(op, var.max_height, var.max_size)
+
+
 def _mutation_table(ds: DeapSet, config) -> dict:
     pset = ds.deap
+    ops = _operators(pset)
     sub_expr = partial(gp.genFull, min_=0, max_=config.variation.mutation_max_height)
     return {
-        "uniform": partial(gp.mutUniform, expr=sub_expr, pset=pset),
+        "uniform": partial(ops["uniform"], expr=sub_expr, pset=pset),
         "node_replacement": partial(gp.mutNodeReplacement, pset=pset),
-        "shrink": gp.mutShrink,
+        "shrink": ops["shrink"],
         "insert": partial(gp.mutInsert, pset=pset),
         "ephemeral": partial(gp.mutEphemeral, mode="one"),
     }
@@ -168,7 +204,8 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
 
         return build_adf_toolbox(config, lambda op: _limited(op, var.max_height, var.max_size),
                                  lambda tb: _register_select(tb, config),
-                                 lambda ds: _mutation_table(ds, config))
+                                 lambda ds: _mutation_table(ds, config),
+                                 lambda ds: _limited_crossover(ds.deap, config))
     ds = deap_set(config.primitive_set)
     pset = ds.deap
     pop = config.population
@@ -177,11 +214,7 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     tb.register("individual", tools.initIterate, Individual, tb.expr)
     tb.register("population", tools.initRepeat, list, tb.individual)
     _register_select(tb, config)
-    if var.crossover == "one_point":
-        mate = gp.cxOnePoint
-    else:
-        mate = partial(gp.cxOnePointLeafBiased, termpb=var.leaf_probability)
-    tb.register("mate", _limited(mate, var.max_height, var.max_size))
+    tb.register("mate", _limited_crossover(pset, config))
     table = _mutation_table(ds, config)
     operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)
