@@ -105,3 +105,21 @@ def test_a_best_json_deploys_like_its_program(tmp_path):
     a = simulate(str(best), load_room("bedroom"), minutes=1.0)[0]
     b = simulate("experiments/programs/wall_bounce.txt", load_room("bedroom"), minutes=1.0)[0]
     assert a == b and a["coverage"] > 0.1
+
+
+def test_goto_uncleaned_sweeps_a_room_on_the_grid_and_on_the_robot():
+    """vacuum-3's map-based move alone: every reachable cell on the grid, and on SimRobot
+    (noise, drift, the corrector) nearly the whole open room in 5 minutes, far more than the
+    reactive wall-bounce program, each leg one drive along a room axis."""
+    from gpvac.sim.evaluate import run_program
+
+    goto = load_any_program("experiments/programs/goto_uncleaned.txt")
+    assert goto.pset.id == "vacuum-3"
+    for name in ("living_room", "two_rooms_door", "corridor_offices"):
+        assert run_program(goto, load_room(name)).coverage == 1.0, name
+    room = load_room("empty_rectangle")
+    result, robot, plan, stats = simulate("experiments/programs/goto_uncleaned.txt", room, minutes=5.0, seed=2)
+    bounce = simulate("experiments/programs/wall_bounce.txt", room, minutes=5.0, seed=2)[0]
+    assert result["coverage"] > 0.9 > bounce["coverage"] + 0.2
+    assert result["collisions"] == 0 and result["pose_error_m"] < 0.15
+    assert plan.main.turns < 40  # lanes, not stop-and-go cells
