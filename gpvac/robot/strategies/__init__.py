@@ -12,12 +12,14 @@
 corrector that suits it (North/South and programs without a room: heading only, from
 wall lines; Concentric Squares, boustrophedon and programs with a room: heading and position against the
 map; boustrophedon and programs that plan on the map (vacuum-3's ``goto_uncleaned``) also
-re-anchor on walls they touch and correct wider errors, ``boustrophedon.LOCALIZER``; random
+re-anchor on walls they touch and correct wider errors (``boustrophedon.LOCALIZER``,
+``MAP_PROGRAM_LOCALIZER``); random
 bounce: none -- it uses no pose).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -112,15 +114,19 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
                      f"or a program file / best.json path")
 
 
+#: The pose corrector's settings for programs that plan on the map (``goto_uncleaned``):
+#: boustrophedon's of round 3 -- corrections within 20 degrees and 0.35 m, and re-anchoring on
+#: walls that a front light touches (``contact``).
+MAP_PROGRAM_LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
+
+
 def _program_localizer(program, room):
-    """A program's pose corrector: the map-based planner's (boustrophedon's) when the program
-    plans on the map (``goto_uncleaned``), else the default one (position only with a room)."""
+    """A program's pose corrector: :data:`MAP_PROGRAM_LOCALIZER` when the program plans on
+    the map (``goto_uncleaned``), else the default one (position only with a room)."""
     from gpvac.robot.localize import Localizer
 
     if room is not None and any(n.name == "goto_uncleaned" for n in program.nodes):
-        from gpvac.robot.strategies.boustrophedon import LOCALIZER
-
-        return Localizer(room, **LOCALIZER)
+        return Localizer(room, **MAP_PROGRAM_LOCALIZER)
     return Localizer(room)
 
 
