@@ -26,9 +26,11 @@ def test_decomposition_splits_round_an_island_and_not_an_open_room():
 def test_lanes_cover_an_open_room_at_most_a_robot_width_apart_and_stay_on_the_floor():
     room = load_room("empty_rectangle")
     pts = plan(room, default_start_pose(room)[:2])
-    xs = sorted({round(x, 3) for x, _ in pts})
-    gaps = np.diff(xs)
-    assert len(xs) >= 11 and gaps.max() <= 0.40 + 1e-9
+    # the lanes run north-south or east-west: the other coordinate takes a value per lane
+    xs, ys = (sorted({round(p[k], 3) for p in pts}) for k in (0, 1))
+    across = max(xs, ys, key=len)
+    gaps = np.diff(across)
+    assert len(across) >= 10 and gaps.max() <= 0.40 + 1e-9
     floor_w, floor_h = 4.8, 4.0  # the floor spans x, y in [0.4, 5.2] x [0.4, 4.4]
     for x, y in pts:
         assert 0.4 + 0.22 <= x <= 0.4 + floor_w - 0.22 and 0.4 + 0.22 <= y <= 0.4 + floor_h - 0.22
@@ -48,8 +50,7 @@ def test_a_room_without_reachable_floor_is_refused_clearly(tmp_path, capsys):
 
 def test_boustrophedon_sweeps_an_open_room_within_twice_the_physical_limit():
     """90 % of the empty rectangle within 2x of area / (width x cruise speed) plus the turns
-    (about 2.9 min), as the issue asks; seed 0 takes 4.3 min (the wall strips its lanes' side
-    margin leaves are swept by the leftover pass)."""
+    (about 2.9 min), as the issue asks; seed 0 takes 3.2 min."""
     result, robot, plan_, _ = simulate("boustrophedon", load_room("empty_rectangle"), minutes=6.0, seed=0)
     area = robot.world.reachable_floor.sum() * robot.world.resolution ** 2
     lanes = 12
@@ -92,10 +93,10 @@ def test_boustrophedon_keeps_sweeping_l_shaped_past_the_table():
 
 
 def test_boustrophedon_covers_most_of_a_small_furnished_room():
-    """Seed 1; seed 0 plateaus at 67 % from minute 4 to 10 (its estimate 0.48 m off in x, beyond
-    what the localizer corrects): docs/results.md section 6.3."""
+    """Seed 1: 87 % in 8 minutes, its estimate 2-3 cm off on average (docs/results.md 6.3)."""
     result, _, _, _ = simulate("boustrophedon", load_room("kitchen_island"), minutes=8.0, seed=1)
-    assert result["coverage"] >= 0.80 and result["collisions"] <= 20
+    assert result["coverage"] >= 0.84 and result["collisions"] <= 20
+    assert result["pose_error_mean_m"] <= 0.06
 
 
 def test_leftovers_are_the_floor_the_robot_believes_it_missed():
@@ -128,3 +129,50 @@ def test_a_front_light_coming_on_at_a_wall_re_anchors_the_estimate_only_when_ask
         loc.correct(before)
     assert anchored.correct(lit).pose[0] == pytest.approx(at_wall - 0.10, abs=1e-6)
     assert plain.correct(lit).pose[0] == pytest.approx(at_wall - 0.20, abs=1e-6)
+
+
+def test_a_corridor_is_swept_along_its_length():
+    """A 12 x 1.6 m corridor: four east-west lanes, not thirty short north-south ones."""
+    text = "#" * 32 + "\n" + "#^" + "." * 29 + "#\n" + ("#" + "." * 30 + "#\n") * 3 + "#" * 32 + "\n"
+    room = parse_ascii_room(text, name="corridor")
+    pts = plan(room, default_start_pose(room)[:2])
+    assert len(pts) <= 12
+    long_ = [(a, b) for a, b in zip(pts, pts[1:]) if math.dist(a, b) > 5.0]
+    assert len(long_) >= 3 and all(abs(a[1] - b[1]) < 1e-9 for a, b in long_)
+
+
+def test_ways_through_a_doorway_keep_to_its_middle():
+    """corridor_offices: the office doors are 0.8 m wide (x 1.6..2.4 for the west one, in the
+    wall at y 2.0..2.4); the way from the corridor into the office passes within 10 cm of the
+    door's middle (the 2 cm margin would allow 16): the robot keeps 8 of its 18 cm to spare."""
+    room = load_room("corridor_offices")
+    _, router = plan(room, default_start_pose(room)[:2], router=True)
+    way = [(2.6, 1.0)] + router.route((2.6, 1.0), (1.2, 3.4))
+    inside = [(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t)
+              for a, b in zip(way, way[1:]) for t in np.linspace(0.0, 1.0, 50)]
+    in_door = [x for x, y in inside if 2.0 <= y <= 2.4]
+    assert in_door and all(abs(x - 2.0) <= 0.10 for x in in_door)
+
+
+def test_scan_matching_fixes_the_position_along_a_corridor_only_when_asked():
+    """Driving east along corridor_offices with the estimate 0.25 m ahead of the truth: the
+    corridor's walls say nothing about x, but the door frames do. Boustrophedon's localizer
+    (``scan=True``) brings the error under 6 cm; the default one leaves it."""
+    from gpvac.robot.interface import RobotState
+    from gpvac.robot.localize import Localizer
+    from gpvac.sim.continuous import ContinuousWorld
+
+    room = load_room("corridor_offices")
+    errors = {}
+    for scan in (True, False):
+        world = ContinuousWorld(room, start_pose=(1.0, 1.5, 0.0), odometry_error=(0.0, 0.0, 0.0))
+        world.reset_odometry((1.25, 1.5, 0.0))
+        loc = Localizer(room, scan=scan)
+        world.set_command(0.3, 0.0)
+        for k in range(1, 201):  # 20 s, past the west and the middle door
+            world.step(0.1)
+            v, w = world.velocity
+            est = loc.correct(RobotState(time=world.time, pose=world.odom_pose, v=v, w=w, sonar=world.sonar(),
+                                         sonar_poses=world.body.sonar_poses, cycle=k)).pose
+        errors[scan] = abs(est[0] - world.true_pose[0])
+    assert errors[True] < 0.06 and errors[False] > 0.2

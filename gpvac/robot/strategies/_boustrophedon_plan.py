@@ -2,24 +2,30 @@
 
 Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
 
-1. c-space: the fine cells (5 cm) where the robot's disc, with a small margin, fits without
-   touching an obstacle, 4-connected to the start (:class:`gpvac.sim.continuous._raster.FloorMap`
-   with the planning radius).
+1. c-space: the fine cells (2.5 cm) where the robot's disc, with a small margin (``MARGIN``,
+   2 cm: the corrected estimate is a few centimetres off, and the floor within a few
+   centimetres of the walls counts too), fits without touching an obstacle, 4-connected to the
+   start (:class:`gpvac.sim.continuous._raster.FloorMap` with the planning radius).
 2. Sweep a vertical line west to east, one fine column at a time; each column's c-space is a
    set of free intervals. An interval that overlaps exactly one interval of the previous column,
    which overlaps only it, continues that one's cell; any other interval (a split or a merge:
-   the critical events of the decomposition) starts a new cell.
+   the critical events of the decomposition), and one that narrows below ``NARROW`` lanes or
+   widens from below it, starts a new cell.
 3. Each cell is covered by north-south lanes at most one lane (0.40 m, the robot's width)
    apart, the first and last at the cell's west and east edges, swept back and forth (lane
-   ends are the column interval's ends, run on to ``END_MARGIN`` of the wall ahead, so a
-   lane reaches the walls north and south of it; by at most ``MARGIN - END_MARGIN``, so a
-   lane never runs on along the side of an obstacle closer than the margin).
-   Between two lanes the robot crosses ``CROSS_INSET`` inside the nearer of the lane ends that
-   all columns between them share.
+   ends are the column interval's ends, run on toward the wall ahead to ``END_MARGIN``, by at
+   most ``MARGIN - END_MARGIN``). Between two lanes the robot crosses ``CROSS_INSET`` inside
+   the nearer of the lane ends that all columns between them share. A cell narrower than
+   ``NARROW`` lanes gets one lane down its middle; a *passage* (such a cell longer than a
+   lane: a doorway seen along the sweep) one lane along it.
 4. Cells are visited nearest-first (from where the previous one ended, entering at whichever
-   of the cell's four lane-end corners is nearest); the way between two cells is a shortest
-   4-connected path through the c-space, reduced to the points where it must turn (line of
-   sight on the raster).
+   of the cell's four lane-end corners is nearest); the way between two cells is a cheapest
+   4-connected path through the c-space (a step near its boundary costs more, up to
+   ``EDGE_DEPTH`` fine cells in, so ways keep to the middle of doorways), reduced to the points where it must turn (line of sight
+   through the c-space's core).
+5. The same on the transposed map gives east-west lanes; they are taken when the plan's
+   duration (:func:`_duration`: length at cruise speed, turns, stops) is ``EAST_WEST_GAIN``
+   shorter (a corridor is swept along its length, not across it).
 
 Frame: the room frame (x east, y north, m). The result is a list of waypoints, and on
 request a :class:`Router` for the robot's detours and its pass over the leftovers.
@@ -32,18 +38,27 @@ import math
 import numpy as np
 
 from gpvac.errors import GpvacError
-from gpvac.robot.strategies._grid_path import grid_path
+from gpvac.robot.strategies._grid_path import weighted_grid_path
 
 LANE = 0.40
-RESOLUTION = 0.05
-MARGIN = 0.10
-#: Lane ends run on toward the wall ahead until this margin (the front sonar and lights
-#: guard a head-on approach; the wider MARGIN guards the sides, where the estimate's error is
-#: felt as a graze).
-END_MARGIN = 0.03
-#: The crossing from one lane to the next runs this far (m) inside the lane ends, clear of
-#: the obstacle corners there (the pose estimate is off by a few centimetres or more).
-CROSS_INSET = 0.10
+RESOLUTION = 0.025
+MARGIN = 0.02
+#: Lane ends may run on toward the wall ahead until this margin (a head-on approach is guarded
+#: by the front sonar and lights); equal to MARGIN, they do not.
+END_MARGIN = 0.02
+#: The crossing from one lane to the next may run this far (m) inside the lane ends (clear of
+#: obstacle corners there); 0: at the lane ends, so a lane change needs no turn back.
+CROSS_INSET = 0.0
+#: A cell narrower than this many lanes (a doorway's c-space) gets one lane down its middle.
+NARROW = 0.5
+#: Routes pay one more per step for each fine cell a c-space cell lies closer than this many to
+#: the c-space's boundary, so they keep to the middle of doorways and gaps.
+EDGE_DEPTH = 3
+#: East-west lanes are taken when the plan they give is this much shorter in time.
+EAST_WEST_GAIN = 0.05
+#: For a plan's duration: turn rate (rad/s) and the time a stop and start costs (s).
+TURN_RATE = 1.0
+STOP_TIME = 1.5
 
 
 class _Cell:
@@ -64,8 +79,9 @@ def _intervals(column: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), ends.tolist()))
 
 
-def decompose(free: np.ndarray) -> list[_Cell]:
-    """Boustrophedon cells of the bool raster ``free`` (row 0 south), west to east."""
+def decompose(free: np.ndarray, narrow: float = 0.0) -> list[_Cell]:
+    """Boustrophedon cells of the bool raster ``free`` (row 0 south), west to east; an interval
+    that narrows below ``narrow`` fine cells (or widens from below it) starts a new cell."""
     cells: list[_Cell] = []
     prev: list[tuple[tuple[int, int], int]] = []  # (interval, cell index) of the last column
     for j in range(free.shape[1]):
@@ -77,7 +93,7 @@ def decompose(free: np.ndarray) -> list[_Cell]:
             if len(over) == 1:
                 p, c = prev[over[0]]
                 back = [q for q in ivs if q[0] <= p[1] and p[0] <= q[1]]
-                if len(back) == 1:
+                if len(back) == 1 and (p[1] - p[0] < narrow) == (iv[1] - iv[0] < narrow):
                     cell = c
             if cell is None:
                 cells.append(_Cell())
@@ -90,13 +106,26 @@ def decompose(free: np.ndarray) -> list[_Cell]:
 
 
 def _lanes(cell: _Cell, lane_px: float) -> list[int]:
-    """Indices into ``cell.cols`` of its lanes: both edges and evenly between, <= lane apart."""
+    """Indices into ``cell.cols`` of its lanes: both edges and evenly between, <= lane apart;
+    one lane down the middle of a cell narrower than ``NARROW`` lanes (a doorway)."""
     n = len(cell.cols)
-    if n <= 2:
+    if n - 1 < NARROW * lane_px:
         return [n // 2]
     width = n - 1
     count = int(math.ceil(width / lane_px)) + 1
     return sorted({int(round(k * width / (count - 1))) for k in range(count)})
+
+
+def _passage(cell: _Cell, lane_px: float) -> bool:
+    """Whether ``cell`` is a passage: longer than a lane, but every column interval in it
+    narrower than ``NARROW`` lanes (a doorway crossed along the sweep)."""
+    return (len(cell.cols) > lane_px
+            and max(hi - lo for lo, hi in cell.intervals) < NARROW * lane_px)
+
+
+def _middle(cell: _Cell, k: int) -> int:
+    lo, hi = cell.intervals[k]
+    return (lo + hi) // 2
 
 
 def _extend(column: np.ndarray, lo: int, hi: int, most: int) -> tuple[int, int]:
@@ -121,18 +150,34 @@ def _line_clear(free: np.ndarray, a, b) -> bool:
     return True
 
 
-def _path(free: np.ndarray, a, b) -> list[tuple[int, int]]:
-    """Shortest 4-connected raster path from a to b (inclusive), reduced by line of sight."""
+def route_cost(free: np.ndarray) -> np.ndarray:
+    """Per-cell cost of a route through the c-space ``free``: 1 at least ``EDGE_DEPTH`` fine
+    cells inside it, one more per cell closer to its boundary; 0 outside."""
+    depth = np.zeros(free.shape, dtype=np.int16)
+    inner = free.copy()
+    for _ in range(EDGE_DEPTH):
+        depth += inner
+        pad = np.pad(inner, 1, constant_values=False)
+        inner = inner & pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
+    return np.where(free, 1 + EDGE_DEPTH - depth, 0).astype(np.int16)
+
+
+def _path(cost: np.ndarray, a, b) -> list[tuple[int, int]]:
+    """Cheapest 4-connected raster path from a to b (inclusive) under ``cost``
+    (:func:`route_cost`), reduced by line of sight through the c-space's core and the path."""
     if a == b:
         return [a]
-    cells = grid_path(free, a, b, ((1, 0), (-1, 0), (0, 1), (0, -1)))
+    cells = weighted_grid_path(cost, a, b, ((1, 0), (-1, 0), (0, 1), (0, -1)))
     if not cells:
         return [a, b]
+    sight = cost == 1
+    for c in cells:
+        sight[c] = True
     out = [cells[0]]
     k = 0
     while k < len(cells) - 1:
         far = len(cells) - 1
-        while far > k + 1 and not _line_clear(free, cells[k], cells[far]):
+        while far > k + 1 and not _line_clear(sight, cells[k], cells[far]):
             far = (k + 1 + far) // 2 if far - k > 8 else far - 1
         out.append(cells[far])
         k = far
@@ -145,6 +190,7 @@ class Router:
 
     def __init__(self, free: np.ndarray, tight: np.ndarray, floor: np.ndarray, res: float):
         self.free, self.tight, self.floor, self.res = free, tight, floor, res
+        self.cost = route_cost(free)
         self._ii, self._jj = np.nonzero(free)
         self._ti, self._tj = np.nonzero(tight)
 
@@ -167,7 +213,7 @@ class Router:
         """Waypoints from near ``a`` to ``b`` (the turning points of a shortest raster path; the
         nearest c-space cell first when ``a`` is off it)."""
         start = self._cell(*a)
-        cells = _path(self.free, start, self._cell(*b))
+        cells = _path(self.cost, start, self._cell(*b))
         head = [self._xy(*start)] if math.dist(a, self._xy(*start)) > 2 * self.res else []
         return head + [self._xy(i, j) for i, j in cells[1:-1]] + [tuple(b)]
 
@@ -217,6 +263,92 @@ def _off_line(a, b, p) -> float:
     return abs((b[0] - a[0]) * sy - (b[1] - a[1]) * sx) / seg
 
 
+def _sweep(free, tight, cost, here, lane_px, inset, run_on) -> list[tuple[int, int]]:
+    """The raster path (row, column) that sweeps every cell of ``free`` with north-south
+    lanes from ``here`` (steps 2-4 of the module doc)."""
+    cells = decompose(free, NARROW * lane_px)
+    raster_path = [here]
+    todo = list(range(len(cells)))
+    while todo:
+        best = None
+        for c in todo:
+            cell = cells[c]
+            if _passage(cell, lane_px):
+                ends = [(_middle(cell, 0), cell.cols[0]), (_middle(cell, -1), cell.cols[-1])]
+                for n, (row, col) in enumerate(ends):
+                    d = (row - here[0]) ** 2 + (col - here[1]) ** 2
+                    if best is None or d < best[0]:
+                        best = (d, c, n == 0, None)
+                continue
+            lanes = _lanes(cell, lane_px)
+            for first in (lanes[0], lanes[-1]):
+                lo, hi = cell.intervals[first]
+                for row in (lo, hi):
+                    d = (row - here[0]) ** 2 + (cell.cols[first] - here[1]) ** 2
+                    if best is None or d < best[0]:
+                        best = (d, c, first == lanes[0], row == lo)
+        _, c, west_first, south_first = best
+        todo.remove(c)
+        cell = cells[c]
+        if south_first is None:
+            # a passage (a doorway or a gap as narrow as a lane): one lane along its middle
+            sweep = [(_middle(cell, 0), cell.cols[0]), (_middle(cell, -1), cell.cols[-1])]
+            if not west_first:
+                sweep = sweep[::-1]
+            raster_path += _path(cost, raster_path[-1], sweep[0])[1:]
+            for p in _path(cost, sweep[0], sweep[1])[1:]:
+                raster_path.append(p)
+            here = raster_path[-1]
+            continue
+        lanes = _lanes(cell, lane_px)
+        if not west_first:
+            lanes = lanes[::-1]
+        up = south_first
+        sweep = []
+        for n, k in enumerate(lanes):
+            lo, hi = cell.intervals[k]
+            col = cell.cols[k]
+            lo, hi = _extend(tight[:, col], lo, hi, run_on)
+            a, b = ((lo, col), (hi, col)) if up else ((hi, col), (lo, col))
+            if n:
+                # cross from the previous lane end at a row every column between them shares
+                k0 = lanes[n - 1]
+                span = cell.intervals[min(k0, k):max(k0, k) + 1]
+                row = min(hi for _, hi in span) if not up else max(lo for lo, _ in span)
+                lo_k, hi_k = cell.intervals[k]
+                row = min(row, hi_k - inset) if not up else max(row, lo_k + inset)
+                prev_col = cell.cols[k0]
+                sweep += [(row, prev_col), (row, col)]
+            sweep += [a, b]
+            up = not up
+        entry = sweep[0]
+        step = 1 if sweep[1][0] > entry[0] else -1
+        while not free[entry] and entry[0] != sweep[1][0]:
+            entry = (entry[0] + step, entry[1])  # a lane end run on past the c-space
+        raster_path += _path(cost, raster_path[-1], entry)[1:]
+        for p in sweep:
+            if p != raster_path[-1]:
+                raster_path.append(p)
+        here = raster_path[-1]
+    return raster_path
+
+
+def _duration(path, res: float) -> float:
+    """Seconds a robot takes along the raster ``path``: its length at cruise speed, every turn
+    at the turn rate, and a stop and start at each turning point."""
+    from gpvac.robot.behaviors import CRUISE
+
+    pts = np.asarray(path, dtype=float) * res
+    d = np.diff(pts, axis=0)
+    d = d[np.hypot(d[:, 0], d[:, 1]) > 0] if len(d) else d.reshape(0, 2)
+    if len(d) == 0:
+        return 0.0
+    length = float(np.hypot(d[:, 0], d[:, 1]).sum())
+    ang = np.arctan2(d[:, 0], d[:, 1])
+    turns = np.abs(np.angle(np.exp(1j * np.diff(ang))))
+    return length / CRUISE + float(turns.sum()) / TURN_RATE + STOP_TIME * int((turns > 0.2).sum())
+
+
 def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = LANE,
          margin: float = MARGIN, resolution: float = RESOLUTION, router: bool = False):
     """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc.
@@ -241,61 +373,32 @@ def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = 
     if int(free.sum()) < 4:
         raise GpvacError(f"{where}: the map has no reachable floor beyond the start itself; "
                          f"pick another room or start")
-    cells = decompose(free)
-    lane_px = lane / res
-    inset = int(round(CROSS_INSET / res))
-    run_on = int(math.ceil((margin - END_MARGIN) / res))
-
-    def xy(i, j):
-        return ((j + 0.5) * res, (i + 0.5) * res)
-
     here = (int(math.floor(fm.start_xy[1] / res)), int(math.floor(fm.start_xy[0] / res)))
     if not free[here]:
         ii, jj = np.nonzero(free)
         k = int(np.argmin((ii - here[0]) ** 2 + (jj - here[1]) ** 2))
         here = (int(ii[k]), int(jj[k]))
-    raster_path = [here]
-    todo = list(range(len(cells)))
-    while todo:
-        best = None
-        for c in todo:
-            cell = cells[c]
-            lanes = _lanes(cell, lane_px)
-            for first in (lanes[0], lanes[-1]):
-                lo, hi = cell.intervals[first]
-                for row in (lo, hi):
-                    d = (row - here[0]) ** 2 + (cell.cols[first] - here[1]) ** 2
-                    if best is None or d < best[0]:
-                        best = (d, c, first == lanes[0], row == lo)
-        _, c, west_first, south_first = best
-        todo.remove(c)
-        cell = cells[c]
-        lanes = _lanes(cell, lane_px)
-        if not west_first:
-            lanes = lanes[::-1]
-        up = south_first
-        sweep = []
-        for n, k in enumerate(lanes):
-            lo, hi = cell.intervals[k]
-            col = cell.cols[k]
-            lo, hi = _extend(tight[:, col], lo, hi, run_on)
-            a, b = ((lo, col), (hi, col)) if up else ((hi, col), (lo, col))
-            if n:
-                # cross from the previous lane end at a row every column between them shares
-                k0 = lanes[n - 1]
-                span = cell.intervals[min(k0, k):max(k0, k) + 1]
-                row = min(hi for _, hi in span) if not up else max(lo for lo, _ in span)
-                lo_k, hi_k = cell.intervals[k]
-                row = min(row, hi_k - inset) if not up else max(row, lo_k + inset)
-                prev_col = cell.cols[k0]
-                sweep += [(row, prev_col), (row, col)]
-            sweep += [a, b]
-            up = not up
-        raster_path += _path(free, raster_path[-1], sweep[0])[1:]
-        for p in sweep:
-            if p != raster_path[-1]:
-                raster_path.append(p)
-        here = raster_path[-1]
+    lane_px = lane / res
+    inset = int(round(CROSS_INSET / res))
+    run_on = int(math.ceil((margin - END_MARGIN) / res))
+    cost = route_cost(free)
+    # north-south lanes, or east-west ones (the same sweep on the transposed map) when they
+    # take markedly less time
+    best = None
+    for transpose in (False, True):
+        if transpose:
+            path = _sweep(free.T, tight.T, cost.T, here[::-1], lane_px, inset, run_on)
+            path = [(j, i) for i, j in path]
+        else:
+            path = _sweep(free, tight, cost, here, lane_px, inset, run_on)
+        t = _duration(path, res)
+        if best is None or t < (1 - EAST_WEST_GAIN) * best[0]:
+            best = (t, path)
+    raster_path = best[1]
+
+    def xy(i, j):
+        return ((j + 0.5) * res, (i + 0.5) * res)
+
     out = [xy(i, j) for i, j in raster_path]
     clean = [out[0]]
     for p in out[1:]:

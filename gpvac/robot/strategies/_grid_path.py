@@ -35,3 +35,45 @@ def grid_path(allowed: np.ndarray, a: tuple[int, int], b: tuple[int, int],
     while prev[out[-1]] is not None:
         out.append(prev[out[-1]])
     return out[::-1]
+
+
+def weighted_grid_path(cost: np.ndarray, a: tuple[int, int], b: tuple[int, int],
+                       steps: tuple[tuple[int, int], ...]) -> list[tuple[int, int]]:
+    """The cells of a cheapest path from ``a`` to ``b`` (both included), where entering a cell
+    costs ``cost[cell]`` (a small positive integer; 0 = not allowed; ``b`` is always allowed),
+    trying neighbours in the order ``steps``; ``[]`` when there is none. Dial's bucket queue."""
+    rows, cols = cost.shape
+    best = {a: 0}
+    prev = {a: None}
+    buckets = [deque([a])]
+    d = 0
+    while d < len(buckets):
+        queue = buckets[d]
+        if not queue:
+            d += 1
+            continue
+        cur = queue.popleft()
+        if best[cur] != d:
+            continue
+        if cur == b:
+            break
+        for dr, dc in steps:
+            n = (cur[0] + dr, cur[1] + dc)
+            if not (0 <= n[0] < rows and 0 <= n[1] < cols):
+                continue
+            c = int(cost[n]) if n != b else 1
+            if c <= 0:
+                continue
+            nd = d + c
+            if nd < best.get(n, 1 << 60):
+                best[n] = nd
+                prev[n] = cur
+                while len(buckets) <= nd:
+                    buckets.append(deque())
+                buckets[nd].append(n)
+    if b not in prev:
+        return []
+    out = [b]
+    while prev[out[-1]] is not None:
+        out.append(prev[out[-1]])
+    return out[::-1]

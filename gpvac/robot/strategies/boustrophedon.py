@@ -3,7 +3,9 @@
 The plan (:mod:`gpvac.robot.strategies._boustrophedon_plan`) decomposes the known map's
 free space into boustrophedon cells (Choset & Pignon), as the IPA coverage-planning
 benchmark's boustrophedon explorer does, and sweeps each cell with back-and-forth lanes one
-robot width apart; cells are visited nearest-first, joined by shortest paths. It is executed
+robot width apart (north-south, or east-west where that is markedly quicker); cells are
+visited nearest-first, joined by shortest paths. The floor those lanes would leave even if
+driven exactly (corners, steps of the cells' edges) is then visited nearest-first. It is executed
 like every other strategy: behaviors under one priority arbiter, through the same control
 loop, on SimRobot, the emulator or a Pioneer:
 
@@ -29,7 +31,13 @@ loop, on SimRobot, the emulator or a Pioneer:
 Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`),
 with :data:`LOCALIZER`'s settings: a heading within 20 degrees of a wall's is corrected (its
 many turns in place leave it up to 12 degrees off, beyond the default 6), a position up to
-0.35 m off, and a front light coming on at a map face re-anchors the position along the heading.
+0.5 m off, a front light coming on at a map face re-anchors the position along the heading,
+and the sonar echoes of the last 3 s are matched against the map (``scan``, shift and turn
+within 0.15 rad): door frames, corners and furniture ends fix the position along a lane,
+which wall lines alone do not (in ``corridor_offices`` the position drifted 0.2-0.35 m along
+the corridor and the robot met the door frames), and a heading knocked off by a collision
+comes back without a long wall in view. The estimate then stays 1-2 cm from the truth on
+average, so the lanes keep only 2 cm from the obstacles.
 """
 
 from __future__ import annotations
@@ -45,7 +53,8 @@ from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
 #: The localizer's settings for this strategy (see the module doc).
-LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
+LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.5, "contact": True, "scan": True,
+             "scan_turn": 0.15}
 
 
 class FollowPath(Behavior):
@@ -234,6 +243,12 @@ class SweptMap:
         self._di, self._dj = di[keep], dj[keep]
         self._last = None
 
+    def mark_line(self, a, b, step: float = 0.02) -> None:
+        """Mark the discs along the straight way from ``a`` to ``b``."""
+        n = max(1, int(math.ceil(math.dist(a, b) / step)))
+        for k in range(n + 1):
+            self.mark(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+
     def mark(self, x: float, y: float) -> None:
         if self._last is not None and math.dist(self._last, (x, y)) < 0.02:
             return
@@ -252,6 +267,11 @@ def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: floa
     router = None
     if waypoints is None:
         waypoints, router = plan(room, start_xy, start=start, radius=radius, lane=lane, router=True)
+        # the floor the lanes would leave even if driven exactly: visited after them
+        ideal = SweptMap(router.floor.shape, router.res, 0.20)
+        for a, b in zip(waypoints[:-1], waypoints[1:]):
+            ideal.mark_line(a, b)
+        waypoints = waypoints + router.leftovers(ideal.mask, waypoints[-1])
     follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
     arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True), 100), (follow, 50)])
