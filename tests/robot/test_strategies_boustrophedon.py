@@ -50,7 +50,7 @@ def test_a_room_without_reachable_floor_is_refused_clearly(tmp_path, capsys):
 
 def test_boustrophedon_sweeps_an_open_room_within_twice_the_physical_limit():
     """90 % of the empty rectangle within 2x of area / (width x cruise speed) plus the turns
-    (about 2.9 min), as the issue asks; seed 0 takes 3.2 min."""
+    (about 2.9 min), as the issue asks; seed 0 takes 3.5 min."""
     result, robot, plan_, _ = simulate("boustrophedon", load_room("empty_rectangle"), minutes=6.0, seed=0)
     area = robot.world.reachable_floor.sum() * robot.world.resolution ** 2
     lanes = 12
@@ -143,15 +143,16 @@ def test_a_corridor_is_swept_along_its_length():
 
 def test_ways_through_a_doorway_keep_to_its_middle():
     """corridor_offices: the office doors are 0.8 m wide (x 1.6..2.4 for the west one, in the
-    wall at y 2.0..2.4); the way from the corridor into the office passes within 10 cm of the
-    door's middle (the 2 cm margin would allow 16): the robot keeps 8 of its 18 cm to spare."""
+    wall at y 2.0..2.4); the way from the corridor into the office passes at least ``EDGE_DEPTH``
+    fine cells inside the c-space's edges (within 12 cm of the door's middle; the 1 cm margin
+    alone would allow 17): the robot keeps 6 of its 18 cm to spare on each side."""
     room = load_room("corridor_offices")
     _, router = plan(room, default_start_pose(room)[:2], router=True)
     way = [(2.6, 1.0)] + router.route((2.6, 1.0), (1.2, 3.4))
     inside = [(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t)
               for a, b in zip(way, way[1:]) for t in np.linspace(0.0, 1.0, 50)]
     in_door = [x for x, y in inside if 2.0 <= y <= 2.4]
-    assert in_door and all(abs(x - 2.0) <= 0.10 for x in in_door)
+    assert in_door and all(abs(x - 2.0) <= 0.12 for x in in_door)
 
 
 def test_scan_matching_fixes_the_position_along_a_corridor_only_when_asked():

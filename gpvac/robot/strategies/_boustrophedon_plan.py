@@ -3,8 +3,8 @@
 Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
 
 1. c-space: the fine cells (2.5 cm) where the robot's disc, with a small margin (``MARGIN``,
-   2 cm: the corrected estimate is a few centimetres off, and the floor within a few
-   centimetres of the walls counts too), fits without touching an obstacle, 4-connected to the
+   1 cm: the scan-matched estimate is 1-2 cm off, and the floor within a few centimetres
+   of the walls counts too), fits without touching an obstacle, 4-connected to the
    start (:class:`gpvac.sim.continuous._raster.FloorMap` with the planning radius).
 2. Sweep a vertical line west to east, one fine column at a time; each column's c-space is a
    set of free intervals. An interval that overlaps exactly one interval of the previous column,
@@ -42,10 +42,10 @@ from gpvac.robot.strategies._grid_path import weighted_grid_path
 
 LANE = 0.40
 RESOLUTION = 0.025
-MARGIN = 0.02
+MARGIN = 0.01
 #: Lane ends may run on toward the wall ahead until this margin (a head-on approach is guarded
 #: by the front sonar and lights); equal to MARGIN, they do not.
-END_MARGIN = 0.02
+END_MARGIN = MARGIN
 #: The crossing from one lane to the next may run this far (m) inside the lane ends (clear of
 #: obstacle corners there); 0: at the lane ends, so a lane change needs no turn back.
 CROSS_INSET = 0.0

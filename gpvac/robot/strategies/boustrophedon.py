@@ -10,12 +10,13 @@ like every other strategy: behaviors under one priority arbiter, through the sam
 loop, on SimRobot, the emulator or a Pioneer:
 
 - **Escape** (110): backs off and turns after repeated wheel stalls.
-- **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping short of them.
+- **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping ``STOP_AT``
+  (3 cm) short of them.
 - **FollowPath** (50): goal seeking along the waypoints: turns in place toward the next one
   when facing far off it, otherwise drives on, steering back onto the line between the
   waypoints (but never toward a side whose light modules are lit: the estimate is off toward
   that wall) and slowing to stop at each turn. A waypoint counts when reached (within
-  ``reach``), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
+  ``reach``, ``REACH`` = 5 cm), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
   wheels stalled on the way: the map or the estimate is off there). When the straight way to
   the next waypoint is not clear on the map (after a give-up, or on the leftover pass) it goes
   round by a shortest path; a way round that fails is tried again, up to ``tries`` times.
@@ -52,6 +53,11 @@ from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
+#: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
+#: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
+#: 0.06 the robot turned 0.10-0.13 m short of it and left that strip along every wall).
+REACH = 0.05
+STOP_AT = 0.03
 #: The localizer's settings for this strategy (see the module doc).
 LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.5, "contact": True, "scan": True,
              "scan_turn": 0.15}
@@ -272,8 +278,9 @@ def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: floa
         for a, b in zip(waypoints[:-1], waypoints[1:]):
             ideal.mark_line(a, b)
         waypoints = waypoints + router.leftovers(ideal.mask, waypoints[-1])
-    follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router)
+    follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router, reach=REACH)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
-    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True), 100), (follow, 50)])
+    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True,
+                                                           stop_clearance=STOP_AT), 100), (follow, 50)])
     arb.track = follow
     return arb
