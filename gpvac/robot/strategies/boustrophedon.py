@@ -3,17 +3,20 @@
 The plan (:mod:`gpvac.robot.strategies._boustrophedon_plan`) decomposes the known map's
 free space into boustrophedon cells (Choset & Pignon), as the IPA coverage-planning
 benchmark's boustrophedon explorer does, and sweeps each cell with back-and-forth lanes one
-robot width apart; cells are visited nearest-first, joined by shortest paths. It is executed
+robot width apart (north-south, or east-west where that is markedly quicker); cells are
+visited nearest-first, joined by shortest paths. The floor those lanes would leave even if
+driven exactly (corners, steps of the cells' edges) is then visited nearest-first. It is executed
 like every other strategy: behaviors under one priority arbiter, through the same control
 loop, on SimRobot, the emulator or a Pioneer:
 
 - **Escape** (110): backs off and turns after repeated wheel stalls.
-- **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping short of them.
+- **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping ``STOP_AT``
+  (3 cm) short of them.
 - **FollowPath** (50): goal seeking along the waypoints: turns in place toward the next one
   when facing far off it, otherwise drives on, steering back onto the line between the
   waypoints (but never toward a side whose light modules are lit: the estimate is off toward
   that wall) and slowing to stop at each turn. A waypoint counts when reached (within
-  ``reach``), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
+  ``reach``, ``REACH`` = 5 cm), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
   wheels stalled on the way: the map or the estimate is off there). When the straight way to
   the next waypoint is not clear on the map (after a give-up, or on the leftover pass) it goes
   round by a shortest path; a way round that fails is tried again, up to ``tries`` times.
@@ -29,7 +32,13 @@ loop, on SimRobot, the emulator or a Pioneer:
 Uses the pose estimate (odometry corrected against the map by :mod:`gpvac.robot.localize`),
 with :data:`LOCALIZER`'s settings: a heading within 20 degrees of a wall's is corrected (its
 many turns in place leave it up to 12 degrees off, beyond the default 6), a position up to
-0.35 m off, and a front light coming on at a map face re-anchors the position along the heading.
+0.5 m off, a front light coming on at a map face re-anchors the position along the heading,
+and the sonar echoes of the last 3 s are matched against the map (``scan``, shift and turn
+within 0.15 rad): door frames, corners and furniture ends fix the position along a lane,
+which wall lines alone do not (in ``corridor_offices`` the position drifted 0.2-0.35 m along
+the corridor and the robot met the door frames), and a heading knocked off by a collision
+comes back without a long wall in view. The estimate then stays 1-2 cm from the truth on
+average, so the lanes keep only 2 cm from the obstacles.
 """
 
 from __future__ import annotations
@@ -44,8 +53,14 @@ from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
+#: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
+#: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
+#: 0.06 the robot turned 0.10-0.13 m short of it and left that strip along every wall).
+REACH = 0.05
+STOP_AT = 0.03
 #: The localizer's settings for this strategy (see the module doc).
-LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
+LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.5, "contact": True, "scan": True,
+             "scan_turn": 0.15}
 
 
 class FollowPath(Behavior):
@@ -234,6 +249,12 @@ class SweptMap:
         self._di, self._dj = di[keep], dj[keep]
         self._last = None
 
+    def mark_line(self, a, b, step: float = 0.02) -> None:
+        """Mark the discs along the straight way from ``a`` to ``b``."""
+        n = max(1, int(math.ceil(math.dist(a, b) / step)))
+        for k in range(n + 1):
+            self.mark(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+
     def mark(self, x: float, y: float) -> None:
         if self._last is not None and math.dist(self._last, (x, y)) < 0.02:
             return
@@ -252,8 +273,14 @@ def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: floa
     router = None
     if waypoints is None:
         waypoints, router = plan(room, start_xy, start=start, radius=radius, lane=lane, router=True)
-    follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router)
+        # the floor the lanes would leave even if driven exactly: visited after them
+        ideal = SweptMap(router.floor.shape, router.res, 0.20)
+        for a, b in zip(waypoints[:-1], waypoints[1:]):
+            ideal.mark_line(a, b)
+        waypoints = waypoints + router.leftovers(ideal.mask, waypoints[-1])
+    follow = FollowPath(waypoints, start_xy, cruise=cruise, router=router, reach=REACH)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB0]))
-    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True), 100), (follow, 50)])
+    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False, cruise=cruise, lights=True, bumps=True,
+                                                           stop_clearance=STOP_AT), 100), (follow, 50)])
     arb.track = follow
     return arb
