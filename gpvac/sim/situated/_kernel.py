@@ -127,6 +127,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     g_on = False  # the macro is a goto_uncleaned
     g_turning = False  # ... and turns before it drives
     g_drive_now = False  # ... and starts its drive now
+    new_drive = False
     gx = 0.0
     gy = 0.0
     lane = 0.0
@@ -347,13 +348,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                     else:
                         d_dist = cell
                         d_heading = h
-                    d_sx = px
-                    d_sy = py
-                    d_travelled = 0.0
-                    d_blocked = False
-                    stalls = 0
-                    trail_n = 0
-                    d_zero = 0
+                    new_drive = True
                 elif pending == TURN_RANDOM:
                     cur = 1
                     sign = 1.0 if turn_rng.random() < 0.5 else -1.0
@@ -368,6 +363,9 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 cur = 0
                 d_dist = (gx - px) * math.cos(lane) + (gy - py) * math.sin(lane)
                 d_heading = lane
+                new_drive = True
+            if new_drive:  # a drive starts here (DriveDistance.initialize)
+                new_drive = False
                 d_sx = px
                 d_sy = py
                 d_travelled = 0.0
