@@ -141,19 +141,28 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
 
 
 @njit(cache=True, nogil=True)
-def evaluate_noise_free_batch(codes, ends, offsets, grids, grid_offsets, shapes, starts,
-                              budgets, seed, skip_cycles, out):
-    """``evaluate_vacuum_batch`` without noise (same arguments, less ``noise``): program by
-    program, each one's table kept over all its cases."""
-    n_prog = offsets.shape[0] - 1
-    n_case = starts.shape[0]
-    go, alt, roots = thread_programs(codes, ends, offsets)
+def case_senses(grids, grid_offsets, shapes):
+    """The sense tables of all cases' grids, back to back as the grids are (computed once per
+    evaluator: they depend on the grids only)."""
     senses = np.empty(4 * grids.shape[0], dtype=np.uint8)
-    steps = np.empty((n_case, 4), dtype=np.int64)
-    for j in range(n_case):
+    for j in range(shapes.shape[0]):
         a = grid_offsets[j]
         rows, width = shapes[j, 0], shapes[j, 1]
         senses[4 * a:4 * (a + rows * width)] = sense_table(grids[a:a + rows * width].reshape((rows, width)))
+    return senses
+
+
+@njit(cache=True, nogil=True)
+def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts,
+                              budgets, seed, skip_cycles, out):
+    """``evaluate_vacuum_batch`` without noise (same arguments, less ``noise``, plus the grids'
+    ``case_senses``): program by program, each one's table kept over all its cases."""
+    n_prog = offsets.shape[0] - 1
+    n_case = starts.shape[0]
+    go, alt, roots = thread_programs(codes, ends, offsets)
+    steps = np.empty((n_case, 4), dtype=np.int64)
+    for j in range(n_case):
+        width = shapes[j, 1]
         steps[j, 0], steps[j, 1], steps[j, 2], steps[j, 3] = -width, 1, width, -1
     seen = np.empty(grids.shape[0], dtype=np.uint8)
     longest = 0

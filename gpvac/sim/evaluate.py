@@ -129,6 +129,7 @@ class GridEvaluator:
         self.starts = np.array([(c.pose.row + 1, c.pose.col + 1, c.pose.heading) for c in cases], dtype=np.int64)
         self.reachable = np.array([c.reachable for c in cases], dtype=np.int64)
         self.budgets = np.maximum(1, np.round(budget_factor * self.reachable)).astype(np.int64)
+        self._senses = None
 
     @property
     def n_cases(self) -> int:
@@ -138,7 +139,9 @@ class GridEvaluator:
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(programs)
         out = np.zeros((batch.n_programs, self.n_cases, 5), dtype=np.int64)
         if self.noise == 0.0:  # a table per program (gpvac.sim._grid_table)
-            TK.evaluate_noise_free_batch(batch.codes, batch.ends, batch.offsets, self.grids,
+            if self._senses is None:  # the grids' sense tables, once
+                self._senses = TK.case_senses(self.grids, self.grid_offsets, self.shapes)
+            TK.evaluate_noise_free_batch(batch.codes, batch.ends, batch.offsets, self.grids, self._senses,
                                          self.grid_offsets, self.shapes, self.starts, self.budgets,
                                          self.seed, self.skip_cycles, out)
         else:
