@@ -46,6 +46,7 @@ def stop_workers(started) -> None:
     """End workers :func:`start_workers` started, at once (a run that fails before it begins
     must not wait for them to finish loading)."""
     if started is not None:
+        _quiet_manager_thread()
         started.shutdown(wait=False, kill_workers=True)
 
 
@@ -56,4 +57,26 @@ def release_workers() -> None:
 
     executor = getattr(reusable_executor, "_executor", None)
     if executor is not None:
+        _quiet_manager_thread()
         executor.shutdown(wait=False, kill_workers=True)
+
+
+def _quiet_manager_thread() -> None:
+    """Killing loky's executor while its manager thread is still queueing a call (the warm-up
+    jobs of :func:`start_workers`, when a run fails on bad input at once) can make that thread
+    raise ``KeyError`` inside loky. The workers are being ended anyway, so its traceback is
+    noise, and it would break bad input's one error line: from now on this process drops
+    exceptions of loky's manager threads (any other thread's still reach the previous hook)."""
+    import threading
+
+    previous = threading.excepthook
+    if getattr(previous, "_gpvac_quiet", False):
+        return
+
+    def hook(args):
+        if args.thread is not None and args.thread.name.startswith("ExecutorManagerThread"):
+            return
+        previous(args)
+
+    hook._gpvac_quiet = True
+    threading.excepthook = hook
