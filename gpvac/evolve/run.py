@@ -130,6 +130,17 @@ def _echo(quiet: bool) -> Callable[[str], None]:
     return (lambda _msg: None) if quiet else (lambda msg: print(msg, flush=True))
 
 
+def _is_interrupt(err: BaseException) -> bool:
+    """Ctrl-C (or SIGTERM, which ``gpvac evolve`` turns into it): a KeyboardInterrupt, or the
+    SystemError that a numba-compiled call raises when the interrupt lands in Python code it
+    calls back into (its unpickling of constants), with the interrupt as its cause."""
+    while err is not None:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        err = err.__cause__ or err.__context__
+    return False
+
+
 def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bool = False,
            quiet: bool = False, overrides: Iterable[str] = (), progress_bar: bool | None = None) -> RunOutcome:
     """Run ``config`` from generation 0 into ``run_dir`` (default ``<output>/<name>``)."""
@@ -330,7 +341,9 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
             if files_due:
                 write_files()
                 files_due = False
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as err:
+        if not _is_interrupt(err):
+            raise
         progress.close()
         gen = evolver.generation
         if gen < 0:
