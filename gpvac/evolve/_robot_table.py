@@ -37,7 +37,7 @@ def robot_coverage(programs: dict, rooms: Sequence, minutes: float, base_seed: i
                    workers: int = 1) -> dict[str, float]:
     """Mean final coverage over ``rooms`` of each program (label -> Program) and strategy."""
     cases = held_out_cases(rooms, base_seed)
-    runs = [(label, what) for label, what in programs.items()] + [(label, what) for what, label in STRATEGIES]
+    runs = list(programs.items()) + [(label, what) for what, label in STRATEGIES]
     jobs = [(what, c.room, minutes, c.seed, c.start) for _, what in runs for c in cases]
     if workers > 1:
         from joblib import Parallel, delayed

@@ -51,11 +51,7 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
     from gpvac.robot.localize import Localizer
 
     if isinstance(what, Program):
-        from gpvac.robot.strategies.evolved import program_strategy
-
-        arb = program_strategy(what, seed=seed, room=room)
-        return Plan("program", arb, _program_localizer(what, room) if localize else None,
-                    f"program ({what.pset.id}, {len(what)} nodes)", arb.behaviors[-1][0])
+        return _program_plan(what, "program", room, seed, localize)
 
     key = str(what).strip().lower().replace("_", "-")
     if key in ("north-south", "northsouth", "ns"):
@@ -103,13 +99,8 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
     path = Path(str(what))
     if path.suffix.lower() in (".txt", ".json") or path.is_file():
         from gpvac.primitives.files import load_any_program
-        from gpvac.robot.strategies.evolved import program_strategy
 
-        program = load_any_program(path)
-        arb = program_strategy(program, seed=seed, room=room)
-        loc = _program_localizer(program, room) if localize else None
-        return Plan(f"program {path.name}", arb, loc,
-                    f"program {path.name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])
+        return _program_plan(load_any_program(path), f"program {path.name}", room, seed, localize)
     raise GpvacError(f"unknown strategy {what!r}: use one of {', '.join(STRATEGY_NAMES)}, "
                      f"or a program file / best.json path")
 
@@ -120,14 +111,18 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
 MAP_PROGRAM_LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
 
 
-def _program_localizer(program, room):
-    """A program's pose corrector: :data:`MAP_PROGRAM_LOCALIZER` when the program plans on
-    the map (``goto_uncleaned``), else the default one (position only with a room)."""
+def _program_plan(program, name: str, room, seed: int, localize: bool) -> Plan:
+    """A program's plan: ``program_strategy``'s arbiter and its pose corrector,
+    :data:`MAP_PROGRAM_LOCALIZER` when the program plans on the map (``goto_uncleaned``), else
+    the default one (position only with a room)."""
     from gpvac.robot.localize import Localizer
+    from gpvac.robot.strategies.evolved import plans_on_map, program_strategy
 
-    if room is not None and any(n.name == "goto_uncleaned" for n in program.nodes):
-        return Localizer(room, **MAP_PROGRAM_LOCALIZER)
-    return Localizer(room)
+    arb = program_strategy(program, seed=seed, room=room)
+    loc = None
+    if localize:
+        loc = Localizer(room, **MAP_PROGRAM_LOCALIZER) if room is not None and plans_on_map(program) else Localizer(room)
+    return Plan(name, arb, loc, f"{name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])
 
 
 __all__ = ["Plan", "STRATEGY_NAMES", "build_strategy"]

@@ -75,6 +75,11 @@ SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cle
            "if_passed_obstacle_left", "if_facing_north")
 
 
+def plans_on_map(program: Program) -> bool:
+    """Whether ``program`` plans on the room map (has vacuum-3's ``goto_uncleaned``)."""
+    return any(n.name == "goto_uncleaned" for n in program.nodes)
+
+
 def check_robot_support(program: Program) -> None:
     """Refuse a program whose primitive set has primitives with no robot implementation."""
     known = set(MACROS) | set(SENSORS) | set(CONTROLS)
@@ -218,7 +223,7 @@ class ProgramBehavior(Behavior):
                  max_actions: int | None = None, flow: bool = True, predict: bool = True,
                  rng: np.random.Generator | None = None, room=None):
         check_robot_support(program)
-        plans = any(n.name == "goto_uncleaned" for n in program.nodes)
+        plans = plans_on_map(program)
         if plans and room is None:
             raise ProgramError("goto_uncleaned plans on the room map: this program needs a room "
                                "(give --room ROOM)")
@@ -279,24 +284,9 @@ class ProgramBehavior(Behavior):
         self.actions += 1
         self._run = name == "forward_until_obstacle"
         self._goto = None
-        if name == "goto_uncleaned":
-            axis, n, start = self.maps.plan(state.pose)
-            if axis < 0:  # every reachable cell is in the map: a new pass
-                self.maps.clear_cleaned(state.pose)
-                axis, n, start = self.maps.plan(state.pose)
-            if axis < 0:
-                name = "forward"
-            else:
-                self._goto = self.maps.target(start, axis, n)
-                self._lane = wrap(axis * math.pi / 2)
-                if abs(wrap(self._lane - th)) > GOTO_TURN:
-                    self.turns += 1
-                    self._drive = None
-                    self.current = TurnTo(self._lane)
-                else:
-                    self._drive = self._goto_drive(state)
-                    self.current = self._drive
-        if self._goto is not None:
+        if name == "goto_uncleaned" and not self._start_goto(state):
+            name = "forward"  # nothing reachable is left to clean, even after a new pass
+        if self._goto is not None:  # _start_goto set the turn or the drive
             pass
         elif name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
@@ -318,6 +308,27 @@ class ProgramBehavior(Behavior):
         self._moving = True
         self._next = None
         self.current.initialize(state)
+
+    def _start_goto(self, state) -> bool:
+        """goto_uncleaned: plan its leg (after a new pass when every reachable cell is in the
+        map) and start the turn to the leg's axis, or its drive when the robot faces it
+        already. False when there is nothing to plan."""
+        axis, n, start = self.maps.plan(state.pose)
+        if axis < 0:
+            self.maps.clear_cleaned(state.pose)
+            axis, n, start = self.maps.plan(state.pose)
+        if axis < 0:
+            return False
+        self._goto = self.maps.target(start, axis, n)
+        self._lane = wrap(axis * math.pi / 2)
+        if abs(wrap(self._lane - state.pose[2])) > GOTO_TURN:
+            self.turns += 1
+            self._drive = None
+            self.current = TurnTo(self._lane)
+        else:
+            self._drive = self._goto_drive(state)
+            self.current = self._drive
+        return True
 
     def _goto_drive(self, state) -> DriveDistance:
         """goto_uncleaned's drive along its axis to its target, from where the robot is now."""
@@ -383,14 +394,14 @@ class ProgramBehavior(Behavior):
                 self.current = self._drive
                 self.current.initialize(state)
                 continue
-            if d is not None and self._goto is not None:
+            if d is not None and (self._run or self._goto is not None):  # one action per whole cell, at least one
                 self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
+            if d is not None and self._goto is not None:
                 if d.blocked or d.travelled < d.distance - self.cell / 2:
                     self.bumps += 1
                     x, y, _ = state.pose
                     self.maps.block(x + self.cell * math.cos(d.heading), y + self.cell * math.sin(d.heading))
-            elif d is not None and self._run:  # one action per whole cell driven, at least one
-                self.actions += max(0, min(RUN_CELLS, math.floor(d.travelled / self.cell)) - 1)
+            elif d is not None and self._run:
                 if d.travelled < self.cell / 2:
                     self.bumps += 1
             elif d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):

@@ -432,15 +432,13 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 g_turning = False
                 g_drive_now = True
                 continue
-            if cur == 0 and g_on:
+            if cur == 0 and (d_run or g_on):  # one action per whole cell driven, at least one
                 actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
-                if d_blocked or d_travelled < d_dist - cell / 2:  # do not plan into that cell again
-                    bi = _key(px + cell * math.cos(d_heading), cell) + margin
-                    bj = _key(py + cell * math.sin(d_heading), cell) + margin
-                    if 0 <= bi < nx and 0 <= bj < ny:
-                        plan_obst[bi * ny + bj] = 1
-            if cur == 0 and d_run:  # one action per whole cell driven, at least one
-                actions += max(0, min(RUN_CELLS, math.floor(d_travelled / cell)) - 1)
+            if cur == 0 and g_on and (d_blocked or d_travelled < d_dist - cell / 2):
+                bi = _key(px + cell * math.cos(d_heading), cell) + margin  # do not plan into that cell again
+                bj = _key(py + cell * math.sin(d_heading), cell) + margin
+                if 0 <= bi < nx and 0 <= bj < ny:
+                    plan_obst[bi * ny + bj] = 1
             if cur == 2:
                 cur = -1
                 break
