@@ -177,3 +177,20 @@ def test_scan_matching_fixes_the_position_along_a_corridor_only_when_asked():
                                          sonar_poses=world.body.sonar_poses, cycle=k)).pose
         errors[scan] = abs(est[0] - world.true_pose[0])
     assert errors[True] < 0.06 and errors[False] > 0.2
+
+
+def test_each_office_is_swept_in_one_visit():
+    """corridor_offices: three offices north of the corridor (x 0.4..4.0, 4.4..8.0, 8.4..12.4,
+    y above 2.4), joined to it by doors. Cells are chosen nearest by the way there, so the plan
+    finishes an office before it leaves it; nearest as the crow flies, it left the east office
+    half swept for the middle one (3 m away, through the wall) and came back at the end."""
+    room = load_room("corridor_offices")
+    pts = plan(room, default_start_pose(room)[:2])
+
+    def where(p):
+        return "corridor" if p[1] < 2.4 else f"office {int(p[0] // 4.2)}"
+
+    visits = [where(p) for p in pts]
+    visits = [v for k, v in enumerate(visits) if k == 0 or v != visits[k - 1]]
+    offices = [v for v in visits if v != "corridor"]
+    assert sorted(offices) == ["office 0", "office 1", "office 2"], visits

@@ -19,7 +19,8 @@ Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
    ``NARROW`` lanes gets one lane down its middle; a *passage* (such a cell longer than a
    lane: a doorway seen along the sweep) one lane along it.
 4. Cells are visited nearest-first (from where the previous one ended, entering at whichever
-   of the cell's four lane-end corners is nearest); the way between two cells is a cheapest
+   of the cell's four lane-end corners is nearest by the way there through the c-space, not
+   as the crow flies: an office behind a wall is far); the way between two cells is a cheapest
    4-connected path through the c-space (a step near its boundary costs more, up to
    ``EDGE_DEPTH`` fine cells in, so ways keep to the middle of doorways), reduced to the points where it must turn (line of sight
    through the c-space's core).
@@ -38,7 +39,7 @@ import math
 import numpy as np
 
 from gpvac.errors import GpvacError
-from gpvac.robot.strategies._grid_path import weighted_grid_path
+from gpvac.robot.strategies._grid_path import distance_field, weighted_grid_path
 
 LANE = 0.40
 RESOLUTION = 0.025
@@ -271,12 +272,16 @@ def _sweep(free, tight, cost, here, lane_px, inset, run_on) -> list[tuple[int, i
     todo = list(range(len(cells)))
     while todo:
         best = None
+        # nearest by the way there (round walls), not as the crow flies: a cell behind a
+        # wall is far
+        field = distance_field(tight, here[0], here[1]).astype(np.float64)
+        field[field < 0] = np.inf
         for c in todo:
             cell = cells[c]
             if _passage(cell, lane_px):
                 ends = [(_middle(cell, 0), cell.cols[0]), (_middle(cell, -1), cell.cols[-1])]
                 for n, (row, col) in enumerate(ends):
-                    d = (row - here[0]) ** 2 + (col - here[1]) ** 2
+                    d = field[row, col]
                     if best is None or d < best[0]:
                         best = (d, c, n == 0, None)
                 continue
@@ -284,7 +289,7 @@ def _sweep(free, tight, cost, here, lane_px, inset, run_on) -> list[tuple[int, i
             for first in (lanes[0], lanes[-1]):
                 lo, hi = cell.intervals[first]
                 for row in (lo, hi):
-                    d = (row - here[0]) ** 2 + (cell.cols[first] - here[1]) ** 2
+                    d = field[row, cell.cols[first]]
                     if best is None or d < best[0]:
                         best = (d, c, first == lanes[0], row == lo)
         _, c, west_first, south_first = best

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+from numba import njit
 
 
 def grid_path(allowed: np.ndarray, a: tuple[int, int], b: tuple[int, int],
@@ -77,3 +78,28 @@ def weighted_grid_path(cost: np.ndarray, a: tuple[int, int], b: tuple[int, int],
     while prev[out[-1]] is not None:
         out.append(prev[out[-1]])
     return out[::-1]
+
+
+@njit(cache=True, nogil=True)
+def distance_field(allowed: np.ndarray, start_row: int, start_col: int) -> np.ndarray:
+    """Steps of a shortest 4-connected path from (start_row, start_col) to every cell of the
+    boolean raster ``allowed`` (-1 where there is none)."""
+    rows, cols = allowed.shape
+    dist = np.full((rows, cols), -1, dtype=np.int32)
+    queue = np.empty(rows * cols, dtype=np.int64)
+    dist[start_row, start_col] = 0
+    queue[0] = start_row * cols + start_col
+    head, tail = 0, 1
+    while head < tail:
+        cur = queue[head]
+        head += 1
+        r, c = cur // cols, cur % cols
+        d = dist[r, c] + 1
+        for k in range(4):
+            nr = r + (1 if k == 0 else -1 if k == 1 else 0)
+            nc = c + (1 if k == 2 else -1 if k == 3 else 0)
+            if 0 <= nr < rows and 0 <= nc < cols and allowed[nr, nc] and dist[nr, nc] < 0:
+                dist[nr, nc] = d
+                queue[tail] = nr * cols + nc
+                tail += 1
+    return dist
