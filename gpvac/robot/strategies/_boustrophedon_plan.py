@@ -12,7 +12,10 @@ Steps (Choset & Pignon's boustrophedon cellular decomposition, on a raster):
    the critical events of the decomposition), and one that narrows below ``NARROW`` lanes or
    widens from below it, starts a new cell.
 3. Each cell is covered by north-south lanes at most one lane (0.40 m, the robot's width)
-   apart, the first and last at the cell's west and east edges, swept back and forth (lane
+   apart, the first and last at the cell's west and east edges, and one on the wide side of
+   every step (an interval end that moves more than ``STEP`` lanes from one column to the
+   next: evenly spaced lanes would leave the floor along the step's face, e.g. along a
+   room's wall beside the door it is entered by), swept back and forth (lane
    ends are the column interval's ends, run on toward the wall ahead to ``END_MARGIN``, by at
    most ``MARGIN - END_MARGIN``). Between two lanes the robot crosses ``CROSS_INSET`` inside
    the nearer of the lane ends that all columns between them share. A cell narrower than
@@ -59,6 +62,9 @@ EAST_WEST_GAIN = 0.05
 #: For a plan's duration: turn rate (rad/s) and the time a stop and start costs (s).
 TURN_RATE = 1.0
 STOP_TIME = 1.5
+#: A column whose interval end moves more than this many lanes from its neighbour's (a door
+#: opening into a room, the end of a piece of furniture) is a step; a lane sweeps its wide side.
+STEP = 1.0
 
 
 class _Cell:
@@ -106,14 +112,27 @@ def decompose(free: np.ndarray, narrow: float = 0.0) -> list[_Cell]:
 
 
 def _lanes(cell: _Cell, lane_px: float) -> list[int]:
-    """Indices into ``cell.cols`` of its lanes: both edges and evenly between, <= lane apart;
-    one lane down the middle of a cell narrower than ``NARROW`` lanes (a doorway)."""
+    """Indices into ``cell.cols`` of its lanes: both edges, the wide side of every step (a
+    column whose interval end moves more than ``STEP`` lanes from its neighbour's: the lane
+    there sweeps the floor along the step's face, which lanes on either side would leave),
+    and evenly between them, <= lane apart; one lane down the middle of a cell narrower than
+    ``NARROW`` lanes (a doorway)."""
     n = len(cell.cols)
     if n - 1 < NARROW * lane_px:
         return [n // 2]
-    width = n - 1
-    count = int(math.ceil(width / lane_px)) + 1
-    return sorted({int(round(k * width / (count - 1))) for k in range(count)})
+    anchors = {0, n - 1}
+    step = STEP * lane_px
+    for i in range(1, n):
+        (a0, b0), (a1, b1) = cell.intervals[i - 1], cell.intervals[i]
+        if abs(a1 - a0) > step or abs(b1 - b0) > step:
+            anchors.add(i if b1 - a1 > b0 - a0 else i - 1)
+    anchors = sorted(anchors)
+    out = set()
+    for lo, hi in zip(anchors, anchors[1:]):
+        width = hi - lo
+        count = int(math.ceil(width / lane_px)) + 1
+        out.update(lo + int(round(k * width / (count - 1))) for k in range(count))
+    return sorted(out)
 
 
 def _passage(cell: _Cell, lane_px: float) -> bool:
