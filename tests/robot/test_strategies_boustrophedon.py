@@ -213,3 +213,22 @@ def test_a_lane_sweeps_along_the_wall_where_a_door_opens_into_a_room():
     rows = slice(int(2.4 / router.res), int(2.7 / router.res))
     strip = router.floor[rows]
     assert (swept.mask[rows] & strip).sum() / strip.sum() >= 0.9
+
+
+def test_a_lane_along_a_wall_is_driven_without_stopping():
+    """The 12 m corridor: the first lane runs 1 cm (by the plan) from the south wall, within
+    the right light modules' range. With the lit side turning the robot 0.2 rad away, the lane
+    was a saw-tooth: turned away until it had to stop and turn back, about every 3 s, at
+    0.21 m/s on average; now it weaves gently (heading within 0.4 rad of the lane's) without a
+    stop, at 0.26 m/s (cruise 0.30)."""
+    text = "#" * 32 + "\n" + ("#" + "." * 30 + "#\n") * 3 + "#>" + "." * 29 + "#\n" + "#" * 32 + "\n"
+    room = parse_ascii_room(text, name="corridor")
+    _, robot, _, _ = simulate("boustrophedon", room, minutes=0.75, seed=0)
+    path = np.asarray(robot.world.true_path)
+    on_lane = np.flatnonzero((path[:, 0] > 1.5) & (path[:, 0] < 10.0) & (path[:, 1] < 0.8))
+    assert len(on_lane) > 200  # the first lane, eastward along the south wall
+    speed = np.hypot(*np.diff(path[:, :2], axis=0).T) / 0.1
+    assert (speed[on_lane[:-1]] < 0.05).sum() == 0
+    assert np.abs(np.angle(np.exp(1j * path[on_lane, 2]))).max() < 0.4
+    mean_speed = (path[on_lane[-1], 0] - path[on_lane[0], 0]) / (0.1 * (on_lane[-1] - on_lane[0]))
+    assert mean_speed >= 0.24

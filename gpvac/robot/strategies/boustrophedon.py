@@ -14,8 +14,8 @@ loop, on SimRobot, the emulator or a Pioneer:
   (3 cm) short of them.
 - **FollowPath** (50): goal seeking along the waypoints: turns in place toward the next one
   when facing far off it, otherwise drives on, steering back onto the line between the
-  waypoints (but never toward a side whose light modules are lit: the estimate is off toward
-  that wall) and slowing to stop at each turn. A waypoint counts when reached (within
+  waypoints (but never toward a side whose light modules are lit, and gently away from it,
+  ``LIT_AWAY``: the estimate may be off toward that wall) and slowing to stop at each turn. A waypoint counts when reached (within
   ``reach``, ``REACH`` = 5 cm), passed along its line, or given up (overdue, blocked ahead for 4 s, or the
   wheels stalled on the way: the map or the estimate is off there). When the straight way to
   the next waypoint is not clear on the map (after a give-up, or on the leftover pass) it goes
@@ -58,6 +58,12 @@ from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 #: 0.06 the robot turned 0.10-0.13 m short of it and left that strip along every wall).
 REACH = 0.05
 STOP_AT = 0.03
+#: While a side light module is lit (a wall or furniture within its range beside the robot:
+#: the estimate may be off toward it), FollowPath's heading error is held at least this far
+#: (rad) away from that side. With 0.2 every lane along a wall, 1 cm off it by the plan, was
+#: a saw-tooth: the lit light turned the robot away until its heading was beyond ``face`` of
+#: the lane, it stopped and turned back, and the light came on again (about once every 3 s).
+LIT_AWAY = 0.1
 #: The localizer's settings for this strategy (see the module doc).
 LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.5, "contact": True, "scan": True,
              "scan_turn": 0.15}
@@ -222,10 +228,10 @@ class FollowPath(Behavior):
                 err = wrap(want - th)
         # a wall grazing one side (a light module there lit): the estimate is off toward it, so
         # never steer further into it
-        if state.lights & LIGHTS_LEFT and err > -0.2:
-            err = -0.2
-        elif state.lights & LIGHTS_RIGHT and err < 0.2:
-            err = 0.2
+        if state.lights & LIGHTS_LEFT and err > -LIT_AWAY:
+            err = -LIT_AWAY
+        elif state.lights & LIGHTS_RIGHT and err < LIT_AWAY:
+            err = LIT_AWAY
         speed = min(self.cruise, stopping_speed(dist, self.cruise)) * max(0.0, math.cos(err)) ** 2
         if self.lights.clearance(state) <= STOP_CLEARANCE + 0.01 or any(state.stall):
             self._blocked += 1  # something the map does not show (or a pose error) in the way
