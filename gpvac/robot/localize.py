@@ -16,7 +16,8 @@ points and spans ``min_length`` metres is taken to be a wall or a furniture side
   ``position_gain`` times the offset.
 - Contact (only with ``contact``, off by default; boustrophedon turns it on): a front light
   module coming on while driving toward a map face puts that face the light's range ahead.
-- Scan matching (only with ``scan``, off by default; boustrophedon turns it on): every
+- Scan matching (only with ``scan``, off by default; boustrophedon turns it on;
+  :mod:`gpvac.robot._scan_match`): every
   ``scan_every`` cycles the sonar echoes of the last ``scan_window`` seconds (placed with the
   raw odometry, so their shape is sound) are laid on the map's distance field; the shift within
   ``scan_search`` that puts them on obstacle boundaries best (truncated squares, with a small
@@ -35,6 +36,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from gpvac.robot._scan_match import SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_RES, best_shift, distance_field
 from gpvac.robot.behaviors import ECHO_FRACTION, wrap
 
 
@@ -142,7 +144,7 @@ class Localizer:
         self.scan_search = scan_search
         self.scan_turn = scan_turn
         self._echoes: list[tuple[float, float, float]] = []  # (time, x, y), raw odometry frame
-        self._field = _distance_field(room, SCAN_RES) if self.scan else None
+        self._field = distance_field(room, SCAN_RES) if self.scan else None
         # correction: corrected = R(a) raw + t
         self.a = 0.0
         self.t = np.zeros(2)
@@ -193,7 +195,7 @@ class Localizer:
             return
         pts = self._points(np.array(self._echoes[-SCAN_MAX_POINTS:])[:, 1:])
         here = self._apply(*raw)
-        found = _best_shift(self._field, pts, self.scan_search, np.array(here[:2]), self.scan_turn)
+        found = best_shift(self._field, pts, self.scan_search, np.array(here[:2]), self.scan_turn)
         if found is None:
             return
         shift, angle = found
@@ -321,93 +323,3 @@ class Localizer:
         else:
             self.t[0] += shift
         self.corrections.append((state.time, "y" if horizontal else "x", shift))
-
-
-#: Scan matching: the distance field's resolution (m), the truncation of a point's distance
-#: (m), the pull toward no shift (per m^2), the least improvement of the mean truncated square
-#: (m^2) and the least share of points on a boundary (within ``SCAN_ON`` m) to accept a shift.
-SCAN_RES = 0.025
-SCAN_CAP = 0.10
-SCAN_PULL = 0.01
-SCAN_GAIN = 4e-4
-SCAN_ON = 0.04
-SCAN_SHARE = 0.7
-SCAN_MIN_POINTS = 20
-#: Scan matching's heading search: step (rad) and pull toward no turn (per rad^2).
-SCAN_TURN_STEP = 0.02
-SCAN_TURN_PULL = 0.01
-SCAN_MAX_POINTS = 160
-
-
-def _distance_field(room, res: float):
-    """(distance to the nearest obstacle boundary per fine cell (m), res), row 0 south."""
-    rows, cols = room.rows, room.cols
-    h, w = rows * room.cell_size, cols * room.cell_size
-    ys = (np.arange(int(math.ceil(h / res))) + 0.5) * res
-    xs = (np.arange(int(math.ceil(w / res))) + 0.5) * res
-    field = np.full((len(ys), len(xs)), SCAN_CAP, dtype=np.float32)
-    for axis, pos, lo, hi, _side in map_segments(room):
-        # only the band within SCAN_CAP of the segment can be changed
-        if axis == 0:
-            i0, i1 = np.searchsorted(ys, [pos - SCAN_CAP, pos + SCAN_CAP])
-            j0, j1 = np.searchsorted(xs, [lo - SCAN_CAP, hi + SCAN_CAP])
-            dy = np.abs(ys[i0:i1, None] - pos)
-            dx = np.maximum(0.0, np.maximum(lo - xs[None, j0:j1], xs[None, j0:j1] - hi))
-        else:
-            i0, i1 = np.searchsorted(ys, [lo - SCAN_CAP, hi + SCAN_CAP])
-            j0, j1 = np.searchsorted(xs, [pos - SCAN_CAP, pos + SCAN_CAP])
-            dx = np.abs(xs[None, j0:j1] - pos)
-            dy = np.maximum(0.0, np.maximum(lo - ys[i0:i1, None], ys[i0:i1, None] - hi))
-        block = field[i0:i1, j0:j1]
-        np.minimum(block, np.hypot(dx, dy), out=block)
-    return field, res
-
-
-def _fit_cost(field, pts: np.ndarray, shifts: np.ndarray):
-    """Mean truncated square distance of ``pts`` (n, 2) moved by each of ``shifts`` (m, 2), and
-    the share of points on a boundary."""
-    grid, res = field
-    q = pts[None, :, :] + shifts[:, None, :]
-    i = np.clip((q[..., 1] / res).astype(np.int64), 0, grid.shape[0] - 1)
-    j = np.clip((q[..., 0] / res).astype(np.int64), 0, grid.shape[1] - 1)
-    d = grid[i, j]
-    return (d * d).mean(axis=1), (d < SCAN_ON).mean(axis=1)
-
-
-def _best_shift(field, pts: np.ndarray, search: float, centre=None, turn: float = 0.0):
-    """The shift (2,) that lays ``pts`` on the map best (coarse grid; then, with ``turn``, the
-    best rotation within +-``turn`` about ``centre``; then a fine grid) and that rotation, or
-    None when that is not markedly better than neither (see the constants)."""
-    zero = np.zeros((1, 2))
-    c0, _ = _fit_cost(field, pts, zero)
-    best, best_cost, angle = zero[0], c0[0], 0.0
-    stages = [(0.04, search), "turn", (0.01, 0.04)] if turn > 0 else [(0.04, search), (0.01, 0.04)]
-    for stage in stages:
-        if stage == "turn":
-            angles = np.linspace(-turn, turn, 2 * int(round(turn / SCAN_TURN_STEP)) + 1)
-            costs = []
-            for a in angles:
-                c, s_ = math.cos(a), math.sin(a)
-                rot = (pts - centre) @ np.array([[c, s_], [-s_, c]]) + centre
-                cost, _ = _fit_cost(field, rot, best[None, :])
-                costs.append(cost[0] + SCAN_TURN_PULL * a * a)
-            k = int(np.argmin(costs))
-            if costs[k] < best_cost:
-                angle, best_cost = float(angles[k]), costs[k]
-                c, s_ = math.cos(angle), math.sin(angle)
-                pts = (pts - centre) @ np.array([[c, s_], [-s_, c]]) + centre
-            continue
-        step, span = stage
-        k = np.arange(-round(span / step), round(span / step) + 1) * step
-        shifts = best + np.stack(np.meshgrid(k, k), axis=-1).reshape(-1, 2)
-        cost, _ = _fit_cost(field, pts, shifts)
-        cost = cost + SCAN_PULL * (shifts * shifts).sum(axis=1) + SCAN_TURN_PULL * angle * angle
-        m = int(np.argmin(cost))
-        if cost[m] < best_cost:
-            best, best_cost = shifts[m], cost[m]
-    if best_cost > c0[0] - SCAN_GAIN:
-        return None
-    _, share = _fit_cost(field, pts, best[None, :])
-    if share[0] < SCAN_SHARE:
-        return None
-    return best, angle
