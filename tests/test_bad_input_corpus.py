@@ -319,6 +319,7 @@ def _check(cid, code, err):
     assert len(lines[0]) > len("gpvac: error: ") + 10, f"{cid}: {lines[0]}"
 
 
+@pytest.mark.filterwarnings("ignore:skipping .*nested more than:RuntimeWarning")  # resume-deep-checkpoint
 def test_every_bad_input_is_one_located_error_line(files, capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)  # nothing a case might write lands in the checkout
     monkeypatch.setenv("GPVAC_MEMORY_LIMIT", "2")  # the same guard on every machine
@@ -362,3 +363,15 @@ def test_in_a_real_process(files, argv, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "gpvac", *argv], capture_output=True, text=True,
                           timeout=60, cwd=tmp_path, env=env)
     _check(" ".join(argv), proc.returncode, proc.stderr)
+
+
+def test_a_warning_before_the_error_is_one_gpvac_line_too(files, tmp_path):
+    """resume on a run whose only checkpoint is corrupt: the skipped checkpoint is one
+    'gpvac: warning:' line (it had been Python's warning with its source file, line and code)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "gpvac", "resume", str(files["run_deep"])],
+                          capture_output=True, text=True, timeout=60, cwd=tmp_path, env=env)
+    _check("resume deep checkpoint", proc.returncode, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert lines[0].startswith("gpvac: warning: skipping ") and "nested" in lines[0]
+    assert all(line.startswith("gpvac: ") for line in lines), proc.stderr

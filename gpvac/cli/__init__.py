@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import errno
 import importlib
+import os
 import sys
+import warnings
 
 from gpvac import __version__
 from gpvac.errors import GpvacError
@@ -66,7 +68,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_format_warning = warnings.formatwarning
+
+
+def _one_line(message, category, filename, lineno, line=None):
+    """A warning gpvac itself gives (a corrupt checkpoint skipped, a map's scale assumed) as one
+    ``gpvac: warning:`` line, without the Python source line; others as Python shows them."""
+    if str(filename).startswith(_PACKAGE + os.sep):
+        return f"gpvac: warning: {message}\n"
+    return _format_warning(message, category, filename, lineno, line)
+
+
 def main(argv: list[str] | None = None) -> int:
+    previous, warnings.formatwarning = warnings.formatwarning, _one_line
+    try:
+        return _main(argv)
+    finally:
+        warnings.formatwarning = previous
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
