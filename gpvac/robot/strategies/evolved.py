@@ -59,15 +59,14 @@ import numpy as np
 
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
-from gpvac.primitives._goto_plan import (MAP_MARGIN, goto_point, plan_uncleaned, robot_free_map, robot_steps,
-                                         scratch)
-from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX,
-                                     NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL, RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
+from gpvac.primitives._goto_plan import robot_free_map
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
+                                     RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
-from gpvac.robot.behaviors import (clearance_ahead, clearance_side, echo_points_world,
-                                   snap_heading, wrap)
+from gpvac.robot.behaviors import clearance_ahead, clearance_side, snap_heading, wrap
+from gpvac.robot.strategies._program_maps import GridMaps, LaneDrive
 
 CELL = ROBOT_CELL
 MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned")
@@ -93,114 +92,6 @@ def check_robot_support(program: Program) -> None:
 SONAR_SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_passed_obstacle_left")
 #: Sensors the flow execution reads without stopping first (map and heading only).
 QUICK_SENSORS = tuple(n for n in SENSORS if n not in SONAR_SENSORS)
-
-
-class GridMaps:
-    """The robot's own cell maps, kept from the pose estimate: cleaned cells and cells where
-    sonar echoes landed (obstacle evidence)."""
-
-    def __init__(self, cell: float = CELL, evidence_range: float = 1.2, free: np.ndarray | None = None):
-        self.cell = cell
-        self.evidence_range = evidence_range
-        self.cleaned: set[tuple[int, int]] = set()
-        self.evidence: dict[tuple[int, int], int] = {}
-        # goto_uncleaned's plan: the cleaned map again as an array over the room map (``free``,
-        # MAP_MARGIN cells around the room), and the cells the plan may not enter
-        self.free = free
-        if free is not None:
-            self.cleaned_grid = np.zeros(free.shape, dtype=np.bool_)
-            self.obstacle = (~free).astype(np.uint8)
-            self._scratch = scratch(free.size)
-            self._stamp = 0
-
-    def _index(self, key: tuple[int, int]) -> tuple[int, int] | None:
-        i, j = key[0] + MAP_MARGIN, key[1] + MAP_MARGIN
-        nx, ny = self.free.shape
-        return (i, j) if 0 <= i < nx and 0 <= j < ny else None
-
-    def clear_cleaned(self, pose) -> None:
-        """A new pass: forget which cells were cleaned, but the one under ``pose``, and which
-        were blocked."""
-        self.cleaned.clear()
-        self.cleaned_grid[:] = False
-        self.obstacle[:] = ~self.free
-        k = self.key(pose[0], pose[1])
-        self.cleaned.add(k)
-        ij = self._index(k)
-        if ij is not None:
-            self.cleaned_grid[ij] = True
-
-    def block(self, x: float, y: float) -> None:
-        """The plan may not enter the cell at (x, y) again (a drive into it was blocked)."""
-        ij = self._index(self.key(x, y))
-        if ij is not None:
-            self.obstacle[ij] = 1
-
-    def plan(self, pose) -> tuple[int, int, int]:
-        """goto_uncleaned's first leg from the cell of ``pose``: (room axis, cells, start
-        element as i * ny + j), or (-1, 0, -1) when no reachable cell is uncleaned."""
-        ij = self._index(self.key(pose[0], pose[1]))
-        nx, ny = self.free.shape
-        if ij is None or not (0 < ij[0] < nx - 1 and 0 < ij[1] < ny - 1):
-            return -1, 0, -1
-        axis = int(round(snap_heading(pose[2]) / (math.pi / 2))) % 4
-        start = ij[0] * ny + ij[1]
-        self._stamp += 1
-        mark, came, queue = self._scratch
-        q, n = plan_uncleaned(self.obstacle.ravel(), self.cleaned_grid.ravel(), start, robot_steps(axis, ny),
-                              RUN_CELLS, mark, self._stamp, came, queue)
-        if q < 0:
-            return -1, 0, -1
-        return (axis + (0, 1, 3, 2)[q]) % 4, n, start
-
-    def target(self, start: int, axis: int, n: int) -> tuple[float, float]:
-        """Where goto_uncleaned drives for the leg of ``n`` cells from map element ``start``
-        (``i * ny + j``) along room axis ``axis`` (``goto_point``)."""
-        ny = self.free.shape[1]
-        return goto_point(self.obstacle.ravel(), start, (ny, 1, -ny, -1)[axis], n, ny, MAP_MARGIN, self.cell,
-                          GOTO_OFFSET)
-
-    def key(self, x: float, y: float) -> tuple[int, int]:
-        return (int(math.floor(x / self.cell)), int(math.floor(y / self.cell)))
-
-    def observe(self, state) -> None:
-        x, y, th = state.pose
-        k = self.key(x, y)
-        self.cleaned.add(k)
-        if self.free is not None:
-            ij = self._index(k)
-            if ij is not None:
-                self.cleaned_grid[ij] = True
-        pts = echo_points_world(state)
-        for px, py in pts:
-            d = math.hypot(px - x, py - y)
-            if d > self.evidence_range or d < 1e-6:
-                continue
-            k = 0.02 / d  # a little past the echo, inside the obstacle
-            cell = self.key(px + (px - x) * k, py + (py - y) * k)
-            self.evidence[cell] = self.evidence.get(cell, 0) + 1
-
-    def offset(self, pose, forward: float, left: float) -> tuple[int, int]:
-        """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes) of
-        ``pose`` (x, y, theta)."""
-        x, y, th = pose
-        h = snap_heading(th)
-        c, s = math.cos(h), math.sin(h)
-        return self.key(x + self.cell * (forward * c - left * s), y + self.cell * (forward * s + left * c))
-
-
-class LaneDrive(DriveDistance):
-    """goto_uncleaned's drive: ``distance`` along room axis ``heading``, steering onto the lane
-    through ``point`` along it (``LANE_GAIN`` rad per metre off the lane, at most ``LANE_MAX``)."""
-
-    def __init__(self, distance: float, heading: float, point: tuple[float, float], speed: float):
-        super().__init__(distance, heading, speed)
-        self.point = point
-
-    def steer(self, state) -> float:
-        x, y, _ = state.pose
-        off = (y - self.point[1]) * math.cos(self.heading) - (x - self.point[0]) * math.sin(self.heading)
-        return max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
 
 
 class ProgramBehavior(Behavior):
