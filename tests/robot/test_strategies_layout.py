@@ -85,9 +85,10 @@ def test_goal_track_moves_on_when_reached_passed_or_late():
 
 
 @pytest.mark.xfail(strict=True, reason="issue 9: the passed-object trigger needs the object within "
-                   "0.25 m of the robot's edge; in this room the North lane that passes the block runs "
-                   "0.93 m from it, so the trigger does not fire. A trigger reaching two lanes passes this "
-                   "test but loses 23 points in gen:room:11 (docs/results.md section 6.4)")
+                   "0.25 m of the robot's edge; in this room the North lane beside the block's east face "
+                   "(its edge 1-2 cm off the face) touches the block's corner and ends blocked, and the next "
+                   "North lane passes 0.93 m from it, so the trigger does not fire. A trigger reaching two "
+                   "lanes passes this test but loses 23 points in gen:room:11 (docs/results.md section 6.4)")
 def test_north_south_traverses_behind_furniture_and_sweeps_north_of_it():
     robot = SimRobot(BLOCK, seed=0)
     arb = north_south()
