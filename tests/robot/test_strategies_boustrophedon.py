@@ -232,3 +232,15 @@ def test_a_lane_along_a_wall_is_driven_without_stopping():
     assert np.abs(np.angle(np.exp(1j * path[on_lane, 2]))).max() < 0.4
     mean_speed = (path[on_lane[-1], 0] - path[on_lane[0], 0]) / (0.1 * (on_lane[-1] - on_lane[0]))
     assert mean_speed >= 0.24
+
+
+def test_half_light_costs_boustrophedon_no_coverage():
+    """Under half light a side module is lit 1 ft from every wall the robot sweeps along. Read
+    as a graze, it pushed the robot off every lane along a wall: two_rooms_door seed 0, 10
+    minutes, 93.0 % against 95.6 % in standard light. The side sonar's gap stands in for it
+    there (as in keep_off), and half light costs nothing (96.8 %, one collision)."""
+    room = load_room("two_rooms_door")
+    std, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0)
+    half, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0, lighting="half")
+    assert half["coverage"] >= std["coverage"] - 0.02
+    assert half["collisions"] <= std["collisions"] + 3

@@ -48,8 +48,8 @@ import math
 import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
-from gpvac.robot.behaviors import STOP_CLEARANCE, stopping_speed, turn_rate_for
-from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
+from gpvac.robot.behaviors import STOP_CLEARANCE, clearance_side, stopping_speed, turn_rate_for
+from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.behaviors._sensing import LIGHTS_BACK
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
@@ -64,6 +64,9 @@ STOP_AT = 0.03
 #: a saw-tooth: the lit light turned the robot away until its heading was beyond ``face`` of
 #: the lane, it stopped and turned back, and the light came on again (about once every 3 s).
 LIT_AWAY = 0.1
+#: Under half light a side module is lit a foot from every wall swept along, which says
+#: nothing of a graze (as in ``keep_off``); a side sonar gap under this (m) says it instead.
+SONAR_GRAZE = 0.05
 #: The localizer's settings for this strategy (see the module doc).
 LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.5, "contact": True, "scan": True,
              "scan_turn": 0.15}
@@ -226,11 +229,16 @@ class FollowPath(Behavior):
             want = wrap(math.atan2(sy, sx) - math.atan2(self.line_gain * cross, 0.5))
             if abs(wrap(want - th)) < 1.2:
                 err = wrap(want - th)
-        # a wall grazing one side (a light module there lit): the estimate is off toward it, so
-        # never steer further into it
-        if state.lights & LIGHTS_LEFT and err > -LIT_AWAY:
+        # a wall grazing one side (a light module there lit under standard light; the side
+        # sonar's gap under half light): the estimate is off toward it, so never steer further
+        # into it
+        if state.light_range <= GRAZE_RANGE:
+            left, right = state.lights & LIGHTS_LEFT, state.lights & LIGHTS_RIGHT
+        else:  # half light: the side sonar's gap says it instead
+            left, right = clearance_side(state, 1) < SONAR_GRAZE, clearance_side(state, -1) < SONAR_GRAZE
+        if left and err > -LIT_AWAY:
             err = -LIT_AWAY
-        elif state.lights & LIGHTS_RIGHT and err < LIT_AWAY:
+        elif right and err < LIT_AWAY:
             err = LIT_AWAY
         speed = min(self.cruise, stopping_speed(dist, self.cruise)) * max(0.0, math.cos(err)) ** 2
         if self.lights.clearance(state) <= STOP_CLEARANCE + 0.01 or any(state.stall):
