@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from gpvac.evolve import _deap
-from gpvac.primitives._node_ids import _OB_ITEM, _OB_SIZE, _direct, _lookup, _word_at, object_ids
+from gpvac.primitives._node_ids import _OB_ITEM, _OB_SIZE, _direct, _height_step, _lookup, _word_at, object_ids
 
 #: Which nodes a crossover point is drawn from (below the root): any, leaves, functions.
 ANY, LEAF, FUNCTION = 0, 1, 2
@@ -115,16 +115,7 @@ def _depths(ids, keys, arities, begin, end):
             inside = max(inside, sp - root)
         else:
             outside = max(outside, sp)
-        a = _arity(ids, keys, arities, i)
-        if a > 0:
-            left[sp] = a
-            sp += 1
-        else:
-            while sp > 0:
-                left[sp - 1] -= 1
-                if left[sp - 1] > 0:
-                    break
-                sp -= 1
+        sp, _ = _height_step(left, sp, 0, _arity(ids, keys, arities, i))
     return outside, root, inside
 
 

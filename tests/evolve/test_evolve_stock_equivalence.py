@@ -142,6 +142,20 @@ def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch, text
     assert ours[1:] == stock[1:]
 
 
+def _both_alike(ours, stock, parents):
+    """Run ``ours`` and DEAP's ``stock`` on copies of ``parents`` from the same random state;
+    both give the same trees, draw the same numbers and share children alike. Returns both
+    results, with the random state left after the draws."""
+    state = random.getstate()
+    a = ours(*[t.__deepcopy__({}) for t in parents])
+    after = random.getstate()
+    random.setstate(state)
+    b = stock(*[t.__deepcopy__({}) for t in parents])
+    assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
+    assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
+    return a, b
+
+
 def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     from gpvac.evolve._deap import Individual, deap_set
     from gpvac.primitives import VACUUM
@@ -154,15 +168,7 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     for op, arity in ((mate, 2), (mutate, 1)):
         ours, stock = toolbox_module._limited(op, 6, 30), _stock_limited(op, 6, 30)
         for k in range(0, len(trees) - 1, arity):
-            parents = trees[k:k + arity]
-            state = random.getstate()
-            a = ours(*[t.__deepcopy__({}) for t in parents])
-            after = random.getstate()
-            random.setstate(state)
-            b = stock(*[t.__deepcopy__({}) for t in parents])
-            assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
-            assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
-            random.setstate(after)
+            _both_alike(ours, stock, trees[k:k + arity])
     # the crossovers with their limits in one step, against DEAP's crossovers in both limits
     from gpvac.evolve._variation import limited_crossover
 
@@ -173,17 +179,9 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
         for max_height, max_size in ((6, 30), (5, 0), (17, 15), (4, 12)):
             ours, stock = limited_crossover(termpb, max_height, max_size), _stock_limited(stock_op, max_height, max_size)
             for k in range(len(trees) - 1):
-                parents = trees[k:k + 2]
-                state = random.getstate()
-                a = ours(*[t.__deepcopy__({}) for t in parents])
-                after = random.getstate()
-                random.setstate(state)
-                b = stock(*[t.__deepcopy__({}) for t in parents])
-                assert [str(t) for t in a] == [str(t) for t in b] and random.getstate() == after
+                a, b = _both_alike(ours, stock, trees[k:k + 2])
                 assert [t.height for t in a] == [gp.PrimitiveTree.height.fget(t) for t in b]
-                assert [x is y for x in a for y in a] == [x is y for x in b for y in b]  # same sharing
                 shared += a[0] is a[1]
-                random.setstate(after)
     assert shared > 10  # both children replaced by one copy of a parent
     # the limits bit: some children came back as a parent's copy
     random.seed(8)

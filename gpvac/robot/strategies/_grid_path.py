@@ -14,6 +14,17 @@ import numpy as np
 from numba import njit
 
 
+def _walk_back(prev: dict, b: tuple[int, int]) -> list[tuple[int, int]]:
+    """The path to ``b`` through the search's ``prev`` links, from its start; ``[]`` when the
+    search never reached ``b``."""
+    if b not in prev:
+        return []
+    out = [b]
+    while prev[out[-1]] is not None:
+        out.append(prev[out[-1]])
+    return out[::-1]
+
+
 def grid_path(allowed: np.ndarray, a: tuple[int, int], b: tuple[int, int],
               steps: tuple[tuple[int, int], ...]) -> list[tuple[int, int]]:
     """The cells of a shortest path from ``a`` to ``b`` (both included) through ``allowed``,
@@ -30,12 +41,7 @@ def grid_path(allowed: np.ndarray, a: tuple[int, int], b: tuple[int, int],
             if 0 <= n[0] < rows and 0 <= n[1] < cols and allowed[n] and n not in prev:
                 prev[n] = cur
                 queue.append(n)
-    if b not in prev:
-        return []
-    out = [b]
-    while prev[out[-1]] is not None:
-        out.append(prev[out[-1]])
-    return out[::-1]
+    return _walk_back(prev, b)
 
 
 def weighted_grid_path(cost: np.ndarray, a: tuple[int, int], b: tuple[int, int],
@@ -72,12 +78,7 @@ def weighted_grid_path(cost: np.ndarray, a: tuple[int, int], b: tuple[int, int],
                 while len(buckets) <= nd:
                     buckets.append(deque())
                 buckets[nd].append(n)
-    if b not in prev:
-        return []
-    out = [b]
-    while prev[out[-1]] is not None:
-        out.append(prev[out[-1]])
-    return out[::-1]
+    return _walk_back(prev, b)
 
 
 @njit(cache=True, nogil=True)
