@@ -45,7 +45,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, load_config  # noqa: E402
-from gpvac.evolve.run import PHASES  # noqa: E402
+from gpvac.evolve.run.driver import PHASES  # noqa: E402
 from gpvac.sim.evaluate import cases_for  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -86,7 +86,7 @@ def best_of(fn, repeats):
 
 
 def small_room(args, rng) -> None:
-    from gpvac.evolve._deap import deap_set
+    from gpvac.evolve.gp.deap_types import deap_set
 
     room = parse_ascii_room(SMALL_ROOM, name="small_room")
     cases = cases_for([room])
@@ -132,7 +132,7 @@ def main() -> int:
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)\n")
 
     # 1. numba vs DEAP-standard
-    from gpvac.evolve._deap import deap_set
+    from gpvac.evolve.gp.deap_types import deap_set
 
     rooms = [load_room(n) for n in ("empty_rectangle", "living_room", "cluttered_office")]
     cases = cases_for(rooms)

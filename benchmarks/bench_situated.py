@@ -1,4 +1,4 @@
-"""Speed of the situated evaluator (gpvac.sim.situated) against SimRobot + the Python behaviors.
+"""Speed of the situated evaluator (gpvac.robot.situated) against SimRobot + the Python behaviors.
 
 One command, everything measured side by side in one run (so machine load cancels out):
 
@@ -29,7 +29,7 @@ from gpvac.primitives import VACUUM  # noqa: E402
 from gpvac.primitives.files import load_any_program  # noqa: E402
 from gpvac.primitives.random_programs import random_program  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
-from gpvac.sim.situated import SituatedCase, SituatedEvaluator, reference_run  # noqa: E402
+from gpvac.robot.situated import SituatedCase, SituatedEvaluator, reference_run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gpvac.science.simulation import simulate  # noqa: E402
+from gpvac.robot.simulation import simulate  # noqa: E402
 from gpvac.robot.deploy import deploy  # noqa: E402
 from gpvac.robot.pioneer.emulator import VirtualPioneer  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402

@@ -1,6 +1,6 @@
 """Quick screen of evolved programs on the simulated Pioneer, in the situated kernel.
 
-The programs run in ``gpvac.sim.situated`` (the numba twin of ``gpvac simulate PROGRAM
+The programs run in ``gpvac.robot.situated`` (the numba twin of ``gpvac simulate PROGRAM
 --no-localize``: the same floats, without the sonar-line pose correction) from start 0 of each
 room with world seeds 0, 1, 2, for 10 and for 20 simulated minutes, and the script prints the
 mean coverage over rooms and each room's mean over seeds. It is a screen, a few seconds of CPU
@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from gpvac.primitives import get_primitive_set, parse_program  # noqa: E402
 from gpvac.primitives.files import load_any_program  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
-from gpvac.sim.situated import SituatedCase, SituatedEvaluator  # noqa: E402
+from gpvac.robot.situated import SituatedCase, SituatedEvaluator  # noqa: E402
 
 ROOMS = {
     "compare": ["empty_rectangle", "living_room", "l_shaped", "two_rooms_door", "gen:room:5", "gen:home:1",

@@ -5,7 +5,7 @@ default, its doc and what values it allows. :func:`check_value` checks one value
 field and names the file, section and key on any error; :func:`nearest` suggests the valid
 key nearest to a misspelt one; :func:`read_toml` reads a file through the bounded reader;
 :func:`resolve_room` makes a room file path absolute against the config's folder;
-:func:`toml_value` writes a value back as TOML. ``gpvac.evolve.config`` and
+:func:`toml_value` writes a value back as TOML. ``gpvac.evolve.config.run_config`` and
 ``gpvac.science`` both build on these; the key tables themselves stay with their packages.
 """
 

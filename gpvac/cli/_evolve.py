@@ -104,7 +104,7 @@ def _evolve(args) -> int:
         overrides.append(f"run.seed={args.seed}")
     config = load_config(_config_path(args.config), overrides)
     _check_run_dir(args.out, config)
-    from gpvac.evolve._workers import start_config_workers
+    from gpvac.evolve.evaluation.worker_processes import start_config_workers
 
     start_config_workers(config)  # the workers load while this process imports the evolution modules
     from gpvac.evolve import evolve
@@ -131,7 +131,7 @@ def _keep_modules_out_of_gc() -> None:
 
 def _release_workers() -> None:
     """The run is over: end its idle evaluation workers now rather than at interpreter exit."""
-    from gpvac.evolve._workers import release_workers
+    from gpvac.evolve.evaluation.worker_processes import release_workers
 
     release_workers()
 
@@ -165,7 +165,7 @@ def _check_run_dir(out: str | None, config) -> None:
 
     from gpvac.cli import _args as A
     from gpvac.errors import ConfigError
-    from gpvac.evolve.config import default_run_dir
+    from gpvac.evolve.config.run_config import default_run_dir
 
     if out is not None:
         return  # checked when the command line was parsed

@@ -97,8 +97,8 @@ def _check_minutes(minutes: float) -> None:
 
 
 # ---------------------------------------------------------------------- simulate
-# the run itself lives in gpvac.science.simulation (shared with gpvac compare)
-from gpvac.science.simulation import simulate  # noqa: E402,F401
+# the run itself lives in gpvac.robot.simulation (shared with gpvac compare)
+from gpvac.robot.simulation import simulate  # noqa: E402,F401
 
 
 def _simulate(args) -> int:

@@ -1,8 +1,16 @@
 """Evolution runs (the only gpvac package that imports DEAP).
 
-Config (``experiments/*.toml``) -> :class:`Evolver` (ask/tell, elitism, hall of fame) ->
-:class:`EvaluationPool` (joblib's loky processes or dask) -> checkpoints (JSON, atomic,
-resumable bit for bit) -> ``best.json``, ``logbook.csv``, ``fitness.png``. See ``run.py``.
+The subpackages follow a run from its config to its folder:
+
+- :mod:`~gpvac.evolve.config` -- ``experiments/*.toml`` -> a frozen, checked :class:`EvolveConfig`
+- :mod:`~gpvac.evolve.gp` -- the GP machinery: the DEAP boundary (creator classes, primitive
+  sets, tree <-> Program), variation, selection (tournaments, Koza's over-selection, picking
+  programs out of a batch), ADF individuals, the toolbox
+- :mod:`~gpvac.evolve.evaluation` -- the fitness problem (training and held-out cases, the
+  picklable spec) and the pool of worker processes (joblib's loky, or dask) that scores it
+- :mod:`~gpvac.evolve.run` -- the run: the generation loop (:class:`Evolver`), its state,
+  checkpoints (JSON, atomic, resumable bit for bit), the run lock, the manifest of written
+  files, progress, and what a run leaves (``best.json``, ``logbook.csv``, ``fitness.png``)
 
 Names load on first use (PEP 562), so an evaluation worker that unpickles a spec imports
 only the evaluation modules, not DEAP, matplotlib or the run driver.
@@ -13,13 +21,14 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "latest_checkpoint": "checkpoint", "list_checkpoints": "checkpoint", "read_checkpoint": "checkpoint",
-    "save_checkpoint": "checkpoint",
-    "EvolveConfig": "config", "config_from_dict": "config", "describe_keys": "config", "load_config": "config",
-    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort", "first_success": "effort",
-    "LOG_COLUMNS": "evolver", "Evolver": "evolver", "RunState": "evolver",
-    "EvaluationPool": "parallel", "EvalSpec": "problem", "Problem": "problem",
-    "RunOutcome": "run", "default_run_dir": "run", "evolve": "run", "resume": "run",
+    "latest_checkpoint": "run.checkpoint", "list_checkpoints": "run.checkpoint",
+    "read_checkpoint": "run.checkpoint", "save_checkpoint": "run.checkpoint",
+    "EvolveConfig": "config.run_config", "config_from_dict": "config.run_config",
+    "describe_keys": "config.run_config", "load_config": "config.run_config",
+    "LOG_COLUMNS": "run.evolver", "Evolver": "run.evolver", "RunState": "run.evolver",
+    "EvaluationPool": "evaluation.pool", "EvalSpec": "evaluation.problem", "Problem": "evaluation.problem",
+    "RunOutcome": "run.driver", "default_run_dir": "run.driver", "evolve": "run.driver",
+    "resume": "run.driver",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

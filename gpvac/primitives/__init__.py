@@ -10,7 +10,7 @@ from gpvac._lazy import lazy_names
 _NAMES = {
     "CONTROL": "_table", "MOTOR": "_table", "SENSOR": "_table", "VALUE": "_table",
     "ConstantSpec": "_table", "Primitive": "_table", "PrimitiveSet": "_table",
-    "get_primitive_set": "_table", "primitive_set_ids": "_table",
+    "get_primitive_set": "registry", "primitive_set_ids": "registry",
     "LAWNMOWER": "lawnmower",
     "MAX_DEPTH": "text", "Node": "text", "Program": "text", "format_program": "text",
     "load_program_file": "text", "parse_program": "text", "program_file_text": "text",

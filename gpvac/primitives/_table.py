@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gpvac.errors import ProgramError
-
 MOTOR, SENSOR, CONTROL, VALUE = "motor", "sensor", "control", "value"
 
 
@@ -79,37 +77,3 @@ class PrimitiveSet:
 
     def names(self) -> list[str]:
         return [p.name for p in self.primitives]
-
-
-_REGISTRY: dict[str, PrimitiveSet] = {}
-
-
-def register(pset: PrimitiveSet) -> PrimitiveSet:
-    """Register ``pset`` under its id; the bare name means the FIRST version registered
-    (``vacuum`` is ``vacuum-1``, the paper's pool, whatever later versions add)."""
-    _REGISTRY.setdefault(pset.name, pset)
-    _REGISTRY[pset.id] = pset
-    return pset
-
-
-def get_primitive_set(name: str) -> PrimitiveSet:
-    """Look up a primitive set by name (``vacuum``: its first version) or versioned id
-    (``vacuum-1``, ``vacuum-2``)."""
-    from gpvac.primitives import lawnmower, vacuum  # noqa: F401  (registers the sets)
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        from gpvac.primitives.adf import parse_set_id
-
-        branched = parse_set_id(name)  # BASE.adfs.A0.A1...: a set with ADFs
-        if branched is not None:
-            return branched
-        known = sorted({p.id for p in _REGISTRY.values()})
-        raise ProgramError(f"unknown primitive set {name!r}; known: {', '.join(known)}") from None
-
-
-def primitive_set_ids() -> list[str]:
-    from gpvac.primitives import lawnmower, vacuum  # noqa: F401
-
-    return sorted({p.id for p in _REGISTRY.values()})

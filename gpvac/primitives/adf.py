@@ -99,18 +99,17 @@ def branched_set(base: PrimitiveSet, arities) -> BranchedSet:
     return pset
 
 
-def parse_set_id(name: str):
-    """``BASE.adfs.A0.A1`` -> the BranchedSet; None when ``name`` is no such id."""
+def split_set_id(name: str) -> tuple[str, tuple[int, ...]] | None:
+    """``BASE.adfs.A0.A1`` -> ``(BASE, (A0, A1))``; None when ``name`` is no such id (the
+    registry, :func:`gpvac.primitives.registry.get_primitive_set`, builds the set)."""
     if _TAG not in name:
         return None
-    from gpvac.primitives._table import get_primitive_set
-
     base_id, _, tail = name.partition(_TAG)
     try:
         arities = tuple(int(x) for x in tail.split("."))
     except ValueError:
         raise ProgramError(f"primitive set {name!r}: expected BASE.adfs.A0.A1... with integer arities") from None
-    return branched_set(get_primitive_set(base_id), arities)
+    return base_id, arities
 
 
 def branch_spans(nodes) -> list[tuple[int, int]]:

@@ -6,9 +6,9 @@ node, the absolute index one past the end of its subtree) and ``consts`` (the co
 of each node, zeros elsewhere).
 
 Strategy (encoding must cost next to nothing beside a millisecond kernel):
-- DEAP trees (``gpvac.evolve._deap``): the ids of all nodes of a batch are copied out of the
+- DEAP trees (``gpvac.evolve.gp.deap_types``): the ids of all nodes of a batch are copied out of the
   trees' item arrays (:func:`object_ids`), and one numba pass (:func:`encode_ids`) looks
-  each up in an id table (both in ``gpvac.primitives._node_ids``, re-exported here) and writes opcodes, subtree ends and heights: no Python code runs
+  each up in an id table (both in ``gpvac.primitives.node_ids``, re-exported here) and writes opcodes, subtree ends and heights: no Python code runs
   per node. Only the nodes of an ephemeral constant (the lawnmower's ``vec``) are visited in
   Python, for their values.
 - Programs (:func:`encode_programs`): a node becomes its opcode by one table lookup, done for
@@ -30,7 +30,7 @@ from typing import Sequence
 import numpy as np
 from numba import njit
 
-from gpvac.primitives._node_ids import (_height_step, encode_ids, height_from_ids,  # noqa: F401
+from gpvac.primitives.node_ids import (height_step, encode_ids, height_from_ids,  # noqa: F401
                                         id_table, object_ids, scratch_ids)
 from gpvac.primitives.text import Node, Program
 
@@ -100,7 +100,7 @@ def tree_height(codes, arities):
     left = np.empty(codes.shape[0] + 1, dtype=np.int32)
     sp, best = 0, 0
     for i in range(codes.shape[0]):
-        sp, best = _height_step(left, sp, best, arities[codes[i]])
+        sp, best = height_step(left, sp, best, arities[codes[i]])
     return best
 
 

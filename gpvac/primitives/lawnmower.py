@@ -5,11 +5,11 @@ A toroidal lawn (8 x 8 by default). The program runs once; the mower stops after
 all its arguments left to right, then acts; values are vectors mod 8.
 """
 
-from gpvac.primitives._table import CONTROL, MOTOR, VALUE, ConstantSpec, Primitive, PrimitiveSet, register
+from gpvac.primitives._table import CONTROL, MOTOR, VALUE, ConstantSpec, Primitive, PrimitiveSet
 
 LEFT, MOW, FROG, V8A, PROGN2, VEC = 0, 1, 2, 3, 4, 5
 
-LAWNMOWER = register(PrimitiveSet(
+LAWNMOWER = PrimitiveSet(
     name="lawnmower",
     version=1,
     doc="Koza's lawnmower: left, mow, frog, v8a, progn2 and random vector constants.",
@@ -25,4 +25,4 @@ LAWNMOWER = register(PrimitiveSet(
         Primitive("progn2", 2, PROGN2, CONTROL, "Run both arguments; return the second's value.", "Sequencing."),
     ),
     constant=ConstantSpec("vec", 2, 0, 7, VEC, "A random constant vector (i, j), 0 <= i, j <= 7."),
-))
+)

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gpvac.errors import ProgramError
-from gpvac.primitives._table import PrimitiveSet, get_primitive_set
+from gpvac.primitives._table import PrimitiveSet
+from gpvac.primitives.registry import get_primitive_set
 
 MAX_DEPTH = 200
 _TOKEN = re.compile(r"\s*(?:(;[^\n]*)|([A-Za-z_][A-Za-z0-9_]*)|(-?\d+)|([(),]))", re.ASCII)

@@ -14,7 +14,7 @@ sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell
 from its own pose estimate.
 
 The ``robot`` sentence of each primitive is what ``gpvac.robot.strategies.evolved``
-(``ProgramBehavior``) and its numba twin ``gpvac.sim.situated`` do; the numbers in those
+(``ProgramBehavior``) and its numba twin ``gpvac.robot.situated`` do; the numbers in those
 sentences are the constants below, which both executors import (one fact, one place).
 Execution on the robot (both pools): each motor primitive is a macro run under Escape and
 an Avoid speed guard; a macro ends with a settle of ``SETTLE_CYCLES`` cycles standing still
@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, PrimitiveSet, register
+from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, PrimitiveSet
 
 # Opcodes are part of the set's version: change one and bump the version. Motor primitives
 # have opcodes below 10, sensors 10..19, control 20 and up (the kernels dispatch on ranges).
@@ -123,14 +123,14 @@ _VACUUM1 = (
     Primitive("prog3", 3, PROG3, CONTROL, "Run three branches in order.", "Sequencing."),
 )
 
-VACUUM = register(PrimitiveSet(
+VACUUM = PrimitiveSet(
     name="vacuum",
     version=1,
     doc="Koza-style vacuuming primitives: move/turn actions, sensor if-then-else, sequencing.",
     primitives=_VACUUM1,
-))
+)
 
-VACUUM2 = register(PrimitiveSet(
+VACUUM2 = PrimitiveSet(
     name="vacuum",
     version=2,
     doc="vacuum-1 plus a straight run to the next obstacle and random bounce's turn.",
@@ -151,7 +151,7 @@ VACUUM2 = register(PrimitiveSet(
                   "bounce's turn), from the program's own generator seeded by the world seed; it "
                   "leaves the room axes, which forward and the turns snap back to."),
     ) + _VACUUM1[3:],
-))
+)
 
 _GOTO = Primitive(
     "goto_uncleaned", 0, GOTO_UNCLEANED, MOTOR,
@@ -171,9 +171,9 @@ _GOTO = Primitive(
     "map, both maps start afresh (a new pass) and the plan is made again; one action per whole "
     "cell driven (at least one).")
 
-VACUUM3 = register(PrimitiveSet(
+VACUUM3 = PrimitiveSet(
     name="vacuum",
     version=3,
     doc="vacuum-2 plus goto_uncleaned, a map-based move to the nearest cell not yet vacuumed.",
     primitives=VACUUM2.primitives[:5] + (_GOTO,) + VACUUM2.primitives[5:],
-))
+)

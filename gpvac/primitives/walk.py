@@ -3,7 +3,7 @@
 Both Python executors of a vacuum program run it -- the grid reference world
 (``gpvac.sim.reference``) and the robot's ``ProgramBehavior``
 (``gpvac.robot.strategies.evolved``) -- so a program means the same on both by
-construction. The numba kernels (``gpvac.sim._kernels``, ``gpvac.sim.situated``) are its
+construction. The numba kernels (``gpvac.sim._kernels``, ``gpvac.robot.situated``) are its
 twins and are tested against it.
 
 Koza's semantics: the root runs again and again; a control node runs its children in order;

@@ -1,6 +1,7 @@
 """The robot side of gpvac, robot-agnostic: the robot interface (SimRobot, PioneerRobot),
-behaviors and the arbiter, the control loop, the strategies, pose correction, deploy and its
-run log. The Pioneer itself (protocol codec, models, driver, firmware, emulator) is
+behaviors and the arbiter, the control loop, the strategies, pose correction, the situated
+kernel (the control loop and behaviors compiled with numba, :mod:`gpvac.robot.situated`),
+:func:`simulate` and the run metrics, deploy and its run log. The Pioneer itself (protocol codec, models, driver, firmware, emulator) is
 :mod:`gpvac.robot.pioneer`.
 
 Names load on first use; importing this package never imports pyserial (the driver imports
@@ -21,6 +22,7 @@ _NAMES = {
     "STRATEGY_NAMES": "strategies", "Plan": "strategies", "build_strategy": "strategies",
     "Deployment": "deploy",
     "Localizer": "localize",
+    "simulate": "simulation",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -30,6 +30,38 @@ SCAN_TURN_PULL = 0.01
 SCAN_MAX_POINTS = 160
 
 
+def _runs(mask) -> list[tuple[int, int]]:
+    """(first, one past the last) index of every run of True in a 1-d boolean array."""
+    edges = np.flatnonzero(np.diff(np.concatenate(([False], mask, [False])).astype(np.int8)))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def map_segments(room) -> list[tuple[int, float, float, float, int]]:
+    """Obstacle boundaries of ``room`` as (axis, position, lo, hi, free_side) in the room frame.
+
+    ``axis`` 0: a horizontal segment at y = position spanning x in [lo, hi]; 1: a vertical one
+    at x = position spanning y. ``free_side`` is +1 when the floor lies on the +y (+x) side.
+    """
+    grid = np.asarray(room.grid, dtype=bool)
+    rows, cols = grid.shape
+    cs = room.cell_size
+    padded = np.ones((rows + 2, cols + 2), dtype=bool)
+    padded[1:-1, 1:-1] = grid
+    out = []
+    # horizontal boundaries: between grid row r-1 (north) and r (south), r = 0..rows
+    for r in range(rows + 1):
+        north, south = padded[r, 1:-1], padded[r + 1, 1:-1]
+        y = (rows - r) * cs
+        for side, mask in ((+1, south & ~north), (-1, north & ~south)):  # +1: obstacle south, floor north
+            out += [(0, y, c0 * cs, c1 * cs, side) for c0, c1 in _runs(mask)]
+    for c in range(cols + 1):
+        west, east = padded[1:-1, c], padded[1:-1, c + 1]
+        x = c * cs
+        for side, mask in ((+1, west & ~east), (-1, east & ~west)):
+            out += [(1, x, (rows - r1) * cs, (rows - r0) * cs, side) for r0, r1 in _runs(mask)]
+    return out
+
+
 def distance_field(room, res: float):
     """(distance to the nearest obstacle boundary per fine cell (m), res), row 0 south."""
     rows, cols = room.rows, room.cols
@@ -37,8 +69,6 @@ def distance_field(room, res: float):
     ys = (np.arange(int(math.ceil(h / res))) + 0.5) * res
     xs = (np.arange(int(math.ceil(w / res))) + 0.5) * res
     field = np.full((len(ys), len(xs)), SCAN_CAP, dtype=np.float32)
-    from gpvac.robot.localize import map_segments
-
     for axis, pos, lo, hi, _side in map_segments(room):
         # only the band within SCAN_CAP of the segment can be changed
         if axis == 0:

@@ -104,7 +104,7 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
         robot.close()  # stops the motors, then CLOSE; idempotent
         signal.signal(signal.SIGINT, old)
         if log is not None:
-            from gpvac.science.metrics import estimate_metrics
+            from gpvac.robot.metrics import estimate_metrics
 
             metrics = estimate_metrics(poses, robot_model.body().radius, curve)
             log.close({**metrics,"reason": stats.reason if stats else "error",

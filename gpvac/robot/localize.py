@@ -36,7 +36,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from gpvac.robot._scan_match import SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_RES, best_shift, distance_field
+from gpvac.robot._scan_match import (SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_RES, best_shift, distance_field,
+                                     map_segments)
 from gpvac.robot.behaviors import ECHO_FRACTION, wrap
 
 
@@ -69,38 +70,6 @@ def fit_line(points: np.ndarray, max_rms: float, keep: float):
         resid = (pts - centre) @ normal
         pts = np.delete(pts, int(np.argmax(np.abs(resid))), axis=0)
     return None
-
-
-def _runs(mask) -> list[tuple[int, int]]:
-    """(first, one past the last) index of every run of True in a 1-d boolean array."""
-    edges = np.flatnonzero(np.diff(np.concatenate(([False], mask, [False])).astype(np.int8)))
-    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
-
-
-def map_segments(room) -> list[tuple[int, float, float, float, int]]:
-    """Obstacle boundaries of ``room`` as (axis, position, lo, hi, free_side) in the room frame.
-
-    ``axis`` 0: a horizontal segment at y = position spanning x in [lo, hi]; 1: a vertical one
-    at x = position spanning y. ``free_side`` is +1 when the floor lies on the +y (+x) side.
-    """
-    grid = np.asarray(room.grid, dtype=bool)
-    rows, cols = grid.shape
-    cs = room.cell_size
-    padded = np.ones((rows + 2, cols + 2), dtype=bool)
-    padded[1:-1, 1:-1] = grid
-    out = []
-    # horizontal boundaries: between grid row r-1 (north) and r (south), r = 0..rows
-    for r in range(rows + 1):
-        north, south = padded[r, 1:-1], padded[r + 1, 1:-1]
-        y = (rows - r) * cs
-        for side, mask in ((+1, south & ~north), (-1, north & ~south)):  # +1: obstacle south, floor north
-            out += [(0, y, c0 * cs, c1 * cs, side) for c0, c1 in _runs(mask)]
-    for c in range(cols + 1):
-        west, east = padded[1:-1, c], padded[1:-1, c + 1]
-        x = c * cs
-        for side, mask in ((+1, west & ~east), (-1, east & ~west)):
-            out += [(1, x, (rows - r1) * cs, (rows - r0) * cs, side) for r0, r1 in _runs(mask)]
-    return out
 
 
 class Localizer:

@@ -10,7 +10,7 @@ loses at most that):
   (v, w), sonar ranges (m), the light-sensor mask, stall flags, battery (V);
 - ``{"kind": "summary", ...}`` -- why it ended, robot and wall time, distance, estimated
   coverage, overruns, and the metrics of ``gpvac simulate --json`` computed from the pose
-  estimate (``gpvac.science.metrics.estimate_metrics``: minutes_to_90 of the estimated
+  estimate (``gpvac.robot.metrics.estimate_metrics``: minutes_to_90 of the estimated
   coverage, overlap, path_length_m, rotation_rad, rotations; pose_error_m and
   pose_error_mean_m are null, since a robot does not know its true pose).
 

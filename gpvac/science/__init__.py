@@ -1,9 +1,8 @@
 """Science: compare strategies across rooms, and Koza's computational effort over run folders.
 
-- :mod:`~gpvac.science.simulation` -- :func:`simulate`, one strategy on SimRobot (the run
-  behind ``gpvac simulate`` and ``gpvac compare``)
 - :mod:`~gpvac.science.compare` -- :func:`run_comparison` (continuous world) and
   :func:`run_grid_comparison` (grid programs), :func:`load_compare_config`
+- :mod:`~gpvac.science.effort` -- Koza's computational effort statistic
 - :mod:`~gpvac.science.effort_runs` -- :func:`effort_of_runs` over finished run folders and
   :func:`run_batch` (K seeded runs of one config)
 
@@ -15,7 +14,8 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "simulate": "simulation",
+    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort",
+    "first_success": "effort",
     "CompareConfig": "_compare_config", "load_compare_config": "_compare_config",
     "compare_config_from_dict": "_compare_config",
     "Comparison": "compare", "run_comparison": "compare", "run_grid_comparison": "compare",

@@ -1,7 +1,7 @@
 """Compare vacuuming strategies across rooms: the mission's science table.
 
 :func:`run_comparison` runs every (strategy, room, seed) of a :class:`CompareConfig` on
-SimRobot through :func:`gpvac.science.simulation.simulate` -- the very run ``gpvac simulate``
+SimRobot through :func:`gpvac.robot.simulation.simulate` -- the very run ``gpvac simulate``
 makes -- in joblib loky processes, and returns a :class:`Comparison`: one record per run and a
 summary per (strategy, room) with the mean coverage, its spread over seeds, the coverage at the
 time marks, collisions and distance. :func:`run_grid_comparison` does the same for grid
@@ -221,7 +221,7 @@ def coverage_at(curve, minute: float) -> float:
     return value
 
 
-#: Per-run metrics carried from ``simulate`` into every record (gpvac.science.metrics).
+#: Per-run metrics carried from ``simulate`` into every record (gpvac.robot.metrics).
 METRICS = ("minutes_to_90", "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
            "pose_error_mean_m")
 #: The world's default odometry error (scale, random, heading), which a sweep multiplies.
@@ -230,7 +230,7 @@ DEFAULT_ODOMETRY_ERROR = (0.01, 0.005, 0.002)
 
 def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start: int,
              marks: tuple[float, ...], odometry: float = 1.0, lighting: str = "standard") -> tuple[int, dict]:
-    from gpvac.science.simulation import simulate
+    from gpvac.robot.simulation import simulate
 
     odo = None if odometry == 1.0 else tuple(e * odometry for e in DEFAULT_ODOMETRY_ERROR)
     result, _robot, _plan, _stats = simulate(what, _room(spec), minutes=minutes, seed=seed, start=start,

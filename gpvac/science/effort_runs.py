@@ -36,12 +36,12 @@ class RunInfo:
 @dataclass(frozen=True)
 class RunsEffort:
     runs: tuple[RunInfo, ...]
-    effort: object          # gpvac.evolve.effort.Effort
+    effort: object          # gpvac.science.effort.Effort
     population: int
     generations: int        # generations considered, 0 .. generations - 1
     z: float
     predicate: str
-    interval: object = None  # gpvac.evolve.effort.EffortInterval, or None without a bootstrap
+    interval: object = None  # gpvac.science.effort.EffortInterval, or None without a bootstrap
 
     @property
     def first_successes(self) -> list:
@@ -60,7 +60,7 @@ class RunsEffort:
 
 
 def _r(p: float, z: float):
-    from gpvac.evolve.effort import runs_needed
+    from gpvac.science.effort import runs_needed
 
     r = runs_needed(p, z)
     return None if math.isinf(r) else int(r)
@@ -81,8 +81,8 @@ def _logbook_first(run_dir: Path, target: float) -> tuple[int | None, int]:
 
 def read_run(run_dir, target: float | None = None) -> RunInfo:
     """Seed, population, generations and first success of one finished run folder."""
-    from gpvac.evolve.config import load_config
-    from gpvac.evolve.effort import first_success
+    from gpvac.evolve.config.run_config import load_config
+    from gpvac.science.effort import first_success
 
     run_dir = Path(run_dir)
     if not (run_dir / "config.toml").is_file():
@@ -109,7 +109,7 @@ def effort_of_runs(run_dirs: Sequence, target: float | None = None, z: float = 0
                    bootstrap: int = 2000, bootstrap_seed: int = 0) -> RunsEffort:
     """P(M,i), R(z), I(M,i,z) and Koza's E over finished runs of one population size, with a
     95 % bootstrap interval over ``bootstrap`` resamples of the runs (0: none)."""
-    from gpvac.evolve.effort import bootstrap_effort, computational_effort
+    from gpvac.science.effort import bootstrap_effort, computational_effort
 
     if not run_dirs:
         raise ConfigError("computational effort needs at least one run folder")
@@ -147,7 +147,7 @@ def format_ratio_interval(ci) -> str:
 
 def effort_ratio(a: RunsEffort, b: RunsEffort, resamples: int = 2000, seed: int = 0) -> dict:
     """E_a / E_b with a bootstrap interval (each side's runs resampled); runs of one M and G."""
-    from gpvac.evolve.effort import bootstrap_ratio
+    from gpvac.science.effort import bootstrap_ratio
 
     if a.population != b.population or a.generations != b.generations:
         raise ConfigError(f"--against: the two sets of runs differ in M or G ({a.population}/{a.generations} "
@@ -194,7 +194,7 @@ def format_effort(re: RunsEffort, every: bool = False) -> str:
 
 def _one_run(config_path: str, overrides: list[str], run_dir: str, quiet: bool) -> str:
     from gpvac.evolve import evolve, load_config
-    from gpvac.evolve.run import config_differences
+    from gpvac.evolve.run.driver import config_differences
 
     cfg = load_config(config_path, overrides)
     run_dir_p = Path(run_dir)

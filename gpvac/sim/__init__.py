@@ -14,7 +14,7 @@ _EXPORTS = {
     "format_ascii_room": "gpvac.sim.ascii_room",
     "load_room": "gpvac.sim.rooms", "builtin_room_names": "gpvac.sim.rooms",
     "generate_room": "gpvac.sim.generate",
-    "load_map_file": "gpvac.sim.map_image", "ipa_rooms": "gpvac.sim.map_image",
+    "load_map_file": "gpvac.sim.map_image", "ipa_rooms": "gpvac.sim.floor_plans",
     "render_room_png": "gpvac.sim.render",
     "FitnessCase": "gpvac.sim.evaluate", "cases_for": "gpvac.sim.evaluate",
     "GridEvaluator": "gpvac.sim.evaluate", "GridResults": "gpvac.sim.evaluate",

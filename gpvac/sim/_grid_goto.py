@@ -1,13 +1,13 @@
 """vacuum-3's ``goto_uncleaned`` on the grid, shared by both grid batch kernels
 (``_kernels.run_vacuum`` and ``_grid_table.run_table``); the plan is
-:func:`gpvac.primitives._goto_plan.plan_uncleaned`, the robot's too."""
+:func:`gpvac.primitives.goto_plan.plan_uncleaned`, the robot's too."""
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-from gpvac.primitives._goto_plan import plan_uncleaned
+from gpvac.primitives.goto_plan import plan_uncleaned
 from gpvac.primitives.vacuum import RUN_CELLS
 
 #: Headings (0 north, 1 east, 2 south, 3 west) after a first move ahead, left, right, back.

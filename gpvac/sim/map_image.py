@@ -20,7 +20,7 @@ Decisions (also in ``gpvac rooms --help``):
 * **Starts**: image maps have none, so three are chosen in the largest 4-connected floor
   component (which is therefore the reachable floor): its south-west corner facing north,
   north-east corner facing south, and the cell nearest its centre facing east.
-* **Single rooms** (``PATH#room=K``, ``ipa:NAME#room=K``): see :mod:`gpvac.sim._map_ipa`.
+* **Single rooms** (``PATH#room=K``, ``ipa:NAME#room=K``): see :mod:`gpvac.sim.floor_plans`.
 """
 
 from __future__ import annotations
@@ -163,11 +163,3 @@ def _number(meta: dict, key: str, path: Path) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise RoomError(f"{path}: key {key!r} must be a number, got {value!r}")
     return float(value)
-
-
-def __getattr__(name):  # the IPA helpers load on demand (they pull in numba)
-    if name in ("ipa_rooms", "ipa_map_path", "load_map_room", "segment_rooms", "ipa_map_names"):
-        from gpvac.sim import _map_ipa
-
-        return getattr(_map_ipa, name)
-    raise AttributeError(name)

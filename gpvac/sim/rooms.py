@@ -5,7 +5,7 @@ or a path to an ASCII room (``.txt``), a ROS map_server YAML (``.yaml``/``.yml``
 occupancy image (``.png``/``.pgm``), and three more forms:
 
 * ``PATH#room=K``        room K (1-based) of a floor plan, cut out with its segmentation
-  image (see :mod:`gpvac.sim._map_ipa`), e.g. ``maps/office_a.png#room=3``;
+  image (see :mod:`gpvac.sim.floor_plans`), e.g. ``maps/office_a.png#room=3``;
 * ``ipa:NAME[#room=K]``  a floor plan of the shared IPA maps folder, e.g. ``ipa:lab_ipa#room=2``;
 * ``gen:KIND:SEED[:WxH]`` a generated room (:mod:`gpvac.sim.generate`), e.g. ``gen:home:7``.
 """
@@ -73,7 +73,7 @@ def load_room(spec: str | Path, resolution: float | None = None) -> Room:
     if "#" in base:
         raise RoomError(f"{spec_str!r}: to cut out one room write PATH#room=K with K a room number")
     if base.startswith("ipa:"):
-        from gpvac.sim._map_ipa import ipa_map_path, load_map_room
+        from gpvac.sim.floor_plans import ipa_map_path, load_map_room
 
         path = ipa_map_path(base[4:])
         if cut:
@@ -84,7 +84,7 @@ def load_room(spec: str | Path, resolution: float | None = None) -> Room:
         path = Path(base)
         if not path.is_file():
             raise RoomError(f"{spec_str!r}: no such map file {base!r}")
-        from gpvac.sim._map_ipa import load_map_room
+        from gpvac.sim.floor_plans import load_map_room
 
         return load_map_room(path, int(cut["k"]), resolution=resolution)
     builtin = builtin_room_path(spec_str) if "/" not in spec_str else None

@@ -13,7 +13,7 @@ import pytest
 
 from gpvac.errors import ConfigError, ProgramError
 from gpvac.evolve import Evolver, evolve, load_config, resume
-from gpvac.evolve.checkpoint import latest_checkpoint
+from gpvac.evolve.run.checkpoint import latest_checkpoint
 from gpvac.primitives import format_program, parse_program
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -149,7 +149,7 @@ def test_adf_run_resumes_exactly_and_checkpoints_all_branches(tmp_path):
 
 
 def test_koza_overselection_draws_80_percent_from_the_best_320():
-    from gpvac.evolve._koza_select import select_fitness_proportionate
+    from gpvac.evolve.gp.koza_selection import select_fitness_proportionate
 
     class Ind:
         def __init__(self, f):

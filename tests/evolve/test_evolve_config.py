@@ -6,7 +6,7 @@ import pytest
 
 from gpvac.errors import ConfigError
 from gpvac.evolve import config_from_dict, load_config
-from gpvac.evolve.config import parse_override
+from gpvac.evolve.config.run_config import parse_override
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 
@@ -137,7 +137,7 @@ def test_shipped_configs_load(name):
 
 
 def test_paper_scale_config_is_paper_scale():
-    from gpvac.evolve.problem import room_specs
+    from gpvac.evolve.evaluation.problem import room_specs
 
     cfg = load_config(EXPERIMENTS / "vacuum.toml")
     assert cfg.population.size >= 300 and cfg.run.generations >= 50

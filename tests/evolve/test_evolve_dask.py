@@ -49,7 +49,7 @@ def test_dask_local_cluster_equals_the_local_run(tmp_path):
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path, monkeypatch):
     from gpvac.errors import GpvacError
-    from gpvac.evolve import parallel
+    from gpvac.evolve.evaluation import pool as parallel
 
     monkeypatch.setattr(parallel, "DASK_CONNECT_TIMEOUT", 1)  # nothing listens on port 9
 

@@ -10,8 +10,8 @@ from deap import gp, tools
 
 from gpvac.errors import ProgramError
 from gpvac.evolve import config_from_dict
-from gpvac.evolve._deap import Individual, deap_set
-from gpvac.evolve.toolbox import build_toolbox
+from gpvac.evolve.gp.deap_types import Individual, deap_set
+from gpvac.evolve.gp.toolbox import build_toolbox
 from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, parse_program
 from gpvac.primitives.random_programs import random_program
 
@@ -111,7 +111,7 @@ def test_hall_of_fame_rebuilds_in_the_same_order():
 
 @pytest.mark.parametrize("direct", [True, False], ids=["read-in-place", "copied"])
 def test_encoding_and_heights_of_trees_agree_with_deap(direct, monkeypatch):
-    import gpvac.primitives._node_ids as node_ids
+    import gpvac.primitives.node_ids as node_ids
     from gpvac.primitives.encode import encode_programs, program_heights
 
     if not direct:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpvac.evolve import EvaluationPool, Evolver, Problem, evolve, resume
-from gpvac.evolve.checkpoint import latest_checkpoint
+from gpvac.evolve.run.checkpoint import latest_checkpoint
 from gpvac.primitives.random_programs import random_program
 
 from _tiny import tiny_config

@@ -15,7 +15,7 @@ import pytest
 
 from gpvac.errors import CheckpointError, ConfigError
 from gpvac.evolve import evolve, list_checkpoints, resume
-from gpvac.evolve._lock import run_lock
+from gpvac.evolve.run.lock import run_lock
 
 from _tiny import BASE, edit_newest, tiny_config
 
@@ -156,7 +156,7 @@ def test_a_full_disk_is_a_clear_error_and_resume_works_once_there_is_space(finis
         return
     # no mount here: the fault injected at the write call (the charter's exception)
     from gpvac.cli import main
-    from gpvac.evolve import checkpoint
+    from gpvac.evolve.run import checkpoint
 
     real_fsync = checkpoint.os.fsync
 

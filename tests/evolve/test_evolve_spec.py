@@ -37,7 +37,7 @@ def test_the_report_scores_under_the_spec_training_used(problem):
 def test_the_pictures_runs_are_the_runs_best_json_reports():
     # under sensor noise each case has its own random stream: the runs the route pictures draw
     # (one per start, with paths) must be the cases the batch evaluator scores, number for number
-    from gpvac.evolve.problem import runs_coverage
+    from gpvac.evolve.evaluation.problem import runs_coverage
 
     cfg = load_config(experiments_dir() / "quickstart.toml",
                       ["fitness.sensor_noise=0.05", "rooms.held_out=[]", "rooms.held_out_robot_minutes=0"])

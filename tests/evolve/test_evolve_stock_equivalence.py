@@ -9,10 +9,10 @@ from functools import partial
 import pytest
 from deap import base, creator, gp, tools
 
-import gpvac.evolve.toolbox as toolbox_module
+import gpvac.evolve.gp.toolbox as toolbox_module
 from gpvac.evolve import Evolver, Problem, load_config
-from gpvac.evolve._deap import FITNESS_CLASS
-from gpvac.evolve.evolver import StagedFitness
+from gpvac.evolve.gp.deap_types import FITNESS_CLASS
+from gpvac.evolve.run.evolver import StagedFitness
 from gpvac.primitives.encode import encode_programs
 
 CONFIG = """
@@ -133,7 +133,7 @@ def test_gpvac_toolbox_runs_as_deaps_stock_pieces_do(tmp_path, monkeypatch, text
     config = load_config(path)
     ours = _run(config)
     monkeypatch.setattr(toolbox_module, "untyped", lambda pset: False)  # DEAP's own operators
-    monkeypatch.setattr(toolbox_module, "_limited", _stock_limited)
+    monkeypatch.setattr(toolbox_module, "limited", _stock_limited)
     monkeypatch.setattr(getattr(creator, FITNESS_CLASS), "__gt__", base.Fitness.__gt__)
     monkeypatch.setattr(StagedFitness, "__gt__", base.Fitness.__gt__)
     monkeypatch.setattr(toolbox_module, "_double_tournament", tools.selDoubleTournament)
@@ -157,7 +157,7 @@ def _both_alike(ours, stock, parents):
 
 
 def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
-    from gpvac.evolve._deap import Individual, deap_set
+    from gpvac.evolve.gp.deap_types import Individual, deap_set
     from gpvac.primitives import VACUUM
 
     ds = deap_set(VACUUM)
@@ -166,11 +166,11 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     random.seed(8)
     trees = [Individual(gp.genHalfAndHalf(ds.deap, 2, 6)) for _ in range(120)]
     for op, arity in ((mate, 2), (mutate, 1)):
-        ours, stock = toolbox_module._limited(op, 6, 30), _stock_limited(op, 6, 30)
+        ours, stock = toolbox_module.limited(op, 6, 30), _stock_limited(op, 6, 30)
         for k in range(0, len(trees) - 1, arity):
             _both_alike(ours, stock, trees[k:k + arity])
     # the crossovers with their limits in one step, against DEAP's crossovers in both limits
-    from gpvac.evolve._variation import limited_crossover
+    from gpvac.evolve.gp.variation import limited_crossover
 
     trees += [Individual(gp.genFull(ds.deap, 0, 0))]  # a leaf: no crossover, only the limits
     shared = 0
@@ -185,7 +185,7 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
     assert shared > 10  # both children replaced by one copy of a parent
     # the limits bit: some children came back as a parent's copy
     random.seed(8)
-    limited = toolbox_module._limited(mate, 4, 12)
+    limited = toolbox_module.limited(mate, 4, 12)
     replaced = sum(str(c) in {str(trees[k]), str(trees[k + 1])}
                    for k in range(0, 100, 2) for c in limited(trees[k].__deepcopy__({}), trees[k + 1].__deepcopy__({})))
     assert replaced > 10
@@ -194,14 +194,14 @@ def test_the_limit_wrapper_replaces_children_as_deaps_two_static_limits_do():
 @pytest.mark.parametrize("draws", ["inline", "through _randbelow"])
 @pytest.mark.parametrize("fitness_first", [True, False])
 def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first, draws, monkeypatch):
-    from gpvac.evolve._deap import Individual, deap_set
+    from gpvac.evolve.gp.deap_types import Individual, deap_set
     from gpvac.primitives import VACUUM
 
     if draws != "inline":  # a _randbelow that is not CPython's own: drawn through it
         own = random.Random._randbelow_with_getrandbits
         monkeypatch.setattr(random.Random, "_randbelow", lambda self, n: own(self, n))
 
-    from gpvac.evolve import _select
+    from gpvac.evolve.gp import tournament as _select
 
     ds = deap_set(VACUUM)
     random.seed(5)
@@ -233,7 +233,7 @@ def test_the_tournaments_choose_and_draw_as_deaps_do(fitness_first, draws, monke
 
 
 def _trees(pset, n, seed):
-    from gpvac.evolve._deap import Individual
+    from gpvac.evolve.gp.deap_types import Individual
 
     random.seed(seed)
     return [Individual(gp.genHalfAndHalf(pset, 1, random.choice([2, 5, 9]))) for _ in range(n)]
@@ -245,12 +245,12 @@ def test_the_crossovers_and_mutations_draw_and_change_trees_as_deaps_do(set_name
     """gpvac's cxOnePoint, cxOnePointLeafBiased, mutUniform and mutShrink against DEAP's, on
     the same trees from the same random state: the same children (node by node, constants
     included), the same heights after, and the same random state after."""
-    from gpvac.evolve import _variation
-    from gpvac.evolve._deap import deap_set
+    from gpvac.evolve.gp import variation as _variation
+    from gpvac.evolve.gp.deap_types import deap_set
     from gpvac.primitives import get_primitive_set
 
     if ids != "read in place":
-        monkeypatch.setattr(_variation, "_direct", lambda: False)
+        monkeypatch.setattr(_variation, "direct", lambda: False)
 
     ds = deap_set(get_primitive_set(set_name))
     assert _variation.untyped(ds.deap)
@@ -285,7 +285,7 @@ def test_picking_programs_out_of_a_batch_gives_what_numpy_gives(set_name):
     """The evolver's one-pass pick of distinct programs equals ``EncodedBatch.select``."""
     import numpy as np
 
-    from gpvac.evolve._batch import select
+    from gpvac.evolve.gp.batch_pick import select
     from gpvac.primitives import get_primitive_set
     from gpvac.primitives.random_programs import random_program
 

@@ -9,7 +9,7 @@ import pytest
 
 from gpvac.cli import main
 from gpvac.evolve import evolve, list_checkpoints, load_config
-from gpvac.evolve.checkpoint import read_checkpoint
+from gpvac.evolve.run.checkpoint import read_checkpoint
 from gpvac.primitives import parse_program
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -91,7 +91,7 @@ def test_list_keys_documents_the_world_keys(capsys):
 
 
 def test_staged_ranks_every_robot_scored_program_above_grid_only_ones(tmp_path):
-    from gpvac.sim.situated import SituatedEvaluator, situated_cases
+    from gpvac.robot.situated import SituatedEvaluator, situated_cases
 
     cfg = load_config(tiny(tmp_path, "staged", generations=3))
     run = tmp_path / "run"
@@ -122,7 +122,7 @@ def test_staged_ranks_every_robot_scored_program_above_grid_only_ones(tmp_path):
 
 
 def load_rooms(cfg):
-    from gpvac.evolve.problem import Problem
+    from gpvac.evolve.evaluation.problem import Problem
 
     return Problem(cfg).train_rooms
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from deap import gp
 
-from gpvac.evolve._deap import HEIGHT, Individual, deap_set
-from gpvac.evolve.parallel import balanced_chunks
+from gpvac.evolve.gp.deap_types import HEIGHT, Individual, deap_set
+from gpvac.evolve.evaluation.pool import balanced_chunks
 from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, format_program, parse_program
 from gpvac.primitives.encode import (ProgramBatch, encode_programs, program_heights,
                                      program_texts)

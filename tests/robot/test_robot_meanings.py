@@ -15,8 +15,8 @@ from gpvac.robot.control import run_loop
 from gpvac.robot.interface import RobotState, SimRobot
 from gpvac.robot.strategies.evolved import ProgramBehavior, program_strategy
 from gpvac.sim.rooms import load_room
-from gpvac.sim.situated._evaluator import PROGRAM_PARAMS
-from gpvac.sim.situated._reference import world_options
+from gpvac.robot.situated._evaluator import PROGRAM_PARAMS
+from gpvac.robot.situated._reference import world_options
 
 RADIUS = 0.22
 

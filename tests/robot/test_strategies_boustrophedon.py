@@ -11,7 +11,7 @@ from gpvac.errors import GpvacError
 from gpvac.robot.interface import default_start_pose
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies._boustrophedon_plan import MARGIN, decompose, plan
-from gpvac.science.simulation import simulate
+from gpvac.robot.simulation import simulate
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.rooms import load_room
 

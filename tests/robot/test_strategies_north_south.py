@@ -1,7 +1,7 @@
 """North/South's passed-object trigger must not fire on walls (a wider trigger tried in round 3
 did, while the robot turned north off the south wall)."""
 
-from gpvac.science.simulation import simulate
+from gpvac.robot.simulation import simulate
 from gpvac.sim.rooms import load_room
 
 

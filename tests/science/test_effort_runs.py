@@ -92,7 +92,7 @@ def test_refusals(runs, tmp_path, capsys):
 def test_bootstrap_resamples_give_koza_e_of_each_resample():
     import numpy as np
 
-    from gpvac.evolve.effort import _resampled_efforts, computational_effort
+    from gpvac.science.effort import _resampled_efforts, computational_effort
 
     first = [None, None, 3, 7, 7, 12, None, 20, 4, None, 9]
     for seed in range(20):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gpvac.science.metrics import minutes_to, overlap_fraction, rotation_metrics
+from gpvac.robot.metrics import minutes_to, overlap_fraction, rotation_metrics
 from gpvac.science.stats import wilcoxon_signed_rank
 
 

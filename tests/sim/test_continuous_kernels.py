@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous import kernels as K
 from gpvac.sim.continuous import _reference as R
 
 RES = 0.05

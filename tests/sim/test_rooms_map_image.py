@@ -6,7 +6,8 @@ from PIL import Image
 
 from gpvac.errors import RoomError
 from gpvac.paths import shared_maps_dir
-from gpvac.sim.map_image import ipa_rooms, load_map_file
+from gpvac.sim.floor_plans import ipa_rooms
+from gpvac.sim.map_image import load_map_file
 from gpvac.sim.rooms import load_room
 
 YAML = """image: {image}

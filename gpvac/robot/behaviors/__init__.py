@@ -27,6 +27,7 @@ _NAMES = {
     "fuzzy_blend": "_resolve", "resolve_fuzzy": "_resolve", "resolve_priority": "_resolve",
     # what strategies build on: reading the sensors, steering helpers
     "ECHO_FRACTION": "_sensing", "GRAZE_RANGE": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
+    "LIGHTS_BACK": "_sensing",
     "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
     "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
     "snap_heading": "_sensing", "sonar_pose_table": "_sensing", "wrap": "_sensing",

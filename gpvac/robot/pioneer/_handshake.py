@@ -17,7 +17,7 @@ import time
 
 from gpvac.errors import RobotConnectionError, RobotTimeoutError
 from gpvac.robot.pioneer.p2os import NEED_DATA, ClientConnection, Cmd, P2osCommand, Sip, Sync2Reply
-from gpvac.robot.pioneer.p2os import _state as st
+from gpvac.robot.pioneer import p2os as st
 
 #: What ``gpvac emulate`` sends a TCP client it refuses because another client holds the robot.
 BUSY_MESSAGE = b"gpvac emulate: busy: the robot is serving another client\r\n"

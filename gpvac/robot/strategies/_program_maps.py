@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from gpvac.primitives._goto_plan import MAP_MARGIN, goto_point, plan_uncleaned, robot_steps, scratch
+from gpvac.primitives.goto_plan import MAP_MARGIN, goto_point, plan_uncleaned, robot_steps, scratch
 from gpvac.primitives.vacuum import GOTO_OFFSET, LANE_GAIN, LANE_MAX, ROBOT_CELL, RUN_CELLS
 from gpvac.robot.behaviors import DriveDistance, echo_points_world, snap_heading
 

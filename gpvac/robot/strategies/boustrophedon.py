@@ -49,8 +49,7 @@ import numpy as np
 
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import STOP_CLEARANCE, clearance_side, stopping_speed, turn_rate_for
-from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
-from gpvac.robot.behaviors._sensing import LIGHTS_BACK
+from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_BACK, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
 from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
 
 #: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is

@@ -7,7 +7,7 @@ Rules:
 - The prefix node list is walked by a small resumable interpreter with an explicit stack
   (:class:`gpvac.primitives.walk.Walk`, the one Python walk, which the grid reference world
   runs too); nothing is ever compiled from text, evaluated or imported. The situated
-  kernel (``gpvac.sim.situated``) runs the same walk and macros in numba, float for float.
+  kernel (``gpvac.robot.situated``) runs the same walk and macros in numba, float for float.
 - What each primitive means on the robot is written once, in the primitive table
   (``Primitive.robot``, :mod:`gpvac.primitives.vacuum`); :data:`MACROS` and :data:`SENSORS`
   below implement exactly those sentences, and a program whose set has a primitive without a
@@ -23,7 +23,7 @@ axis) that ends where a forward would stop short of an obstacle, counting one ac
 whole cell driven, and ``turn_random``, a turn in place by an angle drawn from
 ``RANDOM_TURN`` to a side drawn with even odds, from the behavior's own generator (``rng``;
 ``program_strategy`` seeds it from the world seed). vacuum-3 adds ``goto_uncleaned``: the
-plan of :func:`gpvac.primitives._goto_plan.plan_uncleaned` on the robot's cell maps
+plan of :func:`gpvac.primitives.goto_plan.plan_uncleaned` on the robot's cell maps
 (:class:`GridMaps`: the room map, which it needs -- ``room`` -- and the cleaned-cell map), a
 turn in place to the leg's room axis, then a :class:`LaneDrive` along it to the leg's end. A run never flows into the next macro
 early (it ends when it meets something, not at a known point). A macro
@@ -59,7 +59,7 @@ import numpy as np
 
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program
-from gpvac.primitives._goto_plan import robot_free_map
+from gpvac.primitives.goto_plan import robot_free_map
 from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
                                      RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from gpvac.errors import SimError
-from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous import kernels as K
 from gpvac.sim.room import Room
 
 #: Fine-raster resolution of a world (m); 0.40 m cells are cut 16 x 16.

@@ -1,6 +1,6 @@
 """Numba kernels of the continuous world's sensors: rays through the fine obstacle raster.
 
-Same raster convention as :mod:`gpvac.sim.continuous._kernels` (row 0 is the south edge,
+Same raster convention as :mod:`gpvac.sim.continuous.kernels` (row 0 is the south edge,
 everything outside the raster is obstacle), made explicit by a one-cell obstacle border
 (:func:`pad_raster`) so that a ray needs no bounds test. Plain-Python twins (by the slab
 method): ``_reference.cast_ray`` and ``_reference.sense``.

@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 
-from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous import kernels as K
 from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody, wrap_angle
 from gpvac.sim.continuous._raster import DEFAULT_RESOLUTION, room_floor
 from gpvac.sim.room import Room

@@ -38,6 +38,8 @@ _NAMES = {
     "parse_sip": "_packets",
     "CLIENT_TRANSITIONS": "_state", "SERVER_TRANSITIONS": "_state", "reachable": "_state",
     "to_dot": "_state",
+    "UNSYNCED": "_state", "WAIT_SYNC0": "_state", "WAIT_SYNC1": "_state", "WAIT_SYNC2": "_state",
+    "SYNCED0": "_state", "SYNCED1": "_state", "SYNCED": "_state", "STALE": "_state", "CLOSED": "_state",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -21,7 +21,7 @@ import numpy as np
 from deap import base, creator, gp
 
 from gpvac.primitives import Node, Program, PrimitiveSet
-from gpvac.primitives._node_ids import encode_ids, id_table, list_height, tree_ids
+from gpvac.primitives.node_ids import encode_ids, id_table, list_height, tree_ids
 from gpvac.primitives.encode import EncodedBatch, ProgramBatch, code_table
 
 FITNESS_CLASS = "GpvacFitnessMax"
@@ -49,7 +49,7 @@ def _copy_individual(self, memo=None):
 
 #: id(DEAP primitive object) -> arity, for every primitive of every mirrored set (they live forever).
 _PRIMITIVE_ARITY: dict[int, int] = {}
-#: The same as an :func:`~gpvac.primitives._node_ids.id_table`, for :func:`~gpvac.primitives._node_ids.list_height`.
+#: The same as an :func:`~gpvac.primitives.node_ids.id_table`, for :func:`~gpvac.primitives.node_ids.list_height`.
 _ARITY_TABLE = id_table([], [])
 
 
@@ -185,7 +185,7 @@ class DeapSet:
         entry = self._consts[value] = (Node(self.pset.constant.name, 0, tuple(value)), repr(Vec(value)), 0)
         return entry
 
-    def _lookup(self, ids: np.ndarray, offsets: np.ndarray):
+    def lookup(self, ids: np.ndarray, offsets: np.ndarray):
         return encode_ids(ids, offsets, self._id_keys, self._id_codes, self._const_code,
                           self.table.arities)
 
@@ -205,7 +205,7 @@ class DeapSet:
     def _encode_all(self, trees) -> tuple[EncodedBatch, np.ndarray]:
         """Encode trees in one pass over all their nodes: the batch and the heights."""
         ids, offsets = tree_ids(trees)
-        codes, ends, heights = self._lookup(ids, offsets)
+        codes, ends, heights = self.lookup(ids, offsets)
         consts = np.zeros((len(codes), 2), dtype=np.int16)
         rows = self._const_rows(trees, codes)
         if rows is not None:

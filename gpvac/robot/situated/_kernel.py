@@ -5,7 +5,7 @@ lockstep (``gpvac.robot.interface``), the control loop (``gpvac.robot.control``)
 priority arbiter over Escape (110), ``Avoid(turn=False)`` (100) and ``ProgramBehavior`` (50)
 (``gpvac.robot.strategies.evolved``), the behaviors DriveDistance, TurnTo, Settle
 (``gpvac.robot.behaviors._basic``) and the sensor readings of ``behaviors._sensing`` -- so that
-the two give the same floats. The world's own kernels (``gpvac.sim.continuous._kernels``) move
+the two give the same floats. The world's own kernels (``gpvac.sim.continuous.kernels``) move
 the body, cast the sonar and light rays and sweep the floor; the noise comes from the very
 ``numpy.random.Generator`` objects SimRobot would use (numba draws from them bit for bit as
 numpy does), so nothing is re-implemented there.
@@ -24,9 +24,9 @@ import math
 import numpy as np
 from numba import njit
 
-from gpvac.primitives._goto_plan import goto_point, plan_uncleaned
-from gpvac.sim.continuous import _kernels as K
-from gpvac.sim.situated._steps import (  # noqa: F401  (R_* and P_* are the evaluator's too)
+from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
+from gpvac.sim.continuous import kernels as K
+from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and P_* are the evaluator's too)
     AXIS_SNAP, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX, N_PARAMS, N_RESULTS, P_AHEAD, P_CELL, P_FLOW, P_SETTLE, P_SIDE, P_SPEED, RUN,
     RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_DISTANCE, STOP_CLEARANCE, TURN_HI,
     TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, WALK_ALL, WALK_NONE, WALK_QUICK, _approach_speed,

@@ -15,7 +15,7 @@ import json
 from pathlib import Path
 
 from gpvac.errors import ConfigError
-from gpvac.evolve.checkpoint import list_checkpoints, write_atomic
+from gpvac.evolve.run.checkpoint import list_checkpoints, write_atomic
 
 RECORD = ".gpvac-files"
 CONFIG_FILE = "config.toml"
@@ -66,9 +66,9 @@ def _legacy(run_dir: Path) -> set[str]:
         return set()
     names = set(OUTPUTS)
     try:
-        from gpvac.evolve.config import load_config
-        from gpvac.evolve.problem import room_specs
-        from gpvac.evolve.report import _safe
+        from gpvac.evolve.config.run_config import load_config
+        from gpvac.evolve.evaluation.problem import room_specs
+        from gpvac.evolve.run.report import _safe
 
         old = load_config(config)
         names |= {f"best_{_safe(spec)}.png" for spec in room_specs(old, 1)}

@@ -16,7 +16,7 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     The result dict is ``{"coverage", "minutes", "distance_m", "collisions", "minutes_to_90",
     "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
     "pose_error_mean_m", "coverage_curve": [[minute, fraction], ...]}`` (the metrics:
-    :mod:`gpvac.science.metrics`) with one curve point every 10 s of robot time (and a last one
+    :mod:`gpvac.robot.metrics`) with one curve point every 10 s of robot time (and a last one
     at the end). ``on_minute(minute, coverage)`` is called every minute. ``odometry_error``
     (scale, random, heading; see ``ContinuousWorld``) replaces the world's default.
     ``robot.estimate_path`` holds the corrected pose estimate, one row per cycle.
@@ -25,7 +25,7 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     from gpvac.robot.interface import SimRobot
     from gpvac.robot.pioneer.models import get_model
     from gpvac.robot.strategies import build_strategy
-    from gpvac.science.metrics import run_metrics
+    from gpvac.robot.metrics import run_metrics
 
     extra = {} if odometry_error is None else {"odometry_error": tuple(odometry_error)}
     robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting, **extra)

@@ -12,9 +12,9 @@ Rules:
   Mersenne Twister state where that is CPython's (``_select``), else without Python calls
   per aspirant.
 - Crossover, uniform mutation and shrink mutation are DEAP's, written out in
-  :mod:`gpvac.evolve._variation` (the same draws and trees, one numba pass per tree instead
+  :mod:`gpvac.evolve.gp.variation` (the same draws and trees, one numba pass per tree instead
   of Python per node); the crossover and its limits are one step there
-  (``limited_crossover``: the same draws, children and sharing as ``_limited``).
+  (``limited_crossover``: the same draws, children and sharing as ``limited``).
 - No ``evaluate`` or ``map`` is registered: evaluation happens outside DEAP (ask/tell).
 """
 
@@ -25,36 +25,10 @@ from functools import partial
 
 from deap import base, gp, tools
 
-from gpvac.evolve._deap import DeapSet, Individual, _copy_individual, deap_set
-from gpvac.evolve._koza_select import overselection, select_fitness_proportionate
-from gpvac.evolve._select import FITNESS_FIRST, SIZE_FIRST, TOURNAMENT, select_indices
-from gpvac.evolve._variation import limited_crossover, mut_shrink, mut_uniform, untyped
-
-
-def _limited(op, max_height: int, max_size: int):
-    """``gp.staticLimit(len, max_size)(gp.staticLimit(height, max_height)(op))``, with the same
-    random draws and the same results, but each parent copied once before ``op`` (DEAP's two
-    wrappers copy it twice, through ``copy.deepcopy``). A child over the size limit gets a
-    copy of a parent's first copy, made then, as the outer wrapper's own copy would be."""
-
-    def limited(*args):
-        keep = [ind.__deepcopy__({}) for ind in args]
-        new = list(op(*args))
-        for i, ind in enumerate(new):
-            if ind.height > max_height:
-                new[i] = random.choice(keep)
-        if max_size:
-            spare = [None] * len(keep)  # the outer wrapper's copies
-            for i, ind in enumerate(new):
-                if len(ind) > max_size:
-                    j = random.choice(range(len(keep)))  # = random.choice(its copies)
-                    if spare[j] is None:
-                        spare[j] = keep[j].__deepcopy__({})
-                    new[i] = spare[j]
-        return new
-
-    limited.__name__ = getattr(op, "__name__", "limited")
-    return limited
+from gpvac.evolve.gp.deap_types import DeapSet, Individual, _copy_individual, deap_set
+from gpvac.evolve.gp.koza_selection import overselection, select_fitness_proportionate
+from gpvac.evolve.gp.tournament import FITNESS_FIRST, SIZE_FIRST, TOURNAMENT, select_indices
+from gpvac.evolve.gp.variation import limited, limited_crossover, mut_shrink, mut_uniform, untyped
 
 
 def _fittest(below, n, keys, size):
@@ -164,7 +138,7 @@ def _register_select(tb: base.Toolbox, config) -> None:
 
 def _operators(pset) -> dict:
     """DEAP's uniform and shrink mutations for DEAP set ``pset``: gpvac's versions
-    (:mod:`gpvac.evolve._variation`, the same draws and trees) for an untyped set."""
+    (:mod:`gpvac.evolve.gp.variation`, the same draws and trees) for an untyped set."""
     if untyped(pset):
         return {"uniform": mut_uniform, "shrink": mut_shrink}
     return {"uniform": gp.mutUniform, "shrink": gp.mutShrink}
@@ -172,14 +146,14 @@ def _operators(pset) -> dict:
 
 def _limited_crossover(pset, config):
     """The configured crossover for DEAP set ``pset`` inside the static limits (two trees in,
-    two out): :func:`~gpvac.evolve._variation.limited_crossover` for an untyped set, else
-    DEAP's crossover in :func:`_limited`."""
+    two out): :func:`~gpvac.evolve.gp.variation.limited_crossover` for an untyped set, else
+    DEAP's crossover in :func:`~gpvac.evolve.gp.variation.limited`."""
     var = config.variation
     termpb = None if var.crossover == "one_point" else var.leaf_probability
     if untyped(pset):
         return limited_crossover(termpb, var.max_height, var.max_size)
     op = gp.cxOnePoint if termpb is None else partial(gp.cxOnePointLeafBiased, termpb=termpb)
-    return _limited(op, var.max_height, var.max_size)
+    return limited(op, var.max_height, var.max_size)
 
 
 def _mutation_table(ds: DeapSet, config) -> dict:
@@ -200,9 +174,9 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     With [branches] (ADFs) both come from ``_adf``, built from the same pieces."""
     var = config.variation
     if config.branches:
-        from gpvac.evolve._adf import build_adf_toolbox
+        from gpvac.evolve.gp.adf_trees import build_adf_toolbox
 
-        return build_adf_toolbox(config, lambda op: _limited(op, var.max_height, var.max_size),
+        return build_adf_toolbox(config, lambda op: limited(op, var.max_height, var.max_size),
                                  lambda tb: _register_select(tb, config),
                                  lambda ds: _mutation_table(ds, config),
                                  lambda ds: _limited_crossover(ds.deap, config))
@@ -216,7 +190,7 @@ def build_toolbox(config) -> tuple[base.Toolbox, DeapSet]:
     _register_select(tb, config)
     tb.register("mate", _limited_crossover(pset, config))
     table = _mutation_table(ds, config)
-    operators = tuple(_limited(table[name], var.max_height, var.max_size) for name in var.mutation)
+    operators = tuple(limited(table[name], var.max_height, var.max_size) for name in var.mutation)
     tb.register("mutate", _mutate_one_of, operators=operators)
     tb.register("clone", _copy_individual)  # = copy.deepcopy of an individual, minus its dispatch cost
     return tb, ds

@@ -4,7 +4,7 @@ On CPython an object's id is its address and a list keeps its items as an array 
 addresses, so the ids of all nodes of a batch of trees are copied out in one step
 (:func:`object_ids`); an open-addressing table of the primitives' ids (:func:`id_table`)
 then turns them into opcodes, subtree ends and heights in one numba pass
-(:func:`encode_ids`, :func:`height_from_ids`). Used by ``gpvac.evolve._deap``.
+(:func:`encode_ids`, :func:`height_from_ids`). Used by ``gpvac.evolve.gp.deap_types``.
 
 Compiled, the ids are read straight from the lists' memory (:func:`tree_ids`,
 :func:`list_height`: a list's length and item pointer, then its items), so a batch of trees
@@ -32,14 +32,14 @@ def _ids_by_iteration(items: list) -> np.ndarray:
 
 #: Where a list keeps its item pointers on 64-bit CPython with the GIL (``PyListObject.ob_item``),
 #: and its length (``ob_size``).
-_OB_ITEM, _OB_SIZE = 24, 16
+OB_ITEM, OB_SIZE = 24, 16
 _POINTERS_READABLE = (sys.implementation.name == "cpython" and struct.calcsize("P") == 8
                       and not sysconfig.get_config_var("Py_GIL_DISABLED"))
 
 
 def _ids_by_pointer_copy(items: list) -> np.ndarray:
     n = len(items)
-    address = ctypes.c_void_p.from_address(id(items) + _OB_ITEM).value
+    address = ctypes.c_void_p.from_address(id(items) + OB_ITEM).value
     return np.frombuffer(ctypes.string_at(address, 8 * n), dtype=np.int64)
 
 
@@ -73,7 +73,7 @@ def scratch_ids(items: list) -> np.ndarray:
     buf, address = _SCRATCH[0]
     if len(buf) < n:
         buf, address = _SCRATCH[0] = _scratch(2 * n)
-    ctypes.memmove(address, ctypes.c_void_p.from_address(id(items) + _OB_ITEM).value, 8 * n)
+    ctypes.memmove(address, ctypes.c_void_p.from_address(id(items) + OB_ITEM).value, 8 * n)
     ids = buf[:n]
     if ids[0] == id(items[0]) and ids[-1] == id(items[-1]):
         return ids
@@ -100,7 +100,7 @@ def object_ids(items: list) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _height_step(left, sp, best, a):
+def height_step(left, sp, best, a):
     """One node of a prefix walk for the height: ``left`` holds, per open call, the arguments
     still to finish; a node of arity ``a`` opens a call or finishes arguments up the stack.
     Returns the new (sp, best) (best = the deepest open depth so far)."""
@@ -140,7 +140,7 @@ def id_table(ids, codes) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _lookup(keys, values, missing, x):
+def lookup(keys, values, missing, x):
     """The value of id ``x`` in an :func:`id_table` (``keys``, ``values``), ``missing`` when
     it is not there."""
     mask = keys.shape[0] - 1
@@ -171,7 +171,7 @@ def encode_ids(ids, offsets, keys, values, other, arities):
         sp = 0
         for i in range(offsets[k + 1] - 1, offsets[k] - 1, -1):
             x = ids[i]
-            c = _lookup(keys, values, other, x)
+            c = lookup(keys, values, other, x)
             codes[i] = c
             a = arities[c]
             if a == 0:
@@ -201,12 +201,12 @@ def height_from_ids(ids, keys, arities):
     best = 0
     for i in range(ids.shape[0]):
         x = ids[i]
-        sp, best = _height_step(left, sp, best, _lookup(keys, arities, 0, x))
+        sp, best = height_step(left, sp, best, lookup(keys, arities, 0, x))
     return best
 
 
 @intrinsic
-def _word_at(typingctx, address):
+def word_at(typingctx, address):
     """The 8-byte integer at ``address`` (callers read only lists that they hold)."""
     if not isinstance(address, types.Integer):
         return None
@@ -223,34 +223,34 @@ def _gather_ids(addresses):
     n = addresses.shape[0]
     offsets = np.zeros(n + 1, dtype=np.int64)
     for k in range(n):
-        offsets[k + 1] = offsets[k] + _word_at(addresses[k] + _OB_SIZE)
+        offsets[k + 1] = offsets[k] + word_at(addresses[k] + OB_SIZE)
     ids = np.empty(offsets[n], dtype=np.int64)
     for k in range(n):
-        items = _word_at(addresses[k] + _OB_ITEM)
+        items = word_at(addresses[k] + OB_ITEM)
         a = offsets[k]
         for i in range(offsets[k + 1] - a):
-            ids[a + i] = _word_at(items + 8 * i)
+            ids[a + i] = word_at(items + 8 * i)
     return ids, offsets
 
 
 @njit(cache=True)
 def _list_height(address, keys, arities):
     """:func:`height_from_ids` of the list at ``address``, its ids read in place."""
-    n = _word_at(address + _OB_SIZE)
-    items = _word_at(address + _OB_ITEM)
+    n = word_at(address + OB_SIZE)
+    items = word_at(address + OB_ITEM)
     left = np.empty(n + 1, dtype=np.int32)
     sp = 0
     best = 0
     for i in range(n):
-        x = _word_at(items + 8 * i)
-        sp, best = _height_step(left, sp, best, _lookup(keys, arities, 0, x))
+        x = word_at(items + 8 * i)
+        sp, best = height_step(left, sp, best, lookup(keys, arities, 0, x))
     return best
 
 
 _DIRECT: list = []  # [True/False] once probed
 
 
-def _direct() -> bool:
+def direct() -> bool:
     if not _DIRECT:
         works = _FAST_IDS and not numba.config.DISABLE_JIT
         if works:
@@ -265,7 +265,7 @@ def _direct() -> bool:
 def tree_ids(trees: list) -> tuple[np.ndarray, np.ndarray]:
     """The ids of all items of ``trees`` (a list of lists, e.g. DEAP trees) back to back, and
     the offsets (tree k is ``ids[offsets[k]:offsets[k+1]]``)."""
-    if trees and _direct():
+    if trees and direct():
         return _gather_ids(object_ids(trees))
     offsets = np.zeros(len(trees) + 1, dtype=np.int64)
     np.cumsum(np.fromiter(map(len, trees), np.int64, len(trees)), out=offsets[1:])
@@ -277,6 +277,6 @@ def tree_ids(trees: list) -> tuple[np.ndarray, np.ndarray]:
 
 def list_height(tree: list, keys, arities) -> int:
     """:func:`height_from_ids` of ``tree``'s items (``keys``/``arities``: an :func:`id_table`)."""
-    if _direct():
+    if direct():
         return int(_list_height(id(tree), keys, arities))
     return int(height_from_ids(scratch_ids(tree), keys, arities))

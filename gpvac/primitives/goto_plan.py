@@ -5,7 +5,7 @@ obstacles (so a step never leaves it):
 
 - the grid simulator (``gpvac.sim._kernels``, ``gpvac.sim._grid_table``): the padded room grid
   and the cleaned cells, the robot's true cell and heading;
-- the robot (``ProgramBehavior`` and its numba twin ``gpvac.sim.situated``): its own cell maps,
+- the robot (``ProgramBehavior`` and its numba twin ``gpvac.robot.situated``): its own cell maps,
   kept from the pose estimate, with ``ROBOT_CELL`` cells -- the room map's free cells less the
   cells where a drive of this primitive was blocked, and the cleaned-cell map.
 

@@ -9,9 +9,9 @@ Rules:
   ``_randbelow(k)``, and the choice of the one type is ``_randbelow(1)``), the same trees
   after, changed in place as DEAP changes them.
 - :func:`limited_crossover` is one of those crossovers inside the toolbox's static limits
-  (``toolbox._limited``: height, then size), in one step: the children's heights come from
+  (``limited``: height, then size), in one step: the children's heights come from
   the same pass that finds the crossover points, and a parent is copied only when a child
-  over a limit is to be replaced by that copy (``_limited`` copies both parents every time).
+  over a limit is to be replaced by that copy (``limited`` copies both parents every time).
   The same draws, the same children and the same sharing: a copy chosen for both children is
   one object.
 - DEAP finds crossover points and subtree ends by asking every node its arity in Python (a
@@ -33,8 +33,8 @@ import random
 import numpy as np
 from numba import njit
 
-from gpvac.evolve import _deap
-from gpvac.primitives._node_ids import _OB_ITEM, _OB_SIZE, _direct, _height_step, _lookup, _word_at, object_ids
+from gpvac.evolve.gp import deap_types as _deap
+from gpvac.primitives.node_ids import OB_ITEM, OB_SIZE, direct, height_step, lookup, word_at, object_ids
 
 #: Which nodes a crossover point is drawn from (below the root): any, leaves, functions.
 ANY, LEAF, FUNCTION = 0, 1, 2
@@ -54,7 +54,7 @@ def untyped(pset) -> bool:
 # -- one pass over a tree's node ids ---------------------------------------------------------
 @njit(cache=True, inline="always")
 def _arity(ids, keys, arities, i):
-    return _lookup(keys, arities, 0, ids[i])
+    return lookup(keys, arities, 0, ids[i])
 
 
 @njit(cache=True, inline="always")
@@ -115,7 +115,7 @@ def _depths(ids, keys, arities, begin, end):
             inside = max(inside, sp - root)
         else:
             outside = max(outside, sp)
-        sp, _ = _height_step(left, sp, 0, _arity(ids, keys, arities, i))
+        sp, _ = height_step(left, sp, 0, _arity(ids, keys, arities, i))
     return outside, root, inside
 
 
@@ -156,11 +156,11 @@ def _ask2(ids1, ids2, keys, arities, question, want1, want2, k1, k2):
 @njit(cache=True, inline="always")
 def _ids_at(address):
     """The node ids of the list at ``address`` (a list the caller holds, with the GIL)."""
-    n = _word_at(address + _OB_SIZE)
-    items = _word_at(address + _OB_ITEM)
+    n = word_at(address + OB_SIZE)
+    items = word_at(address + OB_ITEM)
     ids = np.empty(n, dtype=np.int64)
     for i in range(n):
-        ids[i] = _word_at(items + 8 * i)
+        ids[i] = word_at(items + 8 * i)
     return ids
 
 
@@ -187,7 +187,7 @@ def _ask2_ids(ids1, ids2, keys, arities, question, want1, want2, k1, k2):
 def ask(tree, question: int, x: int, y: int = 0) -> tuple[int, int, int]:
     """:func:`_ask` of ``tree`` (Python ints)."""
     keys, arities = _deap._ARITY_TABLE
-    if _direct():
+    if direct():
         return _ask_at(id(tree), keys, arities, question, x, y)
     return tuple(int(v) for v in _ask_ids(object_ids(tree), keys, arities, question, x, y))
 
@@ -195,7 +195,7 @@ def ask(tree, question: int, x: int, y: int = 0) -> tuple[int, int, int]:
 def ask2(t1, t2, question: int, want1: int, want2: int, k1: int = 0, k2: int = 0) -> tuple:
     """:func:`_ask2` of two trees (Python ints)."""
     keys, arities = _deap._ARITY_TABLE
-    if _direct():
+    if direct():
         return _ask2_at(id(t1), id(t2), keys, arities, question, want1, want2, k1, k2)
     return tuple(int(v) for v in _ask2_ids(object_ids(t1), object_ids(t2), keys, arities, question,
                                            want1, want2, k1, k2))
@@ -256,8 +256,34 @@ def cx_one_point_leaf_biased(ind1, ind2, termpb):
     return ind1, ind2
 
 
+def limited(op, max_height: int, max_size: int):
+    """``gp.staticLimit(len, max_size)(gp.staticLimit(height, max_height)(op))``, with the same
+    random draws and the same results, but each parent copied once before ``op`` (DEAP's two
+    wrappers copy it twice, through ``copy.deepcopy``). A child over the size limit gets a
+    copy of a parent's first copy, made then, as the outer wrapper's own copy would be."""
+
+    def limited_op(*args):
+        keep = [ind.__deepcopy__({}) for ind in args]
+        new = list(op(*args))
+        for i, ind in enumerate(new):
+            if ind.height > max_height:
+                new[i] = random.choice(keep)
+        if max_size:
+            spare = [None] * len(keep)  # the outer wrapper's copies
+            for i, ind in enumerate(new):
+                if len(ind) > max_size:
+                    j = random.choice(range(len(keep)))  # = random.choice(its copies)
+                    if spare[j] is None:
+                        spare[j] = keep[j].__deepcopy__({})
+                    new[i] = spare[j]
+        return new
+
+    limited_op.__name__ = getattr(op, "__name__", "limited")
+    return limited_op
+
+
 def limited_crossover(termpb, max_height: int, max_size: int):
-    """``toolbox._limited(crossover, max_height, max_size)`` of cxOnePoint (``termpb`` None) or
+    """``limited(crossover, max_height, max_size)`` of cxOnePoint (``termpb`` None) or
     cxOnePointLeafBiased(termpb), in one step (see the module rules)."""
 
     def mate(ind1, ind2):
@@ -300,10 +326,9 @@ def limited_crossover(termpb, max_height: int, max_size: int):
         return new
 
     def _limited_plain(ind1, ind2):
-        from gpvac.evolve.toolbox import _limited
 
         op = cx_one_point if termpb is None else lambda a, b: cx_one_point_leaf_biased(a, b, termpb)
-        return _limited(op, max_height, max_size)(ind1, ind2)
+        return limited(op, max_height, max_size)(ind1, ind2)
 
     mate.__name__ = "cx_one_point" if termpb is None else "cx_one_point_leaf_biased"
     return mate

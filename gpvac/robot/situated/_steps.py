@@ -16,7 +16,7 @@ from gpvac.primitives import vacuum as V
 from gpvac.robot.behaviors import (
     CREEP, DECEL, ECHO_FRACTION, GRAZE_RANGE, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
 )
-from gpvac.sim.continuous import _kernels as K
+from gpvac.sim.continuous import kernels as K
 
 # opcodes of vacuum-1, -2 and -3 (gpvac.primitives.vacuum)
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT

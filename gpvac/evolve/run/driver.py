@@ -22,15 +22,15 @@ from typing import Callable, Iterable
 
 from gpvac import __version__
 from gpvac.errors import CheckpointError, ConfigError, ProgramError
-from gpvac.evolve import _runfiles, _verify, report
-from gpvac.evolve._lock import run_lock
-from gpvac.evolve._progress import Progress
-from gpvac.evolve.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
-from gpvac.evolve.config import EvolveConfig, config_from_dict, default_run_dir, load_config
-from gpvac.evolve.evolver import Evolver
-from gpvac.evolve._workers import start_config_workers, stop_workers
-from gpvac.evolve.parallel import EvaluationPool
-from gpvac.evolve.problem import Problem
+from gpvac.evolve.run import manifest as _runfiles, report, verify as _verify
+from gpvac.evolve.run.lock import run_lock
+from gpvac.evolve.run.progress import Progress
+from gpvac.evolve.run.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
+from gpvac.evolve.config.run_config import EvolveConfig, config_from_dict, default_run_dir, load_config
+from gpvac.evolve.run.evolver import Evolver
+from gpvac.evolve.evaluation.worker_processes import start_config_workers, stop_workers
+from gpvac.evolve.evaluation.pool import EvaluationPool
+from gpvac.evolve.evaluation.problem import Problem
 from gpvac.primitives import parse_program
 
 CONFIG_FILE = "config.toml"
@@ -72,7 +72,7 @@ def config_differences(a: EvolveConfig, b: EvolveConfig) -> list[str]:
 
 
 def _clear_run_files(run_dir: Path) -> None:
-    """Remove what earlier runs wrote here, and only that (see gpvac.evolve._runfiles)."""
+    """Remove what earlier runs wrote here, and only that (see gpvac.evolve.run.manifest)."""
     _runfiles.clear(run_dir)
 
 
@@ -197,7 +197,7 @@ def _checkpoint_config(ck, run_dir: Path) -> EvolveConfig:
 
 def _resume_overrides(config: EvolveConfig, overrides: Iterable[str]) -> EvolveConfig:
     """``--set`` on resume: only keys that do not change results (workers, checkpoints)."""
-    from gpvac.evolve.config import parse_override
+    from gpvac.evolve.config.run_config import parse_override
 
     for text in overrides:
         changed = config_from_dict(config.to_dict(), config.source, [text])  # unknown keys, bad values
@@ -220,9 +220,9 @@ def resume(run_dir: str | Path, *, generations: int | None = None, workers: int 
     """Continue a run from its newest valid checkpoint (to ``generations`` if given).
 
     A checkpoint is valid when it reads, its random states and programs load, and its
-    programs re-score to the fitness it records (:mod:`gpvac.evolve._verify`); an invalid one
+    programs re-score to the fitness it records (:mod:`gpvac.evolve.run.verify`); an invalid one
     is skipped with a warning for the next older. Only one process at a time works on a run
-    folder (:mod:`gpvac.evolve._lock`). ``overrides`` (``--set``) may change only keys that do
+    folder (:mod:`gpvac.evolve.run.lock`). ``overrides`` (``--set``) may change only keys that do
     not decide results."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():

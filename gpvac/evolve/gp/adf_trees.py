@@ -24,7 +24,7 @@ from functools import partial
 from deap import base, creator, gp, tools
 
 from gpvac.errors import ProgramError
-from gpvac.evolve._deap import FITNESS_CLASS, DeapSet, _fast_height
+from gpvac.evolve.gp.deap_types import FITNESS_CLASS, DeapSet, _fast_height
 from gpvac.primitives import Node, Program
 from gpvac.primitives.adf import ROOT_NAME, branch_spans, branch_subset
 

@@ -40,11 +40,11 @@ import numpy as np
 from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
-from gpvac.evolve._batch import select
-from gpvac.evolve._deap import fitness_gt
-from gpvac.evolve.run_state import (RunState, python_state_from_json,  # noqa: F401 (re-exported)
+from gpvac.evolve.gp.batch_pick import select
+from gpvac.evolve.gp.deap_types import fitness_gt
+from gpvac.evolve.run.state import (RunState, python_state_from_json,  # noqa: F401 (re-exported)
                                     python_state_to_json)
-from gpvac.evolve.toolbox import build_toolbox
+from gpvac.evolve.gp.toolbox import build_toolbox
 from gpvac.primitives import Program, parse_program
 from gpvac.primitives.encode import ProgramBatch, program_texts
 

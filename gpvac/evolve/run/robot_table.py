@@ -1,7 +1,7 @@
 """The closing table's robot column: held-out rooms on the simulated Pioneer.
 
 Every program (the evolved best, the grid baselines) and strategy (the paper's two and random
-bounce) runs through :func:`gpvac.science.simulation.simulate`, the run behind ``gpvac
+bounce) runs through :func:`gpvac.robot.simulation.simulate`, the run behind ``gpvac
 simulate`` (SimRobot with sonar noise, odometry drift and the pose corrector), in worker
 processes, on the same cases: each held-out room from its first start, one world seed per room
 derived from ``[rooms] seed``, ``[rooms] held_out_robot_minutes`` simulated minutes. (The
@@ -21,14 +21,14 @@ STRATEGIES = (("north-south", "North/South (robot)"), ("concentric-squares", "Co
 
 
 def _strategy_coverage(what: str, room, minutes: float, seed: int, start: int) -> float:
-    from gpvac.science.simulation import simulate
+    from gpvac.robot.simulation import simulate
 
     result, _robot, _plan, _stats = simulate(what, room, minutes=minutes, seed=seed, start=start)
     return float(result["coverage"])
 
 
 def held_out_cases(rooms: Sequence, base_seed: int) -> list:
-    from gpvac.sim.situated import situated_cases
+    from gpvac.robot.situated import situated_cases
 
     return situated_cases(list(rooms), 1, 1, base_seed=base_seed)
 

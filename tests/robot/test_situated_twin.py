@@ -11,7 +11,7 @@ from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.rooms import load_room
-from gpvac.sim.situated import SituatedCase, SituatedEvaluator, reference_run, situated_cases
+from gpvac.robot.situated import SituatedCase, SituatedEvaluator, reference_run, situated_cases
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 # small rooms, so that short runs reach walls and furniture (bumps, Escape, dropouts)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from gpvac import __version__
 from gpvac.errors import CheckpointError
-from gpvac.evolve.evolver import RunState
+from gpvac.evolve.run.evolver import RunState
 
 FORMAT = "gpvac-checkpoint"
 VERSION = 1

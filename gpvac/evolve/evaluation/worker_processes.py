@@ -5,13 +5,13 @@ Rules:
   DEAP: ``gpvac evolve`` starts the workers from here as soon as the config is read, so the
   worker processes load gpvac and their kernels while the parent is still importing its own.
 - The workers are loky's reusable processes (joblib's entry to them): starting again with
-  the same count finds the same processes; :class:`~gpvac.evolve.parallel.EvaluationPool`
+  the same count finds the same processes; :class:`~gpvac.evolve.evaluation.pool.EvaluationPool`
   uses them.
 """
 
 from __future__ import annotations
 
-from gpvac.evolve._worker import prepare
+from gpvac.evolve.evaluation.worker_tasks import prepare
 
 
 def _local_executor(workers: int):

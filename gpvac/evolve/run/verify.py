@@ -1,6 +1,6 @@
 """Checks a checkpoint must pass before a run continues from it.
 
-Reading a checkpoint (:func:`gpvac.evolve.checkpoint.read_checkpoint`) proves it is complete
+Reading a checkpoint (:func:`gpvac.evolve.run.checkpoint.read_checkpoint`) proves it is complete
 JSON; this proves it is *true*:
 
 * its population has the config's size;
@@ -22,7 +22,7 @@ import random
 import numpy as np
 
 from gpvac.errors import CheckpointError
-from gpvac.evolve.evolver import python_state_from_json
+from gpvac.evolve.run.evolver import python_state_from_json
 
 #: Largest difference between a recorded and a re-scored fitness still taken as equal.
 TOLERANCE = 1e-12

@@ -9,13 +9,13 @@ import numpy as np
 
 from gpvac.primitives import Node, Program, get_primitive_set
 from gpvac.primitives import vacuum as V
-from gpvac.primitives._goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
+from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.sim.continuous import LIGHT_RANGES
-from gpvac.sim.situated._cases import SituatedCase, SituatedResults
-from gpvac.sim.situated._reference import check_minutes, reference_run, world_options
-from gpvac.sim.continuous import _kernels as KW
-from gpvac.sim.situated import _kernel as KS
+from gpvac.robot.situated._cases import SituatedCase, SituatedResults
+from gpvac.robot.situated._reference import check_minutes, reference_run, world_options
+from gpvac.sim.continuous import kernels as KW
+from gpvac.robot.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gpvac.evolve._orphan import watch_parent
+from gpvac.evolve.evaluation.orphan import watch_parent
 
 _BUILT: dict = {}
 

@@ -65,7 +65,7 @@ class RobotSpec:
     base_seed: int
 
     def cases(self, rooms: Sequence[Room]) -> list:
-        from gpvac.sim.situated import situated_cases
+        from gpvac.robot.situated import situated_cases
 
         return situated_cases(rooms, self.seeds, self.starts or None, base_seed=self.base_seed)
 
@@ -89,14 +89,14 @@ class EvalSpec:
             text = text.replace(", robot=None)", ")")
         object.__setattr__(self, "digest", hashlib.sha256(text.encode()).hexdigest()[:16])
 
-    def build(self) -> "Fitness":
-        return Fitness(self)
+    def build(self) -> "SpecScorer":
+        return SpecScorer(self)
 
 
 WORLDS = ("grid", "robot")
 
 
-class Fitness:
+class SpecScorer:
     """The evaluator a spec describes: ``fitness(batch, seed, world)`` -> float64 (n_programs,).
 
     ``world`` is ``"grid"`` (the cell simulator; ``seed`` drives its sensor noise) or
@@ -123,7 +123,7 @@ class Fitness:
             r = self.spec.robot
             if r is None or self.grid is None:
                 raise ValueError("this evaluation spec has no robot fitness ([fitness] world = \"grid\")")
-            from gpvac.sim.situated import SituatedEvaluator
+            from gpvac.robot.situated import SituatedEvaluator
 
             self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise)
         return self._robot
@@ -235,7 +235,7 @@ class Problem:
     def n_train_cases(self) -> int:
         return sum(len(r.starts) for r in self.train_rooms)
 
-    def evaluator(self) -> Fitness:
+    def evaluator(self) -> SpecScorer:
         return self.spec.build()
 
     def report(self, program: Program, seed: int = 0, held_out_runs: dict | None = None) -> dict:

@@ -89,7 +89,7 @@ class FitnessSection:
     sensor_noise: float = key(0.0, "Probability that a sensor reading is flipped.", low=0.0, high=0.5,
                               high_open=True)
     world: str = key("grid", "Where fitness is measured: grid (the cell simulator), robot (the "
-                             "simulated Pioneer, gpvac.sim.situated) or staged (everyone on the grid, "
+                             "simulated Pioneer, gpvac.robot.situated) or staged (everyone on the grid, "
                              "the best staged_k of each generation also on the robot; robot-scored "
                              "programs rank above all grid-only ones).", choices=WORLDS)
     robot_minutes: float = key(5.0, "robot/staged: simulated minutes per robot fitness case.",

@@ -11,7 +11,7 @@ Strategy:
   ``workers - 1`` loky processes take the others. Otherwise the parent would only wait, and
   a whole run would start one more process (an interpreter, gpvac and its kernels) on the
   same cores.
-- ``start_workers`` (:mod:`gpvac.evolve._workers`, re-exported here) starts the local
+- ``start_workers`` (:mod:`gpvac.evolve.evaluation.worker_processes`, re-exported here) starts the local
   workers and loads the numba kernels in them while the parent is still importing, loading
   rooms and building generation 0 (``gpvac evolve`` calls it as soon as the config is read);
   the pool then sends each worker the spec to build its evaluator from. Until every worker
@@ -41,9 +41,9 @@ from typing import Sequence
 import numpy as np
 
 from gpvac.errors import ConfigError, GpvacError
-from gpvac.evolve._worker import evaluate_chunk, prepare
-from gpvac.evolve._workers import _local_executor, release_workers, start_workers, stop_workers  # noqa: F401
-from gpvac.evolve.problem import EvalSpec
+from gpvac.evolve.evaluation.worker_tasks import evaluate_chunk, prepare
+from gpvac.evolve.evaluation.worker_processes import _local_executor, release_workers, start_workers, stop_workers  # noqa: F401
+from gpvac.evolve.evaluation.problem import EvalSpec
 from gpvac.primitives import Program
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 

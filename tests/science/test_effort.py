@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from gpvac.evolve import computational_effort, runs_needed
+from gpvac.science import computational_effort, runs_needed
 
 
 def test_runs_needed():
@@ -43,7 +43,7 @@ def test_no_success_is_infinite_and_bad_input_refused():
 def test_first_success_reads_a_finished_run(tmp_path):
     import json
 
-    from gpvac.evolve import first_success
+    from gpvac.science import first_success
 
     (tmp_path / "a").mkdir()
     (tmp_path / "a" / "best.json").write_text(json.dumps({"program": "mow", "primitive_set": "lawnmower",

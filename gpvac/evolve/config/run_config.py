@@ -21,8 +21,8 @@ from typing import Any, Iterable
 
 from gpvac.configfile import check_value, fields_of, nearest, read_toml, resolve_room, toml_value
 from gpvac.errors import ConfigError, ProgramError
-from gpvac.evolve import _schema as S
-from gpvac.evolve._adf_config import branches_to_dict, parse_branches
+from gpvac.evolve.config import schema as S
+from gpvac.evolve.config.branches import branches_to_dict, parse_branches
 from gpvac.primitives import get_primitive_set
 from gpvac.primitives.adf import branched_set
 

@@ -13,9 +13,9 @@ import re
 from pathlib import Path
 
 from gpvac import __version__
-from gpvac.evolve.checkpoint import write_atomic, write_atomic_with
-from gpvac.evolve.evolver import log_columns
-from gpvac.evolve.problem import Problem, mean_coverage
+from gpvac.evolve.run.checkpoint import write_atomic, write_atomic_with
+from gpvac.evolve.run.evolver import log_columns
+from gpvac.evolve.evaluation.problem import Problem, mean_coverage
 from gpvac.paths import programs_dir
 from gpvac.primitives import Program, load_program_file, parse_program
 
@@ -81,7 +81,7 @@ def write_best_json(path: Path, record: dict) -> None:
 
 
 def plot_fitness(path: Path, rows, title: str = "") -> None:
-    from gpvac.evolve._plot import plot_fitness_png
+    from gpvac.evolve.run.fitness_plot import plot_fitness_png
 
     write_atomic_with(path, lambda tmp: plot_fitness_png(Path(tmp), rows, title))
 
@@ -148,7 +148,7 @@ def robot_column(problem: Problem, best: Program) -> dict[str, float] | None:
     minutes = problem.config.rooms.held_out_robot_minutes
     if problem.kind != "vacuum" or minutes <= 0 or not problem.held_out_rooms:
         return None
-    from gpvac.evolve._robot_table import robot_coverage
+    from gpvac.evolve.run.robot_table import robot_coverage
 
     programs = {"evolved best": best, **baseline_programs(best.pset)}
     return robot_coverage(programs, problem.held_out_rooms, minutes, problem.config.rooms.seed,
