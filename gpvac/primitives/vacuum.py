@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from gpvac.body import CELL, RADIUS
 from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, PrimitiveSet
 
 # Opcodes are part of the set's version: change one and bump the version. Motor primitives
@@ -43,7 +44,7 @@ MOTOR_OPCODES_BELOW = 10
 
 # ---------------------------------------------------------------- robot facts (m, rad)
 #: One grid cell on the robot: the Pioneer 1's width, the length of a ``forward``.
-ROBOT_CELL = 0.40
+ROBOT_CELL = CELL
 #: ``if_obstacle_ahead`` reads true when the free path ahead is shorter than this.
 AHEAD_CLEARANCE = 0.15
 #: ``if_obstacle_left/right`` read true when the side gap is shorter than this.
@@ -63,10 +64,12 @@ RANDOM_TURN = (math.pi / 2, math.pi)
 #: ``goto_uncleaned`` on the robot turns in place first when the bearing to its target is
 #: more than this off the heading, and otherwise steers onto it while it drives.
 GOTO_TURN = 0.25
-#: ``goto_uncleaned`` on the robot drives to its target cell's centre moved this far from a
-#: side where the map has an obstacle (the body's radius, 0.22 m, and 0.04 m of clearance,
-#: less half a cell), so that it sweeps along walls and furniture without rubbing them.
-GOTO_OFFSET = 0.06
+#: ``goto_uncleaned`` on the robot keeps this much clearance (m) from a side where the map has
+#: an obstacle; it drives to its target cell's centre moved ``GOTO_OFFSET`` from that side (the
+#: body's radius and that clearance, less half a cell: 0.06 m), so that it sweeps along walls and
+#: furniture without rubbing them.
+GOTO_CLEARANCE = 0.04
+GOTO_OFFSET = RADIUS + GOTO_CLEARANCE - CELL / 2
 #: ``goto_uncleaned``'s drive on the robot holds its room axis and steers onto its lane (the
 #: line through its target along the axis): this many rad per metre off the lane, at most
 #: ``LANE_MAX`` rad.

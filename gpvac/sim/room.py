@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gpvac.body import CELL
 from gpvac.errors import RoomError
 
 #: Headings, clockwise from north. Index = heading code used everywhere (kernels too).
@@ -22,7 +23,8 @@ HEADINGS = ("N", "E", "S", "W")
 #: Row and column step for each heading code.
 DROW = (-1, 0, 1, 0)
 DCOL = (0, 1, 0, -1)
-DEFAULT_CELL_SIZE = 0.40
+#: A room's cell size unless its file says otherwise: one robot width (:data:`gpvac.body.CELL`).
+DEFAULT_CELL_SIZE = CELL
 #: Memory per cell of grid work on a room (the grid, the reachable-floor flood fill, the grid
 #: simulator's cleaned and visit maps): the room-size guard multiplies the cell count by it.
 BYTES_PER_CELL = 64

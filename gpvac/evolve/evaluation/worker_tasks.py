@@ -31,12 +31,12 @@ def prepare(spec, kind: str = "vacuum") -> None:
     watch_parent()  # this is the worker's first call now: it starts watching its run here
     from gpvac.primitives import get_primitive_set, parse_program
     from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
-    from gpvac.sim.room import Pose, Room
+    from gpvac.sim.room import DEFAULT_CELL_SIZE, Pose, Room
 
     if kind == "lawnmower":
         LawnEvaluator(2, 2, 1, 1).evaluate([parse_program("mow", get_primitive_set("lawnmower"))])
     else:
-        tiny = Room("warm-up", np.zeros((2, 2), dtype=bool), (Pose(0, 0, 0),), 0.4, source="warm-up")
+        tiny = Room("warm-up", np.zeros((2, 2), dtype=bool), (Pose(0, 0, 0),), DEFAULT_CELL_SIZE, source="warm-up")
         GridEvaluator(cases_for([tiny])).evaluate([parse_program("forward", get_primitive_set("vacuum"))])
     if spec is not None and spec.digest not in _BUILT:
         if len(_BUILT) > 4:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gpvac.body import MAX_SPEED
 from gpvac.robot.behaviors._behavior import Behavior
 from gpvac.robot.behaviors._desire import Desire
 from gpvac.robot.behaviors._resolve import resolve_fuzzy, resolve_priority
@@ -119,7 +120,7 @@ class FuzzyArbiter(Arbiter):
     """
 
     def __init__(self, entries: Iterable[tuple[Behavior, int]] = (), *, tnorm: str = "product",
-                 max_speed: float = 0.40, max_turn: float = 1.75,
+                 max_speed: float = MAX_SPEED, max_turn: float = 1.75,
                  spreads: dict[str, float] | None = None):
         self.tnorm = tnorm
         self.controls = {

@@ -8,15 +8,14 @@ import math
 
 import numpy as np
 
+from gpvac.body import CRUISE, TURN_RATE
 from gpvac.robot.behaviors._behavior import Behavior
 from gpvac.robot.behaviors._desire import NOTHING, Desire
 from gpvac.robot.behaviors._sensing import (LightMemory, Recall, clearance_ahead, heading_error, keep_off,
                                             side_pressure, wrap)
 
-#: Cruise speed used by the strategies (m/s); the Pioneer 1 tops out at 0.40.
-CRUISE = 0.30
-#: Rotational speed limit for turning in place (rad/s) and the deceleration assumed (rad/s^2).
-TURN_RATE = 1.2
+#: The deceleration assumed when turning in place (rad/s^2); the cruise speed ``CRUISE`` and
+#: the turn-rate limit ``TURN_RATE`` are the robot definition's (:mod:`gpvac.body`).
 TURN_DECEL = 1.2
 #: Translational deceleration assumed when stopping at a point (m/s^2).
 DECEL = 0.25

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field, replace
 from difflib import get_close_matches
 
+from gpvac.body import LENGTH, WIDTH
 from gpvac.robot.pioneer.p2os import Cmd
 from gpvac.sim.continuous import PIONEER1_BODY, RobotBody, wrap_angle
 
@@ -162,7 +163,7 @@ PIONEER1 = RobotModel(
     sync_name="Pioneer", robot_class="Pioneer", subclass="psos1m",
     angle_conv=2 * math.pi / 1024, dist_conv=0.05066, vel_conv=2.5332, range_conv=0.1734,
     diff_conv=1 / 300, vel2_divisor=4,
-    geometry=PIONEER1_BODY, width=0.40, length=0.50, commands=PSOS_COMMANDS, sonar_per_sip=4,
+    geometry=PIONEER1_BODY, width=WIDTH, length=LENGTH, commands=PSOS_COMMANDS, sonar_per_sip=4,
     subclass_aliases=("pion1m", "pion1x", "psos1x", "psos43m"),
 )
 

@@ -42,11 +42,11 @@ import math
 
 import numpy as np
 
+from gpvac.body import LANE, RADIUS
 from gpvac.errors import GpvacError
 from gpvac.robot.strategies._boustrophedon_route import Router, _path, route_cost
 from gpvac.robot.strategies._grid_path import distance_field
 
-LANE = 0.40
 RESOLUTION = 0.025
 MARGIN = 0.01
 #: Lane ends may run on toward the wall ahead until this margin (a head-on approach is guarded
@@ -248,7 +248,7 @@ def _duration(path, res: float) -> float:
     return length / CRUISE + float(turns.sum()) / TURN_RATE + STOP_TIME * int((turns > 0.2).sum())
 
 
-def plan(room, start_xy, *, start: int = 0, radius: float = 0.22, lane: float = LANE,
+def plan(room, start_xy, *, start: int = 0, radius: float = RADIUS, lane: float = LANE,
          margin: float = MARGIN, resolution: float = RESOLUTION, router: bool = False):
     """Waypoints (room frame) that sweep ``room`` from ``start_xy``; see the module doc.
     With ``router``, returns (waypoints, :class:`Router`)."""

@@ -7,7 +7,7 @@ Rules:
    wall) is structure.
 2. The structure's floor reachable from the start is cut into rectangles, largest first,
    each at least two cells (0.80 m, wider than the 0.44 m robot) on each side.
-3. Each rectangle gets concentric rectangles one lane (0.40 m) apart, the outer one
+3. Each rectangle gets concentric rectangles one lane (``gpvac.body.LANE``, 0.40 m) apart, the outer one
    ``inset`` (robot radius plus a margin) inside the rectangle, joined into one inward spiral
    that starts at the corner nearest to where the robot will be. Successive goals are the
    spiral's corners, so the straight lines between them sweep the rectangle.
@@ -24,11 +24,13 @@ from collections import deque
 
 import numpy as np
 
+from gpvac.body import LANE, RADIUS
 from gpvac.robot.strategies._grid_path import grid_path
 from gpvac.sim.room import Room
 
-LANE = 0.40
-INSET = 0.25
+#: The outer rectangle's inset: the robot's radius and a margin (0.25 m).
+INSET_MARGIN = 0.03
+INSET = RADIUS + INSET_MARGIN
 
 
 def islands(grid: np.ndarray) -> np.ndarray:

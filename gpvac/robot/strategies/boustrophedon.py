@@ -47,10 +47,11 @@ import math
 
 import numpy as np
 
+from gpvac.body import LANE, RADIUS, TURN_RATE
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import STOP_CLEARANCE, clearance_side, stopping_speed, turn_rate_for
 from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_BACK, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
-from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
+from gpvac.robot.strategies._boustrophedon_plan import plan
 
 #: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
 #: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
@@ -244,7 +245,7 @@ class FollowPath(Behavior):
             self._blocked += 1  # something the map does not show (or a pose error) in the way
         else:
             self._blocked = 0
-        return Desire(speed=speed, turn=max(-1.2, min(1.2, turn_rate_for(err) if abs(err) > 0.1 else 2.5 * err)))
+        return Desire(speed=speed, turn=max(-TURN_RATE, min(TURN_RATE, turn_rate_for(err) if abs(err) > 0.1 else 2.5 * err)))
 
     def is_finished(self) -> bool:
         return self.done
@@ -279,7 +280,7 @@ class SweptMap:
 
 
 def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: float = CRUISE,
-                  lane: float = LANE, radius: float = 0.22, waypoints=None) -> PriorityArbiter:
+                  lane: float = LANE, radius: float = RADIUS, waypoints=None) -> PriorityArbiter:
     """The arbiter for the boustrophedon planner in ``room`` from ``start_xy`` (room frame).
 
     Raises :class:`gpvac.errors.GpvacError` when the map has no floor the robot can reach."""

@@ -34,10 +34,11 @@ import math
 
 import numpy as np
 
+from gpvac.body import LANE
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, FuzzyArbiter, PriorityArbiter, Wander
 from gpvac.robot.behaviors import turn_rate_for
 from gpvac.robot.behaviors import wrap
-from gpvac.robot.strategies._layout import INSET, LANE, concentric_goals
+from gpvac.robot.strategies._layout import INSET, concentric_goals
 
 
 class GoalTrack:

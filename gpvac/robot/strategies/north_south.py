@@ -27,13 +27,13 @@ from __future__ import annotations
 
 import math
 
+from gpvac.body import LANE
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, HoldHeading,
                                    PriorityArbiter, TurnTo, approach_speed)
 from gpvac.robot.behaviors import StuckWatch
 from gpvac.robot.behaviors import LIGHTS_LEFT, LIGHTS_RIGHT, clearance_ahead, clearance_side, wrap
 
 NORTH, EAST, SOUTH, WEST = math.pi / 2, 0.0, -math.pi / 2, math.pi
-LANE = 0.40
 
 
 def _side_near(state, side: int) -> float:

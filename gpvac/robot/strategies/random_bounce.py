@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from gpvac.body import TURN_RATE
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import StuckWatch, approach_speed, turn_rate_for
 from gpvac.robot.behaviors import clearance_ahead, heading_error, keep_off, wrap
@@ -54,7 +55,7 @@ class RandomBounce(Behavior):
             self.turning = True
             return Desire(speed=0.0, turn=0.0)
         err = heading_error(self.heading + keep_off(state), th)
-        return Desire(speed=v, turn=max(-1.2, min(1.2, 2.5 * err)))
+        return Desire(speed=v, turn=max(-TURN_RATE, min(TURN_RATE, 2.5 * err)))
 
 
 def random_bounce(seed: int = 0, speed: float = CRUISE) -> PriorityArbiter:

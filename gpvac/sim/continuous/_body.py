@@ -8,8 +8,9 @@ Sources (see ``shared/reference/pioneer-p2os.md`` section 5 and 6, and the seed 
   100 deg/s, 7 sonars (5-sonar front fan plus one on each side), SonarMaxRange 4335 mm
   (= 25000 raw units x 0.1734 mm, the Pioneer 1 range factor; reference section 6).
 
-:data:`PIONEER1_BODY` is the one definition of the Pioneer 1's geometry and limits:
-``gpvac.robot.pioneer.models.PIONEER1`` takes its numbers from it.
+:data:`PIONEER1_BODY` is the Pioneer 1 as the continuous world sees it: its size and top
+speeds come from :mod:`gpvac.body` (the one definition of the robot), its drive and sensor
+mountings are defined here; ``gpvac.robot.pioneer.models.PIONEER1`` takes its numbers from it.
 - Wheel base 0.30 m: my reading of the Pioneer 1 DiffConvFactor 0.00333 rad/mm as
   1 / wheel base; not confirmed by a manual.
 - Accelerations 0.3 m/s^2 and 100 deg/s^2: the P2OS defaults, assumed for PSOS too.
@@ -22,6 +23,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from gpvac.body import MAX_SPEED, MAX_TURN_SPEED, RADIUS
 
 #: Light-sensor range by lighting setting (the seed paper: 4 inches under standard light,
 #: one foot under half light).
@@ -100,10 +103,10 @@ class RobotBody:
 
 #: The seed paper's robot: a Pioneer 1 with its 7 sonars (ARIA pion1m.p SonarUnit lines).
 PIONEER1_BODY = RobotBody(
-    radius=0.22,
+    radius=RADIUS,
     wheel_base=0.30,
-    max_speed=0.40,
-    max_rot_speed=math.radians(100),
+    max_speed=MAX_SPEED,
+    max_rot_speed=MAX_TURN_SPEED,
     accel=0.30,
     rot_accel=math.radians(100),
     sonar_poses=(
@@ -117,5 +120,5 @@ PIONEER1_BODY = RobotBody(
     ),
     sonar_max_range=4.335,
     sonar_min_reliable=0.30,
-    light_poses=light_poses_for(0.22),
+    light_poses=light_poses_for(RADIUS),
 )
