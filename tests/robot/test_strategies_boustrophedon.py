@@ -10,7 +10,9 @@ from gpvac.cli import main
 from gpvac.errors import GpvacError
 from gpvac.robot.interface import default_start_pose
 from gpvac.robot.strategies import build_strategy
-from gpvac.robot.strategies._boustrophedon_plan import MARGIN, decompose, plan
+from gpvac.robot.strategies._boustrophedon_route import plan
+from gpvac.robot.strategies._boustrophedon_space import MARGIN, decompose
+from gpvac.robot.strategies._grid_path import distance_field, distance_field_reference
 from gpvac.robot.simulation import simulate
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.rooms import load_room
@@ -21,6 +23,19 @@ def test_decomposition_splits_round_an_island_and_not_an_open_room():
     assert len(decompose(free)) == 1
     free[8:12, 10:15] = False  # an island: below, above, and the cells before and after it
     assert len(decompose(free)) == 4
+
+
+def test_the_distance_field_kernel_agrees_with_its_python_twin():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        allowed = rng.random((rng.integers(1, 25), rng.integers(1, 25))) < 0.7
+        r, c = int(rng.integers(allowed.shape[0])), int(rng.integers(allowed.shape[1]))
+        allowed[r, c] = True
+        fast, slow = distance_field(allowed, r, c), distance_field_reference(allowed, r, c)
+        assert fast.dtype == slow.dtype and np.array_equal(fast, slow)
+    open_floor = np.ones((6, 9), dtype=bool)  # no obstacle: the steps are the Manhattan distance
+    ii, jj = np.mgrid[0:6, 0:9]
+    assert np.array_equal(distance_field(open_floor, 2, 3), np.abs(ii - 2) + np.abs(jj - 3))
 
 
 def test_lanes_cover_an_open_room_at_most_a_robot_width_apart_and_stay_on_the_floor():

@@ -81,6 +81,21 @@ def weighted_grid_path(cost: np.ndarray, a: tuple[int, int], b: tuple[int, int],
     return _walk_back(prev, b)
 
 
+def distance_field_reference(allowed: np.ndarray, start_row: int, start_col: int) -> np.ndarray:
+    """The plain-Python twin of :func:`distance_field` (the same steps, -1 where unreachable)."""
+    rows, cols = allowed.shape
+    dist = np.full((rows, cols), -1, dtype=np.int32)
+    dist[start_row, start_col] = 0
+    queue = deque([(start_row, start_col)])
+    while queue:
+        r, c = queue.popleft()
+        for nr, nc in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if 0 <= nr < rows and 0 <= nc < cols and allowed[nr, nc] and dist[nr, nc] < 0:
+                dist[nr, nc] = dist[r, c] + 1
+                queue.append((nr, nc))
+    return dist
+
+
 @njit(cache=True, nogil=True)
 def distance_field(allowed: np.ndarray, start_row: int, start_col: int) -> np.ndarray:
     """Steps of a shortest 4-connected path from (start_row, start_col) to every cell of the

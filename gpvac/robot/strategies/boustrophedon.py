@@ -1,13 +1,15 @@
 """Boustrophedon: a map-based coverage planner, the strong modern baseline.
 
-The plan (:mod:`gpvac.robot.strategies._boustrophedon_plan`) decomposes the known map's
-free space into boustrophedon cells (Choset & Pignon), as the IPA coverage-planning
-benchmark's boustrophedon explorer does, and sweeps each cell with back-and-forth lanes one
-robot width apart (north-south, or east-west where that is markedly quicker); cells are
-visited nearest-first, joined by shortest paths. The floor those lanes would leave even if
-driven exactly (corners, steps of the cells' edges) is then visited nearest-first. It is executed
-like every other strategy: behaviors under one priority arbiter, through the same control
-loop, on SimRobot, the emulator or a Pioneer:
+The data passes one way through three modules: the planning geometry
+(:mod:`~gpvac.robot.strategies._boustrophedon_space`: the c-space of the known map, its
+boustrophedon cells (Choset & Pignon, as the IPA coverage-planning benchmark's boustrophedon
+explorer does) and their lanes one robot width apart), the route through it
+(:mod:`~gpvac.robot.strategies._boustrophedon_route`: each cell swept back and forth,
+north-south or east-west where that is markedly quicker, cells visited nearest-first and
+joined by shortest paths; the floor those lanes would leave even if driven exactly, corners
+and steps of the cells' edges, visited nearest-first after them), and the drive (this
+module). It is executed like every other strategy: behaviors under one priority arbiter,
+through the same control loop, on SimRobot, the emulator or a Pioneer:
 
 - **Escape** (110): backs off and turns after repeated wheel stalls.
 - **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping ``STOP_AT``
@@ -51,7 +53,7 @@ from gpvac.body import LANE, RADIUS, TURN_RATE
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import STOP_CLEARANCE, clearance_side, stopping_speed, turn_rate_for
 from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_BACK, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
-from gpvac.robot.strategies._boustrophedon_plan import plan
+from gpvac.robot.strategies._boustrophedon_route import plan
 
 #: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
 #: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
