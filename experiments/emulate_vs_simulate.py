@@ -4,7 +4,7 @@ minutes, once over the serial protocol and once on SimRobot.
 Each pair runs `gpvac deploy WHAT` (the driver over a real pseudo-terminal) against a
 VirtualPioneer of the room and seed, and reads the true coverage from the emulator's world; then
 `gpvac simulate WHAT --room ROOM --seed S --minutes M --json` in the same process. The script
-prints both per pair and the mean over pairs (docs/results.md section 7 quotes it):
+prints both per pair and the mean over pairs (docs/results.md section 5 quotes it):
 
     python experiments/emulate_vs_simulate.py experiments/programs/situated_best.json
     python experiments/emulate_vs_simulate.py north-south --rooms living_room --seeds 0 1 --speed 4

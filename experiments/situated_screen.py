@@ -11,7 +11,7 @@ per program: the figures of record come from ``gpvac compare`` (SimRobot, correc
     python experiments/situated_screen.py --pset vacuum-2 "if_obstacle_ahead(turn_random, forward_until_obstacle)"
 
 ``--rooms compare`` (default) is the ten rooms of experiments/compare.toml; ``--rooms held-out``
-six rooms that no situated config trains on (docs/results.md section 7). A program is a file
+six rooms that no situated config trains on (docs/results.md section 5). A program is a file
 (program text or best.json) or program text in ``--pset`` (default vacuum-1).
 """
 

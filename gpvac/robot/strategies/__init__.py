@@ -106,8 +106,8 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
 
 
 #: The pose corrector's settings for programs that plan on the map (``goto_uncleaned``):
-#: boustrophedon's of round 3 -- corrections within 20 degrees and 0.35 m, and re-anchoring on
-#: walls that a front light touches (``contact``).
+#: corrections within 20 degrees and 0.35 m, and re-anchoring on walls that a front light
+#: touches (``contact``); boustrophedon's own (its ``LOCALIZER``) adds scan matching.
 MAP_PROGRAM_LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
 
 

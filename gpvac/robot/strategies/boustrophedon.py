@@ -37,10 +37,9 @@ many turns in place leave it up to 12 degrees off, beyond the default 6), a posi
 0.5 m off, a front light coming on at a map face re-anchors the position along the heading,
 and the sonar echoes of the last 3 s are matched against the map (``scan``, shift and turn
 within 0.15 rad): door frames, corners and furniture ends fix the position along a lane,
-which wall lines alone do not (in ``corridor_offices`` the position drifted 0.2-0.35 m along
-the corridor and the robot met the door frames), and a heading knocked off by a collision
-comes back without a long wall in view. The estimate then stays 1-2 cm from the truth on
-average, so the lanes keep only 2 cm from the obstacles.
+which wall lines alone do not (a corridor's walls fix only the position across it), and a
+heading knocked off by a collision comes back without a long wall in view. With the estimate
+that close to the truth, the lanes keep only 2 cm from the obstacles.
 """
 
 from __future__ import annotations
@@ -56,15 +55,15 @@ from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_BACK, LIGHTS_LEFT, LIGHTS_
 from gpvac.robot.strategies._boustrophedon_route import plan
 
 #: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
-#: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
-#: 0.06 the robot turned 0.10-0.13 m short of it and left that strip along every wall).
+#: ahead: a lane ends a few centimetres from the wall it runs into, so no strip is left along
+#: the walls the lanes run into.
 REACH = 0.05
 STOP_AT = 0.03
 #: While a side light module is lit (a wall or furniture within its range beside the robot:
 #: the estimate may be off toward it), FollowPath's heading error is held at least this far
-#: (rad) away from that side. With 0.2 every lane along a wall, 1 cm off it by the plan, was
-#: a saw-tooth: the lit light turned the robot away until its heading was beyond ``face`` of
-#: the lane, it stopped and turned back, and the light came on again (about once every 3 s).
+#: (rad) away from that side: gently enough that a lane along a wall (1 cm off it by the plan)
+#: is driven without the heading leaving ``face`` of the lane, which would stop the robot to
+#: turn back in place.
 LIT_AWAY = 0.1
 #: Under half light a side module is lit a foot from every wall swept along, which says
 #: nothing of a graze (as in ``keep_off``); a side sonar gap under this (m) says it instead.
