@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -19,6 +18,8 @@ from gpvac.robot.interface import PioneerRobot, default_start_pose
 from gpvac.robot.runlog import read_run_log
 from gpvac.robot.strategies import build_strategy
 from gpvac.sim.rooms import load_room
+
+from _wait import wait_until
 
 REPO = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -102,15 +103,13 @@ def test_deploy_stops_the_robot_on_sigint(emulator, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "gpvac", "deploy", "random-bounce", "--port", url,
                              "--minutes", "10", "--log", str(log), "--quiet"],
                             env=ENV, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def world(read):
+        with emu.lock:
+            return read(emu)
+
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:  # wait until it drives
-            with emu.lock:
-                v = emu.world.velocity[0]
-            if v > 0.1:
-                break
-            time.sleep(0.05)
-        assert v > 0.1, "the robot never started to move"
+        wait_until(lambda: world(lambda e: e.world.velocity[0] > 0.1), "the robot driving", timeout=60)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=30)
     finally:
@@ -119,15 +118,10 @@ def test_deploy_stops_the_robot_on_sigint(emulator, tmp_path):
     assert proc.returncode == 130, err
     with emu.lock:  # the client sent VEL 0 / RVEL 0 and CLOSE on its way out
         assert emu.firmware.v == 0.0 and emu.firmware.w == 0.0 and not emu.firmware.session
-    time.sleep(0.5)  # the world takes the zero command at its next 100 ms tick
-    with emu.lock:
-        command = emu.world.command
-        trips = emu.firmware.watchdog_trips
-    assert command == (0.0, 0.0)   # the client stopped it ...
-    assert trips == 0              # ... not the firmware's 2 s watchdog
-    time.sleep(1.5)
-    with emu.lock:
-        assert emu.world.velocity[0] == pytest.approx(0.0, abs=1e-6)
+    # the world takes the zero command at its next 100 ms tick: the client stopped it ...
+    wait_until(lambda: world(lambda e: e.world.command == (0.0, 0.0)), "the world commanded to stop")
+    assert world(lambda e: e.firmware.watchdog_trips) == 0  # ... not the firmware's 2 s watchdog
+    wait_until(lambda: world(lambda e: abs(e.world.velocity[0]) <= 1e-6), "the robot standing still")
     records = read_run_log(log)
     assert records[-1]["kind"] == "summary" and records[-1]["reason"] == "interrupted"
     assert "stopped (interrupted)" in err

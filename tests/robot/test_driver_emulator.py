@@ -1,13 +1,14 @@
 """The driver against the virtual Pioneer over a real pty and over TCP on loopback."""
 
 import math
-import time
 
 import pytest
 
 from gpvac.robot.pioneer.driver import Pioneer
 from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.sim.ascii_room import parse_ascii_room
+
+from _wait import wait_until
 
 # 10 x 6 cells of 0.40 m; inside x in [0.4, 3.6], y in [0.4, 2.0]; start (3, 1) facing east
 ROOM = parse_ascii_room("""
@@ -34,15 +35,6 @@ def stopped(emu) -> bool:
     return abs(v) < 1e-6 and abs(w) < 1e-6
 
 
-def wait_until(predicate, timeout=3.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def test_handshake_names_the_robot_and_fills_the_state(emulator):
     emu, url = emulator
     with Pioneer(url, reply_timeout=0.3) as robot:
@@ -55,7 +47,7 @@ def test_handshake_names_the_robot_and_fills_the_state(emulator):
         assert s.sonar_age.max() < 1.0
         assert len(robot.sonar_poses) == 7
         assert s.digital_inputs == emu.world.lights()
-    assert wait_until(lambda: not emu.conn.serving)
+    wait_until(lambda: not emu.conn.serving, "the emulator done serving")
 
 
 def test_driving_one_metre_forward_lands_within_tolerance(emulator):
@@ -128,8 +120,8 @@ def test_closing_stops_the_robot(emulator):
     assert s.v > 0.2
     robot.close()
     robot.close()  # idempotent
-    assert wait_until(lambda: not emu.conn.serving)
-    assert wait_until(lambda: stopped(emu))
+    wait_until(lambda: not emu.conn.serving, "the emulator done serving")
+    wait_until(lambda: stopped(emu), "the robot stopped")
     assert emu.world.command == (0.0, 0.0)
 
 
@@ -150,5 +142,5 @@ def test_an_exception_in_user_code_closes_and_stops(emulator):
             robot.wait_sip()
             raise KeyboardInterrupt  # what Ctrl-C raises in the main thread
     assert not robot.is_open
-    assert wait_until(lambda: not emu.conn.serving)
-    assert wait_until(lambda: stopped(emu))
+    wait_until(lambda: not emu.conn.serving, "the emulator done serving")
+    wait_until(lambda: stopped(emu), "the robot stopped")

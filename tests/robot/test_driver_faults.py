@@ -18,6 +18,8 @@ from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.robot.pioneer.p2os import NEED_DATA, ClientCommand, ServerConnection, Sip
 from gpvac.sim.ascii_room import parse_ascii_room
 
+from _wait import wait_until
+
 ROOT = Path(__file__).resolve().parents[2]
 ROOM = parse_ascii_room("""
 ########
@@ -100,12 +102,11 @@ def peer(request):
 
 @pytest.mark.parametrize("peer", [{"mode": "garbage"}], indirect=True)
 def test_a_peer_that_sends_garbage_does_not_hang_the_driver(peer):
-    t0 = time.monotonic()
     with pytest.raises((RobotTimeoutError, RobotConnectionError)) as info:
         Pioneer(peer.url, reply_timeout=0.2)
-    assert time.monotonic() - t0 < 5
     message = str(info.value)
-    assert peer.url in message and "9600 baud" in message
+    # it gave up by its own count of tries, not by a clock of the test's
+    assert peer.url in message and "9600 baud" in message and "after 3 tries" in message
 
 
 def test_no_reply_error_names_port_baud_step_and_tries():
@@ -130,15 +131,16 @@ def test_a_robot_that_syncs_but_never_serves(peer):
 def test_sips_stopping_gives_connection_lost_and_the_driver_tries_to_stop(peer):
     robot = Pioneer(peer.url, reply_timeout=0.2)
     robot.drive(0.2, 0.0)
-    t0 = time.monotonic()
+    # the peer serves 15 SIPs and falls silent: the wait after them ends in "connection lost"
+    # (lost_after, 1 s, by the driver's clock), not in wait_sip's own 3 s timeout (a
+    # RobotTimeoutError, which pytest.raises would not take)
     with pytest.raises(RobotConnectionError, match=r"connection lost: no SIP from socket://.* for 1.0 s"):
-        while time.monotonic() - t0 < 5:
+        for _ in range(100):
             robot.wait_sip(timeout=3.0)
-    assert time.monotonic() - t0 < 3
     with pytest.raises(RobotConnectionError, match="connection lost"):
         robot.drive(0.1, 0.0)
     robot.close()  # still fine
-    time.sleep(0.1)
+    wait_until(lambda: peer.received and peer.received[-1].name == "SYNC2", "the CLOSE received")
     names = [c.name for c in peer.received]
     assert names[-3:] == ["VEL", "RVEL", "SYNC2"]  # VEL 0, RVEL 0, then CLOSE
     assert peer.received[-3].arg == 0
@@ -163,7 +165,7 @@ def test_pioneer1_is_never_sent_commands_psos_lacks():
             robot.stop()
             robot.set_heading(1.0)
             robot.turn_by(-0.5)
-        time.sleep(0.1)
+        wait_until(lambda: not emu.firmware.session, "the session closed (every command before it taken)")
         for name in ("ENABLE", "STOP", "SONAR", "E_STOP", "CONFIG", "SETRA", "VEL2"):
             assert emu.received[name] == 0, name
         assert emu.received["VEL"] >= 2 and emu.received["HEAD"] == 1 and emu.received["DHEAD"] == 1
@@ -184,7 +186,7 @@ def test_p2dx_gets_enable_sonar_and_stop():
                 s = robot.wait_sip()
             assert s.v > 0.1
             assert robot.config is not None and robot.config.subclass == "p2dx"
-        time.sleep(0.1)
+        wait_until(lambda: not emu.firmware.session, "the session closed (every command before it taken)")
         assert emu.received["ENABLE"] == 1 and emu.received["SONAR"] == 1 and emu.received["STOP"] == 1
     finally:
         emu.shutdown()

@@ -1,7 +1,5 @@
 """One TCP client after another: takeover after CLOSE, reconnects at once, silent and second clients."""
 
-import time
-
 import pytest
 
 from gpvac.errors import RobotConnectionError
@@ -10,6 +8,7 @@ from gpvac.robot.pioneer.emulator import VirtualPioneer
 from gpvac.robot.pioneer.p2os import SyncEcho
 
 from _raw_client import CLOSE, ROOM, SYNC0, RawClient
+from _wait import wait_until
 
 
 @pytest.fixture
@@ -39,7 +38,7 @@ def test_a_client_that_sent_close_but_kept_its_socket_open_is_replaced(emulator)
     old = RawClient(url)
     old.session()
     old.sock.sendall(CLOSE)  # ARIA's disconnect(): CLOSE, but the socket stays open
-    time.sleep(0.05)
+    wait_until(lambda: not emu.firmware.session, "the session closed by the CLOSE")
     new = RawClient(url)
     sip = new.session()
     assert sip.battery == 130
@@ -51,9 +50,11 @@ def test_a_client_that_sent_close_but_kept_its_socket_open_is_replaced(emulator)
 def test_a_silent_client_is_dropped_after_a_few_seconds(emulator):
     emu, url = emulator
     silent = RawClient(url)  # connects, never sends a byte
-    t0 = time.monotonic()
-    assert silent.closed_by_peer(6.0)
-    assert 2.0 < time.monotonic() - t0 < 6.0
+    # kept while it may still sync (its handshake time counts from the emulator's accept, so
+    # a loaded machine only makes this wait longer) ...
+    assert not silent.closed_by_peer(emu.handshake_timeout / 3)
+    # ... then dropped (polled; the long limit only keeps a broken emulator from hanging the test)
+    assert silent.closed_by_peer(60.0)
     assert emu.clients["timed_out"] == 1
     with Pioneer(url, reply_timeout=0.3) as robot:
         assert robot.wait_sip().sip_count >= 1

@@ -101,16 +101,16 @@ def test_no_lane_runs_on_along_the_side_of_furniture():
 
 
 def test_boustrophedon_keeps_sweeping_l_shaped_past_the_table():
-    """It stalled at 33 % after 2.5 minutes (section 1 of docs/results.md, round 2); now it
-    gains more than 20 points from there to 5 minutes (56 % at 5, 92 % at 10, seed 0)."""
+    """Past the table (where a lane once ran on along its face and the robot stood for the rest
+    of the run: docs/history.md) it gains more than 20 points from 2.5 to 5 minutes."""
     result, _, plan_, _ = simulate("boustrophedon", load_room("l_shaped"), minutes=5.0, seed=0)
     curve = dict(result["coverage_curve"])
     assert result["coverage"] >= 0.50 and result["coverage"] - curve[2.5] >= 0.20
-    assert result["distance_m"] >= 45.0  # 49.9 m; stalled, it had stood for 17 minutes
+    assert result["distance_m"] >= 45.0  # it keeps driving
 
 
 def test_boustrophedon_covers_most_of_a_small_furnished_room():
-    """Seed 1: 87 % in 8 minutes, its estimate 2-3 cm off on average (docs/results.md 6.3)."""
+    """kitchen_island, seed 1, 8 minutes: most of the floor, with the estimate a few cm off."""
     result, _, _, _ = simulate("boustrophedon", load_room("kitchen_island"), minutes=8.0, seed=1)
     assert result["coverage"] >= 0.84 and result["collisions"] <= 20
     assert result["pose_error_mean_m"] <= 0.06
@@ -250,10 +250,9 @@ def test_a_lane_along_a_wall_is_driven_without_stopping():
 
 
 def test_half_light_costs_boustrophedon_no_coverage():
-    """Under half light a side module is lit 1 ft from every wall the robot sweeps along. Read
-    as a graze, it pushed the robot off every lane along a wall: two_rooms_door seed 0, 10
-    minutes, 93.0 % against 95.6 % in standard light. The side sonar's gap stands in for it
-    there (as in keep_off), and half light costs nothing (96.8 %, one collision)."""
+    """Under half light a side module is lit 1 ft from every wall the robot sweeps along, which
+    is no graze; the side sonar's gap stands in for it there (as in keep_off), so half light
+    costs no coverage (docs/results.md, section 3)."""
     room = load_room("two_rooms_door")
     std, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0)
     half, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0, lighting="half")

@@ -88,7 +88,7 @@ def test_goal_track_moves_on_when_reached_passed_or_late():
                    "0.25 m of the robot's edge; in this room the North lane beside the block's east face "
                    "(its edge 1-2 cm off the face) touches the block's corner and ends blocked, and the next "
                    "North lane passes 0.93 m from it, so the trigger does not fire. A trigger reaching two "
-                   "lanes passes this test but loses 23 points in gen:room:11 (docs/results.md section 6.4)")
+                   "lanes passes this test but loses coverage in gen:room:11 (docs/history.md, North/South round 3)")
 def test_north_south_traverses_behind_furniture_and_sweeps_north_of_it():
     robot = SimRobot(BLOCK, seed=0)
     arb = north_south()

@@ -1,5 +1,5 @@
-"""North/South's passed-object trigger must not fire on walls (a wider trigger tried in round 3
-did, while the robot turned north off the south wall)."""
+"""North/South's passed-object trigger must not fire on walls (a wider trigger, tried and not
+kept, did while the robot turned north off the south wall: docs/history.md)."""
 
 from gpvac.robot.simulation import simulate
 from gpvac.sim.rooms import load_room

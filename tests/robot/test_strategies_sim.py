@@ -3,10 +3,9 @@
 The table states, per room, the true fraction of the reachable floor each strategy sweeps in
 the first 4 simulated minutes: 5 points below the worst of seeds 0-4, rounded down to 5 %
 (the test runs seed 0; the margin keeps it steady when the code changes a little, as the
-runs are chaotic -- a small change acts like another seed). ``gpvac simulate`` prints the same numbers.
-After the light sensors came to read as their range (issue 9) seed 0 was re-measured: every
-value held except North/South in cluttered_office (49 %), now stated at 40 %. The paper's requirement:
-North/South vacuums at least 85% of the empty rectangle in its time (5 minutes here).
+runs are chaotic -- a small change acts like another seed). ``gpvac simulate`` prints the same
+numbers. The paper's requirement: North/South vacuums at least 85% of the empty rectangle in
+its time (5 minutes here). The long simulations here are marked ``slow`` (``-m "not slow"`` skips them).
 """
 
 import pytest
@@ -35,6 +34,7 @@ def test_every_built_in_room_has_a_stated_coverage():
     assert set(STATED) == set(builtin_room_names())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("room", sorted(STATED))
 @pytest.mark.parametrize("k", range(3), ids=STRATEGIES)
 def test_strategy_reaches_its_stated_coverage(room, k):
@@ -45,6 +45,7 @@ def test_strategy_reaches_its_stated_coverage(room, k):
     assert curve == sorted(curve)  # coverage never goes down
 
 
+@pytest.mark.slow
 def test_north_south_vacuums_85_percent_of_the_empty_rectangle_in_5_minutes():
     result, robot, plan, stats = simulate("north-south", load_room("empty_rectangle"), minutes=5.0, seed=0)
     assert result["coverage"] >= 0.85
@@ -61,6 +62,7 @@ def test_same_seed_same_run_other_seed_other_run():
     assert a["coverage_curve"] != c["coverage_curve"]
 
 
+@pytest.mark.slow
 def test_concentric_squares_turns_before_contact_under_either_arbiter():
     """Avoid's short memory (sonar lost within a foot, nothing looking at the front diagonals)
     keeps Concentric Squares off the furniture; the fuzzy variant blends the same behaviors."""
