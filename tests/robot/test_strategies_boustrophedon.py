@@ -10,7 +10,9 @@ from gpvac.cli import main
 from gpvac.errors import GpvacError
 from gpvac.robot.interface import default_start_pose
 from gpvac.robot.strategies import build_strategy
-from gpvac.robot.strategies._boustrophedon_plan import MARGIN, decompose, plan
+from gpvac.robot.strategies._boustrophedon_route import plan
+from gpvac.robot.strategies._boustrophedon_space import MARGIN, decompose
+from gpvac.robot.strategies._grid_path import distance_field, distance_field_reference
 from gpvac.robot.simulation import simulate
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.rooms import load_room
@@ -21,6 +23,19 @@ def test_decomposition_splits_round_an_island_and_not_an_open_room():
     assert len(decompose(free)) == 1
     free[8:12, 10:15] = False  # an island: below, above, and the cells before and after it
     assert len(decompose(free)) == 4
+
+
+def test_the_distance_field_kernel_agrees_with_its_python_twin():
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        allowed = rng.random((rng.integers(1, 25), rng.integers(1, 25))) < 0.7
+        r, c = int(rng.integers(allowed.shape[0])), int(rng.integers(allowed.shape[1]))
+        allowed[r, c] = True
+        fast, slow = distance_field(allowed, r, c), distance_field_reference(allowed, r, c)
+        assert fast.dtype == slow.dtype and np.array_equal(fast, slow)
+    open_floor = np.ones((6, 9), dtype=bool)  # no obstacle: the steps are the Manhattan distance
+    ii, jj = np.mgrid[0:6, 0:9]
+    assert np.array_equal(distance_field(open_floor, 2, 3), np.abs(ii - 2) + np.abs(jj - 3))
 
 
 def test_lanes_cover_an_open_room_at_most_a_robot_width_apart_and_stay_on_the_floor():
@@ -86,16 +101,16 @@ def test_no_lane_runs_on_along_the_side_of_furniture():
 
 
 def test_boustrophedon_keeps_sweeping_l_shaped_past_the_table():
-    """It stalled at 33 % after 2.5 minutes (section 1 of docs/results.md, round 2); now it
-    gains more than 20 points from there to 5 minutes (56 % at 5, 92 % at 10, seed 0)."""
+    """Past the table (where a lane once ran on along its face and the robot stood for the rest
+    of the run: docs/history.md) it gains more than 20 points from 2.5 to 5 minutes."""
     result, _, plan_, _ = simulate("boustrophedon", load_room("l_shaped"), minutes=5.0, seed=0)
     curve = dict(result["coverage_curve"])
     assert result["coverage"] >= 0.50 and result["coverage"] - curve[2.5] >= 0.20
-    assert result["distance_m"] >= 45.0  # 49.9 m; stalled, it had stood for 17 minutes
+    assert result["distance_m"] >= 45.0  # it keeps driving
 
 
 def test_boustrophedon_covers_most_of_a_small_furnished_room():
-    """Seed 1: 87 % in 8 minutes, its estimate 2-3 cm off on average (docs/results.md 6.3)."""
+    """kitchen_island, seed 1, 8 minutes: most of the floor, with the estimate a few cm off."""
     result, _, _, _ = simulate("boustrophedon", load_room("kitchen_island"), minutes=8.0, seed=1)
     assert result["coverage"] >= 0.84 and result["collisions"] <= 20
     assert result["pose_error_mean_m"] <= 0.06
@@ -235,10 +250,9 @@ def test_a_lane_along_a_wall_is_driven_without_stopping():
 
 
 def test_half_light_costs_boustrophedon_no_coverage():
-    """Under half light a side module is lit 1 ft from every wall the robot sweeps along. Read
-    as a graze, it pushed the robot off every lane along a wall: two_rooms_door seed 0, 10
-    minutes, 93.0 % against 95.6 % in standard light. The side sonar's gap stands in for it
-    there (as in keep_off), and half light costs nothing (96.8 %, one collision)."""
+    """Under half light a side module is lit 1 ft from every wall the robot sweeps along, which
+    is no graze; the side sonar's gap stands in for it there (as in keep_off), so half light
+    costs no coverage (docs/results.md, section 3)."""
     room = load_room("two_rooms_door")
     std, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0)
     half, _, _, _ = simulate("boustrophedon", room, minutes=10.0, seed=0, lighting="half")

@@ -1,13 +1,15 @@
 """Boustrophedon: a map-based coverage planner, the strong modern baseline.
 
-The plan (:mod:`gpvac.robot.strategies._boustrophedon_plan`) decomposes the known map's
-free space into boustrophedon cells (Choset & Pignon), as the IPA coverage-planning
-benchmark's boustrophedon explorer does, and sweeps each cell with back-and-forth lanes one
-robot width apart (north-south, or east-west where that is markedly quicker); cells are
-visited nearest-first, joined by shortest paths. The floor those lanes would leave even if
-driven exactly (corners, steps of the cells' edges) is then visited nearest-first. It is executed
-like every other strategy: behaviors under one priority arbiter, through the same control
-loop, on SimRobot, the emulator or a Pioneer:
+The data passes one way through three modules: the planning geometry
+(:mod:`~gpvac.robot.strategies._boustrophedon_space`: the c-space of the known map, its
+boustrophedon cells (Choset & Pignon, as the IPA coverage-planning benchmark's boustrophedon
+explorer does) and their lanes one robot width apart), the route through it
+(:mod:`~gpvac.robot.strategies._boustrophedon_route`: each cell swept back and forth,
+north-south or east-west where that is markedly quicker, cells visited nearest-first and
+joined by shortest paths; the floor those lanes would leave even if driven exactly, corners
+and steps of the cells' edges, visited nearest-first after them), and the drive (this
+module). It is executed like every other strategy: behaviors under one priority arbiter,
+through the same control loop, on SimRobot, the emulator or a Pioneer:
 
 - **Escape** (110): backs off and turns after repeated wheel stalls.
 - **Avoid** (100): slows for obstacles ahead (sonar and light sensors), stopping ``STOP_AT``
@@ -35,10 +37,9 @@ many turns in place leave it up to 12 degrees off, beyond the default 6), a posi
 0.5 m off, a front light coming on at a map face re-anchors the position along the heading,
 and the sonar echoes of the last 3 s are matched against the map (``scan``, shift and turn
 within 0.15 rad): door frames, corners and furniture ends fix the position along a lane,
-which wall lines alone do not (in ``corridor_offices`` the position drifted 0.2-0.35 m along
-the corridor and the robot met the door frames), and a heading knocked off by a collision
-comes back without a long wall in view. The estimate then stays 1-2 cm from the truth on
-average, so the lanes keep only 2 cm from the obstacles.
+which wall lines alone do not (a corridor's walls fix only the position across it), and a
+heading knocked off by a collision comes back without a long wall in view. With the estimate
+that close to the truth, the lanes keep only 2 cm from the obstacles.
 """
 
 from __future__ import annotations
@@ -47,21 +48,22 @@ import math
 
 import numpy as np
 
+from gpvac.body import LANE, RADIUS, TURN_RATE
 from gpvac.robot.behaviors import CRUISE, Avoid, Behavior, Desire, Escape, PriorityArbiter
 from gpvac.robot.behaviors import STOP_CLEARANCE, clearance_side, stopping_speed, turn_rate_for
 from gpvac.robot.behaviors import GRAZE_RANGE, LIGHTS_BACK, LIGHTS_LEFT, LIGHTS_RIGHT, LightMemory, wrap
-from gpvac.robot.strategies._boustrophedon_plan import LANE, plan
+from gpvac.robot.strategies._boustrophedon_route import plan
 
 #: A waypoint counts as reached this close (m), and Avoid stops this far (m) short of what is
-#: ahead: a lane ends a few centimetres from the wall it runs into (with 0.12 and the default
-#: 0.06 the robot turned 0.10-0.13 m short of it and left that strip along every wall).
+#: ahead: a lane ends a few centimetres from the wall it runs into, so no strip is left along
+#: the walls the lanes run into.
 REACH = 0.05
 STOP_AT = 0.03
 #: While a side light module is lit (a wall or furniture within its range beside the robot:
 #: the estimate may be off toward it), FollowPath's heading error is held at least this far
-#: (rad) away from that side. With 0.2 every lane along a wall, 1 cm off it by the plan, was
-#: a saw-tooth: the lit light turned the robot away until its heading was beyond ``face`` of
-#: the lane, it stopped and turned back, and the light came on again (about once every 3 s).
+#: (rad) away from that side: gently enough that a lane along a wall (1 cm off it by the plan)
+#: is driven without the heading leaving ``face`` of the lane, which would stop the robot to
+#: turn back in place.
 LIT_AWAY = 0.1
 #: Under half light a side module is lit a foot from every wall swept along, which says
 #: nothing of a graze (as in ``keep_off``); a side sonar gap under this (m) says it instead.
@@ -244,7 +246,7 @@ class FollowPath(Behavior):
             self._blocked += 1  # something the map does not show (or a pose error) in the way
         else:
             self._blocked = 0
-        return Desire(speed=speed, turn=max(-1.2, min(1.2, turn_rate_for(err) if abs(err) > 0.1 else 2.5 * err)))
+        return Desire(speed=speed, turn=max(-TURN_RATE, min(TURN_RATE, turn_rate_for(err) if abs(err) > 0.1 else 2.5 * err)))
 
     def is_finished(self) -> bool:
         return self.done
@@ -279,7 +281,7 @@ class SweptMap:
 
 
 def boustrophedon(room, start_xy, *, start: int = 0, seed: int = 0, cruise: float = CRUISE,
-                  lane: float = LANE, radius: float = 0.22, waypoints=None) -> PriorityArbiter:
+                  lane: float = LANE, radius: float = RADIUS, waypoints=None) -> PriorityArbiter:
     """The arbiter for the boustrophedon planner in ``room`` from ``start_xy`` (room frame).
 
     Raises :class:`gpvac.errors.GpvacError` when the map has no floor the robot can reach."""
