@@ -14,7 +14,7 @@ _NAMES = {
     "LAWNMOWER": "lawnmower",
     "MAX_DEPTH": "text", "Node": "text", "Program": "text", "format_program": "text",
     "load_program_file": "text", "parse_program": "text", "program_file_text": "text",
-    "VACUUM": "vacuum", "VACUUM2": "vacuum", "VACUUM3": "vacuum",
+    "VACUUM": "vacuum", "VACUUM2": "vacuum", "VACUUM3": "vacuum", "VACUUM4": "vacuum",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

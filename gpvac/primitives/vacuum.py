@@ -8,6 +8,12 @@
   that a small tree needs to cover a room the way the robot's hand-designed strategies do:
   ``forward_until_obstacle`` (a straight run to the next obstacle: lanes and bouncing) and
   ``turn_random`` (random bounce's turn).
+- ``vacuum-4`` is vacuum-3 plus the parts of a planner, for evolution to compose rather than
+  one move that is the whole planner: ``lane_forward`` (a lane drive that ends where the
+  floor ahead is already cleaned, or at an obstacle) and the map sensors
+  ``if_cleaned_left`` / ``if_cleaned_right`` (the neighbouring lane, one cell across, is in
+  the cleaned-cell map). A boustrophedon sweep is four of them and two turns; the hand-written
+  programs ``experiments/programs/*vacuum4*`` measure what such compositions are worth.
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
@@ -36,8 +42,10 @@ from gpvac.primitives._table import CONTROL, MOTOR, SENSOR, Primitive, Primitive
 FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 GOTO_UNCLEANED = 5  # vacuum-3
+LANE_FORWARD = 6  # vacuum-4
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
+IF_CLEANED_LEFT, IF_CLEANED_RIGHT = 16, 17  # vacuum-4
 PROG2, PROG3 = 20, 21
 MOTOR_OPCODES_BELOW = 10
 
@@ -176,4 +184,31 @@ VACUUM3 = PrimitiveSet(
     version=3,
     doc="vacuum-2 plus goto_uncleaned, a map-based move to the nearest cell not yet vacuumed.",
     primitives=VACUUM2.primitives[:5] + (_GOTO,) + VACUUM2.primitives[5:],
+)
+
+_LANE = Primitive(
+    "lane_forward", 0, LANE_FORWARD, MOTOR,
+    "A lane drive: move one cell ahead, vacuuming (into an obstacle it is a bump, as forward), "
+    "then on, cell by cell, while the cell ahead is free and not yet vacuumed, at most "
+    f"{RUN_CELLS} cells; each cell moved is one action of the budget.",
+    "One continuous drive along the nearest room axis (heading hold, as forward) of n cells: 1, "
+    "and one more for each next cell ahead that is not in the cleaned-cell map (counted from "
+    f"the map when the drive starts, at most {RUN_CELLS}); Avoid slows it near obstacles, it "
+    "ends 0.06 m short of one or on a stall; one action per whole cell driven (at least one), "
+    "a drive of under half a cell counts a bump.")
+_SIDE_CLEANED_GRID = "If the cell to the {side} (the next lane) was already vacuumed run the first branch, else the second."
+_SIDE_CLEANED_ROBOT = (f"The {ROBOT_CELL:.2f} m cell beside the robot's {{side}} (one cell across the nearest room "
+                       "axis: the next lane) is in the cleaned-cell map (from the pose estimate; no sonar "
+                       "read, so it does not stop a flowing drive).")
+
+VACUUM4 = PrimitiveSet(
+    name="vacuum",
+    version=4,
+    doc="vacuum-3 plus a lane drive that stops at cleaned floor and the cleaned-lane sensors left and right.",
+    primitives=VACUUM3.primitives[:6] + (_LANE,) + VACUUM3.primitives[6:12] + (
+        Primitive("if_cleaned_left", 2, IF_CLEANED_LEFT, SENSOR, _SIDE_CLEANED_GRID.format(side="left"),
+                  _SIDE_CLEANED_ROBOT.format(side="left")),
+        Primitive("if_cleaned_right", 2, IF_CLEANED_RIGHT, SENSOR, _SIDE_CLEANED_GRID.format(side="right"),
+                  _SIDE_CLEANED_ROBOT.format(side="right")),
+    ) + VACUUM3.primitives[12:],
 )

@@ -1,6 +1,7 @@
-"""vacuum-3's ``goto_uncleaned`` on the grid, shared by both grid batch kernels
-(``_kernels.run_vacuum`` and ``_grid_table.run_table``); the plan is
-:func:`gpvac.primitives.goto_plan.plan_uncleaned`, the robot's too."""
+"""The map moves on the grid, shared by both grid batch kernels (``_kernels.run_vacuum`` and
+``_grid_table.run_table``): vacuum-3's ``goto_uncleaned``, whose plan is
+:func:`gpvac.primitives.goto_plan.plan_uncleaned` (the robot's too), and vacuum-4's
+``lane_forward``."""
 
 from __future__ import annotations
 
@@ -73,3 +74,29 @@ def grid_goto(flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, 
         auc += n_clean
         _row(record, path, curve, actions, pos, width, n_clean)
     return pos, h, actions, bumps, turns, n_clean, auc
+
+
+@njit(cache=True, nogil=True)
+def grid_lane(flat, seen, pos, step_h, budget, actions, bumps, n_clean, auc, record, path, curve, width):
+    """One ``lane_forward`` from cell ``pos`` by flat step ``step_h``: a forward (into an
+    obstacle, a bump), then on while the cell ahead is free and not cleaned, at most
+    ``RUN_CELLS`` cells, one action each, none past the budget. Returns (pos, actions, bumps,
+    n_clean, auc)."""
+    moved = 0
+    while True:
+        actions += 1
+        nxt = pos + step_h
+        if flat[nxt]:
+            bumps += 1
+        else:
+            pos = nxt
+            if seen[pos] == 0:
+                seen[pos] = 1
+                n_clean += 1
+        moved += 1
+        auc += n_clean
+        _row(record, path, curve, actions, pos, width, n_clean)
+        nxt = pos + step_h
+        if actions >= budget or moved >= RUN_CELLS or flat[nxt] or seen[nxt]:
+            break
+    return pos, actions, bumps, n_clean, auc

@@ -18,6 +18,10 @@ cycle skip off), 1.35x on a paper-scale generation (evolved programs find new ce
 two thirds of their budget, so the cycle skip saves a third), as fast where the skip leaves
 a few dozen actions per run.
 
+vacuum-4's ``if_cleaned_left`` / ``_right`` are two more bits of the word (8 bits, 256 entries
+per node), read only for a program that has one of them (``wide``), so that the other pools'
+tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_lane``.
+
 Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
 the same passes, the same cycle skip. With sensor noise every if draws from the case's
 stream, so noisy evaluation stays with ``run_vacuum``.
@@ -28,11 +32,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._grid_goto import goto_scratch, grid_goto
-from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, IF_AHEAD, RUN, RUN_CELLS, TURN_LEFT,
-                                case_seed, sense_table, thread_programs, xorshift32)
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_lane
+from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, IF_AHEAD, IF_CLEANED_LEFT, IF_CLEANED_RIGHT,
+                                LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, sense_table, thread_programs,
+                                xorshift32)
 
 WORDS = 64            # 6 sensor bits
+WIDE_WORDS = 256      # ... and vacuum-4's cleaned-left and cleaned-right bits
+LEFT_BIT, RIGHT_BIT = IF_CLEANED_LEFT - IF_AHEAD, IF_CLEANED_RIGHT - IF_AHEAD
 STAMP_SHIFT = 32      # a slot is (program + 1) << 32 | entry: other programs' entries are stale
 STAMP_MASK = -1 << STAMP_SHIFT
 ENTRY_MASK = (1 << STAMP_SHIFT) - 1
@@ -40,7 +47,7 @@ OP_MASK, PASS_ENDS, ROW_SHIFT = 7, 8, 4  # entry = row << 4 | pass_ends << 3 | o
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _fill(table, stamp, row, word, codes, go, alt, a, root):
+def _fill(table, stamp, row, word, codes, go, alt, a, root, words):
     """The entry of (row, word): walk the ifs from the row's node (``a + row``) with that
     reading to the action they lead to; the entry's row is the node that runs after it
     (``root`` where the pass ends)."""
@@ -52,14 +59,15 @@ def _fill(table, stamp, row, word, codes, go, alt, a, root):
         e = ((nxt - a) << ROW_SHIFT) | codes[i]
     else:
         e = ((root - a) << ROW_SHIFT) | PASS_ENDS | codes[i]
-    table[row * WORDS + word] = stamp | e
+    table[row * words + word] = stamp | e
     return e
 
 
 @njit(cache=True, nogil=True, inline="always")
 def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps, pos, h,
-              budget, rng, skip_cycles, goto):
-    """One noise-free run, as ``run_vacuum`` without noise or path. Cells are indices into
+              budget, rng, skip_cycles, goto, words):
+    """One noise-free run, as ``run_vacuum`` without noise or path (``words``: ``WORDS``, or
+    ``WIDE_WORDS`` for a program that reads vacuum-4's side bits). Cells are indices into
     all cases' padded grids back to back (``grids``; ``senses`` their sense tables, ``seen``
     scratch of the same size, this case's part zeroed); ``steps`` the case's four moves.
     ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``).
@@ -75,11 +83,13 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
     while budget > 0:
         # int(): without the JIT, uint8 arithmetic would wrap
         word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
-        e = table[row * WORDS + word]
+        if words != WORDS:  # vacuum-4: the cleaned cells left and right
+            word |= (int(seen[pos + steps[(h + 3) & 3]]) << LEFT_BIT) | (int(seen[pos + steps[(h + 1) & 3]]) << RIGHT_BIT)
+        e = table[row * words + word]
         if e & STAMP_MASK == stamp:
             e &= ENTRY_MASK
         else:
-            e = _fill(table, stamp, row, word, codes, go, alt, a, root)
+            e = _fill(table, stamp, row, word, codes, go, alt, a, root, words)
         op = e & OP_MASK
         if op == FORWARD:  # without a branch on bump or move, new cell or not
             blocked = word & 1  # the obstacle-ahead bit
@@ -119,6 +129,9 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
             pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
                 grids, seen, pos, h, steps, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
                 goto[2], goto[3], False, goto[4], goto[5], 1)
+        elif op == LANE:
+            pos, actions, bumps, n_clean, auc = grid_lane(grids, seen, pos, steps[h], budget, actions, bumps,
+                                                          n_clean, auc, False, goto[4], goto[5], 1)
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
@@ -168,11 +181,13 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     longest = 0
     for k in range(n_prog):
         longest = max(longest, offsets[k + 1] - offsets[k])
-    table = np.zeros(longest * WORDS, dtype=np.int64)
+    side = (codes == IF_CLEANED_LEFT) | (codes == IF_CLEANED_RIGHT)  # vacuum-4's side bits
+    table = np.zeros(longest * (WIDE_WORDS if side.any() else WORDS), dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
     goto = goto_scratch(grids.shape[0] if (codes == GOTO).any() else 1)
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT
+        words = WIDE_WORDS if side[offsets[k]:offsets[k + 1]].any() else WORDS
         for j in range(n_case):
             g = grid_offsets[j]
             width = shapes[j, 1]
@@ -180,6 +195,6 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
             rng[0] = case_seed(seed, j)
             res = run_table(table, stamp, codes, go, alt, offsets[k], roots[k], grids, senses, seen,
                             steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2],
-                            budgets[j], rng, skip_cycles, goto)
+                            budgets[j], rng, skip_cycles, goto, words)
             for q in range(5):
                 out[k, j, q] = res[q]

@@ -19,11 +19,12 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
-from gpvac.sim._grid_goto import goto_scratch, grid_goto
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_lane
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
 GOTO = V.GOTO_UNCLEANED  # vacuum-3
+LANE, IF_CLEANED_LEFT, IF_CLEANED_RIGHT = V.LANE_FORWARD, V.IF_CLEANED_LEFT, V.IF_CLEANED_RIGHT  # vacuum-4
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
@@ -195,7 +196,9 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     vacuum-3's ``goto_uncleaned`` is ``_grid_goto.grid_goto`` (its turns and moves, one action
     and one path row each); it reads the cleaned set, which the cycle skip's state holds.
     ``goto`` is its scratch (``_grid_goto.goto_scratch`` of at least the grid's size when the
-    program has one; of any size otherwise).
+    program has one; of any size otherwise). vacuum-4's ``lane_forward`` is
+    ``_grid_goto.grid_lane``; its ``if_cleaned_left`` / ``_right`` read the cleaned map beside
+    the robot (the two cells across the heading).
     """
     width = grid.shape[1]
     flat = grid.ravel()
@@ -252,6 +255,9 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
                     pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
                         flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
                         goto[2], goto[3], record, path, curve, width)
+                elif op == LANE:
+                    pos, actions, bumps, n_clean, auc = grid_lane(flat, seen, pos, step[h], budget, actions, bumps,
+                                                                  n_clean, auc, record, path, curve, width)
                 else:
                     actions += 1
                     if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
@@ -289,8 +295,11 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
             else:
                 # bit op - IF_AHEAD of: if_obstacle_ahead, _left, _right (the grid), if_cleaned_ahead
                 # (the cleaned map), if_passed_obstacle_left (the grid), if_facing_north (heading)
-                word = sense[pos * 4 + h] | (seen[pos + step[h]] << CLEANED_BIT)
-                cond = ((word >> (op - IF_AHEAD)) & 1) != 0
+                if op >= IF_CLEANED_LEFT:  # vacuum-4: the cleaned map beside the robot
+                    cond = seen[pos + step[(h + (3 if op == IF_CLEANED_LEFT else 1)) & 3]] != 0
+                else:
+                    word = sense[pos * 4 + h] | (seen[pos + step[h]] << CLEANED_BIT)
+                    cond = ((word >> (op - IF_AHEAD)) & 1) != 0
                 if noise > 0.0:
                     rng[0] = xorshift32(rng[0])
                     if rng[0] * 2.3283064365386963e-10 < noise:

@@ -134,13 +134,21 @@ class ReferenceWorld:
 
     def act(self, name: str) -> None:
         """Carry out motor primitive ``name``: one action, or (``forward_until_obstacle``)
-        one action per cell moved, or (``goto_uncleaned``) its turns and moves, never past
+        one action per cell moved (``lane_forward`` too), or (``goto_uncleaned``) its turns and moves, never past
         the budget."""
         if name == "forward":
             self._step()
             return
         if name == "goto_uncleaned":
             self._goto_uncleaned()
+            return
+        if name == "lane_forward":  # vacuum-4: on while the cell ahead is free and not cleaned
+            self._step()  # into an obstacle: a bump, as forward
+            moved = 1
+            while (self.actions < self.budget and moved < RUN_CELLS
+                   and not self.blocked(*self.ahead(self.heading)) and self.ahead(self.heading) not in self.cleaned):
+                self._step()
+                moved += 1
             return
         if name == "forward_until_obstacle":
             self._step()  # into an obstacle: a bump, as forward
@@ -181,6 +189,10 @@ class ReferenceWorld:
             value = (not self.blocked(lr, lc)) and self.blocked(lr + _DR[back], lc + _DC[back])
         elif name == "if_facing_north":
             value = h == 0
+        elif name == "if_cleaned_left":  # vacuum-4
+            value = self.ahead((h - 1) % 4) in self.cleaned
+        elif name == "if_cleaned_right":
+            value = self.ahead((h + 1) % 4) in self.cleaned
         else:
             raise ValueError(f"not a sensor: {name}")
         if self.noise > 0.0:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpvac.primitives import VACUUM, VACUUM2, VACUUM3, parse_program
+from gpvac.primitives import VACUUM, VACUUM2, VACUUM3, VACUUM4, parse_program
 from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
@@ -44,7 +44,7 @@ def _programs(n: int, seed: int, pset=VACUUM):
     return [random_program(pset, rng, max_height=6, min_height=2) for _ in range(n)]
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
 def test_kernel_equals_python_twin_on_random_programs(pset):
     programs = _programs(20, 8, pset)
     cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
@@ -108,6 +108,31 @@ def test_vacuum3_kernel_equals_twin_over_minutes(text, room, minutes):
     for f in FIELDS:
         assert getattr(k, f)[0, 0] == ref[f], f
     assert ref["coverage"] > 0.3 and ref["actions"] > 20
+
+
+#: vacuum-4: the hand-written compositions (lanes, U-turns, the map move) and a lane bounce
+LANE_BOUNCE = "prog2(lane_forward, if_cleaned_right(turn_left, if_obstacle_ahead(turn_random, turn_right)))"
+
+
+@pytest.mark.parametrize("source,room,minutes,flow", [
+    ("experiments/programs/lane_goto_vacuum4.txt", "living_room", 4.0, True),
+    ("experiments/programs/lane_sweep_vacuum4.txt", "two_rooms_door", 3.0, True),
+    ("experiments/programs/sweep_vacuum4.txt", "box", 5.0, True),
+    (LANE_BOUNCE, "living_room", 2.0, False),
+])
+def test_vacuum4_kernel_equals_twin_over_minutes(source, room, minutes, flow):
+    """lane_forward's targets from the cleaned map, its lane steering, the cleaned-side
+    sensors read during a flow (and stop-and-go), beside goto_uncleaned's plans and new
+    passes (the small box): the same floats in the kernel and on SimRobot."""
+    program = load_any_program(source) if source.endswith(".txt") else parse_program(source, VACUUM4)
+    assert program.pset.id == "vacuum-4"
+    r = parse_ascii_room(BOX, "box") if room == "box" else load_room(room)
+    case = SituatedCase(r, 0, 7)
+    k = SituatedEvaluator([case], minutes=minutes, flow=flow).evaluate([program])
+    ref = reference_run(program, case, minutes, flow=flow)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+    assert ref["coverage"] > 0.15 and ref["actions"] > 20
 
 
 def test_cases_and_fitness():

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, get_primitive_set, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, get_primitive_set, parse_program
 from gpvac.primitives.encode import encode_programs
+from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for, run_program
@@ -42,7 +43,7 @@ def _reference(prog, case, budget, noise, seed, case_index):
     return reference_run(prog, case.room.grid, p.row, p.col, p.heading, budget, noise, seed, case_index)
 
 
-@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000)],
+@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000), (VACUUM4, 1000)],
                          ids=lambda x: getattr(x, "id", str(x)))
 def test_kernel_matches_reference_on_random_programs(pset, n):
     rng = np.random.default_rng(2024)
@@ -58,7 +59,7 @@ def test_kernel_matches_reference_on_random_programs(pset, n):
                 assert got == (len(ref.cleaned), ref.actions, ref.bumps, ref.turns, ref.auc), (str(prog), case.label)
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
 def test_recorded_path_matches_reference_path(pset):
     rng = np.random.default_rng(5)
     for _ in range(300):
@@ -137,7 +138,7 @@ def test_encoder_rejects_mixed_sets_and_empty_batches():
         encode_programs([parse_program("forward", VACUUM), parse_program("mow", LAWNMOWER)])
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM4], ids=lambda p: p.id)
 def test_cycle_skip_gives_identical_results_to_full_simulation(pset):
     rng = np.random.default_rng(77)
     programs = [random_program(pset, rng, max_height=8) for _ in range(1000)]
@@ -186,3 +187,35 @@ def test_turn_random_turns_left_right_and_around_from_the_case_stream():
         world.act("turn_random")
         counts[(world.heading - before) % 4] += 1
     assert counts[0] == 0 and all(900 < n < 1100 for n in counts[1:])
+
+
+def test_lane_forward_stops_at_cleaned_floor_and_walls_one_action_per_cell():
+    room = ROOMS[0]  # start 0: the south-west corner facing north, three cells below the wall
+    up = run_program(parse_program("lane_forward", VACUUM4), room, start=0, budget_factor=1.0)
+    assert up.cells_cleaned == 4 and up.actions == up.budget and up.bumps == up.budget - 3
+    # back and forth in one lane: after the turn the lane ahead is cleaned, so each
+    # lane_forward is one cell (a forward), where forward_until_obstacle runs to the wall
+    lane = run_program(parse_program("prog3(lane_forward, turn_left, turn_left)", VACUUM4), room, start=0)
+    run = run_program(parse_program("prog3(forward_until_obstacle, turn_left, turn_left)", VACUUM2), room, start=0)
+    assert [tuple(x) for x in lane.path[:8].tolist()] == [(4, 1), (3, 1), (2, 1), (1, 1), (1, 1), (1, 1),
+                                                          (2, 1), (2, 1)]
+    assert [tuple(x) for x in run.path[:8].tolist()] == [(4, 1), (3, 1), (2, 1), (1, 1), (1, 1), (1, 1),
+                                                          (2, 1), (3, 1)]
+
+
+def test_cleaned_side_sensors_and_a_composed_sweep_cover_the_room():
+    room = ROOMS[0]
+    world = ReferenceWorld([list(r) for r in room.grid], 2, 2, 0, 100)
+    world.cleaned.add((2, 1))
+    assert world.sense("if_cleaned_left") and not world.sense("if_cleaned_right")
+    world.heading = 2  # facing south the cleaned cell is on the right
+    assert world.sense("if_cleaned_right") and not world.sense("if_cleaned_left")
+    # the hand-written compositions (experiments/programs) cover every reachable cell
+    lanes = [load_any_program(f"experiments/programs/{n}_vacuum4.txt") for n in ("lane_goto", "lane_sweep")]
+    goto = parse_program("goto_uncleaned", VACUUM4)
+    cases = cases_for(ROOMS)
+    res = GridEvaluator(cases, budget_factor=2.0).evaluate(lanes + [goto])
+    assert (res.coverage[:2] == 1.0).all()
+    # on the grid, lanes then the map move is the map move: its leg runs on through uncleaned
+    # cells as lane_forward does (the two differ on the robot, where a lane is one drive)
+    assert np.array_equal(res.auc[0], res.auc[2]) and not np.array_equal(res.auc[1], res.auc[2])

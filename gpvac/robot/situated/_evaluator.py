@@ -19,7 +19,7 @@ from gpvac.robot.situated import _kernel as KS
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
-VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3")
+VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4")
 KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
 #: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side,
 #: flow: 0 stop-and-go, 1 flow, 2 flow with predict)

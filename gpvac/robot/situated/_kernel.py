@@ -26,6 +26,7 @@ from numba import njit
 
 from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
 from gpvac.sim.continuous import kernels as K
+from gpvac.robot.situated._vacuum4 import LANE, lane_target  # vacuum-4
 from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and P_* are the evaluator's too)
     AXIS_SNAP, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX, N_PARAMS, N_RESULTS, P_AHEAD, P_CELL, P_FLOW, P_SETTLE, P_SIDE, P_SPEED, RUN,
     RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_DISTANCE, STOP_CLEARANCE, TURN_HI,
@@ -125,6 +126,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     gorder = np.empty(4, dtype=np.int64)
     unit = np.array([ny, 1, -ny, -1], dtype=np.int64)
     g_on = False  # the macro is a goto_uncleaned
+    l_on = False  # the macro is a lane_forward (vacuum-4)
     g_turning = False  # ... and turns before it drives
     g_drive_now = False  # ... and starts its drive now
     new_drive = False
@@ -337,12 +339,17 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                             t_target = _wrap(lane)
                         else:
                             g_drive_now = True
-                d_run = pending == RUN
+                d_run = pending == RUN or pending == LANE  # vacuum-4: lane_forward is a run ...
+                l_on = pending == LANE  # ... that steers onto its lane
                 if g_on:
                     pass
                 elif pending == FORWARD or d_run:
                     cur = 0
-                    if d_run:
+                    if l_on:  # vacuum-4: to the lane's last uncleaned cell, on its centre line
+                        gx, gy = lane_target(px, py, h, cell, cleaned_map, margin)
+                        d_dist = (gx - px) * math.cos(h) + (gy - py) * math.sin(h)
+                        d_heading = h
+                    elif d_run:
                         d_dist = RUN_CELLS * cell
                         d_heading = h if abs(_wrap(pth - h)) <= AXIS_SNAP else pth
                     else:
@@ -409,7 +416,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                         done = True
                         v = 0.0
                     steer = 0.0
-                    if g_on:  # goto_uncleaned's drive steers onto its lane
+                    if g_on or l_on:  # goto_uncleaned's drive (and vacuum-4's lane_forward) steers onto its lane
                         off = (py - gy) * math.cos(d_heading) - (px - gx) * math.sin(d_heading)
                         steer = max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
                     err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) + steer - pth)

@@ -28,6 +28,7 @@ IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = V.IF_OBSTACLE_AHEAD, V.
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = (V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT,
                                                               V.IF_FACING_NORTH)
 PROG2, PROG3 = V.PROG2, V.PROG3
+IF_CLEANED_LEFT = V.IF_CLEANED_LEFT  # vacuum-4 (and IF_CLEANED_RIGHT, the opcode after it)
 # the robot meanings' numbers (the primitive table's)
 RUN_CELLS = V.RUN_CELLS
 AXIS_SNAP = V.AXIS_SNAP
@@ -214,6 +215,9 @@ def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py
             return False
         kx, ky = _offset_key(px, py, pth, cell, -1.0, 1.0)
         return _map_get(evidence, margin, kx, ky)
+    if op >= IF_CLEANED_LEFT:  # vacuum-4: the cleaned map one cell to the left / right
+        kx, ky = _offset_key(px, py, pth, cell, 0.0, 1.0 if op == IF_CLEANED_LEFT else -1.0)
+        return _map_get(cleaned_map, margin, kx, ky)
     return abs(_wrap(pth - math.pi / 2)) < NORTH_TOLERANCE  # IF_FACING_NORTH
 
 
@@ -241,7 +245,8 @@ def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, v
             stack[sp + 1] = c1
             sp += 2
             continue
-        if mode == WALK_NONE or (mode == WALK_QUICK and op != IF_CLEANED_AHEAD and op != IF_FACING_NORTH):
+        if mode == WALK_NONE or (mode == WALK_QUICK and op != IF_CLEANED_AHEAD and op != IF_FACING_NORTH
+                                 and op < IF_CLEANED_LEFT):  # vacuum-4's map sensors are quick too
             return -1, sp
         cond = _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell,
                       ahead, side_gap, cleaned_map, evidence, margin)

@@ -102,6 +102,19 @@ class GridMaps:
             cell = self.key(px + (px - x) * k, py + (py - y) * k)
             self.evidence[cell] = self.evidence.get(cell, 0) + 1
 
+    def lane_target(self, pose) -> tuple[float, float]:
+        """vacuum-4's ``lane_forward`` from ``pose``: the centre of the lane's last cell along
+        the nearest room axis -- from the robot's cell, one cell, and one more for each next
+        cell not in the cleaned map, at most ``RUN_CELLS`` (``situated._vacuum4.lane_target``
+        is its twin)."""
+        h = snap_heading(pose[2])
+        dx, dy = int(round(math.cos(h))), int(round(math.sin(h)))
+        kx, ky = self.key(pose[0], pose[1])
+        n = 1
+        while n < RUN_CELLS and (kx + (n + 1) * dx, ky + (n + 1) * dy) not in self.cleaned:
+            n += 1
+        return (kx + n * dx + 0.5) * self.cell, (ky + n * dy + 0.5) * self.cell
+
     def offset(self, pose, forward: float, left: float) -> tuple[int, int]:
         """The cell ``forward`` cells ahead and ``left`` cells to the left (room axes) of
         ``pose`` (x, y, theta)."""
@@ -112,7 +125,7 @@ class GridMaps:
 
 
 class LaneDrive(DriveDistance):
-    """goto_uncleaned's drive: ``distance`` along room axis ``heading``, steering onto the lane
+    """goto_uncleaned's drive (and vacuum-4's lane_forward): ``distance`` along room axis ``heading``, steering onto the lane
     through ``point`` along it (``LANE_GAIN`` rad per metre off the lane, at most ``LANE_MAX``)."""
 
     def __init__(self, distance: float, heading: float, point: tuple[float, float], speed: float):

@@ -25,7 +25,12 @@ whole cell driven, and ``turn_random``, a turn in place by an angle drawn from
 ``program_strategy`` seeds it from the world seed). vacuum-3 adds ``goto_uncleaned``: the
 plan of :func:`gpvac.primitives.goto_plan.plan_uncleaned` on the robot's cell maps
 (:class:`GridMaps`: the room map, which it needs -- ``room`` -- and the cleaned-cell map), a
-turn in place to the leg's room axis, then a :class:`LaneDrive` along it to the leg's end. A run never flows into the next macro
+turn in place to the leg's room axis, then a :class:`LaneDrive` along it to the leg's end.
+vacuum-4 adds ``lane_forward``, a :class:`LaneDrive` along the nearest room axis on the
+centre line of the robot's cell, to the centre of the last of the cells ahead that the
+cleaned-cell map shows uncleaned (:meth:`GridMaps.lane_target`: at least one, at most
+``RUN_CELLS``), a run like ``forward_until_obstacle`` in every other respect, and the map
+sensors ``if_cleaned_left`` / ``if_cleaned_right``. A run never flows into the next macro
 early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
@@ -69,9 +74,12 @@ from gpvac.robot.behaviors import clearance_ahead, clearance_side, snap_heading,
 from gpvac.robot.strategies._program_maps import GridMaps, LaneDrive
 
 CELL = ROBOT_CELL
-MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned")
+MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned",
+          "lane_forward")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
-           "if_passed_obstacle_left", "if_facing_north")
+           "if_passed_obstacle_left", "if_facing_north", "if_cleaned_left", "if_cleaned_right")
+#: The runs: drives that end where they meet something (one action per whole cell driven).
+RUNS = ("forward_until_obstacle", "lane_forward")
 
 
 def plans_on_map(program: Program) -> bool:
@@ -162,6 +170,10 @@ class ProgramBehavior(Behavior):
             return clearance_side(s, 1) >= self.side and self.maps.offset(pose, -1, 1) in self.maps.evidence
         if name == "if_facing_north":
             return abs(wrap(s.pose[2] - math.pi / 2)) < NORTH_TOLERANCE
+        if name == "if_cleaned_left":  # vacuum-4: the next lane, one cell across
+            return self.maps.offset(pose, 0, 1) in self.maps.cleaned
+        if name == "if_cleaned_right":
+            return self.maps.offset(pose, 0, -1) in self.maps.cleaned
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
     def _budget_left(self) -> bool:
@@ -173,7 +185,7 @@ class ProgramBehavior(Behavior):
         h = snap_heading(th)
         self.last_action = name
         self.actions += 1
-        self._run = name == "forward_until_obstacle"
+        self._run = name in RUNS
         self._goto = None
         if name == "goto_uncleaned" and not self._start_goto(state):
             name = "forward"  # nothing reachable is left to clean, even after a new pass
@@ -181,6 +193,11 @@ class ProgramBehavior(Behavior):
             pass
         elif name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
+            self.current = self._drive
+        elif name == "lane_forward":  # vacuum-4: to the lane's last uncleaned cell, on its centre line
+            gx, gy = self.maps.lane_target(state.pose)
+            x, y, _ = state.pose
+            self._drive = LaneDrive((gx - x) * math.cos(h) + (gy - y) * math.sin(h), h, (gx, gy), self.speed)
             self.current = self._drive
         elif self._run:
             course = h if abs(wrap(th - h)) <= AXIS_SNAP else th
