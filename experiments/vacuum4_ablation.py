@@ -19,11 +19,9 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gpvac.primitives import VACUUM4, Node, Program, format_program  # noqa: E402
+from gpvac.primitives import VACUUM4, Node, Program  # noqa: E402
 from gpvac.primitives.files import load_any_program  # noqa: E402
 from gpvac.primitives.walk import subtree_ends  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
