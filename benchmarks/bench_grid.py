@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _deap_grid import deap_evaluate  # noqa: E402
 
-from gpvac.primitives import VACUUM  # noqa: E402
+from gpvac.primitives import VACUUM, parse_program  # noqa: E402
 from gpvac.primitives.encode import encode_programs  # noqa: E402
 from gpvac.primitives.random_programs import random_program  # noqa: E402
 from gpvac.sim.evaluate import GridEvaluator, cases_for  # noqa: E402
@@ -109,6 +109,8 @@ def small_room(args, rng) -> None:
     t_deap = best_of(lambda: deap_evaluate(programs[:n_deap], cases, plain.budgets), 3)
     assert np.array_equal(deap_cleaned, numba_cleaned[:n_deap]), "DEAP and numba disagree"
     t_full = best_of(lambda: plain.evaluate(ds.encode(trees)), 7)
+    parsed = [parse_program(str(t), VACUUM) for t in trees]  # as `gpvac run` and library users hold them
+    t_parsed = best_of(lambda: plain.evaluate(parsed), 7)
     r_deap = n_deap / t_deap
     nodes = sum(len(t) for t in trees)
     print(f"1b. one small room: {room.reachable_cells(0)} reachable cells, one start, budget "
@@ -117,7 +119,8 @@ def small_room(args, rng) -> None:
     print(f"   encoding {n_prog} programs: from the DEAP trees {1000 * t_trees:6.2f} ms (target < 1 ms), "
           f"from Programs {1000 * t_programs:6.2f} ms")
     print(f"   DEAP gp.compile + Python world : {r_deap:12,.0f} evals/s  ({n_deap} programs, results identical)")
-    for label, dt in (("numba, encoding + kernel", t_full), ("numba, kernel alone", t_kernel)):
+    for label, dt in (("numba, encoding + kernel", t_full), ("numba, kernel alone", t_kernel),
+                      ("GridEvaluator.evaluate(parsed)", t_parsed)):
         r = n_prog / dt
         print(f"   {label:31s}: {r:12,.0f} evals/s  ratio {r / r_deap:6.0f} x  ({1000 * dt:.2f} ms)")
     print("   (target >= 100 x)\n")

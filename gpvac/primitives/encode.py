@@ -11,8 +11,9 @@ Strategy (encoding must cost next to nothing beside a millisecond kernel):
   each up in an id table (both in ``gpvac.primitives.node_ids``, re-exported here) and writes opcodes, subtree ends and heights: no Python code runs
   per node. Only the nodes of an ephemeral constant (the lawnmower's ``vec``) are visited in
   Python, for their values.
-- Programs (:func:`encode_programs`): a node becomes its opcode by one table lookup, done for
-  a whole batch by ``np.fromiter`` over C-level ``map`` calls.
+- Programs (:func:`encode_programs`): each Program keeps its own opcode arrays
+  (``Program.codes``, ``.ends``, ``.consts``, computed once; a parsed program has them from
+  the parser), so a batch is their concatenation: no Python code runs per node.
 - Everything else per node (subtree ends, heights, the program text) is one numba pass over
   the whole batch.
 - :class:`ProgramBatch` is a sequence of Programs that carries its encoding: the Programs
@@ -23,7 +24,6 @@ Strategy (encoding must cost next to nothing beside a millisecond kernel):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import chain
 from operator import attrgetter
 from typing import Sequence
 
@@ -34,8 +34,9 @@ from gpvac.primitives.node_ids import (height_step, encode_ids, height_from_ids,
                                         id_table, object_ids, scratch_ids)
 from gpvac.primitives.text import Node, Program
 
-_NAME = attrgetter("name")
-_NODES = attrgetter("nodes")
+_CODES = attrgetter("codes")
+_ENDS = attrgetter("ends")
+_CONSTS = attrgetter("consts")
 
 
 @dataclass(frozen=True)
@@ -246,22 +247,18 @@ def encode_programs(programs: Sequence[Program]) -> EncodedBatch:
         raise ValueError("encode_programs needs at least one program")
     pset = programs[0].pset
     for k, prog in enumerate(programs):
-        if prog.pset.id != pset.id:
+        if prog.pset is not pset and prog.pset.id != pset.id:
             raise ValueError(f"program {k} is for {prog.pset.id}, the batch is {pset.id}")
-    table = code_table(pset)
-    offsets = _offsets(np.fromiter(map(len, programs), np.int64, len(programs)))
-    total = int(offsets[-1])
-    nodes = chain.from_iterable(map(_NODES, programs))
-    codes = np.fromiter(map(table.lookup.__getitem__, map(_NAME, nodes)), np.int16, total)
-    consts = np.zeros((total, 2), dtype=np.int16)
-    if table.const_code >= 0:
-        where = np.flatnonzero(codes == table.const_code)
-        if len(where):
-            flat = list(chain.from_iterable(map(_NODES, programs)))
-            for i in where.tolist():
-                value = flat[i].value
-                consts[i, :len(value)] = value
-    ends = subtree_ends(codes, table.arities, offsets)
+    sizes = np.fromiter(map(len, programs), np.int64, len(programs))
+    offsets = _offsets(sizes)
+    # each Program keeps its arrays (computed once, at parse time for parsed ones)
+    codes = np.concatenate(list(map(_CODES, programs)))
+    ends = np.concatenate(list(map(_ENDS, programs)))
+    ends += np.repeat(offsets[:-1], sizes).astype(np.int32)
+    if pset.constant is not None:
+        consts = np.concatenate(list(map(_CONSTS, programs)))
+    else:
+        consts = np.zeros((int(offsets[-1]), 2), dtype=np.int16)
     return EncodedBatch(codes, ends, offsets, consts)
 
 

@@ -18,7 +18,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
+
+import numpy as np
 
 from gpvac.errors import ProgramError
 from gpvac.primitives._table import PrimitiveSet
@@ -51,6 +54,47 @@ class Program:
 
     def __len__(self) -> int:
         return len(self.nodes)
+
+    @cached_property
+    def codes(self) -> np.ndarray:
+        """The opcodes in prefix order (int16, read-only), computed once per Program: a batch
+        of Programs encodes by concatenating them (``gpvac.primitives.encode_programs``)."""
+        pset = self.pset
+        const = pset.constant
+        out = np.fromiter((const.opcode if n.value is not None else pset[n.name].opcode
+                           for n in self.nodes), np.int16, len(self.nodes))
+        out.flags.writeable = False
+        return out
+
+    @cached_property
+    def ends(self) -> np.ndarray:
+        """For every node, one past the last node of its subtree, relative to the root (int32,
+        read-only)."""
+        n = len(self.nodes)
+        out = np.empty(n, dtype=np.int32)
+        stack: list[int] = []  # ends of the subtrees to the right, the nearest last
+        for i in range(n - 1, -1, -1):
+            a = self.nodes[i].arity
+            if a == 0:
+                end = i + 1
+            else:
+                end = stack[-a]
+                del stack[-a:]
+            out[i] = end
+            stack.append(end)
+        out.flags.writeable = False
+        return out
+
+    @cached_property
+    def consts(self) -> np.ndarray:
+        """(n_nodes, 2) int16: each constant node's value, zeros elsewhere (read-only)."""
+        out = np.zeros((len(self.nodes), 2), dtype=np.int16)
+        if self.pset.constant is not None:
+            for i, node in enumerate(self.nodes):
+                if node.value is not None:
+                    out[i, :len(node.value)] = node.value
+        out.flags.writeable = False
+        return out
 
     @property
     def height(self) -> int:
@@ -156,6 +200,8 @@ def parse_program(text: str, pset: PrimitiveSet | str) -> Program:
     if i != len(toks):
         raise ProgramError(f"unexpected text after the program: {toks[i][1]!r}", toks[i][2], text)
     program = Program(pset, tuple(nodes))
+    program.codes  # noqa: B018  (a parsed program keeps its opcode arrays: encoding costs nothing)
+    program.ends  # noqa: B018
     check = getattr(pset, "check_program", None)  # sets with ADFs: calls and arguments in place
     if check is not None:
         check(program, text)

@@ -102,3 +102,24 @@ def test_flood_fill_is_its_python_twin():
         grid = grid.astype(np.uint8) if k % 2 else grid
         r, c = int(rng.integers(0, grid.shape[0])), int(rng.integers(0, grid.shape[1]))
         assert np.array_equal(flood_fill(grid, r, c), flood_fill_py(grid, r, c))
+
+
+@pytest.mark.parametrize("pset", [VACUUM, LAWNMOWER], ids=lambda p: p.id)
+def test_a_parsed_program_keeps_its_opcode_arrays_and_a_batch_is_their_concatenation(pset):
+    ds, trees = deap_trees(pset, 50, 11)
+    programs = [parse_program(str(t), pset) for t in trees]
+    prog = programs[0]
+    assert "codes" in prog.__dict__ and "ends" in prog.__dict__  # kept from the parse
+    with pytest.raises(ValueError):
+        prog.codes[0] = 0  # read-only: the Program stays what its text says
+    batch = encode_programs(programs)
+    from_trees = ds.encode(trees)
+    for field in ("codes", "ends", "offsets", "consts"):
+        assert np.array_equal(getattr(batch, field), getattr(from_trees, field)), field
+    k = 7
+    a, b = int(batch.offsets[k]), int(batch.offsets[k + 1])
+    assert np.array_equal(programs[k].ends, batch.ends[a:b] - a)
+    # a Program built from nodes (not parsed) computes its arrays on first use, the same
+    rebuilt = type(prog)(prog.pset, prog.nodes)
+    assert "codes" not in rebuilt.__dict__
+    assert np.array_equal(encode_programs([rebuilt]).codes, prog.codes)
