@@ -1,10 +1,12 @@
 """Scan matching for the localizer: sonar echoes laid on the map's distance field.
 
-:func:`distance_field` rasterizes the distance to the nearest obstacle boundary of a room
-map (the straight boundary segments of :func:`gpvac.robot.localize.map_segments`), capped at
+:func:`map_segments` cuts a room map's obstacle boundaries into straight segments (the
+localizer's wall matching uses them too); :func:`distance_field` rasterizes the distance to
+the nearest of them, capped at
 ``SCAN_CAP``; :func:`best_shift` searches the shift (and, on request, the small turn) that
-puts a set of echo points best on those boundaries. :class:`gpvac.robot.localize.Localizer`
-(option ``scan``) decides when to look and how much of the shift to apply.
+puts a set of echo points best on those boundaries. Data passes one way: this module knows
+nothing of the localizer; :class:`gpvac.robot.localize.Localizer` (option ``scan``) decides
+when to look and how much of the shift to apply.
 """
 
 from __future__ import annotations

@@ -159,3 +159,18 @@ def test_situated_configs_score_every_program_on_the_robot(name, pool):
     cfg = load_config(EXPERIMENTS / name)
     assert cfg.fitness.world == "robot" and cfg.primitive_set.id == pool
     assert cfg.population.size >= 100 and cfg.rooms.held_out and cfg.rooms.held_out_robot_minutes > 0
+
+
+def test_situated_paper_config_is_paper_scale_in_the_robots_own_world():
+    cfg = load_config(EXPERIMENTS / "situated-paper.toml")
+    assert (cfg.population.size, cfg.run.generations) == (500, 60)
+    assert cfg.fitness.world == "robot" and cfg.primitive_set.id == "vacuum-3"
+    assert cfg.fitness.robot_noise and cfg.fitness.robot_minutes == 10.0 and len(cfg.rooms.train) == 12
+
+
+def test_a_robot_runs_digest_text_is_unchanged_by_the_early_stop_keys_left_off():
+    from gpvac.evolve.evaluation.problem import RobotSpec
+
+    assert repr(RobotSpec(10.0, 1, 1, False, "auc", 0.01, 1)) == (
+        "RobotSpec(minutes=10.0, seeds=1, starts=1, noise=False, function='auc', bump_penalty=0.01, base_seed=1)")
+    assert "early_stop='window'" in repr(RobotSpec(10.0, 1, 1, False, "auc", 0.0, 1, "window", 30.0))

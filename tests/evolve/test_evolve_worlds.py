@@ -71,8 +71,15 @@ def logbook_rows(run_dir):
     ([str(QUICKSTART), "--set", "fitness.robot_minutes=100000"], ["robot_minutes = 100000", "at most 60"]),
     ([str(QUICKSTART), "--set", "fitness.robot_seeds=0"], ["robot_seeds = 0", "at least 1"]),
     ([str(QUICKSTART), "--set", "fitness.world=moon"], ["world = \"moon\"", "grid, robot, staged"]),
+    ([str(QUICKSTART), "--set", "fitness.world=robot", "--set", "fitness.robot_early_stop=window",
+      "--set", "fitness.robot_early_stop_window=0"], ["robot_early_stop_window = 0 s", "more than 0"]),
+    ([str(QUICKSTART), "--set", "fitness.world=robot", "--set", "fitness.robot_early_stop=window",
+      "--set", "fitness.robot_minutes=1", "--set", "fitness.robot_early_stop_window=90"],
+     ["robot_early_stop_window = 90 s", "robot_minutes x 60 = 60 s"]),
+    ([str(QUICKSTART), "--set", "fitness.world=robot", "--set", "fitness.robot_early_stop=soon"],
+     ["robot_early_stop", "off, saturated, window"]),
 ], ids=["lawnmower-robot", "k-above-population", "minutes-0", "minutes-negative", "minutes-huge",
-        "seeds-0", "unknown-world"])
+        "seeds-0", "unknown-world", "stop-window-0", "stop-window-too-long", "stop-unknown"])
 def test_world_refusals_are_located_and_exit_2(args, words, capsys, tmp_path):
     assert main(["evolve", *args, "--out", str(tmp_path / "run")]) == 2
     err = capsys.readouterr().err

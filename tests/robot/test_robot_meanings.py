@@ -15,7 +15,7 @@ from gpvac.robot.control import run_loop
 from gpvac.robot.interface import RobotState, SimRobot
 from gpvac.robot.strategies.evolved import ProgramBehavior, program_strategy
 from gpvac.sim.rooms import load_room
-from gpvac.robot.situated._evaluator import PROGRAM_PARAMS
+from gpvac.robot.situated._evaluator import program_params
 from gpvac.robot.situated._reference import world_options
 
 RADIUS = 0.22
@@ -48,7 +48,8 @@ def test_the_sentences_carry_the_executors_numbers():
         assert VACUUM2[p.name].robot == p.robot
     b = ProgramBehavior(parse_program("forward", VACUUM))
     assert (b.cell, b.settle, b.ahead, b.side) == (V.ROBOT_CELL, V.SETTLE_CYCLES, V.AHEAD_CLEARANCE, V.SIDE_GAP)
-    assert PROGRAM_PARAMS[:5] == (b.cell, b.speed, b.settle, b.ahead, b.side)  # the situated kernel's
+    k = program_params(True, True, None, None)  # the situated kernel's
+    assert (k.cell, k.speed, k.settle, k.ahead, k.side_gap) == (b.cell, b.speed, b.settle, b.ahead, b.side)
 
 
 @pytest.mark.parametrize("name,pose", [("if_obstacle_ahead", (RADIUS, 0.0, 0.0)),

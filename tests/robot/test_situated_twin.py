@@ -33,6 +33,14 @@ CORNERS = """
 #..^#..#
 ########
 """
+# a room small enough that goto_uncleaned vacuums all of its floor within minutes
+TINY = """
+######
+#^...#
+#....#
+#....#
+######
+"""
 
 
 def _rooms():
@@ -128,3 +136,32 @@ def test_cases_and_fitness():
     assert np.all(r.fitness(bump_penalty=0.01) <= base)
     assert np.all(r.fitness("auc") <= base + 1e-12)
 
+
+
+def test_an_early_stop_fills_in_the_curve_with_the_floats_of_the_full_run():
+    """A program that turns in place vacuums nothing after its first turn: the window stops it
+    there, and the rest of its curve, filled in as if the coverage held, gives the very area
+    under the curve of the full run (and its coverage), as does any stopped case that would
+    have found no more floor. Saturation (all floor vacuumed) stops nothing here: in 3 minutes even this
+    small room is not vacuumed to its last fine cell, so its results are the full run's."""
+    programs = [parse_program("turn_left", VACUUM3), parse_program("goto_uncleaned", VACUUM3)]
+    cases = [SituatedCase(parse_ascii_room(TINY, "tiny"), 0, s) for s in (0, 1)]
+    full = SituatedEvaluator(cases, minutes=3.0).evaluate(programs)
+    win = SituatedEvaluator(cases, minutes=3.0, early_stop="window", stop_window=20.0).evaluate(programs)
+    assert (full.cycles == 1800).all() and (win.cycles[0] < 400).all()
+    held = win.coverage == full.coverage  # nothing more was vacuumed after the stop
+    assert held[0].all()
+    assert np.array_equal(win.auc[held], full.auc[held])
+    sat = SituatedEvaluator(cases, minutes=3.0, early_stop="saturated").evaluate(programs)
+    for f in FIELDS:
+        assert np.array_equal(getattr(sat, f), getattr(full, f)), f
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"early_stop": "sometimes"}, "early_stop must be one of"),
+    ({"early_stop": "window", "stop_window": 0.0}, "more than 0 s and at most"),
+    ({"early_stop": "window", "stop_window": 61.0}, "at most the case's 60 s"),
+])
+def test_a_bad_early_stop_is_refused_naming_the_fix(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        SituatedEvaluator([SituatedCase(load_room("bedroom"))], minutes=1.0, **kwargs)

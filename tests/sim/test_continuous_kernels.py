@@ -106,6 +106,7 @@ def test_advance_agrees(seed):
     sk[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.4, 0.4, 0.3, 0.4, 0.4, 0.3)
     sr = sk.copy()
     ck = np.zeros_like(occ)
+    K.mark_capsule(ck, reach, RES, 0.4, 0.4, 0.4, 0.4, 0.22)  # the start disc, as the world sweeps it
     cr = ck.copy()
     for _ in range(50):
         v, w = rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)
@@ -117,6 +118,54 @@ def test_advance_agrees(seed):
         assert np.array_equal(ck, cr)
     assert sk[K.S_DIST] > 0.1
     assert sk[K.S_COLL] >= 1          # the comparison covered contact and stalls too
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_sub_step_sweeps_the_cells_of_its_whole_capsule(seed):
+    """sweep_step (the crescent a moving disc adds) marks and counts exactly what mark_capsule
+    marks, along a random path of short and long steps, turns and stops, with the start disc
+    swept first (as the world does)."""
+    rng = np.random.default_rng(seed)
+    shape = (60, 70)
+    reach = rng.random(shape) < 0.9
+    a = np.zeros(shape, dtype=bool)
+    x, y = 0.8, 0.7
+    K.mark_capsule(a, reach, RES, x, y, x, y, 0.22)
+    b = a.copy()
+    for step in range(300):
+        length = (0.0, 0.004, 0.008, 0.05)[step % 4] * rng.random()
+        th = rng.uniform(-math.pi, math.pi)
+        x1 = min(max(x + length * math.cos(th), 0.3), 1.4)
+        y1 = min(max(y + length * math.sin(th), 0.3), 1.2)
+        assert K.sweep_step(a, reach, RES, x, y, x1, y1, 0.22) == K.mark_capsule(b, reach, RES, x, y, x1, y1, 0.22)
+        assert np.array_equal(a, b)
+        x, y = x1, y1
+    assert a.sum() > 2 * (math.pi * 0.22 ** 2 / RES ** 2)  # the path swept well beyond its start
+
+
+def test_lights_skipped_in_the_open_read_what_their_rays_read():
+    """sense_lights with the light-free raster gives the ranges of casting every ray, from
+    poses near and far from obstacles (and it does skip rays: most of the room is open)."""
+    from gpvac.sim.continuous import PIONEER1_BODY, light_poses_for
+
+    rng = np.random.default_rng(9)
+    occ = np.zeros((60, 80), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    occ[20:26, 30:37] = True
+    poses = np.array(light_poses_for(PIONEER1_BODY.radius), dtype=float)
+    free = K.light_free_raster(occ, RES, poses, 0.3048)
+    assert 0.2 < free.mean() < 0.9
+    occp = K.pad_raster(occ)
+    world = K.WorldArrays(occ, occp, free, K.row_counts(occ), ~occ, RES, 0, free)
+    a, b = np.empty(8), np.empty(8)
+    skipped = 0
+    for _ in range(3000):
+        x, y, th = rng.uniform(0.25, 3.75), rng.uniform(0.25, 2.75), rng.uniform(-math.pi, math.pi)
+        K.sense_lights(world, x, y, th, poses, 0.3048, a)
+        K.sense_padded(occp, RES, x, y, th, poses, 0.3048, b)
+        assert np.array_equal(a, b)
+        skipped += bool(free[int(y / RES), int(x / RES)])
+    assert skipped > 500
 
 
 def test_advance_shortcuts_change_nothing():
@@ -136,11 +185,13 @@ def test_advance_shortcuts_change_nothing():
     sa[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.5, 0.5, 0.3, 0.5, 0.5, 0.3)
     sb = sa.copy()
     ca = np.zeros_like(occ)
+    K.mark_capsule(ca, reach, RES, 0.5, 0.5, 0.5, 0.5, 0.22)
     cb = ca.copy()
+    world = K.WorldArrays(occ, K.pad_raster(occ), safe, rows, reach, RES, int(reach.sum()), np.zeros((0, 0), bool))
     for step in range(200):
         v, w = (rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)) if step % 20 < 12 else (0.0, rng.uniform(-1, 1) * (step % 2))
         noise = rng.standard_normal((5, 2))
-        na = K.advance_safe(occ, safe, rows, reach, ca, RES, sa, body, odo, v, w, 0.1, noise)
+        na = K.advance_safe(world, ca, sa, body, odo, v, w, 0.1, noise)
         nb = K.advance(occ, reach, cb, RES, sb, body, odo, v, w, 0.1, noise)
         assert na == nb
         assert np.array_equal(sa, sb) and np.array_equal(ca, cb)

@@ -240,6 +240,11 @@ def _world_checks(src: str, fit, pset, pop) -> None:
         if missing:
             raise ConfigError(f"{src}: [fitness] world = {fit.world!r}: primitive set {pset.id} has "
                               f"primitives the robot cannot run ({', '.join(missing)}); use world = \"grid\"")
+    if fit.world != "grid" and fit.robot_early_stop == "window" and not (
+            0 < fit.robot_early_stop_window <= fit.robot_minutes * 60):
+        raise ConfigError(f"{src}: [fitness] robot_early_stop_window = {fit.robot_early_stop_window:g} s: a "
+                          f"case ends after this long without new floor, so it must be more than 0 and at "
+                          f"most the case's robot_minutes x 60 = {fit.robot_minutes * 60:g} s")
     if fit.world == "staged" and fit.staged_k > pop.size:
         raise ConfigError(f"{src}: [fitness] staged_k = {fit.staged_k} is above [population] size = "
                           f"{pop.size}; it must be at most the population")

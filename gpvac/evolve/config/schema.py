@@ -101,6 +101,15 @@ class FitnessSection:
     robot_noise: bool = key(True, "robot/staged: sonar noise and odometry drift on.")
     robot_bump_penalty: float = key(0.0, "robot/staged: fitness lost per collision per simulated "
                                          "minute.", low=0.0, high=1.0)
+    robot_early_stop: str = key("off", "robot/staged: end a case early. saturated: once all its "
+                                       "reachable floor is vacuumed (fitness unchanged when "
+                                       "robot_bump_penalty = 0); window: also once "
+                                       "robot_early_stop_window seconds vacuum no new floor (the rest "
+                                       "counted as if the coverage held: an approximation).",
+                                choices=("off", "saturated", "window"))
+    robot_early_stop_window: float = key(60.0, "robot/staged, robot_early_stop = window: simulated "
+                                               "seconds without new floor that end a case (more than 0, "
+                                               "at most robot_minutes x 60).", low=0.0)
     staged_k: int = key(20, "staged: how many of each generation's best by grid fitness are "
                             "scored on the robot.", low=1)
 

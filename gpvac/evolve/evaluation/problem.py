@@ -63,6 +63,16 @@ class RobotSpec:
     function: str
     bump_penalty: float
     base_seed: int
+    early_stop: str = "off"     # SituatedEvaluator's early stop
+    stop_window: float = 60.0
+
+    def __repr__(self) -> str:  # without the early stop when off: a run's digest is what it was
+        text = (f"RobotSpec(minutes={self.minutes!r}, seeds={self.seeds!r}, starts={self.starts!r}, "
+                f"noise={self.noise!r}, function={self.function!r}, bump_penalty={self.bump_penalty!r}, "
+                f"base_seed={self.base_seed!r}")
+        if self.early_stop != "off":
+            text += f", early_stop={self.early_stop!r}, stop_window={self.stop_window!r}"
+        return text + ")"
 
     def cases(self, rooms: Sequence[Room]) -> list:
         from gpvac.robot.situated import situated_cases
@@ -125,7 +135,8 @@ class SpecScorer:
                 raise ValueError("this evaluation spec has no robot fitness ([fitness] world = \"grid\")")
             from gpvac.robot.situated import SituatedEvaluator
 
-            self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise)
+            self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise,
+                                            early_stop=r.early_stop, stop_window=r.stop_window)
         return self._robot
 
     def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid") -> np.ndarray:
@@ -223,7 +234,8 @@ class Problem:
             robot = None
             if fit.world != "grid":
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
-                                  fit.function, fit.robot_bump_penalty, r.seed)
+                                  fit.function, fit.robot_bump_penalty, r.seed, fit.robot_early_stop,
+                                  fit.robot_early_stop_window)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
                                  fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
                                  robot=robot)

@@ -31,7 +31,7 @@ _NAMES = {
     "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
     "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
     "snap_heading": "_sensing", "sonar_pose_table": "_sensing", "wrap": "_sensing",
-    "STOP_CLEARANCE": "_basic", "StuckWatch": "_basic", "stopping_speed": "_basic",
+    "STOP_CLEARANCE": "_basic", "HEADING_GAIN": "_basic", "TURN_TOLERANCE": "_basic", "StuckWatch": "_basic", "stopping_speed": "_basic",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

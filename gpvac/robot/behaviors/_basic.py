@@ -23,6 +23,9 @@ DECEL = 0.25
 #: Creep speed near obstacles and the clearance at which the robot stops (m).
 CREEP = 0.08
 STOP_CLEARANCE = 0.06
+#: Heading hold's proportional gain (rad/s per rad) and a turn's tolerance at its end (rad).
+HEADING_GAIN = 2.5
+TURN_TOLERANCE = 0.03
 
 
 def turn_rate_for(error: float, rate: float = TURN_RATE) -> float:
@@ -84,7 +87,7 @@ class TurnBy(Behavior):
     that "gives commands on the speed channel" and so overrides a lower Constant_Velocity).
     """
 
-    def __init__(self, angle: float, tolerance: float = 0.03, hold_speed: bool = False,
+    def __init__(self, angle: float, tolerance: float = TURN_TOLERANCE, hold_speed: bool = False,
                  strength: float = 1.0, rate: float = TURN_RATE):
         self.angle = float(angle)
         self.tolerance = tolerance
@@ -113,7 +116,7 @@ class TurnBy(Behavior):
 class TurnTo(TurnBy):
     """Turn in place to the absolute heading ``heading`` (speed held at 0)."""
 
-    def __init__(self, heading: float, tolerance: float = 0.03, rate: float = TURN_RATE):
+    def __init__(self, heading: float, tolerance: float = TURN_TOLERANCE, rate: float = TURN_RATE):
         super().__init__(0.0, tolerance=tolerance, hold_speed=True, rate=rate)
         self.heading = float(heading)
 
@@ -126,7 +129,7 @@ class HoldHeading(Behavior):
     """Drive at ``speed`` along ``heading`` (a heading servo on the turn channel); never ends.
     With ``keep_off`` it steers a little away from a wall that grazes one side."""
 
-    def __init__(self, heading: float, speed: float = CRUISE, gain: float = 2.5, keep_off: bool = True):
+    def __init__(self, heading: float, speed: float = CRUISE, gain: float = HEADING_GAIN, keep_off: bool = True):
         self.heading, self.speed, self.gain, self.keep_off = float(heading), float(speed), gain, keep_off
 
     def update(self, state) -> Desire:
@@ -140,7 +143,7 @@ class DriveDistance(Behavior):
     slowing for obstacles; finishes when there or when blocked (``blocked`` is then True)."""
 
     def __init__(self, distance: float, heading: float | None = None, speed: float = CRUISE,
-                 stop_clearance: float = STOP_CLEARANCE, gain: float = 2.5):
+                 stop_clearance: float = STOP_CLEARANCE, gain: float = HEADING_GAIN):
         self.distance = float(distance)
         self.heading_arg = heading
         self.speed = speed

@@ -8,7 +8,10 @@ under ``program_strategy``'s arbiter, through the control loop, on SimRobot, whi
 repeats every operation of the Python path in the same order, and draws its sonar noise,
 odometry noise, Escape's coin flips and ``turn_random``'s angles from the very
 ``numpy.random.Generator`` objects SimRobot and ``program_strategy`` seed (numba draws from a Generator bit for bit as numpy
-does). ``tests/sim/test_situated_twin.py`` checks equality on random programs.
+does). ``tests/robot/test_situated_twin.py`` checks equality on random programs. The kernel
+takes the world's frozen records (``ContinuousWorld.arrays()``, ``.sensors()``) and its own
+(``_steps``: ProgramParams, Clock, StartState, Generators), never the world's private state;
+``SituatedEvaluator(early_stop=...)`` ends cases early (exactly at saturation).
 
 Dead reckoning: the kernel does not run the sonar-line pose corrector
 (``gpvac.robot.localize``), so ``localize=False`` is the default here, and its twin is a

@@ -56,7 +56,8 @@ class SituatedResults:
     ``coverage``: true swept fraction of the reachable floor at the end (0..1); ``auc``: mean
     coverage over the run (the coverage after each 100 ms cycle, averaged); ``collisions``:
     stall events as ``gpvac simulate`` counts them; ``distance``: true path length (m);
-    ``actions``: macro actions started.
+    ``actions``: macro actions started; ``cycles``: the 100 ms control cycles simulated
+    (the kernel's; fewer than the case's after an early stop).
     """
 
     coverage: np.ndarray
@@ -65,6 +66,7 @@ class SituatedResults:
     distance: np.ndarray
     actions: np.ndarray
     minutes: float = 0.0
+    cycles: np.ndarray | None = None  # control cycles simulated (fewer after an early stop)
 
     def fitness(self, function: str = "coverage", bump_penalty: float = 0.0) -> np.ndarray:
         """(n_programs,) mean over cases of ``coverage`` or ``auc``, minus ``bump_penalty``

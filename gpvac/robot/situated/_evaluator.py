@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import math
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -11,73 +10,80 @@ from gpvac.primitives import Node, Program, get_primitive_set
 from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
-from gpvac.sim.continuous import LIGHT_RANGES
+from gpvac.primitives.vacuum import ROBOT_CELL
+from gpvac.robot.behaviors import CRUISE, sonar_pose_table
+from gpvac.robot.interface import CYCLE
+from gpvac.robot.situated import _kernel as KS
 from gpvac.robot.situated._cases import SituatedCase, SituatedResults
 from gpvac.robot.situated._reference import check_minutes, reference_run, world_options
-from gpvac.sim.continuous import kernels as KW
-from gpvac.robot.situated import _kernel as KS
+from gpvac.sim.continuous import LIGHT_RANGES, ContinuousWorld
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
 VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3")
 KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
-#: ProgramBehavior's defaults, in the kernel's parameter order (cell, speed, settle, ahead, side,
-#: flow: 0 stop-and-go, 1 flow, 2 flow with predict)
-PROGRAM_PARAMS = (V.ROBOT_CELL, 0.30, V.SETTLE_CYCLES, V.AHEAD_CLEARANCE, V.SIDE_GAP, 2)
+
+
+def program_params(flow: bool, predict: bool, map_shape, sonar_table) -> KS.ProgramParams:
+    """ProgramBehavior's defaults (``gpvac.robot.strategies.evolved``), its execution (``flow``;
+    ``predict`` only with flow) and a case's cell maps, as the kernel takes them."""
+    return KS.ProgramParams(ROBOT_CELL, CRUISE, int(V.SETTLE_CYCLES), float(V.AHEAD_CLEARANCE),
+                            float(V.SIDE_GAP), bool(flow), bool(flow and predict), int(MAP_MARGIN),
+                            map_shape, sonar_table)
+
+
+class CaseRecord(NamedTuple):
+    """What the kernel takes of one case's world (frozen records; the arrays are the world's)."""
+
+    world: object    # kernels.WorldArrays
+    sensors: object  # kernels.SensorParams
+    state: np.ndarray  # the world's state vector at the start
+    cleaned: np.ndarray  # its vacuumed raster at the start (row 0 south)
+    count: int
+    nsub: int
 
 
 class _Prepared:
-    """One case's world, built once: rasters, start, body vectors, sensor tables."""
+    """One case's world, built once: its records, the robot's cell maps, the clock."""
 
     def __init__(self, case, lighting, noise):
-        from gpvac.robot.behaviors import sonar_pose_table
-        from gpvac.sim.continuous import ContinuousWorld
-        from gpvac.sim.continuous.world import MAX_SUBSTEP
-
-        w = ContinuousWorld(case.room, seed=case.seed, start=case.start, lighting=lighting,
-                            **world_options(noise))
         self.case = case
+        self.world_options = dict(lighting=lighting, **world_options(noise))
+        w = ContinuousWorld(case.room, seed=case.seed, start=case.start, **self.world_options)
         self.world = w
-        m = w._map
-        self.occ, self.floor, self.res, self.floor_cells = m.occ, m.floor, w.resolution, m.floor_cells
-        self.safe = KW.safe_raster(m.occ, w.resolution, w.body.radius)
-        self.occp = KW.pad_raster(m.occ)
-        self.rows = KW.row_counts(m.occ)
-        self.cleaned0 = w._cleaned.copy()
-        self.count0 = int(w._cleaned_count)
-        s = w._state
-        self.start = np.array([s[0], s[1], s[2]])
-        self.body = w._body_vec
-        b = w.body
+        self.record = CaseRecord(w.arrays(), w.sensors(), w.state_vector, w.cleaned_fine, w.cleaned_count,
+                                 w.substeps(CYCLE))
         self.odometry_error = w.odometry_error
-        self.wheel_base = b.wheel_base
-        self.sonar_poses = w._sonar_poses
-        self.sonar_table = sonar_pose_table(b.sonar_poses)
-        self.light_poses = w._light_poses
-        self.sonar_max = b.sonar_max_range
-        self.sonar_min_rel = b.sonar_min_reliable
-        self.sonar_noise = w.sonar_noise
-        self.light_range = w.light_range
-        self.dt = 0.1
-        self.nsub = max(1, int(math.ceil(self.dt / MAX_SUBSTEP - 1e-9)))
-        cell = PROGRAM_PARAMS[0]
+        self.wheel_base = w.body.wheel_base
+        self.sonar_table = sonar_pose_table(w.body.sonar_poses)
+        cell = ROBOT_CELL
         self.map_shape = np.array(robot_map_shape(case.room, cell, MAP_MARGIN), dtype=np.int64)
         # goto_uncleaned's map of cells it may not enter (ProgramBehavior's GridMaps.obstacle)
         self.plan_obst = (~robot_free_map(case.room, cell, MAP_MARGIN)).astype(np.uint8).ravel()
-        self._times = None
+        self._clock = None
 
-    def times(self, minutes):
-        """Robot time per cycle as SimRobot gives it, and the number of cycles the loop runs."""
-        if self._times is None or self._times[0] != minutes:
+    @property
+    def cleaned0(self) -> np.ndarray:
+        return self.record.cleaned
+
+    def clock(self, minutes, saturated: bool = False, window: int = 0) -> KS.Clock:
+        """Robot time per cycle as SimRobot gives it, the number of cycles the loop runs, and
+        the early stop (:data:`~gpvac.robot.situated._steps.Clock`)."""
+        key = (minutes, saturated, window)
+        if self._clock is None or self._clock[0] != key:
             duration = minutes * 60.0
             n = 0
-            while round(n * 0.1, 9) < duration - 1e-9:
+            while round(n * CYCLE, 9) < duration - 1e-9:
                 n += 1
-            self._times = (minutes, np.array([round(c * 0.1, 9) for c in range(n + 1)]), n)
-        return self._times[1], self._times[2]
+            times = np.array([round(c * CYCLE, 9) for c in range(n + 1)])
+            self._clock = (key, KS.Clock(times, n, self.record.nsub, CYCLE, bool(saturated), int(window)))
+        return self._clock[1]
+
+    def params(self, flow: bool, predict: bool) -> KS.ProgramParams:
+        return program_params(flow, predict, self.map_shape, self.sonar_table)
 
     def generators(self):
-        """The world's and Escape's generators, drawn exactly as SimRobot and program_strategy do."""
+        """The odometry vector and the generators, drawn exactly as SimRobot and program_strategy do."""
         seed = self.case.seed
         odo_seq, sonar_seq = np.random.SeedSequence(seed).spawn(2)
         odo_rng = np.random.default_rng(odo_seq)
@@ -90,18 +96,32 @@ class _Prepared:
         return odo, odo_rng, sonar_rng, esc_rng, V.turn_random_generator(seed)
 
 
-def _prepare(case, lighting, noise) -> _Prepared:
-    return _Prepared(case, lighting, noise)
-
-
-def _run(prep: _Prepared, codes, ends, root, minutes, params, out) -> None:
-    times, n = prep.times(minutes)
+def _run(prep: _Prepared, codes, ends, root, clock, params, out) -> None:
     odo, odo_rng, sonar_rng, esc_rng, turn_rng = prep.generators()
-    KS.run_program(codes, ends, root, prep.occ, prep.occp, prep.safe, prep.rows, prep.floor, prep.res, prep.cleaned0.copy(), prep.count0,
-                   prep.floor_cells, prep.start, prep.body, odo, prep.sonar_poses, prep.sonar_table,
-                   prep.light_poses, prep.sonar_max, prep.sonar_min_rel, prep.sonar_noise,
-                   prep.light_range, times, n, prep.nsub, prep.dt, params, prep.map_shape, MAP_MARGIN,
-                   odo_rng, sonar_rng, esc_rng, turn_rng, prep.plan_obst.copy(), out)
+    rec = prep.record
+    start = KS.StartState(rec.state, rec.cleaned.copy(), rec.count, odo)
+    KS.run_program(codes, ends, root, rec.world, rec.sensors, start, clock, params,
+                   KS.Generators(odo_rng, sonar_rng, esc_rng, turn_rng), prep.plan_obst.copy(), out)
+
+
+#: Early stop per case (``SituatedEvaluator(early_stop=...)``): none; once the case's
+#: reachable floor is all vacuumed (exact: the coverage and its curve are those of the full
+#: run); or that, or once ``stop_window`` seconds have vacuumed no new floor (the rest of the
+#: curve filled in as if the coverage held: an approximation).
+EARLY_STOPS = ("off", "saturated", "window")
+
+
+def check_early_stop(early_stop: str, stop_window: float, minutes: float) -> tuple[bool, int]:
+    """(stop at saturation, window in cycles) for the evaluator; ValueError names the fix."""
+    if early_stop not in EARLY_STOPS:
+        raise ValueError(f"early_stop must be one of {', '.join(map(repr, EARLY_STOPS))}, got {early_stop!r}")
+    if early_stop != "window":
+        return early_stop == "saturated", 0
+    stop_window = float(stop_window)
+    if not (stop_window > 0 and stop_window <= minutes * 60.0):
+        raise ValueError(f"the early-stop window must be more than 0 s and at most the case's "
+                         f"{minutes * 60.0:g} s, got {stop_window!r}")
+    return True, max(1, int(round(stop_window / CYCLE)))
 
 
 def decode_batch(batch: EncodedBatch, pset_id: str | None = None) -> list[Program]:
@@ -123,7 +143,10 @@ def decode_batch(batch: EncodedBatch, pset_id: str | None = None) -> list[Progra
 class SituatedEvaluator:
     """Scores programs on the simulated Pioneer: ``evaluate(programs)`` -> SituatedResults.
 
-    ``localize`` is False by default: the situated kernel does not run the sonar-line
+    ``early_stop`` (:data:`EARLY_STOPS`) ends a case early: ``"saturated"`` once all its
+    floor is vacuumed (coverage and curve exact; ``collisions``, ``distance`` and ``actions``
+    are then those at the stop), ``"window"`` also after ``stop_window`` seconds with no new
+    floor (approximate). ``localize`` is False by default: the situated kernel does not run the sonar-line
     dead-reckoning correction (see the package docstring for what that costs); with True,
     ``evaluate`` runs the Python twin with the localizer (slow). ``flow`` is
     ``ProgramBehavior``'s execution (True: continuous forwards, no settle before a macro
@@ -132,7 +155,8 @@ class SituatedEvaluator:
     """
 
     def __init__(self, cases: Sequence[SituatedCase], minutes: float = 10.0, lighting: str = "standard",
-                 noise: bool = True, localize: bool = False, flow: bool = True, predict: bool = True):
+                 noise: bool = True, localize: bool = False, flow: bool = True, predict: bool = True,
+                 early_stop: str = "off", stop_window: float = 60.0):
         self.cases = list(cases)
         if not self.cases:
             raise ValueError("SituatedEvaluator needs at least one case")
@@ -143,15 +167,23 @@ class SituatedEvaluator:
         self.noise = bool(noise)
         self.localize = bool(localize)
         self.flow = bool(flow)
-        self.params = np.array(PROGRAM_PARAMS, dtype=float)
         self.predict = bool(predict)
-        self.params[KS.P_FLOW] = (2.0 if self.predict else 1.0) if self.flow else 0.0
+        self.early_stop = early_stop
+        self._stop = check_early_stop(early_stop, stop_window, self.minutes)
+        self.stop_window = float(stop_window)
         self._prepared = None
 
     def __getstate__(self):
         d = dict(self.__dict__)
         d["_prepared"] = None  # rebuilt lazily in each worker
         return d
+
+    @property
+    def prepared(self) -> list:
+        """Each case's world and records, built on first use (and again in each worker)."""
+        if self._prepared is None:
+            self._prepared = [_Prepared(case, self.lighting, self.noise) for case in self.cases]
+        return self._prepared
 
     @property
     def n_cases(self) -> int:
@@ -163,19 +195,20 @@ class SituatedEvaluator:
             return self.evaluate_reference(programs)
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(list(programs))
         self._check_codes(batch)
-        if self._prepared is None:
-            self._prepared = [_prepare(case, self.lighting, self.noise) for case in self.cases]
         n, m = batch.n_programs, self.n_cases
         res = np.zeros((n, m, KS.N_RESULTS))
         codes = batch.codes.astype(np.int64)
         ends = batch.ends.astype(np.int64)
-        for j, prep in enumerate(self._prepared):
+        for j, prep in enumerate(self.prepared):
+            params = prep.params(self.flow, self.predict)
+            clock = prep.clock(self.minutes, *self._stop)
             for i in range(n):
-                _run(prep, codes, ends, int(batch.offsets[i]), self.minutes, self.params, res[i, j])
+                _run(prep, codes, ends, int(batch.offsets[i]), clock, params, res[i, j])
         return SituatedResults(coverage=res[:, :, KS.R_COVERAGE], auc=res[:, :, KS.R_AUC],
                                collisions=res[:, :, KS.R_COLLISIONS].astype(np.int64),
                                distance=res[:, :, KS.R_DISTANCE],
-                               actions=res[:, :, KS.R_ACTIONS].astype(np.int64), minutes=self.minutes)
+                               actions=res[:, :, KS.R_ACTIONS].astype(np.int64), minutes=self.minutes,
+                               cycles=res[:, :, KS.R_CYCLES].astype(np.int64))
 
     def _check_codes(self, batch: EncodedBatch) -> None:
         bad = sorted(set(np.unique(batch.codes).tolist()) - KNOWN_OPCODES)

@@ -26,43 +26,59 @@ from numba import njit
 
 from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
 from gpvac.sim.continuous import kernels as K
-from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and P_* are the evaluator's too)
-    AXIS_SNAP, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, LANE_GAIN, LANE_MAX, N_PARAMS, N_RESULTS, P_AHEAD, P_CELL, P_FLOW, P_SETTLE, P_SIDE, P_SPEED, RUN,
-    RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_DISTANCE, STOP_CLEARANCE, TURN_HI,
-    TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, WALK_ALL, WALK_NONE, WALK_QUICK, _approach_speed,
-    _clearance_ahead, _keep_off, _key, _map_set, _side_pressure, _snap, _stopping_speed,
-    _turn_rate_for, _walk, _wrap,
+from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records are the evaluator's too)
+    AXIS_SNAP, CRUISE, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, HEADING_GAIN, LANE_GAIN, LANE_MAX,
+    N_RESULTS, RUN, RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_CYCLES, R_DISTANCE, STOP_CLEARANCE,
+    TURN_HI, TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, TURN_TOLERANCE, WALK_ALL, WALK_NONE, WALK_QUICK, Clock,
+    Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
+    _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
+    _read_sonar,
 )
 
 
 @njit(cache=True)
-def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, count0, floor_cells, start, body, odo,
-                sonar_poses, sonar_table, light_poses, sonar_max, sonar_min_rel, sonar_noise,
-                light_range, times, n_cycles, nsub, dt, params, map_shape, margin,
-                odo_rng, sonar_rng, esc_rng, turn_rng, plan_obst, out):
+def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, plan_obst, out):
     """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
-    docstring. ``cleaned`` (the fine raster, with the start already swept) is mutated, and so
-    is ``plan_obst`` (goto_uncleaned's map of cells it may not enter, flat over the cell maps:
-    the room map's obstacles, then the cells where its drives were blocked)."""
+    docstring. The records: ``world`` (``kernels.WorldArrays``) and ``sensors``
+    (``kernels.SensorParams``) from the world, ``start`` (:data:`StartState`; its ``cleaned``
+    raster, with the start already swept, is mutated), ``clock`` (:data:`Clock`), ``prog``
+    (:data:`ProgramParams`), ``rngs`` (:data:`Generators`). ``plan_obst`` (goto_uncleaned's
+    map of cells it may not enter, flat over the cell maps: the room map's obstacles, then the
+    cells where its drives were blocked) is mutated; ``out`` gets the ``R_*`` results."""
+    body = sensors.body
     radius = body[0]
     max_v = body[2]
     max_w = body[3]
-    cell = params[P_CELL]
-    speed = params[P_SPEED]
-    settle = int(params[P_SETTLE])
-    ahead = params[P_AHEAD]
-    side_gap = params[P_SIDE]
-    flow = params[P_FLOW] != 0.0
-    predict = params[P_FLOW] >= 2.0
+    sonar_poses = sensors.sonar_poses
+    light_poses = sensors.light_poses
+    sonar_max = sensors.sonar_max
+    light_range = sensors.light_range
+    occp = world.occp
+    res = world.res
+    floor_cells = world.floor_cells
+    cleaned = start.cleaned
+    odo = start.odo
+    times = clock.times
+    n_cycles = clock.n_cycles
+    nsub = clock.nsub
+    dt = clock.dt
+    cell = prog.cell
+    speed = prog.speed
+    settle = prog.settle
+    ahead = prog.ahead
+    side_gap = prog.side_gap
+    flow = prog.flow
+    predict = prog.predict
+    margin = prog.margin
+    map_shape = prog.map_shape
+    sonar_table = prog.sonar_table
+    odo_rng = rngs.odo
+    sonar_rng = rngs.sonar
+    esc_rng = rngs.escape
+    turn_rng = rngs.turn
 
-    st = np.zeros(K.STATE_SIZE)
-    st[K.S_X] = start[0]
-    st[K.S_Y] = start[1]
-    st[K.S_TH] = start[2]
-    st[K.S_OX] = start[0]
-    st[K.S_OY] = start[1]
-    st[K.S_OTH] = start[2]
-    count = count0
+    st = start.state.copy()
+    count = start.count
     auc_sum = 0.0
     n_curve = 0
     noise = np.empty((nsub, 2))
@@ -93,12 +109,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
 
     # Escape
     hist = np.zeros(10, dtype=np.bool_)
-    hist_n = 0
-    esc_phase = 0
-    esc_sx = 0.0
-    esc_sy = 0.0
-    esc_t0 = 0.0
-    esc_target = 0.0
+    esc = np.zeros(ESC_SIZE)
     # program macro
     cur = -1  # -1 none, 0 drive, 1 turn, 2 settle
     settle_left = 0
@@ -133,15 +144,33 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     lane = 0.0
     plan_obst0 = plan_obst.copy()
     cleaned_flat = cleaned_map.reshape(nx * ny)
+    # the percepts' parts that stay put (see _steps._sense)
+    echo = (ex, ey, seen)
+    look = (radius, light_range, cell, side_gap, margin)
+    maps = (cleaned_map, evidence)
 
+    saturated = clock.saturated
+    quiet = clock.window  # cycles without new floor that end the case (0: never)
+    last_new = 0
+    simulated = n_cycles
     for cyc in range(n_cycles + 1):
         if cyc > 0:
             for k in range(nsub):
                 noise[k, 0] = odo_rng.standard_normal()
                 noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance_safe(occ, safe, rows, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
+            new_floor = K.advance_safe(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += new_floor
             auc_sum += count / floor_cells
             n_curve += 1
+            if new_floor > 0:
+                last_new = cyc
+            if cyc < n_cycles and ((saturated and count >= floor_cells) or (quiet > 0 and cyc - last_new >= quiet)):
+                held = count / floor_cells  # early stop: the rest of the curve as if this held
+                for _ in range(n_cycles - cyc):
+                    auc_sum += held
+                    n_curve += 1
+                simulated = cyc
+                break
         if cyc == n_cycles:
             break
         now = times[cyc]
@@ -157,87 +186,16 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             last_y = st[K.S_Y]
             last_th = st[K.S_TH]
             K.sense_padded(occp, res, last_x, last_y, last_th, sonar_poses, sonar_max, true_s)
-            K.sense_padded(occp, res, last_x, last_y, last_th, light_poses, light_range, light_r)
-        for k in range(n_s):
-            g = sonar_rng.standard_normal()
-            reading[k] = g
-        for k in range(n_s):
-            u = sonar_rng.random()
-            t = true_s[k]
-            if t < sonar_max:
-                r = min(max(t * (1 + sonar_noise * reading[k]), 0.0), sonar_max)
-                if sonar_min_rel > 0 and t < sonar_min_rel and u < 1 - t / sonar_min_rel:
-                    r = sonar_max
-            else:
-                r = sonar_max
-            window[win_pos, k] = r
-        win_pos = (win_pos + 1) % 3
-        win_n = min(win_n + 1, 3)
-        for k in range(n_s):
-            m = window[0, k]
-            for q in range(1, win_n):
-                if window[q, k] < m:
-                    m = window[q, k]
-            recent[k] = m
+            K.sense_lights(world, last_x, last_y, last_th, light_poses, light_range, light_r)
+        win_pos, win_n = _read_sonar(true_s, reading, window, win_pos, win_n, recent, sensors, sonar_rng)
         lights = 0
         for k in range(n_l):
             if light_r[k] < light_range:
                 lights |= 1 << k
-        # echo points, robot frame (from the sonar window)
-        lim = sonar_max * ECHO_FRACTION
-        for k in range(n_s):
-            r = recent[k]
-            seen[k] = r < lim
-            ex[k] = sonar_table[k, 0] + r * sonar_table[k, 2]
-            ey[k] = sonar_table[k, 1] + r * sonar_table[k, 3]
-
+        _echo_points(recent, sonar_table, sonar_max * ECHO_FRACTION, seen, ex, ey)
         # ---------------------------------------------------------------- Escape (110)
-        esc_on = False
-        esc_v = 0.0
-        esc_w = 0.0
-        triggered = False
-        if esc_phase == 0:
-            if hist_n == 10:
-                for q in range(9):
-                    hist[q] = hist[q + 1]
-                hist[9] = stall_any
-            else:
-                hist[hist_n] = stall_any
-                hist_n += 1
-            total = 0
-            for q in range(hist_n):
-                total += hist[q]
-            if total >= 3:
-                triggered = True
-                hist_n = 0
-                left, right = _side_pressure(recent, sonar_th, sonar_max, lights, 1.0)
-                if left == right:
-                    sign = 1.0 if esc_rng.random() < 0.5 else -1.0
-                else:
-                    sign = -1.0 if left > right else 1.0
-                esc_phase = 1
-                esc_sx = px
-                esc_sy = py
-                esc_t0 = now
-                esc_target = _wrap(pth + sign * 1.0)
-        if esc_phase != 0:
-            esc_on = True
-            if esc_phase == 1:
-                if (math.hypot(px - esc_sx, py - esc_sy) >= 0.10 or (lights & 0b00110000) != 0
-                        or now - esc_t0 > 2.0):
-                    esc_phase = 2
-                else:
-                    esc_v = -0.10
-                    esc_w = 0.0
-            if esc_phase == 2:
-                err = _wrap(esc_target - pth)
-                if abs(err) < 0.05 or now - esc_t0 > 6.0:
-                    esc_phase = 0
-                    esc_v = 0.0
-                    esc_w = 0.0
-                else:
-                    esc_v = 0.0
-                    esc_w = _turn_rate_for(err, TURN_RATE)
+        esc_on, esc_v, esc_w = _escape(esc, hist, stall_any, recent, sonar_th, sonar_max, lights, (px, py, pth),
+                                       now, esc_rng)
 
         # ---------------------------------------------------------------- Avoid (100), speed guard
         clear = _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range)
@@ -245,7 +203,7 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
         avoid_limit = 0.0
         if clear < 0.45:
             avoid_on = True
-            avoid_limit = _approach_speed(clear, 0.30, STOP_CLEARANCE)
+            avoid_limit = _approach_speed(clear, CRUISE, STOP_CLEARANCE)
 
         # ---------------------------------------------------------------- the program (50)
         # maps from the pose estimate
@@ -264,9 +222,8 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
             _map_set(evidence, margin, _key(wx + (wx - px) * f, cell), _key(wy + (wy - py) * f, cell))
         pending = -1
         if cur < 0:
-            pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, ex, ey, seen, lights, stall_any, vel,
-                                radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
-                                evidence, margin)
+            pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, echo, (lights, stall_any, vel),
+                                (px, py, pth), ahead, look, maps)
         elif flow and cur == 0 and d_next < 0 and not d_run and not g_on:
             travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
             if d_dist - travelled <= cell / 2:
@@ -277,14 +234,12 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                     rem = d_dist - travelled
                     tx = d_sx + d_dist * math.cos(d_heading)
                     ty = d_sy + d_dist * math.sin(d_heading)
-                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_ALL, ex, ey, seen, lights, stall_any,
-                                     vel, radius, light_range, tx, ty, pth, cell, ahead + rem, side_gap,
-                                     cleaned_map, evidence, margin)
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_ALL, echo, (lights, stall_any, vel),
+                                     (tx, ty, pth), ahead + rem, look, maps)
                 else:
                     # a forward that follows with no sensor between moves the target on by a cell
-                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, ex, ey, seen, lights, stall_any,
-                                     vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
-                                     evidence, margin)
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, echo, (lights, stall_any, vel),
+                                     (px, py, pth), ahead, look, maps)
                 if op2 >= 0 and (predict or op2 == FORWARD):
                     stack[:sp2] = trial[:sp2]
                     sp = sp2
@@ -414,10 +369,10 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                         steer = max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
                     err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) + steer - pth)
                     prog_v = v
-                    prog_w = max(-TURN_RATE, min(TURN_RATE, 2.5 * err))
+                    prog_w = max(-TURN_RATE, min(TURN_RATE, HEADING_GAIN * err))
             elif cur == 1:
                 err = _wrap(t_target - pth)
-                if abs(err) < 0.03 and abs(st[K.S_W]) < 0.15:
+                if abs(err) < TURN_TOLERANCE and abs(st[K.S_W]) < 0.15:
                     done = True
                 prog_v = 0.0
                 prog_w = 0.0 if done else _turn_rate_for(err, TURN_RATE)
@@ -447,9 +402,8 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
                 continue
             if flow:
                 trial[:sp] = stack[:sp]
-                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, ex, ey, seen, lights, stall_any,
-                                 vel, radius, light_range, px, py, pth, cell, ahead, side_gap, cleaned_map,
-                                 evidence, margin)
+                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, echo, (lights, stall_any, vel),
+                                 (px, py, pth), ahead, look, maps)
                 if op2 >= 0:
                     stack[:sp2] = trial[:sp2]
                     sp = sp2
@@ -470,3 +424,4 @@ def run_program(codes, ends, root, occ, occp, safe, rows, floor, res, cleaned, c
     out[R_COLLISIONS] = st[K.S_COLL]
     out[R_DISTANCE] = st[K.S_DIST]
     out[R_ACTIONS] = actions
+    out[R_CYCLES] = simulated

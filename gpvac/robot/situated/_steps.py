@@ -5,6 +5,7 @@ walk (the numba twins of their Python counterparts; see ``_kernel``'s docstring)
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -14,7 +15,8 @@ from gpvac.primitives import vacuum as V
 # numba twin. numba freezes them at compile time and its cache keys on this file only, so after
 # changing one there, clear gpvac's __pycache__ (the twin tests fail on a stale cache).
 from gpvac.robot.behaviors import (
-    CREEP, DECEL, ECHO_FRACTION, GRAZE_RANGE, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
+    CREEP, CRUISE, DECEL, ECHO_FRACTION, GRAZE_RANGE, HEADING_GAIN, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
+    TURN_TOLERANCE,
 )
 from gpvac.sim.continuous import kernels as K
 
@@ -35,13 +37,29 @@ NORTH_TOLERANCE = V.NORTH_TOLERANCE
 TURN_LO, TURN_HI = V.RANDOM_TURN
 
 
-# program parameters vector (ProgramBehavior's keywords)
-P_CELL, P_SPEED, P_SETTLE, P_AHEAD, P_SIDE, P_FLOW = range(6)
-N_PARAMS = 6
+#: ProgramBehavior's keywords and its cell maps' geometry, as the kernel takes them (frozen):
+#: the cell (m), cruise speed, settle cycles, ahead clearance and side gap (m), flow and
+#: predict (bools), the cell maps' margin (cells) and shape (int64 (2,)), and the sonar pose
+#: table of ``behaviors.sonar_pose_table`` (the echo points' geometry).
+ProgramParams = namedtuple("ProgramParams", "cell speed settle ahead side_gap flow predict margin map_shape "
+                                            "sonar_table")
+#: The control loop's clock: robot time per cycle as SimRobot gives it, the cycles the loop
+#: runs, the world's sub-steps per cycle and the cycle (s); early stop: ``saturated`` ends a
+#: case once all its reachable floor is vacuumed, ``window`` (cycles; 0 = none) once that many
+#: cycles in a row have vacuumed no new floor. Either way the rest of the coverage curve is
+#: filled in as if the final coverage held (added cycle by cycle: the floats of a full run
+#: when nothing more would have been vacuumed).
+Clock = namedtuple("Clock", "times n_cycles nsub dt saturated window")
+#: Where a case starts: the world's state vector, its vacuumed raster (mutated: pass a copy),
+#: the vacuumed count and the odometry vector.
+StartState = namedtuple("StartState", "state cleaned count odo")
+#: The generators SimRobot and program_strategy draw from: odometry, sonar, Escape, turn_random.
+Generators = namedtuple("Generators", "odo sonar escape turn")
 
 # results vector
-R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS = range(5)
-N_RESULTS = 5
+# (R_CYCLES: the control cycles simulated, fewer than the clock's after an early stop)
+R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS, R_CYCLES = range(6)
+N_RESULTS = 6
 
 INF = math.inf
 
@@ -197,9 +215,15 @@ WALK_ALL, WALK_QUICK, WALK_NONE = 0, 1, 2
 
 
 @njit(cache=True)
-def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell, ahead,
-           side_gap, cleaned_map, evidence, margin):
-    """ProgramBehavior.sense for sensor opcode ``op``."""
+def _sense(op, echo, now, pose, ahead, look, maps):
+    """ProgramBehavior.sense for sensor opcode ``op``: ``echo`` the echo points (ex, ey, seen),
+    ``now`` (lights, stall, v), ``pose`` the estimate (x, y, theta), ``look`` (radius, light
+    range, cell, side gap, map margin), ``maps`` (cleaned map, evidence map)."""
+    ex, ey, seen = echo
+    lights, stall_any, vel = now
+    px, py, pth = pose
+    radius, light_range, cell, side_gap, margin = look
+    cleaned_map, evidence = maps
     if op == IF_OBSTACLE_AHEAD:
         return _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range) < ahead
     if op == IF_OBSTACLE_LEFT:
@@ -218,10 +242,10 @@ def _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py
 
 
 @njit(cache=True)
-def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, vel, radius, light_range,
-          px, py, pth, cell, ahead, side_gap, cleaned_map, evidence, margin):
+def _walk(codes, ends, root, stack, sp, mode, echo, now, pose, ahead, look, maps):
     """Walk.next / try_next: pop to the next motor node; returns (opcode, stack size), or
-    (-1, _) when ``mode`` forbids the sensor reached (WALK_QUICK: sonar sensors; WALK_NONE: all)."""
+    (-1, _) when ``mode`` forbids the sensor reached (WALK_QUICK: sonar sensors; WALK_NONE: all).
+    The percepts as in :func:`_sense`."""
     while True:
         if sp == 0:
             stack[0] = root
@@ -243,7 +267,105 @@ def _walk(codes, ends, root, stack, sp, mode, ex, ey, seen, lights, stall_any, v
             continue
         if mode == WALK_NONE or (mode == WALK_QUICK and op != IF_CLEANED_AHEAD and op != IF_FACING_NORTH):
             return -1, sp
-        cond = _sense(op, ex, ey, seen, lights, stall_any, vel, radius, light_range, px, py, pth, cell,
-                      ahead, side_gap, cleaned_map, evidence, margin)
+        cond = _sense(op, echo, now, pose, ahead, look, maps)
         stack[sp] = i + 1 if cond else ends[i + 1]
         sp += 1
+
+
+@njit(cache=True)
+def _read_sonar(true_s, reading, window, win_pos, win_n, recent, sensors, sonar_rng):
+    """ContinuousWorld.sonar (noise, close-range dropouts; the draws in its order) and the
+    robot's sonar window (RobotInterface: each sonar's minimum over the last 3 cycles) into
+    ``recent``; returns the window's next slot and fill."""
+    n_s = true_s.shape[0]
+    sonar_max = sensors.sonar_max
+    min_rel = sensors.sonar_min_rel
+    for k in range(n_s):
+        reading[k] = sonar_rng.standard_normal()
+    for k in range(n_s):
+        u = sonar_rng.random()
+        t = true_s[k]
+        if t < sonar_max:
+            r = min(max(t * (1 + sensors.sonar_noise * reading[k]), 0.0), sonar_max)
+            if min_rel > 0 and t < min_rel and u < 1 - t / min_rel:
+                r = sonar_max
+        else:
+            r = sonar_max
+        window[win_pos, k] = r
+    win_pos = (win_pos + 1) % 3
+    win_n = min(win_n + 1, 3)
+    for k in range(n_s):
+        m = window[0, k]
+        for q in range(1, win_n):
+            if window[q, k] < m:
+                m = window[q, k]
+        recent[k] = m
+    return win_pos, win_n
+
+
+@njit(cache=True)
+def _echo_points(recent, sonar_table, lim, seen, ex, ey):
+    """behaviors._sensing's echo points (robot frame) of the sonar window ``recent``."""
+    for k in range(recent.shape[0]):
+        r = recent[k]
+        seen[k] = r < lim
+        ex[k] = sonar_table[k, 0] + r * sonar_table[k, 2]
+        ey[k] = sonar_table[k, 1] + r * sonar_table[k, 3]
+
+
+# Escape's state vector: phase (0 idle, 1 backing off, 2 turning), stall-history fill, start
+# point, start time, target heading
+E_PHASE, E_HIST, E_SX, E_SY, E_T0, E_TARGET = range(6)
+ESC_SIZE = 6
+
+
+@njit(cache=True)
+def _escape(esc, hist, stall_any, recent, sonar_th, sonar_max, lights, pose, now, esc_rng):
+    """Escape (behaviors._basic) for one cycle: (active, v, w); ``esc`` and the stall history
+    ``hist`` are its state, mutated."""
+    px, py, pth = pose
+    if esc[E_PHASE] == 0:
+        hist_n = int(esc[E_HIST])
+        if hist_n == 10:
+            for q in range(9):
+                hist[q] = hist[q + 1]
+            hist[9] = stall_any
+        else:
+            hist[hist_n] = stall_any
+            hist_n += 1
+        total = 0
+        for q in range(hist_n):
+            total += hist[q]
+        if total >= 3:
+            hist_n = 0
+            left, right = _side_pressure(recent, sonar_th, sonar_max, lights, 1.0)
+            if left == right:
+                sign = 1.0 if esc_rng.random() < 0.5 else -1.0
+            else:
+                sign = -1.0 if left > right else 1.0
+            esc[E_PHASE] = 1
+            esc[E_SX] = px
+            esc[E_SY] = py
+            esc[E_T0] = now
+            esc[E_TARGET] = _wrap(pth + sign * 1.0)
+        esc[E_HIST] = hist_n
+    if esc[E_PHASE] == 0:
+        return False, 0.0, 0.0
+    v = 0.0
+    w = 0.0
+    if esc[E_PHASE] == 1:
+        if (math.hypot(px - esc[E_SX], py - esc[E_SY]) >= 0.10 or (lights & 0b00110000) != 0
+                or now - esc[E_T0] > 2.0):
+            esc[E_PHASE] = 2
+        else:
+            v = -0.10
+    if esc[E_PHASE] == 2:
+        err = _wrap(esc[E_TARGET] - pth)
+        if abs(err) < 0.05 or now - esc[E_T0] > 6.0:
+            esc[E_PHASE] = 0
+            v = 0.0
+            w = 0.0
+        else:
+            v = 0.0
+            w = _turn_rate_for(err, TURN_RATE)
+    return True, v, w

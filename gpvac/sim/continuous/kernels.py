@@ -11,6 +11,7 @@ the one name for all of them.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -24,6 +25,19 @@ STATE_SIZE = 13
 # body vector: radius, wheel base, max v, max w, accel, rot accel
 # odometry vector: left scale, right scale, random sd per sqrt(metre) of wheel travel
 CONTACT_BISECTIONS = 14
+
+#: The rasters of one world, as the kernels take them (frozen; :meth:`ContinuousWorld.arrays`):
+#: ``occ`` obstacles, ``occp`` the same with a one-cell obstacle border (the rays'), ``safe``
+#: and ``rows`` the collision shortcuts (:func:`safe_raster`, :func:`row_counts`; 0 x 0 for
+#: none), ``floor`` the reachable floor, ``res`` the fine cell (m), ``floor_cells`` its count.
+#: ``light_free`` (0 x 0 for none) marks the fine cells from anywhere in which no light ray
+#: can reach an obstacle (:func:`light_free_raster`): there every module reads its range.
+WorldArrays = namedtuple("WorldArrays", "occ occp safe rows floor res floor_cells light_free")
+#: The body and its sensors (frozen; :meth:`ContinuousWorld.sensors`): the body vector above,
+#: sonar and light mountings (rows x, y, theta), the sonar's range, its unreliable range and
+#: relative noise, the light modules' range under the world's lighting.
+SensorParams = namedtuple("SensorParams", "body sonar_poses light_poses sonar_max sonar_min_rel sonar_noise "
+                                          "light_range")
 
 
 @njit(cache=True)
@@ -69,6 +83,68 @@ def mark_capsule(cleaned, reach, res, x0, y0, x1, y1, r):
                 cleaned[i, j] = True
                 if reach[i, j]:
                     new += 1
+    return new
+
+
+#: How far inside the previous disc a cell's centre must lie for :func:`sweep_step` to take it
+#: as swept already (m): far above rounding, far below a fine cell.
+SWEPT_MARGIN = 1e-9
+
+
+@njit(cache=True)
+def sweep_step(cleaned, reach, res, x0, y0, x1, y1, r):
+    """:func:`mark_capsule` for one sub-step of a moving disc whose disc at the start point
+    (x0, y0) is swept already (the world sweeps the start disc, and every sub-step ends on the
+    disc it swept): the same cells and count, visiting per raster row only the span the
+    capsule can reach, less the cells inside that start disc (a crescent, not a box)."""
+    ny, nx = cleaned.shape
+    i0 = max(int(math.floor((min(y0, y1) - r) / res)), 0)
+    i1 = min(int(math.floor((max(y0, y1) + r) / res)), ny - 1)
+    sx = x1 - x0
+    sy = y1 - y0
+    ss = sx * sx + sy * sy
+    r2 = r * r
+    inner = r - SWEPT_MARGIN
+    inner2 = inner * inner
+    xlo = min(x0, x1)
+    xhi = max(x0, x1)
+    ylo = min(y0, y1)
+    yhi = max(y0, y1)
+    new = 0
+    for i in range(i0, i1 + 1):
+        cy = (i + 0.5) * res
+        dmin = 0.0 if ylo <= cy <= yhi else min(abs(cy - y0), abs(cy - y1))
+        if dmin * dmin > r2:
+            continue
+        w = math.sqrt(r2 - dmin * dmin)
+        ja = max(int(math.floor((xlo - w) / res)) - 1, 0)
+        jb = min(int(math.floor((xhi + w) / res)) + 1, nx - 1)
+        # the start disc's span on this row (cells certainly inside it are swept already)
+        ka = jb + 1
+        kb = jb
+        dy0 = cy - y0
+        if dy0 * dy0 < inner2:
+            h = math.sqrt(inner2 - dy0 * dy0)
+            ka = int(math.ceil((x0 - h) / res - 0.5)) + 1
+            kb = int(math.floor((x0 + h) / res - 0.5)) - 1
+        j = ja
+        while j <= jb:
+            if j == ka and ka <= kb:
+                j = kb + 1
+                continue
+            if not cleaned[i, j]:
+                cx = (j + 0.5) * res
+                u = 0.0
+                if ss > 0.0:
+                    u = ((cx - x0) * sx + (cy - y0) * sy) / ss
+                    u = min(max(u, 0.0), 1.0)
+                ex = cx - (x0 + u * sx)
+                ey = cy - (y0 + u * sy)
+                if ex * ex + ey * ey <= r2:
+                    cleaned[i, j] = True
+                    if reach[i, j]:
+                        new += 1
+            j += 1
     return new
 
 
@@ -148,6 +224,29 @@ def safe_raster(occ, res, r):
     return cspace_free(occ, res, r + 0.5 * math.sqrt(2.0) * res + 1e-6)
 
 
+def light_free_raster(occ, res, poses, max_range):
+    """Fine cells where a robot centred anywhere in the cell has no obstacle cell within reach
+    of any light ray (mount distance from the centre + ``max_range``, grown by the cell's
+    half-diagonal and a rounding margin): from there every ray of :func:`sense_lights` returns
+    exactly ``max_range``, so none need be cast."""
+    reach = float(np.hypot(poses[:, 0], poses[:, 1]).max()) + max_range
+    return cspace_free(occ, res, reach + 0.5 * math.sqrt(2.0) * res + 1e-6)
+
+
+@njit(cache=True)
+def sense_lights(world, x, y, th, poses, max_range, out):
+    """:func:`sense_padded` for the light modules on ``world``'s rasters, skipping the rays
+    where ``world.light_free`` says none can reach an obstacle (the same ranges)."""
+    free = world.light_free
+    if free.shape[0] > 0:
+        i = int(math.floor(y / world.res))
+        j = int(math.floor(x / world.res))
+        if 0 <= i < free.shape[0] and 0 <= j < free.shape[1] and free[i, j]:
+            out[:] = max_range
+            return
+    sense_padded(world.occp, world.res, x, y, th, poses, max_range, out)
+
+
 def row_counts(occ):
     """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
     ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
@@ -197,13 +296,14 @@ def _collides(occ, safe, rows, res, x, y, r):
 @njit(cache=True)
 def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``
-    (see :func:`advance_safe`, which this is without the shortcut raster)."""
-    return advance_safe(occ, np.zeros((0, 0), dtype=np.bool_), np.zeros((0, 0), dtype=np.int32), reach,
-                        cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
+    (see :func:`advance_safe`, which this is without the shortcut rasters)."""
+    none = np.zeros((0, 0), dtype=np.bool_)
+    return advance_safe(WorldArrays(occ, occ, none, np.zeros((0, 0), dtype=np.int32), reach, res, 0, none),
+                        cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
 
 
 @njit(cache=True)
-def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
+def advance_safe(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``.
 
     Per sub-step: velocities move toward the (already clipped) command under the
@@ -214,11 +314,17 @@ def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, 
     (``noise[k, 0..1]`` standard normals for the left/right wheel); the swept capsule is
     vacuumed. Returns the number of newly vacuumed reachable fine cells.
 
-    Shortcuts that give the same floats: ``safe`` (from :func:`safe_raster`, or a 0 x 0 array
-    for none) skips collision tests where the disc is certainly free, ``rows`` (from
-    :func:`row_counts`, or 0 x 0) skips obstacle-free rows inside one; a sub-step standing on
-    the very point the previous one already swept standing still (``S_STILL``) sweeps nothing new.
+    ``world`` is a :data:`WorldArrays` (``occp`` unused here). Shortcuts that give the same
+    floats: ``world.safe`` (from :func:`safe_raster`, or a 0 x 0 array for none) skips collision
+    tests where the disc is certainly free, ``world.rows`` (from :func:`row_counts`, or 0 x 0)
+    skips obstacle-free rows inside one; a sub-step standing on the very point the previous one
+    already swept standing still (``S_STILL``) sweeps nothing new.
     """
+    occ = world.occ
+    safe = world.safe
+    rows = world.rows
+    reach = world.floor
+    res = world.res
     radius = body[0]
     base = body[1]
     acc = body[4]
@@ -293,9 +399,9 @@ def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, 
         state[S_DIST] += abs(trans)
         if x1 == x0 and y1 == y0:
             if state[S_STILL] == 0.0:
-                new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+                new += sweep_step(cleaned, reach, res, x0, y0, x1, y1, radius)
                 state[S_STILL] = 1.0
         else:
-            new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
+            new += sweep_step(cleaned, reach, res, x0, y0, x1, y1, radius)
             state[S_STILL] = 0.0
     return new

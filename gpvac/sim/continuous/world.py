@@ -82,6 +82,7 @@ class ContinuousWorld:
         self.odometry_error = tuple(float(e) for e in odometry_error)
         self._map = room_floor(room, body.radius, start, resolution, start_pose)
         self._occ_padded = K.pad_raster(self._map.occ)  # for the sensors' rays
+        self._shortcuts = None  # the collision shortcut rasters, built by arrays() on first use
         (x, y), theta = self._map.start_xy, self._map.start_theta
         self.resolution = self._map.res
 
@@ -190,7 +191,7 @@ class ContinuousWorld:
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"step dt must be a positive number of seconds, got {dt!r}")
-        nsub = max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
+        nsub = self.substeps(dt)
         noise = self._odo_rng.standard_normal((nsub, 2))
         m = self._map
         self._cleaned_count += K.advance(m.occ, m.floor, self._cleaned, self.resolution, self._state,
@@ -238,6 +239,56 @@ class ContinuousWorld:
             if r < self.light_range:
                 mask |= 1 << i
         return mask
+
+    # ----------------------------------------------------------------- for the kernels
+    def arrays(self, shortcuts: bool = True) -> K.WorldArrays:
+        """The world's rasters as the kernels take them (:data:`~kernels.WorldArrays`; row 0
+        south). ``shortcuts`` adds the collision shortcut rasters (built once, on first use):
+        the same floats, fewer disc tests."""
+        m = self._map
+        if not shortcuts:
+            empty = np.zeros((0, 0), dtype=np.bool_)
+            return K.WorldArrays(m.occ, self._occ_padded, empty, np.zeros((0, 0), dtype=np.int32), m.floor,
+                                 self.resolution, m.floor_cells, empty)
+        if self._shortcuts is None or self._shortcuts[0] != self.light_range:
+            self._shortcuts = (self.light_range, K.safe_raster(m.occ, self.resolution, self.body.radius),
+                               K.row_counts(m.occ),
+                               K.light_free_raster(m.occ, self.resolution, self._light_poses, self.light_range))
+        _, safe, rows, light_free = self._shortcuts
+        return K.WorldArrays(m.occ, self._occ_padded, safe, rows, m.floor, self.resolution, m.floor_cells,
+                             light_free)
+
+    def sensors(self) -> K.SensorParams:
+        """The body vector and the sensors' mountings and ranges (:data:`~kernels.SensorParams`)."""
+        b = self.body
+        return K.SensorParams(self._body_vec, self._sonar_poses, self._light_poses, b.sonar_max_range,
+                              b.sonar_min_reliable, self.sonar_noise, self.light_range)
+
+    @property
+    def state_vector(self) -> np.ndarray:
+        """A copy of the kernels' state vector (``kernels.S_*``): true pose, velocities,
+        odometry pose, stall flags, distance, collisions."""
+        return self._state.copy()
+
+    @property
+    def odometry_vector(self) -> np.ndarray:
+        """A copy of the odometry vector (left scale, right scale, random sd per sqrt(m))."""
+        return self._odo.copy()
+
+    @property
+    def cleaned_fine(self) -> np.ndarray:
+        """A copy of the vacuumed raster in the kernels' orientation (row 0 south)."""
+        return self._cleaned.copy()
+
+    @property
+    def cleaned_count(self) -> int:
+        """Vacuumed fine cells of the reachable floor."""
+        return int(self._cleaned_count)
+
+    @staticmethod
+    def substeps(dt: float) -> int:
+        """How many sub-steps :meth:`step` integrates ``dt`` seconds in."""
+        return max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
 
     # ----------------------------------------------------------------- results
     @property
