@@ -62,17 +62,6 @@ def _marks(cleaned, floor, res, segs, radius):
     for n in range(segs.shape[0]):
         x0, y0, x1, y1 = segs[n, 0], segs[n, 1], segs[n, 2], segs[n, 3]
         if x1 != x0 or y1 != y0:
-            new += K.sweep_step(cleaned, floor, res, x0, y0, x1, y1, radius)
-    return new
-
-
-@njit(cache=False)
-def _boxes(cleaned, floor, res, segs, radius):
-    """The raster as it was swept before sweep_step: every cell of each sub-step's bounding box."""
-    new = 0
-    for n in range(segs.shape[0]):
-        x0, y0, x1, y1 = segs[n, 0], segs[n, 1], segs[n, 2], segs[n, 3]
-        if x1 != x0 or y1 != y0:
             new += K.mark_capsule(cleaned, floor, res, x0, y0, x1, y1, radius)
     return new
 
@@ -145,9 +134,6 @@ def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bo
     t_body_all = _best(body, repeat)
     segs = holder["segs"]
     t_marks = _best(lambda: _marks(prep.cleaned0.copy(), w.floor, w.res, segs, sens.body[0]), repeat)
-    t_boxes = _best(lambda: _boxes(prep.cleaned0.copy(), w.floor, w.res, segs, sens.body[0]), repeat)
-    same = _marks(prep.cleaned0.copy(), w.floor, w.res, segs, sens.body[0]) == _boxes(
-        prep.cleaned0.copy(), w.floor, w.res, segs, sens.body[0])
     _, odo_rng, sonar_rng, _, _ = prep.generators()
     t_draws = _best(lambda: _draws(odo_rng, sonar_rng, n, nsub, out_s.shape[0]), repeat)
 
@@ -163,6 +149,4 @@ def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bo
     rest = t_kernel - sum(t for _, t in parts)
     return ([("whole kernel", t_kernel)] + parts
             + [("behaviours, arbiter, walk, cell maps, map plan (the rest)", max(rest, 0.0)),
-               (f"coverage raster swept by boxes, as before (same cells: {'yes' if same else 'NO'}; "
-                f"not in the kernel)", t_boxes),
                ("pose corrector (Python, as SimRobot runs it; not in the kernel)", t_loc)])

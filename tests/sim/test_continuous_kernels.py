@@ -120,29 +120,6 @@ def test_advance_agrees(seed):
     assert sk[K.S_COLL] >= 1          # the comparison covered contact and stalls too
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_a_sub_step_sweeps_the_cells_of_its_whole_capsule(seed):
-    """sweep_step (the crescent a moving disc adds) marks and counts exactly what mark_capsule
-    marks, along a random path of short and long steps, turns and stops, with the start disc
-    swept first (as the world does)."""
-    rng = np.random.default_rng(seed)
-    shape = (60, 70)
-    reach = rng.random(shape) < 0.9
-    a = np.zeros(shape, dtype=bool)
-    x, y = 0.8, 0.7
-    K.mark_capsule(a, reach, RES, x, y, x, y, 0.22)
-    b = a.copy()
-    for step in range(300):
-        length = (0.0, 0.004, 0.008, 0.05)[step % 4] * rng.random()
-        th = rng.uniform(-math.pi, math.pi)
-        x1 = min(max(x + length * math.cos(th), 0.3), 1.4)
-        y1 = min(max(y + length * math.sin(th), 0.3), 1.2)
-        assert K.sweep_step(a, reach, RES, x, y, x1, y1, 0.22) == K.mark_capsule(b, reach, RES, x, y, x1, y1, 0.22)
-        assert np.array_equal(a, b)
-        x, y = x1, y1
-    assert a.sum() > 2 * (math.pi * 0.22 ** 2 / RES ** 2)  # the path swept well beyond its start
-
-
 def test_lights_skipped_in_the_open_read_what_their_rays_read():
     """sense_lights with the light-free raster gives the ranges of casting every ray, from
     poses near and far from obstacles (and it does skip rays: most of the room is open)."""

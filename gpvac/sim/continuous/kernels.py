@@ -86,68 +86,6 @@ def mark_capsule(cleaned, reach, res, x0, y0, x1, y1, r):
     return new
 
 
-#: How far inside the previous disc a cell's centre must lie for :func:`sweep_step` to take it
-#: as swept already (m): far above rounding, far below a fine cell.
-SWEPT_MARGIN = 1e-9
-
-
-@njit(cache=True)
-def sweep_step(cleaned, reach, res, x0, y0, x1, y1, r):
-    """:func:`mark_capsule` for one sub-step of a moving disc whose disc at the start point
-    (x0, y0) is swept already (the world sweeps the start disc, and every sub-step ends on the
-    disc it swept): the same cells and count, visiting per raster row only the span the
-    capsule can reach, less the cells inside that start disc (a crescent, not a box)."""
-    ny, nx = cleaned.shape
-    i0 = max(int(math.floor((min(y0, y1) - r) / res)), 0)
-    i1 = min(int(math.floor((max(y0, y1) + r) / res)), ny - 1)
-    sx = x1 - x0
-    sy = y1 - y0
-    ss = sx * sx + sy * sy
-    r2 = r * r
-    inner = r - SWEPT_MARGIN
-    inner2 = inner * inner
-    xlo = min(x0, x1)
-    xhi = max(x0, x1)
-    ylo = min(y0, y1)
-    yhi = max(y0, y1)
-    new = 0
-    for i in range(i0, i1 + 1):
-        cy = (i + 0.5) * res
-        dmin = 0.0 if ylo <= cy <= yhi else min(abs(cy - y0), abs(cy - y1))
-        if dmin * dmin > r2:
-            continue
-        w = math.sqrt(r2 - dmin * dmin)
-        ja = max(int(math.floor((xlo - w) / res)) - 1, 0)
-        jb = min(int(math.floor((xhi + w) / res)) + 1, nx - 1)
-        # the start disc's span on this row (cells certainly inside it are swept already)
-        ka = jb + 1
-        kb = jb
-        dy0 = cy - y0
-        if dy0 * dy0 < inner2:
-            h = math.sqrt(inner2 - dy0 * dy0)
-            ka = int(math.ceil((x0 - h) / res - 0.5)) + 1
-            kb = int(math.floor((x0 + h) / res - 0.5)) - 1
-        j = ja
-        while j <= jb:
-            if j == ka and ka <= kb:
-                j = kb + 1
-                continue
-            if not cleaned[i, j]:
-                cx = (j + 0.5) * res
-                u = 0.0
-                if ss > 0.0:
-                    u = ((cx - x0) * sx + (cy - y0) * sy) / ss
-                    u = min(max(u, 0.0), 1.0)
-                ex = cx - (x0 + u * sx)
-                ey = cy - (y0 + u * sy)
-                if ex * ex + ey * ey <= r2:
-                    cleaned[i, j] = True
-                    if reach[i, j]:
-                        new += 1
-            j += 1
-    return new
-
-
 @njit(cache=True)
 def cspace_free(occ, res, r):
     """Fine cells whose centre can hold the robot disc's centre without overlapping obstacles."""
@@ -399,9 +337,9 @@ def advance_safe(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise):
         state[S_DIST] += abs(trans)
         if x1 == x0 and y1 == y0:
             if state[S_STILL] == 0.0:
-                new += sweep_step(cleaned, reach, res, x0, y0, x1, y1, radius)
+                new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
                 state[S_STILL] = 1.0
         else:
-            new += sweep_step(cleaned, reach, res, x0, y0, x1, y1, radius)
+            new += mark_capsule(cleaned, reach, res, x0, y0, x1, y1, radius)
             state[S_STILL] = 0.0
     return new
