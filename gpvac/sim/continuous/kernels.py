@@ -11,6 +11,7 @@ the one name for all of them.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -24,6 +25,19 @@ STATE_SIZE = 13
 # body vector: radius, wheel base, max v, max w, accel, rot accel
 # odometry vector: left scale, right scale, random sd per sqrt(metre) of wheel travel
 CONTACT_BISECTIONS = 14
+
+#: The rasters of one world, as the kernels take them (frozen; :meth:`ContinuousWorld.arrays`):
+#: ``occ`` obstacles, ``occp`` the same with a one-cell obstacle border (the rays'), ``safe``
+#: and ``rows`` the collision shortcuts (:func:`safe_raster`, :func:`row_counts`; 0 x 0 for
+#: none), ``floor`` the reachable floor, ``res`` the fine cell (m), ``floor_cells`` its count.
+#: ``light_free`` (0 x 0 for none) marks the fine cells from anywhere in which no light ray
+#: can reach an obstacle (:func:`light_free_raster`): there every module reads its range.
+WorldArrays = namedtuple("WorldArrays", "occ occp safe rows floor res floor_cells light_free")
+#: The body and its sensors (frozen; :meth:`ContinuousWorld.sensors`): the body vector above,
+#: sonar and light mountings (rows x, y, theta), the sonar's range, its unreliable range and
+#: relative noise, the light modules' range under the world's lighting.
+SensorParams = namedtuple("SensorParams", "body sonar_poses light_poses sonar_max sonar_min_rel sonar_noise "
+                                          "light_range")
 
 
 @njit(cache=True)
@@ -148,6 +162,29 @@ def safe_raster(occ, res, r):
     return cspace_free(occ, res, r + 0.5 * math.sqrt(2.0) * res + 1e-6)
 
 
+def light_free_raster(occ, res, poses, max_range):
+    """Fine cells where a robot centred anywhere in the cell has no obstacle cell within reach
+    of any light ray (mount distance from the centre + ``max_range``, grown by the cell's
+    half-diagonal and a rounding margin): from there every ray of :func:`sense_lights` returns
+    exactly ``max_range``, so none need be cast."""
+    reach = float(np.hypot(poses[:, 0], poses[:, 1]).max()) + max_range
+    return cspace_free(occ, res, reach + 0.5 * math.sqrt(2.0) * res + 1e-6)
+
+
+@njit(cache=True)
+def sense_lights(world, x, y, th, poses, max_range, out):
+    """:func:`sense_padded` for the light modules on ``world``'s rasters, skipping the rays
+    where ``world.light_free`` says none can reach an obstacle (the same ranges)."""
+    free = world.light_free
+    if free.shape[0] > 0:
+        i = int(math.floor(y / world.res))
+        j = int(math.floor(x / world.res))
+        if 0 <= i < free.shape[0] and 0 <= j < free.shape[1] and free[i, j]:
+            out[:] = max_range
+            return
+    sense_padded(world.occp, world.res, x, y, th, poses, max_range, out)
+
+
 def row_counts(occ):
     """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
     ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
@@ -197,13 +234,14 @@ def _collides(occ, safe, rows, res, x, y, r):
 @njit(cache=True)
 def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``
-    (see :func:`advance_safe`, which this is without the shortcut raster)."""
-    return advance_safe(occ, np.zeros((0, 0), dtype=np.bool_), np.zeros((0, 0), dtype=np.int32), reach,
-                        cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
+    (see :func:`advance_safe`, which this is without the shortcut rasters)."""
+    none = np.zeros((0, 0), dtype=np.bool_)
+    return advance_safe(WorldArrays(occ, occ, none, np.zeros((0, 0), dtype=np.int32), reach, res, 0, none),
+                        cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
 
 
 @njit(cache=True)
-def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise):
+def advance_safe(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise):
     """Integrate ``noise.shape[0]`` equal sub-steps of total length ``dt``; mutate ``state``.
 
     Per sub-step: velocities move toward the (already clipped) command under the
@@ -214,11 +252,17 @@ def advance_safe(occ, safe, rows, reach, cleaned, res, state, body, odo, cmd_v, 
     (``noise[k, 0..1]`` standard normals for the left/right wheel); the swept capsule is
     vacuumed. Returns the number of newly vacuumed reachable fine cells.
 
-    Shortcuts that give the same floats: ``safe`` (from :func:`safe_raster`, or a 0 x 0 array
-    for none) skips collision tests where the disc is certainly free, ``rows`` (from
-    :func:`row_counts`, or 0 x 0) skips obstacle-free rows inside one; a sub-step standing on
-    the very point the previous one already swept standing still (``S_STILL``) sweeps nothing new.
+    ``world`` is a :data:`WorldArrays` (``occp`` unused here). Shortcuts that give the same
+    floats: ``world.safe`` (from :func:`safe_raster`, or a 0 x 0 array for none) skips collision
+    tests where the disc is certainly free, ``world.rows`` (from :func:`row_counts`, or 0 x 0)
+    skips obstacle-free rows inside one; a sub-step standing on the very point the previous one
+    already swept standing still (``S_STILL``) sweeps nothing new.
     """
+    occ = world.occ
+    safe = world.safe
+    rows = world.rows
+    reach = world.floor
+    res = world.res
     radius = body[0]
     base = body[1]
     acc = body[4]
