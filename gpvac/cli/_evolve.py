@@ -14,6 +14,7 @@ EVOLVE_EXAMPLES = """\
   gpvac evolve experiments/vacuum.toml --workers 2    paper scale
   gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
   gpvac evolve experiments/lawnmower_adf.toml         the lawnmower with two ADFs
+  gpvac evolve experiments/neuro.toml                 neuroevolution: CMA-ES over network weights
   gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
   gpvac evolve experiments/quickstart.toml --out /tmp/qs --force
 
@@ -104,6 +105,8 @@ def _evolve(args) -> int:
         overrides.append(f"run.seed={args.seed}")
     config = load_config(_config_path(args.config), overrides)
     _check_run_dir(args.out, config)
+    if config.genome.kind == "network":
+        return _evolve_network(args, config, overrides)
     from gpvac.evolve.evaluation.worker_processes import start_config_workers
 
     start_config_workers(config)  # the workers load while this process imports the evolution modules
@@ -115,6 +118,17 @@ def _evolve(args) -> int:
             outcome = evolve(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
     finally:
         _release_workers()
+    if args.quiet:
+        _result_line(outcome)
+    return 130 if outcome.interrupted else 0
+
+
+def _evolve_network(args, config, overrides) -> int:
+    """A ``[genome] kind = "network"`` run: CMA-ES over network weights (gpvac.evolve.neuro)."""
+    from gpvac.evolve.neuro import evolve_network
+
+    with _sigterm_as_interrupt():
+        outcome = evolve_network(config, args.out, force=args.force, quiet=args.quiet, overrides=overrides)
     if args.quiet:
         _result_line(outcome)
     return 130 if outcome.interrupted else 0
@@ -177,6 +191,15 @@ def _check_run_dir(out: str | None, config) -> None:
 
 def _resume(args) -> int:
     from gpvac.evolve import resume
+    from gpvac.evolve.neuro import is_network_run, resume_network
+
+    if is_network_run(args.run_dir):
+        with _sigterm_as_interrupt():
+            outcome = resume_network(args.run_dir, generations=args.generations, workers=args.workers,
+                                     quiet=args.quiet, overrides=args.overrides)
+        if args.quiet:
+            _result_line(outcome)
+        return 130 if outcome.interrupted else 0
 
     _keep_modules_out_of_gc()
     try:

@@ -45,6 +45,7 @@ class EvolveConfig:
     lawn: S.LawnSection
     rooms: S.RoomsSection
     parallel: S.ParallelSection
+    genome: S.GenomeSection = S.GenomeSection()
     source: str = "<dict>"
     branches: tuple = ()  # BranchSpec per branch (ADFs, then rpb); () = single-tree programs
 
@@ -53,6 +54,8 @@ class EvolveConfig:
         out = {}
         for name in S.SECTIONS:
             sec = getattr(self, name)
+            if name == "genome" and sec == S.GenomeSection():
+                continue  # a GP run's config reads as it did before [genome] existed
             values = {}
             for f in dataclasses.fields(sec):
                 v = getattr(sec, f.name)
@@ -220,6 +223,10 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
         raise ConfigError(f"{src}: [rooms] does not apply to primitive set {pset.id} (it runs on "
                           f"the [lawn]); remove the rooms section")
     _world_checks(src, fit, pset, pop)
+    if cfg.genome.kind == "network" and (fit.world != "robot" or pset.name != "vacuum"):
+        raise ConfigError(f"{src}: [genome] kind = \"network\" evolves a controller of the simulated "
+                          f"Pioneer: it needs [fitness] world = \"robot\" and a vacuum primitive_set "
+                          f"(for the rooms), got world = {fit.world!r}, primitive_set = {pset.id!r}")
     if not run.name:
         stem = Path(src).stem if src not in ("<dict>", "<text>") else "run"
         run = dataclasses.replace(run, name=stem)

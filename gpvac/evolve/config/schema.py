@@ -138,6 +138,19 @@ class ParallelSection:
     address: str = key("", "dask: the scheduler address, e.g. tcp://127.0.0.1:8786.")
 
 
+GENOMES = ("tree", "network")
+
+
+@dataclass(frozen=True)
+class GenomeSection:
+    kind: str = key("tree", "What evolves: tree (GP programs) or network (the weights of a small network "
+                            "controller, by CMA-ES; needs [fitness] world = \"robot\"; the population is "
+                            "CMA-ES's offspring per generation; see experiments/neuro.toml).", choices=GENOMES)
+    hidden: int = key(8, "network: hidden tanh units.", low=1, high=256)
+    recurrent: bool = key(True, "network: an Elman hidden layer (each unit also sees the last cycle's).")
+    sigma: float = key(0.5, "network: CMA-ES's initial step size (weights start at 0).", low=1e-6, high=100.0)
+
+
 SECTIONS = {
     "run": RunSection,
     "checkpoint": CheckpointSection,
@@ -149,6 +162,7 @@ SECTIONS = {
     "lawn": LawnSection,
     "rooms": RoomsSection,
     "parallel": ParallelSection,
+    "genome": GenomeSection,
 }
 
 #: Sections and keys that do not change a run's results (ignored when comparing two runs).

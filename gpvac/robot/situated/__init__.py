@@ -38,7 +38,7 @@ from gpvac._lazy import lazy_names
 _NAMES = {
     "SituatedCase": "_cases", "SituatedResults": "_cases", "situated_cases": "_cases",
     "SituatedEvaluator": "_evaluator",
-    "reference_run": "_reference",
+    "reference_run": "_reference", "check_minutes": "_reference", "world_options": "_reference",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

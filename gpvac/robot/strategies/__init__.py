@@ -7,6 +7,8 @@
   planner: cellular decomposition, lanes per cell; needs a room)
 - ``random-bounce`` -- :mod:`~gpvac.robot.strategies.random_bounce` (Roomba-like baseline)
 - a program file or ``best.json`` -- :mod:`~gpvac.robot.strategies.evolved`
+- a network run's ``best.json`` (``"genome": {"kind": "network"}``) --
+  :mod:`~gpvac.robot.strategies.network` (the evolved network alone; no pose corrector)
 
 :func:`build_strategy` turns any of these into a :class:`Plan`: the arbiter plus the pose
 corrector that suits it (North/South and programs without a room: heading only, from
@@ -99,6 +101,11 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
     path = Path(str(what))
     if path.suffix.lower() in (".txt", ".json") or path.is_file():
         from gpvac.primitives.files import load_any_program
+        from gpvac.robot.strategies.network import network_genome, network_plan
+
+        network = network_genome(path)
+        if network is not None:
+            return network_plan(path, *network)
 
         return _program_plan(load_any_program(path), f"program {path.name}", room, seed, localize)
     raise GpvacError(f"unknown strategy {what!r}: use one of {', '.join(STRATEGY_NAMES)}, "
