@@ -74,7 +74,7 @@ def test_same_seed_same_bytes_with_one_or_two_workers(tmp_path):
     cfg = load_config(config_file(tmp_path))
     one = evolve_network(cfg, tmp_path / "one", quiet=True)
     two = evolve_network(cfg.replace("parallel", workers=2), tmp_path / "two", quiet=True)
-    assert one.best == two.best and one.best["fitness"] > 0
+    assert one.best == two.best and len(one.best["weights"]) == 18 * 3 + 3 + 9 + 2 * 3 + 2
     assert (tmp_path / "one" / "best.json").read_bytes() == (tmp_path / "two" / "best.json").read_bytes()
     last = list_checkpoints(tmp_path / "one")[0].name
     assert (tmp_path / "one" / last).read_bytes() == (tmp_path / "two" / last).read_bytes()

@@ -24,12 +24,16 @@ def python_run(room, seed, start, shape, weights, minutes, **world):
 @pytest.mark.parametrize("recurrent", [True, False])
 @pytest.mark.parametrize("noise", [True, False])
 def test_kernel_and_simrobot_give_the_same_floats(recurrent, noise):
-    room = load_room("living_room")
+    room = load_room("empty_rectangle")
     shape = NetworkShape.for_body(PIONEER1_BODY, hidden=5, recurrent=recurrent)
     world = {} if noise else {"sonar_noise": 0.0, "odometry_error": (0.0, 0.0, 0.0)}
     rng = np.random.default_rng(7 + recurrent + 2 * noise)
+    driven, touched = 0.0, 0
     for k in range(2):
         weights = rng.normal(0.0, 0.8, shape.n_weights)
+        speed_row = shape.n_weights - 2 - 2 * shape.hidden
+        weights[speed_row:speed_row + shape.hidden] *= 0.25  # mostly forward (bias 1.5), so walls and
+        weights[-2] = 1.5                                      # stalls come into play; the turn reacts
         seed, start = 20 + k, k % len(room.starts)
         prepared = PreparedWorld(ContinuousWorld(room, seed=seed, start=start, **world))
         out = prepared.run(weights, shape, cycles_for(0.75))
@@ -39,7 +43,9 @@ def test_kernel_and_simrobot_give_the_same_floats(recurrent, noise):
         assert out[KN.R_AUC] == auc
         assert out[KN.R_COLLISIONS] == coll
         assert out[KN.R_DISTANCE] == dist
-        assert cov > 0.01  # the robot moved and swept something
+        driven += dist
+        touched += coll
+    assert driven > 2.0 and touched >= 2  # the runs drove and hit walls: stalls and sonar echoes mattered
 
 
 def test_forward_pass_twins_agree_on_random_inputs():
