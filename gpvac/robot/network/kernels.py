@@ -75,11 +75,19 @@ def forward(weights, n_in, n_hidden, recurrent, x, h, out):
 
 
 @njit(cache=True)
-def run_network(weights, n_in, n_hidden, recurrent, occ, occp, safe, rows, floor, res, cleaned, count0,
-                floor_cells, start, body, odo, sonar_poses, light_poses, sonar_max, sonar_min_rel,
-                sonar_noise, light_range, n_cycles, nsub, dt, odo_rng, sonar_rng, out):
-    """One network on one case for ``n_cycles`` control cycles; ``cleaned`` (the fine raster
-    with the start already swept) is mutated; ``out`` gets the results (R_*)."""
+def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, timing, rngs, out):
+    """One network on one case; ``cleaned`` (the fine raster with the start already swept) is
+    mutated; ``out`` gets the results (R_*). ``shape`` is (inputs, hidden, recurrent),
+    ``world`` a :data:`~gpvac.sim.continuous.kernels.WorldArrays`, ``sensors`` a
+    :data:`~gpvac.sim.continuous.kernels.SensorParams`, ``timing`` (control cycles, sub-steps
+    per cycle, cycle length in s) and ``rngs`` (odometry, sonar) generators."""
+    n_in, n_hidden, recurrent = shape
+    n_cycles, nsub, dt = timing
+    odo_rng, sonar_rng = rngs
+    occp, res, floor_cells = world.occp, world.res, world.floor_cells
+    body, sonar_poses, light_poses = sensors.body, sensors.sonar_poses, sensors.light_poses
+    sonar_max, sonar_min_rel, sonar_noise = sensors.sonar_max, sensors.sonar_min_rel, sensors.sonar_noise
+    light_range = sensors.light_range
     max_v = body[2]
     max_w = body[3]
     st = np.zeros(K.STATE_SIZE)
@@ -109,7 +117,7 @@ def run_network(weights, n_in, n_hidden, recurrent, occ, occp, safe, rows, floor
             for k in range(nsub):
                 noise[k, 0] = odo_rng.standard_normal()
                 noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance_safe(occ, safe, rows, floor, cleaned, res, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += K.advance_safe(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise)
             auc_sum += count / floor_cells
             n_curve += 1
         if cyc == n_cycles:

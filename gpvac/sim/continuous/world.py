@@ -38,6 +38,7 @@ identical floats.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -284,6 +285,11 @@ class ContinuousWorld:
     def cleaned_count(self) -> int:
         """Vacuumed fine cells of the reachable floor."""
         return int(self._cleaned_count)
+
+    def generators(self) -> tuple[np.random.Generator, np.random.Generator]:
+        """Copies of the world's odometry and sonar generators in their present state, for a
+        kernel that repeats this world's draws (the world's own are left untouched)."""
+        return copy.deepcopy(self._odo_rng), copy.deepcopy(self._sonar_rng)
 
     @staticmethod
     def substeps(dt: float) -> int:
