@@ -18,6 +18,7 @@ wall time of one pair is minutes x 60 / speed seconds plus the SimRobot run.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -46,6 +47,15 @@ def one_pair(what: str, room_name: str, seed: int, minutes: float, speed: float,
     return emulated, sim["coverage"], collisions, sim.get("collisions"), out.stats.cycles
 
 
+def log_label(room: str) -> str:
+    """A file-name-safe label of a room spec: its name, never its folders (a room given as
+    ``/tmp/x/my_room.txt#room=2`` is ``my_room.txt_room_2``)."""
+    spec, _, cut = room.partition("#")
+    name = Path(spec.split(":", 1)[1] if spec.startswith(("ipa:", "gen:")) and spec.count(":") else spec).name
+    label = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{name}_{cut}" if cut else name).strip("_.")
+    return label or "room"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("what", help="a strategy name or a program file / best.json")
@@ -61,7 +71,7 @@ def main(argv=None) -> int:
     for room in args.rooms:
         for seed in args.seeds:
             t = time.time()
-            log = args.log_dir / f"emu-vs-sim-{room.replace(':', '_').replace('#', '_')}-{seed}.jsonl"
+            log = args.log_dir / f"emu-vs-sim-{log_label(room)}-{seed}.jsonl"
             emu, sim, ce, cs, cycles = one_pair(args.what, room, seed, args.minutes, args.speed, log)
             diffs.append((emu, sim))
             print(f"{room:24s} {seed:4d}  {100 * emu:7.1f}%  {100 * sim:7.1f}%  {100 * (emu - sim):+5.1f}"

@@ -8,6 +8,7 @@
     ├── ProgramError           program text cannot be parsed (names the position)
     ├── SimError               the simulator was asked something impossible
     ├── CheckpointError        a checkpoint is missing, corrupt or incompatible
+    ├── OutputError            a file or folder cannot or must not be written (names the path)
     ├── ProtocolError
     │   └── LocalProtocolError     we were about to send something illegal
     ├── RobotConnectionError   (also OSError) the port would not open or went silent
@@ -53,6 +54,10 @@ class SimError(GpvacError):
 
 class CheckpointError(GpvacError):
     """A checkpoint is missing, corrupt or belongs to another run."""
+
+
+class OutputError(GpvacError):
+    """An output path cannot or must not be written: a special place, a link, an input."""
 
 
 class ProtocolError(GpvacError):

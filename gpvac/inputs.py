@@ -183,3 +183,34 @@ def check_memory(need: float, what: str, advice: str, error: type[GpvacError]) -
     if need > budget:
         raise error(f"{what} would need about {_size_text(int(min(need, 2**62)))} of memory, more than "
                     f"the {_size_text(budget)} gpvac allows itself (GPVAC_MEMORY_LIMIT=GiB raises it); {advice}")
+
+
+# ---------------------------------------------------------------------- worker counts
+#: Memory a local worker process is planned with (Python, numpy, numba and its kernels, rooms).
+WORKER_MEMORY = 256 * MiB
+#: Local processes per core at most: more only queue for the same cores.
+WORKERS_PER_CORE = 4
+
+
+def machine_cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - non-Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def worker_limit() -> int:
+    """The most local processes one gpvac command starts: ``WORKERS_PER_CORE`` per core, and
+    no more than the memory budget (:func:`memory_budget`) holds at ``WORKER_MEMORY`` each.
+    The one bound for ``[parallel] workers``, ``--workers`` and ``--jobs``."""
+    return max(1, min(WORKERS_PER_CORE * machine_cores(), memory_budget() // WORKER_MEMORY))
+
+
+def worker_limit_reason() -> str:
+    """Why :func:`worker_limit` is what it is, in words (for refusals)."""
+    cores, by_memory = machine_cores(), memory_budget() // WORKER_MEMORY
+    if WORKERS_PER_CORE * cores <= by_memory:
+        return f"{WORKERS_PER_CORE} per core on this machine's {cores} cores"
+    return (f"what {_size_text(memory_budget())} of memory holds at {_size_text(WORKER_MEMORY)} a process "
+            f"(GPVAC_MEMORY_LIMIT=GiB raises it)")

@@ -26,7 +26,7 @@ def number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = 
     """A finite float in [lo, hi] (open ends with ``lo_open``/``hi_open``)."""
     lo_s = "" if lo is None else f"{_fmt(lo)} {'<' if lo_open else '<='} "
     hi_s = "" if hi is None else f" {'<' if hi_open else '<='} {_fmt(hi)}"
-    rule = f"{what}, {lo_s}value{hi_s}"
+    rule = f"{what}, {lo_s}value{hi_s}" if (lo is not None or hi is not None) else f"{what} (a finite number)"
 
     def parse(text: str) -> float:
         try:
@@ -42,6 +42,19 @@ def number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = 
     return parse
 
 
+def number_list(lo: float | None = None, hi: float | None = None, what: str = "a number"):
+    """Comma-separated finite floats (``5,10``), each in [lo, hi]."""
+    one = number(lo, hi, what=what)
+
+    def parse(text: str) -> list[float]:
+        items = [t.strip() for t in text.split(",") if t.strip()]
+        if not items:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {what}s separated by commas, e.g. 5,10")
+        return [one(t) for t in items]
+
+    return parse
+
+
 def integer(lo: int | None = None, hi: int | None = None, what: str = "a whole number"):
     """An int in [lo, hi]."""
     rule = f"{what} from {lo if lo is not None else '-inf'} to {hi if hi is not None else 'inf'}"
@@ -53,6 +66,25 @@ def integer(lo: int | None = None, hi: int | None = None, what: str = "a whole n
             raise argparse.ArgumentTypeError(f"{text!r} is not a whole number; expected {rule}") from None
         if (lo is not None and value < lo) or (hi is not None and value > hi):
             raise argparse.ArgumentTypeError(f"{text}: expected {rule}")
+        return value
+
+    return parse
+
+
+def workers(what: str = "a number of processes"):
+    """A local process count from 1 to :func:`gpvac.inputs.worker_limit` (the one machine bound
+    that ``[parallel] workers`` has too)."""
+    def parse(text: str) -> int:
+        from gpvac.inputs import worker_limit, worker_limit_reason
+
+        try:
+            value = int(text, 10)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number; expected {what} from 1 "
+                                             f"to {worker_limit()}") from None
+        if not 1 <= value <= worker_limit():
+            raise argparse.ArgumentTypeError(f"{text}: expected {what} from 1 to {worker_limit()}, the most "
+                                             f"this machine runs ({worker_limit_reason()})")
         return value
 
     return parse
@@ -121,7 +153,11 @@ def _first_blocking_file(path: Path) -> Path | None:
 
 
 def check_output_file(text: str, option: str = "") -> Path:
-    """A file to write: its folder exists, and it is not a folder itself."""
+    """A file to write: its folder exists and is writable storage, and the file is absent or a
+    regular file (no folder, device, FIFO or link there); see :mod:`gpvac.outputs`."""
+    from gpvac.errors import OutputError
+    from gpvac.outputs import check_output
+
     path = _check_name(text)
     blocker = _first_blocking_file(path)
     if blocker is not None:
@@ -131,8 +167,10 @@ def check_output_file(text: str, option: str = "") -> Path:
         raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist; create it first")
     if path.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: is a folder; give a file name")
-    if not os.access(parent, os.W_OK):
-        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} is not writable")
+    try:
+        check_output(path, "output")
+    except OutputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
     return path
 
 
@@ -142,13 +180,62 @@ def output_file(text: str) -> str:
     return text
 
 
+def output_png(text: str) -> str:
+    """argparse type: a PNG picture to write; its name ends in .png (gpvac writes PNG only)."""
+    if not text.lower().endswith(".png"):
+        raise argparse.ArgumentTypeError(f"{text}: gpvac draws PNG pictures only; give a name ending "
+                                         f"in .png (e.g. {Path(text).stem or 'picture'}.png)")
+    return output_file(text)
+
+
 def output_dir(text: str) -> str:
-    """argparse type: a folder the command will create or fill; no file may stand in its way."""
+    """argparse type: a folder the command will create or fill; no file may stand in its way,
+    and it must be on writable storage (not /proc, /sys, a read-only disk)."""
+    from gpvac.errors import OutputError
+    from gpvac.outputs import check_folder
+
     path = _check_name(text)
     blocker = path if path.exists() and not path.is_dir() else _first_blocking_file(path)
     if blocker is not None:
         raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
+    try:
+        check_folder(path, "output folder")
+    except OutputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
     return text
+
+
+def input_files(*specs) -> list[str]:
+    """The files among a command's inputs (program files, room files, configs): a room spec
+    ``PLAN.png#room=K`` names ``PLAN.png``; names that are no file (built-in rooms) drop out."""
+    found = []
+    for spec in specs:
+        if spec is None:
+            continue
+        text = str(spec).split("#", 1)[0]
+        if text and os.path.isfile(text):
+            found.append(text)
+    return found
+
+
+def check_outputs(outputs: dict, inputs) -> None:
+    """Refuse (OutputError) an output (``{option: path}``) that is one of ``inputs`` (after
+    resolving links) or another output of the same command."""
+    from gpvac.errors import OutputError
+    from gpvac.outputs import check_output, same_file
+
+    seen: list[tuple[str, str]] = []
+    for option, path in outputs.items():
+        if path is None:
+            continue
+        try:
+            check_output(path, f"{option} file", inputs=input_files(*inputs))
+        except OutputError as err:
+            raise OutputError(f"{option} {err}") from None
+        for other, other_path in seen:
+            if os.path.realpath(other_path) == os.path.realpath(path) or same_file(other_path, path):
+                raise OutputError(f"{option} {path}: is also the {other} file; give each output its own name")
+        seen.append((option, str(path)))
 
 
 # -- the options several commands share: one definition each (type, metavar, default) --

@@ -10,13 +10,13 @@ from gpvac.cli import add_command
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 COMPARE_EXAMPLES = """\
-  gpvac compare experiments/compare.toml                  the mission's comparison (a config)
-  gpvac compare experiments/compare.toml checkpoints/quickstart/best.json   ... plus a program
+  gpvac compare compare                                   the mission's comparison (a config)
+  gpvac compare compare checkpoints/quickstart/best.json  ... plus a program
   gpvac compare north-south random-bounce --rooms living_room,gen:home:3 --minutes 10 --seeds 2
   gpvac compare north-south checkpoints/quickstart/best.json --rooms ipa:office_a#room=2
-  gpvac compare experiments/compare.toml --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
+  gpvac compare compare --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
   gpvac compare --grid experiments/programs/north_south.txt checkpoints/quickstart/best.json
-  gpvac compare experiments/sweeps.toml --png sweeps.png    odometry-error and lighting sweeps
+  gpvac compare sweeps --png sweeps.png                   odometry-error and lighting sweeps
 
 Each (strategy, room, seed) is one `gpvac simulate` run (the same numbers as
 `gpvac simulate WHAT --room ROOM --seed S --minutes N --json`), run in --workers loky
@@ -78,15 +78,15 @@ def register(sub) -> None:
     A.add_start(p, "start pose in every room (default: 0)", default=None)
     p.add_argument("--starts", type=int, metavar="N",
                    help="start poses per room, a dimension like seeds: start .. start+N-1 (default 1)")
-    p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
+    p.add_argument("--marks", type=A.number_list(0, 100_000, what="a minute"), metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
-    p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
+    p.add_argument("--workers", type=A.workers(), metavar="N", help="processes (default 2)")
     p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
     p.add_argument("--budget", type=float, metavar="F", help=f"--grid: action budget x reachable cells ({DEFAULT_BUDGET_FACTOR:g})")
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
     p.add_argument("--markdown", metavar="FILE", type=A.output_file, help="write the table as Markdown")
     A.add_json(p, "print one JSON object instead of the table")
-    p.add_argument("--png", metavar="FILE",
+    p.add_argument("--png", metavar="FILE", type=A.output_png,
                    help="draw coverage against time (mean and band over seeds x starts, a panel per room and "
                         "an overall one); an existing FILE is replaced only if gpvac drew it")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -100,10 +100,10 @@ def register(sub) -> None:
                    help="finished run folders; with --runs, one run config (.toml)")
     e.add_argument("--runs", type=A.integer(1, 10_000, "a number of runs"), metavar="K", help="first run K seeded runs of CONFIG into --out")
     e.add_argument("--out", metavar="DIR", type=A.output_dir, help="with --runs: the folder that receives run-00, run-01, ...")
-    e.add_argument("--jobs", type=A.integer(1, 256, "a number of runs at once"), default=1, metavar="J", help="with --runs: runs at once (default 1)")
+    e.add_argument("--jobs", type=A.workers("a number of runs at once"), default=1, metavar="J", help="with --runs: runs at once (default 1)")
     e.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="with --runs: override a config key (repeatable)")
-    e.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="with --runs: evaluation processes per run")
+    e.add_argument("--workers", type=A.workers(), metavar="N", help="with --runs: evaluation processes per run")
     e.add_argument("--target", type=A.number(what="a fitness"), metavar="FITNESS",
                    help="success = best_so_far >= FITNESS in logbook.csv (default: each run's target_fitness)")
     e.add_argument("--z", type=A.number(0, 1, lo_open=True, hi_open=True, what="a probability"), default=0.99, help="success probability wanted (default 0.99)")
@@ -125,6 +125,9 @@ def _compare(args) -> int:
 
     items = list(args.items)
     changes = {}
+    A.check_outputs({"--csv": args.csv, "--markdown": args.markdown, "--png": args.png}, items)
+    if items and _builtin_compare(items[0]):
+        items[0] = _builtin_compare(items[0])
     if items and items[0].lower().endswith(".toml"):
         config = load_compare_config(items.pop(0))
         if items:  # strategies after the config are added to its own
@@ -161,10 +164,12 @@ def _compare(args) -> int:
         from gpvac.science.compare import run_comparison
 
         cmp = run_comparison(config, progress=False if (args.no_progress or args.json) else None)
+    from gpvac.outputs import write_text
+
     if args.csv:
-        Path(args.csv).write_text(format_csv(cmp), encoding="utf-8")
+        write_text(args.csv, format_csv(cmp), "--csv table")
     if args.markdown:
-        Path(args.markdown).write_text(format_markdown(cmp), encoding="utf-8")
+        write_text(args.markdown, format_markdown(cmp), "--markdown table")
     if args.png:
         from gpvac.science.plot import plot_comparison
 
@@ -177,6 +182,25 @@ def _compare(args) -> int:
         if path:
             print(f"{flag} written to {path}")
     return 0
+
+
+def _builtin_compare(item: str) -> str | None:
+    """The built-in compare config ``item`` names (``compare``, ``sweeps``), when ``item`` is no
+    file here; None otherwise (a strategy name, a program, a config path)."""
+    import os
+
+    from gpvac.paths import builtin_config_path
+
+    if os.path.exists(item) or "/" in item:
+        return None
+    path = builtin_config_path(item)
+    if path is None:
+        return None
+    try:
+        head = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return None
+    return str(path) if "\n[compare]" in "\n" + head else None
 
 
 def _effort(args) -> int:

@@ -49,7 +49,7 @@ def register(sub) -> None:
     p.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="light-sensor range: standard 4 in, half light 12 in")
     p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON)")
-    p.add_argument("--trace-png", metavar="FILE", type=A.output_file,
+    p.add_argument("--trace-png", metavar="FILE", type=A.output_png,
                    help="draw the true and odometry paths and the coverage to FILE (PNG)")
     p.add_argument("--verbose", "-v", action="store_true", help="log sessions and clients to stderr")
     p.set_defaults(func=_emulate)
@@ -62,6 +62,7 @@ def _emulate(args) -> int:
         logging.basicConfig(level=logging.INFO, format="gpvac emulate: %(message)s", stream=sys.stderr)
     from gpvac.sim.rooms import load_room
 
+    A.check_outputs({"--trace": args.trace, "--trace-png": args.trace_png}, [args.room])
     room = load_room(args.room)
     room.start_pose(args.start)
     emu = VirtualPioneer(room, model=args.model, seed=args.seed, speed=args.speed, start=args.start,

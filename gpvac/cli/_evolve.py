@@ -43,7 +43,7 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", type=A.output_dir, help="run folder (default: <run.output>/<run.name>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one config key (repeatable)")
-    p.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes (= --set parallel.workers=N)")
+    p.add_argument("--workers", type=A.workers(), metavar="N", help="evaluation processes (= --set parallel.workers=N)")
     p.add_argument("--seed", type=A.seed(), metavar="S", help="run seed (= --set run.seed=S)")
     p.add_argument("--force", action="store_true", help="overwrite a run folder that holds a different run")
     p.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
@@ -55,7 +55,7 @@ def register(sub) -> None:
                     examples=RESUME_EXAMPLES)
     r.add_argument("run_dir", metavar="RUN_DIR", help="the run folder, e.g. checkpoints/quickstart")
     r.add_argument("--generations", type=A.integer(0, 1_000_000, "a generation number"), metavar="N", help="run until generation N (default: the config's)")
-    r.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes")
+    r.add_argument("--workers", type=A.workers(), metavar="N", help="evaluation processes")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override a key that does not change results ([parallel], [checkpoint])")
     r.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")

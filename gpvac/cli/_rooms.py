@@ -63,7 +63,7 @@ def register(sub) -> None:
                                  "starts as orange triangles).",
                      examples=SHOW_EXAMPLES)
     sp.add_argument("room", metavar="ROOM", help="built-in name, file path or room spec (see below)")
-    sp.add_argument("--png", metavar="FILE", type=A.output_file, help="also write a PNG picture to FILE")
+    sp.add_argument("--png", metavar="FILE", type=A.output_png, help="also write a PNG picture to FILE")
     sp.add_argument("--scale", type=A.integer(2, 64, "pixels per cell"), default=12, metavar="PX", help="PNG pixels per cell (default: 12)")
     A.add_start(sp, "start pose whose reachable floor is shown")
     sp.add_argument("--resolution", type=A.resolution, metavar="M",
@@ -98,13 +98,15 @@ def room_description(path) -> str:
 
 
 def _list(args) -> int:
+    from gpvac.sim.render import inside_walls_m
     from gpvac.sim.rooms import builtin_room_names, builtin_room_path, load_room
 
     rows = []
     for name in builtin_room_names():
         room = load_room(name)
         w, h = floor_extent_m(room)
-        rows.append({"room": name, "size_m": [round(w, 2), round(h, 2)],
+        iw, ih = inside_walls_m(room)
+        rows.append({"room": name, "size_m": [round(iw, 2), round(ih, 2)], "floor_extent_m": [round(w, 2), round(h, 2)],
                      "reachable_cells": room.reachable_cells(0), "floor_cells": room.floor_cells,
                      "starts": len(room.starts),
                      "description": room_description(builtin_room_path(name))})
@@ -115,11 +117,12 @@ def _list(args) -> int:
         print("no built-in rooms found (expected experiments/rooms/*.txt)")
         return 1
     width = max(len(r["room"]) for r in rows)
-    print(f"{'room':<{width}}  {'floor m':>11}  {'reach':>5}  starts  description")
+    print(f"{'room':<{width}}  {'w x h m':>11}  {'reach':>5}  starts  description")
     for r in rows:
         size = f"{r['size_m'][0]:.1f} x {r['size_m'][1]:.1f}"
         print(f"{r['room']:<{width}}  {size:>11}  {r['reachable_cells']:>5}  {r['starts']:>6}  {r['description']}")
-    print(f"\n{len(rows)} rooms; cells are 0.40 m. `gpvac rooms show NAME` draws one.")
+    print(f"\n{len(rows)} rooms; w x h: width x height inside the outer walls; reach: floor cells (0.40 m) "
+          f"reachable from start 0. `gpvac rooms show NAME` draws one.")
     return 0
 
 
@@ -127,10 +130,14 @@ def _show(args) -> int:
     from gpvac.sim.ascii_room import format_ascii_room
     from gpvac.sim.rooms import load_room
 
+    A.check_outputs({"--png": args.png}, [args.room])
     room = load_room(args.room, resolution=args.resolution)
     room.start_pose(args.start)
     info = room.summary()
+    from gpvac.sim.render import inside_walls_m
+
     info["floor_size_m"] = [round(v, 2) for v in floor_extent_m(room)]
+    info["size_m"] = [round(v, 2) for v in inside_walls_m(room)]
     info["reachable_cells"] = room.reachable_cells(args.start)
     info["unreachable_cells"] = room.floor_cells - info["reachable_cells"]
     info["start_poses"] = [str(p) for p in room.starts]
@@ -145,7 +152,10 @@ def _show(args) -> int:
         return 0
     w, h = info["floor_size_m"]
     print(f"room         {room.name}   ({room.source})")
-    print(f"grid         {room.rows} x {room.cols} cells of {room.cell_size:.2f} m; floor {w:.1f} x {h:.1f} m")
+    iw, ih = inside_walls_m(room)
+    print(f"size         {iw:.1f} m wide x {ih:.1f} m high inside the walls; the free floor spans {w:.1f} m x "
+          f"{h:.1f} m")
+    print(f"grid         {room.cols} x {room.rows} cells (wide x high) of {room.cell_size:.2f} m, walls included")
     print(f"floor        {room.floor_cells} cells, reachable from start {args.start}: "
           f"{info['reachable_cells']}, unreachable: {info['unreachable_cells']}")
     print(f"starts       {len(room.starts)}: " + "; ".join(f"{k}: {p}" for k, p in enumerate(room.starts)))

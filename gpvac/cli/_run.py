@@ -36,7 +36,7 @@ def register(sub) -> None:
     p.add_argument("--noise", type=A.number(0, 1, what="a probability"), default=0.0, metavar="P",
                    help="probability that a sensor reading is wrong (default: 0)")
     A.add_seed(p, "seed of the sensor noise")
-    p.add_argument("--png", metavar="FILE", type=A.output_file, help="also draw floor, obstacles, vacuumed cells and the path")
+    p.add_argument("--png", metavar="FILE", type=A.output_png, help="also draw floor, obstacles, vacuumed cells and the path")
     A.add_json(p)
     p.set_defaults(func=_run)
 
@@ -47,6 +47,7 @@ def _run(args) -> int:
     from gpvac.sim.evaluate import run_program
     from gpvac.sim.rooms import load_room
 
+    A.check_outputs({"--png": args.png}, [args.program, args.room])
     program = load_any_program(args.program)
     room = load_room(args.room, resolution=args.resolution)
     room.start_pose(args.start)

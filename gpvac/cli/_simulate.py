@@ -57,7 +57,7 @@ def register(sub) -> None:
     A.add_model(p)
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
-    p.add_argument("--png", metavar="FILE", type=A.output_file,
+    p.add_argument("--png", metavar="FILE", type=A.output_png,
                    help="draw the swept floor, the true path (red), the raw odometry (blue) and the corrected "
                         "estimate (orange)")
     p.add_argument("--trace", metavar="FILE", type=A.output_file,
@@ -105,6 +105,7 @@ def _simulate(args) -> int:
     from gpvac.sim.rooms import load_room
 
     _check_minutes(args.minutes)
+    A.check_outputs({"--png": args.png, "--trace": args.trace}, [args.what, args.room])
     room = load_room(args.room)
     room.start_pose(args.start)
     if not args.json:
@@ -127,7 +128,7 @@ def _simulate(args) -> int:
           f"{result['distance_m']:.1f} m driven, {result['collisions']} collisions "
           f"({stats.speedup:.0f}x real time)")
     t90 = result["minutes_to_90"]
-    print(f"  90 % after {'never' if t90 is None else f'{t90:g} min'}, overlap {result['overlap']:.0%}, "
+    print(f"  {'never reached 90 %' if t90 is None else f'90 % after {t90:g} min'}, overlap {result['overlap']:.0%}, "
           f"{result['rotations']} rotations ({result['rotation_rad']:.0f} rad), pose error "
           f"{result['pose_error_m']:.2f} m at the end, {result['pose_error_mean_m']:.2f} m on average")
     if args.png:
@@ -166,6 +167,7 @@ def _deploy(args) -> int:
     from gpvac.sim.rooms import load_room
 
     _check_minutes(args.minutes)
+    A.check_outputs({"--log": args.log}, [args.what, args.room])
     if args.log and Path(args.log).exists() and not args.force:
         from gpvac.errors import GpvacError
 

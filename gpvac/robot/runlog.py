@@ -38,7 +38,9 @@ class RunLog:
 
     def __init__(self, path: str | Path, header: dict):
         self.path = Path(path)
-        self._f = open(self.path, "w", encoding="utf-8")
+        from gpvac.outputs import open_stream
+
+        self._f = open_stream(self.path, "run log")
         self._last_flush = -math.inf
         self.write({"kind": "header", "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **header})
 

@@ -271,7 +271,9 @@ def _run_jobs(jobs: list[tuple], workers: int, progress: bool | None):
         else:
             from joblib import Parallel, delayed
 
-            results = Parallel(n_jobs=min(workers, len(jobs)), backend="loky",
+            from gpvac.evolve.evaluation.worker_processes import loky_backend
+
+            results = Parallel(n_jobs=min(workers, len(jobs)), backend=loky_backend(),
                                return_as="generator_unordered")(delayed(_sim_job)(*job) for job in jobs)
         for item in results:
             if bar is not None:

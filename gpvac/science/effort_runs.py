@@ -231,14 +231,18 @@ def run_batch(config_path, runs: int, out_dir, *, overrides: Iterable[str] = (),
         if jobs > 1:
             ov.append("parallel.workers=1")
         tasks.append((str(config_path), ov, str(out / name)))
-    out.mkdir(parents=True, exist_ok=True)
+    from gpvac.outputs import make_folder
+
+    make_folder(out, "--out folder of the runs")
     if jobs <= 1:
         for t in tasks:
             echo(_one_run(*t, True))
     else:
         from joblib import Parallel, delayed
 
-        for line in Parallel(n_jobs=min(jobs, runs), backend="loky", return_as="generator")(
+        from gpvac.evolve.evaluation.worker_processes import loky_backend
+
+        for line in Parallel(n_jobs=min(jobs, runs), backend=loky_backend(), return_as="generator")(
                 delayed(_one_run)(*t, True) for t in tasks):
             echo(line)
     return [Path(t[2]) for t in tasks]

@@ -10,7 +10,6 @@ photo or a document.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -123,11 +122,13 @@ def plot_comparison(cmp, path) -> None:
     fig.suptitle(f"coverage of the reachable floor on SimRobot: mean over {cfg.seeds} seed(s) x {cfg.starts} "
                  f"start(s), band = lowest-highest run", fontsize=10)
     fig.tight_layout()
-    tmp = path.with_name(path.name + ".tmp")
+    from gpvac.outputs import write_with
+
+    metadata = {"Software": SOFTWARE, "Title": "coverage of the reachable floor against simulated time",
+                "Legend": "\n".join(f"line: {s} (mean); band: its lowest-highest run" for s in cmp.strategies),
+                "Units": "x: simulated minutes; y: coverage %"}
     try:
-        fig.savefig(tmp, format="png", dpi=110, metadata={"Software": SOFTWARE})
-        os.replace(tmp, path)
-    except OSError as err:
-        raise ConfigError(f"--png {path}: cannot write the picture: {err.strerror or err}") from err
+        write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110, metadata=metadata),
+                   "--png picture", ConfigError)
     finally:
         plt.close(fig)

@@ -1,5 +1,9 @@
 """PNG pictures of rooms, vacuumed cells and routes (Pillow only).
 
+Every picture written to a file is framed (:mod:`gpvac.sim.picture`): a title naming the room
+and its size (width x height, in metres), a legend for every colour and mark it uses, and a
+scale bar; the same words are in the PNG's text chunks (Title, Legend, Scale, Units).
+
 Colours: obstacle dark grey, reachable floor white, unreachable floor light red, vacuumed
 cells light blue, the route a dark blue line through cell centres (a green dot where it
 starts, a red dot where it ends), start poses as orange triangles pointing along their
@@ -12,8 +16,6 @@ true path (red), the raw odometry (blue) and the corrected pose estimate (orange
 
 from __future__ import annotations
 
-import errno
-import os
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +30,8 @@ UNREACHABLE = (245, 190, 190)
 CLEANED = (160, 205, 245)
 ROUTE = (20, 50, 150)
 START = (240, 140, 20)
+ROUTE_START = (30, 160, 60)
+ROUTE_END = (200, 30, 30)
 GRID_LINE = (225, 225, 225)
 TRUE_PATH = (200, 30, 30)
 ODOM_PATH = (30, 60, 200)
@@ -84,7 +88,7 @@ def room_image(room: Room, *, cleaned=None, route=None, start: int = 0, scale: i
             if len(xy) > 1:
                 draw.line(xy, fill=ROUTE, width=max(1, scale // 6), joint="curve")
             dot = max(2, scale // 4)
-            for (x, y), colour in ((xy[0], (30, 160, 60)), (xy[-1], (200, 30, 30))):
+            for (x, y), colour in ((xy[0], ROUTE_START), (xy[-1], ROUTE_END)):
                 draw.ellipse([x - dot, y - dot, x + dot, y + dot], fill=colour)
     for k, pose in enumerate(room.starts):
         x, y = centre(pose.row, pose.col)
@@ -97,19 +101,51 @@ def room_image(room: Room, *, cleaned=None, route=None, start: int = 0, scale: i
     return img
 
 
+def room_legend(room: Room, *, cleaned=None, route=None, start: int = 0) -> list[tuple]:
+    """The legend of :func:`room_image`'s picture: ``(shape, colour, label)`` for what it shows."""
+    items = [("box", OBSTACLE, "obstacle"), ("box", FLOOR, f"floor reachable from start {start}")]
+    if not room.reachable_mask(start).sum() == room.floor_cells:
+        items.append(("box", UNREACHABLE, "floor not reachable"))
+    if cleaned is not None:
+        items.append(("box", CLEANED, "vacuumed cells"))
+    if route is not None and len(np.asarray(route).reshape(-1, 2)):
+        items += [("line", ROUTE, "route (cell centres)"), ("dot", ROUTE_START, "route start"),
+                  ("dot", ROUTE_END, "route end")]
+    items.append(("triangle", START, f"start poses 0-{len(room.starts) - 1} (pointing along the heading; "
+                                     f"{start} outlined)"))
+    return items
+
+
+def inside_walls_m(room: Room) -> tuple[float, float]:
+    """Width and height (m) of the room inside its outer walls (the whole grid when its border
+    is not all wall): the size the built-in rooms' descriptions give."""
+    g = room.grid
+    walled = room.rows > 2 and room.cols > 2 and bool(g[0].all() and g[-1].all() and g[:, 0].all() and g[:, -1].all())
+    k = 2 if walled else 0
+    return (room.cols - k) * room.cell_size, (room.rows - k) * room.cell_size
+
+
+def room_title(room: Room, start: int = 0, what: str = "") -> str:
+    """``name: W m wide x H m high inside the walls (C x R cells of S m)``: width first, as
+    everywhere in gpvac."""
+    w, h = inside_walls_m(room)
+    head = f"{room.name}{' - ' + what if what else ''}"
+    return (f"{head}: {w:.1f} m wide x {h:.1f} m high inside the walls ({room.cols} x {room.rows} cells "
+            f"of {room.cell_size:.2f} m)")
+
+
 def render_room_png(room: Room, path: str | Path, *, cleaned=None, route=None,
-                    start: int = 0, scale: int = 12) -> Path:
-    """Write the room picture to ``path`` (PNG); ``cleaned`` is a bool (rows, cols) array,
-    ``route`` an int (n, 2) array of (row, col) cells. Returns the path written."""
+                    start: int = 0, scale: int = 12, title: str | None = None) -> Path:
+    """Write the room picture to ``path`` (PNG) under a title, with a legend and a scale bar
+    (and the same words as PNG text: :mod:`gpvac.sim.picture`); ``cleaned`` is a bool (rows,
+    cols) array, ``route`` an int (n, 2) array of (row, col) cells. Returns the path written."""
+    from gpvac.sim.picture import framed, png_text, save_png
+
     path = Path(path)
     img = room_image(room, cleaned=cleaned, route=route, start=start, scale=scale)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        img.save(tmp, format="PNG")
-        os.replace(tmp, path)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        if err.errno in (errno.ENOSPC, errno.EDQUOT):
-            raise
-        raise GpvacError(f"{path}: cannot write the PNG: {err}") from err
-    return path
+    legend = room_legend(room, cleaned=cleaned, route=route, start=start)
+    title = title or room_title(room, start)
+    picture = framed(img, title, legend, metres_per_px=room.cell_size / scale)
+    info = png_text(title, legend, scale=f"{scale / room.cell_size:.3f} px per m ({scale} px per "
+                                          f"{room.cell_size:.2f} m cell)", units="m")
+    return save_png(picture, path, info, "PNG picture", GpvacError)

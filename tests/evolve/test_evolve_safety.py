@@ -97,7 +97,7 @@ def test_no_valid_checkpoint_is_a_clear_error(finished, tmp_path):
         data = json.loads(path.read_text())
         data["hall_of_fame"][0][1] -= 0.5
         path.write_text(json.dumps(data))
-    with pytest.warns(RuntimeWarning), pytest.raises(CheckpointError, match=r"no valid checkpoint.*fitness"):
+    with pytest.warns(RuntimeWarning), pytest.raises(CheckpointError, match=r"no valid checkpoint.*hall_of_fame"):
         resume(run, quiet=True)
     assert not (run / "best.json").exists()
 
@@ -155,18 +155,18 @@ def test_a_full_disk_is_a_clear_error_and_resume_works_once_there_is_space(finis
             subprocess.run(["umount", "-l", str(disk)], capture_output=True)
         return
     # no mount here: the fault injected at the write call (the charter's exception)
+    from gpvac import outputs
     from gpvac.cli import main
-    from gpvac.evolve.run import checkpoint
 
-    real_fsync = checkpoint.os.fsync
+    real_fsync = outputs.os.fsync
 
     def full(fd):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(checkpoint.os, "fsync", full)
+    monkeypatch.setattr(outputs.os, "fsync", full)
     assert main(["resume", str(run), "--quiet"]) == 2
     assert not [p.name for p in run.iterdir() if ".tmp" in p.name]
-    monkeypatch.setattr(checkpoint.os, "fsync", real_fsync)
+    monkeypatch.setattr(outputs.os, "fsync", real_fsync)
     assert main(["resume", str(run), "--quiet"]) == 0
     assert best_of(run) == best
 

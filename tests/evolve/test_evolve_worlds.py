@@ -1,6 +1,7 @@
 """[fitness] world = grid | robot | staged: config refusals, staged ranking, exact resume."""
 
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -169,10 +170,14 @@ def test_closing_table_has_a_robot_column_for_held_out_rooms(tmp_path):
     out = evolve(cfg, tmp_path / "run", quiet=True)
     lines = out.table.splitlines()
     assert "robot, held-out (0.5 min)" in lines[0]
-    labels = [line[:24].strip() for line in lines[1:]]
-    for name in ("evolved best", "north_south", "North/South (robot)", "Concentric Squares", "random bounce"):
-        assert name in labels, (name, out.table)
-    cells = {line[:24].strip(): line.split()[-2] for line in lines[1:]}
+    rows = [re.split(r"\s{2,}", line.strip()) for line in lines[1:] if "%" in line]
+    kinds = {r[0]: r[1] for r in rows}
+    for name in ("evolved best", "north_south"):  # the table says which rows are programs ...
+        assert kinds[name] == "grid program", (name, out.table)
+    for name in ("North/South (robot)", "Concentric Squares", "random bounce"):  # ... and strategies
+        assert kinds[name] == "robot strategy", (name, out.table)
+    assert "grid program:" in lines[-1] and "robot strategy:" in lines[-1]
+    cells = {r[0]: r[-1].split()[0] for r in rows}
     for v in cells.values():
         assert 0.0 < float(v) <= 100.0
     assert np.isfinite(float(cells["Concentric Squares"]))

@@ -37,7 +37,10 @@ def test_rooms_show_png(tmp_path, capsys):
     assert "reachable from start 0: 126" in out and "starts       3" in out
     img = Image.open(png)
     room = load_room("narrow_gap")
-    assert img.size == (room.cols * 10, room.rows * 10)
+    assert img.width >= room.cols * 10 and img.height > room.rows * 10  # the room, framed
+    assert img.text["Title"].startswith("narrow_gap: 6.0 m wide x 4.0 m high inside the walls (17 x 12 cells")
+    assert img.text["Scale"].startswith("25.000 px per m")
+    assert "start poses" in img.text["Legend"]
 
 
 def test_rooms_show_generated_and_unreachable(capsys):
@@ -83,7 +86,13 @@ def test_render_colours_cleaned_route_and_unreachable(tmp_path):
     cleaned[10, 1:6] = True
     route = np.array([[11, 1], [10, 1], [10, 5]])
     path = render.render_room_png(room, tmp_path / "r.png", cleaned=cleaned, route=route, scale=12)
-    img = np.asarray(Image.open(path).convert("RGB"))
+    framed = Image.open(path)
+    legend = framed.text["Legend"]  # the file says what its colours mean
+    for words in ("obstacle", "floor not reachable", "vacuumed cells", "route", "start poses"):
+        assert words in legend, legend
+    assert framed.text["Software"].startswith("gpvac") and "px per m" in framed.text["Scale"]
+    assert framed.width >= room.cols * 12 and framed.height > room.rows * 12  # title, legend, scale bar
+    img = np.asarray(render.room_image(room, cleaned=cleaned, route=route, scale=12).convert("RGB"))
 
     def pixel(r, c, dy=3, dx=3):  # near a cell's corner, away from the route line and grid lines
         return tuple(img[r * 12 + dy, c * 12 + dx])

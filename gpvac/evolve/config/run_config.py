@@ -21,6 +21,7 @@ from typing import Any, Iterable
 
 from gpvac.configfile import check_value, fields_of, nearest, read_toml, resolve_room, toml_value
 from gpvac.errors import ConfigError, ProgramError
+from gpvac.inputs import worker_limit, worker_limit_reason
 from gpvac.evolve.config import schema as S
 from gpvac.evolve.config.branches import branches_to_dict, parse_branches
 from gpvac.primitives import get_primitive_set
@@ -201,6 +202,10 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
     if "ephemeral" in var.mutation and pset.constant is None:
         raise ConfigError(f"{src}: [variation] mutation 'ephemeral' needs a set with constants; "
                           f"{pset.id} has none")
+    if cfg.parallel.backend == "loky" and cfg.parallel.workers > worker_limit():
+        raise ConfigError(f"{src}: [parallel] workers = {cfg.parallel.workers}: this machine runs at most "
+                          f"{worker_limit()} local processes ({worker_limit_reason()}); set workers = "
+                          f"{min(2, worker_limit())} (or up to {worker_limit()}), or use backend = \"dask\" for a cluster")
     if cfg.parallel.backend == "dask" and not cfg.parallel.address:
         raise ConfigError(f"{src}: [parallel] backend = \"dask\" needs address = \"tcp://HOST:PORT\" "
                           f"(the dask scheduler)")

@@ -132,7 +132,8 @@ class RoomsSection:
 
 @dataclass(frozen=True)
 class ParallelSection:
-    workers: int = key(2, "Evaluation processes: this one and N - 1 workers (1 = in this process).", low=1, high=1024)
+    workers: int = key(2, "Evaluation processes: this one and N - 1 workers (1 = in this process); "
+                          "local ones at most 4 per core and what the memory budget holds.", low=1, high=1024)
     backend: str = key("loky", "loky (local processes) or dask (a dask.distributed cluster).",
                        choices=("loky", "dask"))
     address: str = key("", "dask: the scheduler address, e.g. tcp://127.0.0.1:8786.")

@@ -11,6 +11,9 @@ Rules:
 
 from __future__ import annotations
 
+import os
+
+from gpvac.evolve.evaluation.orphan import worker_started
 from gpvac.evolve.evaluation.worker_tasks import prepare
 
 
@@ -18,9 +21,19 @@ def _local_executor(workers: int):
     # joblib's own entry to loky's reusable executor: the same worker processes that
     # joblib.Parallel(backend="loky") uses, set up the way Parallel expects to find them
     # (a bare loky.get_reusable_executor leaves them unusable for a later Parallel call).
+    # Every worker first runs worker_started: it ends with this process, even mid-start.
     from joblib.executor import get_memmapping_executor
 
-    return get_memmapping_executor(workers)
+    return get_memmapping_executor(workers, initializer=worker_started, initargs=(os.getpid(),))
+
+
+def loky_backend():
+    """joblib's loky backend for ``Parallel(backend=loky_backend())`` whose workers end with
+    this process (their initializer is :func:`~gpvac.evolve.evaluation.orphan.worker_started`),
+    as the evaluation workers do: ``gpvac compare`` and ``gpvac effort --jobs`` use it."""
+    from joblib._parallel_backends import LokyBackend
+
+    return LokyBackend(initializer=worker_started, initargs=(os.getpid(),))
 
 
 def start_workers(workers: int, backend: str = "loky", kind: str = "vacuum"):

@@ -31,6 +31,7 @@ from gpvac.evolve.run.evolver import Evolver
 from gpvac.evolve.evaluation.worker_processes import start_config_workers, stop_workers
 from gpvac.evolve.evaluation.pool import EvaluationPool
 from gpvac.evolve.evaluation.problem import Problem
+from gpvac.outputs import make_folder
 from gpvac.primitives import parse_program
 
 CONFIG_FILE = "config.toml"
@@ -76,14 +77,21 @@ def _clear_run_files(run_dir: Path) -> None:
     _runfiles.clear(run_dir)
 
 
+def run_file_names(problem: Problem | None) -> list[str]:
+    """The files a run of ``problem`` writes besides its checkpoints."""
+    rooms = problem.held_out_rooms if problem is not None and problem.kind == "vacuum" else ()
+    return [*OUTPUT_FILES, *(f"best_{report._safe(room.name)}.png" for room in rooms)]
+
+
 def _record_run_files(run_dir: Path, problem: Problem) -> None:
     """Record, before writing any, the names of the files this run will write."""
-    pictures = [f"best_{report._safe(room.name)}.png" for room in problem.held_out_rooms]
-    _runfiles.record(run_dir, [*OUTPUT_FILES, *pictures])
+    _runfiles.record(run_dir, run_file_names(problem))
 
 
-def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> int | None:
-    """Make ``run_dir`` ready for a fresh run of ``config``; refuse to overwrite another run.
+def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False,
+                    problem: Problem | None = None) -> int | None:
+    """Make ``run_dir`` ready for a fresh run of ``config``; refuse to overwrite another run,
+    and (even with ``force``) any file there that gpvac did not write.
 
     Returns the newest checkpointed generation of the run it replaces (None if none)."""
     run_dir = Path(run_dir)
@@ -91,6 +99,7 @@ def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) ->
         raise ConfigError(f"{run_dir}: exists and is not a folder")
     if run_dir.is_dir():
         _runfiles.check_config_is_ours(run_dir)
+        _runfiles.check_replaceable(run_dir, run_file_names(problem))
         saved = run_dir / CONFIG_FILE
         holds_run = saved.is_file() or bool(list_checkpoints(run_dir))
         if holds_run and not force:
@@ -109,9 +118,8 @@ def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) ->
             found = list_checkpoints(run_dir)
             replaced = int(found[0].stem.split("-")[1]) if found else None
             _clear_run_files(run_dir)
-            run_dir.mkdir(parents=True, exist_ok=True)
             return replaced
-    run_dir.mkdir(parents=True, exist_ok=True)
+    make_folder(run_dir, "run folder")
     return None
 
 
@@ -150,9 +158,9 @@ def evolve(config: EvolveConfig, run_dir: str | Path | None = None, *, force: bo
         problem = Problem(config)  # room errors surface before anything is written
         if run_dir.exists() and not run_dir.is_dir():
             raise ConfigError(f"{run_dir}: exists and is not a folder")
-        run_dir.mkdir(parents=True, exist_ok=True)
+        make_folder(run_dir, "run folder")
         with run_lock(run_dir):
-            replaced = prepare_run_dir(config, run_dir, force)
+            replaced = prepare_run_dir(config, run_dir, force, problem)
             if replaced is not None:
                 _echo(quiet)(f"note: {run_dir} held a run up to generation {replaced}; starting afresh "
                              f"(`gpvac resume {run_dir}` continues a run instead)")
@@ -227,9 +235,13 @@ def resume(run_dir: str | Path, *, generations: int | None = None, workers: int 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise CheckpointError(f"{run_dir}: no such run folder")
+    if not list_checkpoints(run_dir):  # before the lock: a folder that is no run gets no file
+        raise CheckpointError(f"{run_dir}: no checkpoint-*.json here; is it a run folder "
+                              f"(checkpoints/<run name>)?")
     with run_lock(run_dir):
         overrides = list(overrides)
         ck, config, problem, evolver = _valid_checkpoint(run_dir, generations, workers, overrides)
+        _runfiles.check_replaceable(run_dir, run_file_names(problem))
         note = [f"resume --set {' --set '.join(overrides)}"] if overrides else []
         if generations is not None:
             note.append(f"resume --generations {generations}")
@@ -375,7 +387,8 @@ def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Probl
     record = report.best_record(state, config, problem, held_out_runs=runs)
     report.write_best_json(run_dir / "best.json", record)
     report.plot_fitness(run_dir / "fitness.png", state.logbook, title=config.run.name)
-    report.coverage_pictures(run_dir, problem, runs)
+    pictures = report.coverage_pictures(run_dir, problem, runs)
+    _runfiles.record_written(run_dir, [run_dir / "best.json", run_dir / "fitness.png", *pictures])
     table = report.comparison_table(problem, best, record)
     echo(table)
     echo(f"best fitness {record['fitness']:.6g} (generation {record['generation_found']}): "

@@ -11,7 +11,7 @@ from pathlib import Path
 
 WIDTH, HEIGHT = 640, 400
 LEFT, RIGHT, TOP, BOTTOM = 70, 20, 36, 50
-BLUE, ORANGE, GREEN = (31, 119, 180), (255, 127, 14), (44, 160, 44)
+BLUE, ORANGE, GREEN, PURPLE = (31, 119, 180), (255, 127, 14), (44, 160, 44), (140, 40, 170)
 GRID, AXIS, TEXT = (225, 225, 225), (60, 60, 60), (20, 20, 20)
 
 
@@ -77,12 +77,14 @@ def plot_fitness_png(path: Path, rows, title: str = "") -> None:
     # of one quantity pretending otherwise: the labels say which world each line is)
     staged = bool(rows) and rows[0].get("world") == "staged"
     tag = "grid " if staged else ""
-    series = [(f"{tag}best", [r["best"] for r in rows], BLUE, 2, False),
+    series = [(f"{tag}best", [r["best"] for r in rows], BLUE, 4, False),
               (f"{tag}mean", [r["mean"] for r in rows], ORANGE, 2, False)]
     if staged:
         series.append(("robot best", [_finite(r.get("robot_best")) for r in rows], GREEN, 2, False))
+    # best so far is drawn last, dashed and in its own colour: where it equals the best (with
+    # elitism, every generation) it lies on top of the best line instead of hiding under it
     series.append(("robot best so far" if staged else "best so far", [r["best_so_far"] for r in rows],
-                   GREEN if staged else BLUE, 1, True))
+                   PURPLE, 2, True))
     values = [v for _, vs, _, _, _ in series for v in vs if math.isfinite(v)]
     img = Image.new("RGB", (WIDTH, HEIGHT), (255, 255, 255))
     draw = ImageDraw.Draw(img)
@@ -122,8 +124,8 @@ def plot_fitness_png(path: Path, rows, title: str = "") -> None:
     label = Image.new("RGB", (120, 18), (255, 255, 255))
     ImageDraw.Draw(label).text((60, 9), "fitness", fill=TEXT, font=big, anchor="mm")
     img.paste(label.rotate(90, expand=True), (8, int((y0 + y1) / 2 - 60)))
-    if title:
-        draw.text(((x0 + x1) / 2, TOP / 2), title, fill=TEXT, font=big, anchor="mm")
+    draw.text(((x0 + x1) / 2, TOP / 2), f"{title + ': ' if title else ''}fitness by generation",
+              fill=TEXT, font=big, anchor="mm")
     # legend, lower right
     lx, ly = x1 - 160, y0 - 12 - 18 * len(series)
     draw.rectangle([lx - 6, ly - 6, x1 - 8, y0 - 8], fill=(255, 255, 255), outline=GRID)
@@ -132,4 +134,9 @@ def plot_fitness_png(path: Path, rows, title: str = "") -> None:
         seg = [(lx, y), (lx + 24, y)]
         _dotted(draw, seg, colour, width) if dotted else draw.line(seg, fill=colour, width=width)
         draw.text((lx + 30, y), name, fill=TEXT, font=small, anchor="lm")
-    img.save(str(path), format="PNG")
+    from gpvac.sim.picture import png_text
+
+    legend = [("line", colour, name) for name, _, colour, _, _ in series]
+    img.save(str(path), format="PNG",
+             pnginfo=png_text(f"{title + ': ' if title else ''}fitness by generation", legend,
+                              scale="x: generation; y: fitness", units="fitness (the run's fitness function)"))

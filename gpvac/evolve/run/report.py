@@ -20,6 +20,8 @@ from gpvac.paths import programs_dir
 from gpvac.primitives import Program, load_program_file, parse_program
 
 BASELINES = ("north_south", "random_walk")
+#: The closing table's kind column: which rows are programs and which are robot strategies.
+GRID_PROGRAM, ROBOT_STRATEGY = "grid program", "robot strategy"
 
 
 def logbook_csv_text(rows) -> str:
@@ -63,10 +65,40 @@ def best_record(state, config, problem: Problem, held_out_runs: dict | None = No
     details = problem.report(program, seed=config.run.seed, held_out_runs=held_out_runs)
     if "lawn" in details:
         record["lawn"] = details["lawn"]
-    else:
-        record["training"] = {"mean_coverage": mean_coverage(details["training"]), "rooms": details["training"]}
-        record["held_out"] = {"mean_coverage": mean_coverage(details["held_out"]), "rooms": details["held_out"]}
+        return record
+    grid = {part: {"world": "grid", "mean_coverage": mean_coverage(details[part]), "rooms": details[part]}
+            for part in ("training", "held_out")}
+    if config.fitness.world == "grid":
+        for part in ("training", "held_out"):
+            record[part] = {k: v for k, v in grid[part].items() if k != "world"}
+        return record
+    # fitness was scored on the simulated robot: its training and held-out figures are too
+    # (the cases and minutes of the fitness); the grid world's are kept apart, labelled
+    for part, rooms in (("training", problem.train_rooms), ("held_out", problem.held_out_rooms)):
+        record[part] = robot_rooms(problem, program, rooms)
+    record["grid"] = grid
     return record
+
+
+def robot_rooms(problem: Problem, program: Program, rooms) -> dict:
+    """Per-room coverage of ``program`` on the simulated robot under the run's robot fitness
+    settings (its minutes, world seeds and starts): best.json's figures of a robot-world run."""
+    from gpvac.robot.situated import SituatedEvaluator
+
+    r = problem.spec.robot
+    if not rooms:
+        return {"world": "robot", "minutes": r.minutes, "mean_coverage": None, "rooms": {}}
+    cases = r.cases(rooms)
+    res = SituatedEvaluator(cases, minutes=r.minutes, noise=r.noise).evaluate([program])
+    per_room: dict = {}
+    for j, case in enumerate(cases):
+        entry = per_room.setdefault(case.room.name, {"cov": [], "bumps": []})
+        entry["cov"].append(float(res.coverage[0, j]))
+        entry["bumps"].append(int(res.collisions[0, j]))
+    out = {name: {"coverage": round(sum(e["cov"]) / len(e["cov"]), 6), "runs": [round(v, 6) for v in e["cov"]],
+                  "collisions": round(sum(e["bumps"]) / len(e["bumps"]), 3)} for name, e in per_room.items()}
+    return {"world": "robot", "minutes": r.minutes, "seeds": r.seeds, "mean_coverage": mean_coverage(out),
+            "rooms": out}
 
 
 def _fitness_world(config) -> str:
@@ -127,6 +159,8 @@ def comparison_rows(problem: Problem, best: Program, record: dict | None = None)
     scoring it again; the baselines are scored together, one batch per room set."""
     seed = problem.config.run.seed
     labelled = [("evolved best", best)] + list(baseline_programs(best.pset).items())
+    if record is not None and "grid" in record:  # a robot-world run: its grid figures are labelled apart
+        record = record["grid"]
     known = record is not None and "training" in record and "held_out" in record
     todo = labelled[1:] if known else labelled
     scored = {"training": [None] * len(todo), "held_out": [None] * len(todo)}
@@ -170,13 +204,21 @@ def comparison_table(problem: Problem, best: Program, record: dict) -> str:
             if not any(r["program"] == label for r in rows):
                 rows.append({"program": label, "training": None, "held_out": None})
     width = max(len(r["program"]) for r in rows) + 2
+    programs = {"evolved best", *baseline_programs(best.pset)}
+    kind = lambda r: GRID_PROGRAM if r["program"] in programs else ROBOT_STRATEGY  # noqa: E731
+    kw = max(len(GRID_PROGRAM), len(ROBOT_STRATEGY)) + 2
     fmt = lambda v: "-" if v is None else f"{100 * v:6.1f} %"  # noqa: E731
-    head = "mean coverage".ljust(width) + f"{'grid, ' + n_tr:>40}  {'grid, ' + n_ho:>24}"
+    head = "mean coverage".ljust(width) + "kind".ljust(kw) + f"{'grid, ' + n_tr:>40}  {'grid, ' + n_ho:>24}"
     n_rb = f"robot, held-out ({problem.config.rooms.held_out_robot_minutes:g} min)"
     lines = [head + (f"  {n_rb:>26}" if robot is not None else "")]
     for r in rows:
-        line = r["program"].ljust(width) + f"{fmt(r['training']):>40}  {fmt(r['held_out']):>24}"
+        line = (r["program"].ljust(width) + kind(r).ljust(kw)
+                + f"{fmt(r['training']):>40}  {fmt(r['held_out']):>24}")
         if robot is not None:
             line += f"  {fmt(robot.get(r['program'])):>26}"
         lines.append(line)
+    if robot is not None:
+        lines.append(f"{GRID_PROGRAM}: a program of the primitive set, run in the grid world and (robot column) "
+                     f"by the program executor on the simulated robot; {ROBOT_STRATEGY}: a hand-designed "
+                     f"behavior, robot only")
     return "\n".join(lines)

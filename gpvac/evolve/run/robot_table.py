@@ -42,7 +42,9 @@ def robot_coverage(programs: dict, rooms: Sequence, minutes: float, base_seed: i
     if workers > 1:
         from joblib import Parallel, delayed
 
-        values = Parallel(n_jobs=min(workers, len(jobs)), backend="loky")(
+        from gpvac.evolve.evaluation.worker_processes import loky_backend
+
+        values = Parallel(n_jobs=min(workers, len(jobs)), backend=loky_backend())(
             delayed(_strategy_coverage)(*job) for job in jobs)
     else:
         values = [_strategy_coverage(*job) for job in jobs]

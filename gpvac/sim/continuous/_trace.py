@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
 from gpvac.errors import SimError
+from gpvac.outputs import write_bytes
 from gpvac.sim.render import CLEANED, ESTIMATE_PATH, FLOOR, OBSTACLE, ODOM_PATH, TRUE_PATH, UNREACHABLE
 
 
@@ -38,14 +38,7 @@ def trace_dict(world, estimate=None) -> dict:
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        raise SimError(f"{path}: cannot write the trace: {err.strerror or err}; check the folder "
-                       f"exists and is writable") from err
+    write_bytes(path, data, "trace", SimError)
 
 
 def render(world, scale: int | None = None, estimate=None):
@@ -91,12 +84,30 @@ def save_trace(world, path_json, path_png=None, estimate=None) -> None:
         text = json.dumps(trace_dict(world, estimate), indent=None, separators=(",", ":"))
         _write_atomic(path_json, text.encode("utf-8"))
     if path_png is not None:
-        path_png = Path(path_png)
-        img = render(world, estimate=estimate)
-        tmp = path_png.with_name(path_png.name + ".tmp")
-        try:
-            img.save(tmp, format="PNG")
-            os.replace(tmp, path_png)
-        except OSError as err:
-            tmp.unlink(missing_ok=True)
-            raise SimError(f"{path_png}: cannot write the picture: {err.strerror or err}") from err
+        save_png_picture(world, path_png, estimate)
+
+
+def trace_legend(world, estimate=None) -> list[tuple]:
+    """The trace picture's legend: ``(shape, colour, label)`` of every colour it uses."""
+    items = [("box", OBSTACLE, "obstacle"), ("box", FLOOR, "reachable floor, not swept"),
+             ("box", UNREACHABLE, "floor the robot cannot reach"), ("box", CLEANED, "swept floor (vacuumed)"),
+             ("line", TRUE_PATH, "true path"), ("line", ODOM_PATH, "odometry (what the wheels report)")]
+    if estimate is not None:
+        items.append(("line", ESTIMATE_PATH, "corrected pose estimate"))
+    return items
+
+
+def save_png_picture(world, path_png, estimate=None, scale: int | None = None) -> Path:
+    """The trace picture with its title, legend and scale bar (and the same as PNG text)."""
+    from gpvac.sim.picture import framed, png_text, save_png
+
+    img = render(world, scale=scale, estimate=estimate)
+    px_per_m = img.width / (world.obstacle_raster.shape[1] * world.resolution)
+    ny, nx = world.obstacle_raster.shape
+    title = (f"{getattr(getattr(world, 'room', None), 'name', 'room')}: "
+             f"{nx * world.resolution:.1f} m wide x {ny * world.resolution:.1f} m high, "
+             f"{world.time / 60:.1f} simulated min")
+    legend = trace_legend(world, estimate)
+    picture = framed(img, title, legend, metres_per_px=1 / px_per_m)
+    info = png_text(title, legend, scale=f"{px_per_m:.2f} px per m", units="m")
+    return save_png(picture, Path(path_png), info, "trace picture", SimError)
