@@ -108,6 +108,27 @@ def files(tmp_path_factory):
     deep_ck.mkdir()
     (deep_ck / "checkpoint-000001.json").write_text("[" * 100_000 + "]" * 100_000)
     f["run_deep"] = deep_ck
+    # outputs that must not be written: inputs, links, folders in the way, special places
+    prog = d / "prog.txt"
+    prog.write_text("if_obstacle_ahead(turn_right, forward)\n")
+    f["prog.txt"] = prog
+    (d / "victim.txt").write_text("a file a link points at\n")
+    os.symlink(d / "victim.txt", d / "link.png")
+    os.symlink(d / "victim.txt", d / "link.csv")
+    f["link.png"], f["link.csv"] = d / "link.png", d / "link.csv"
+    os.symlink(prog, d / "prog_link.txt")
+    f["prog_link.txt"] = d / "prog_link.txt"
+    lockdir = d / "run_lockdir"
+    (lockdir / ".gpvac-lock").mkdir(parents=True)
+    f["run_lockdir"] = lockdir
+    ckdir = d / "run_ckdir"
+    (ckdir / "checkpoint-000001.json").mkdir(parents=True)
+    f["run_ckdir"] = ckdir
+    foreign = d / "not_a_run"
+    foreign.mkdir()
+    (foreign / "best.json").write_text('{"my": "own notes"}\n')
+    (foreign / "logbook.csv").write_text("date,expense\n")
+    f["not_a_run"] = foreign
     big_room = d / "big_room.txt"
     big_room.write_text("#" * 1002 + "\n" + ("#^" + "." * 999 + "#\n") + ("#" + "." * 1000 + "#\n") * 998
                         + "#" * 1002 + "\n")
@@ -299,6 +320,52 @@ def _cases(f):
           ("effort-runs-no-out", ["effort", "--runs", "2", str(ROOT / "experiments" / "lawnmower.toml")]),
           ("effort-out-under-file", ["effort", "--runs", "2", "x.toml", "--out", f"{A}/e"]),
           ("top-unknown-command", ["vacuum-the-moon"])]
+    # ---- outputs: never an input, never through a link, never a special place (issue 23)
+    P, R = f["prog.txt"], f["room.txt"]
+    c += [("run-png-is-the-program", ["run", P, "--png", P]),
+          ("run-png-is-the-program-via-link", ["run", f["prog_link.txt"], "--png", P]),
+          ("run-png-is-the-room", ["run", prog, "--room", f["fake.png"], "--png", f["fake.png"]]),
+          ("run-png-through-link", ["run", prog, "--png", f["link.png"]]),
+          ("run-png-jpg", ["run", prog, "--png", d / "out.jpg"]),
+          ("run-png-proc", ["run", prog, "--png", "/proc/gpvac.png"]),
+          ("run-png-sys", ["run", prog, "--png", "/sys/gpvac.png"]),
+          ("run-png-devnull", ["run", prog, "--png", "/dev/null"]),
+          ("run-png-fifo", ["run", prog, "--png", f["fifo"]]),
+          ("simulate-png-is-the-program", ["simulate", P, "--png", P]),
+          ("simulate-trace-is-the-program", ["simulate", P, "--trace", P]),
+          ("simulate-trace-is-the-room", ["simulate", "north-south", "--room", R, "--trace", R]),
+          ("simulate-png-and-trace-one-file", ["simulate", "north-south", "--png", d / "x.png",
+                                               "--trace", d / "x.png"]),
+          ("rooms-show-png-is-the-room", ["rooms", "show", f["fake.png"], "--png", f["fake.png"]]),
+          ("rooms-show-png-through-link", ["rooms", "show", "living_room", "--png", f["link.png"]]),
+          ("compare-csv-is-the-program", ["compare", "north-south", P, "--csv", P]),
+          ("compare-csv-through-link", ["compare", "north-south", "--csv", f["link.csv"]]),
+          ("compare-csv-proc", ["compare", "north-south", "--csv", "/proc/runs.csv"]),
+          ("compare-png-jpg", ["compare", "north-south", "--png", d / "plot.jpg"]),
+          ("emulate-trace-is-the-room", ["emulate", R, "--trace", R]),
+          ("deploy-log-is-the-program", ["deploy", P, "--port", "/nonexistent/tty", "--log", P]),
+          ("evolve-out-proc", ["evolve", "quickstart", "--out", "/proc/gpvac-run"]),
+          ("evolve-out-sys", ["evolve", "quickstart", "--out", "/sys/gpvac-run"]),
+          ("evolve-output-proc", ["evolve", "quickstart", "--set", "run.output=/proc"]),
+          ("evolve-lock-is-a-folder", ["evolve", "quickstart", "--out", f["run_lockdir"]]),
+          ("evolve-checkpoint-is-a-folder", ["evolve", "quickstart", "--out", f["run_ckdir"]]),
+          ("evolve-foreign-folder", ["evolve", "quickstart", "--out", f["not_a_run"]]),
+          ("evolve-foreign-folder-force", ["evolve", "quickstart", "--out", f["not_a_run"], "--force"]),
+          ("evolve-workers-100", ["evolve", "quickstart", "--set", "parallel.workers=100"]),
+          ("evolve-workers-1000", ["evolve", "quickstart", "--workers", "1000"]),
+          ("resume-lock-is-a-folder", ["resume", f["run_lockdir"]]),
+          ("resume-workers-1000", ["resume", f["run_nock"], "--workers", "1000"]),
+          ("resume-root", ["resume", "/"]),
+          ("effort-out-proc", ["effort", "--runs", "2", str(ROOT / "experiments" / "lawnmower.toml"),
+                               "--out", "/proc/e"]),
+          ("effort-out-sys", ["effort", "--runs", "2", str(ROOT / "experiments" / "lawnmower.toml"),
+                              "--out", "/sys/e"]),
+          ("effort-jobs-1000", ["effort", "--runs", "2", str(ROOT / "experiments" / "lawnmower.toml"),
+                                "--out", d / "e2", "--jobs", "1000"]),
+          ("effort-target-nan", ["effort", f["run_nock"], "--target", "nan"]),
+          ("compare-marks-abc", ["compare", "north-south", "--marks", "abc"]),
+          ("compare-workers-1000", ["compare", "north-south", "--workers", "1000"]),
+          ("compare-builtin-missing", ["compare", "no_such_builtin_config.toml"])]
     return c
 
 
@@ -325,6 +392,7 @@ def test_every_bad_input_is_one_located_error_line(files, capsys, monkeypatch, t
     monkeypatch.setenv("GPVAC_MEMORY_LIMIT", "2")  # the same guard on every machine
     monkeypatch.setattr(sys, "stdin", open(os.devnull))  # robot drive: not a terminal
     failures = []
+    before = _snapshot(files["dir"])
     for cid, argv in _cases(files):
         t0 = time.perf_counter()
         try:
@@ -347,6 +415,84 @@ def test_every_bad_input_is_one_located_error_line(files, capsys, monkeypatch, t
             failures.append(str(fail)[:800])
     assert not failures, f"{len(failures)} bad inputs broke the contract:\n\n" + "\n\n".join(failures)
     assert not any(tmp_path.iterdir()), list(tmp_path.iterdir())  # no refused command wrote anything
+    assert _snapshot(files["dir"]) == before  # ... and none lost or changed a file
+    assert not os.path.lexists("/.gpvac-lock")  # resume / left nothing at the root
+
+
+def _snapshot(folder: Path) -> dict:
+    """Every entry under ``folder``: its kind and, for files, its bytes (links not followed)."""
+    out = {}
+    for root, dirs, names in os.walk(folder):
+        for name in dirs + names:
+            p = Path(root) / name
+            if p.is_symlink():
+                out[str(p)] = ("link", os.readlink(p))
+            elif p.is_file() and not p.is_fifo():
+                out[str(p)] = ("file", p.read_bytes())
+            else:
+                out[str(p)] = ("other", p.stat().st_mode)
+    return out
+
+
+WORDS = {  # what the one error line must say (issue 23's misleading messages, fixed)
+    "rooms-show-folder": "is a folder",
+    "rooms-show-fifo": "FIFO",
+    "rooms-show-devzero": "device",
+    "run-png-is-the-program": ".png",
+    "run-png-is-the-room": "input",
+    "run-png-through-link": "symbolic link",
+    "run-png-jpg": ".png",
+    "run-png-proc": "/proc",
+    "run-png-sys": "/sys",
+    "simulate-trace-is-the-program": "input",
+    "simulate-png-and-trace-one-file": "its own name",
+    "rooms-show-png-is-the-room": "input",
+    "compare-csv-is-the-program": "input",
+    "compare-csv-through-link": "symbolic link",
+    "evolve-out-proc": "/proc",
+    "evolve-lock-is-a-folder": "folder",
+    "evolve-checkpoint-is-a-folder": "checkpoint",
+    "evolve-foreign-folder": "not written by gpvac",
+    "evolve-foreign-folder-force": "not written by gpvac",
+    "evolve-workers-100": "at most",
+    "evolve-workers-1000": "at most",
+    "effort-out-sys": "/sys",
+    "effort-target-nan": "finite number",
+    "compare-marks-abc": "'abc' is not a number",
+    "resume-root": "no checkpoint",
+}
+
+
+def test_the_error_lines_say_what_is_wrong(files, capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("GPVAC_MEMORY_LIMIT", "2")
+    cases = dict(_cases(files))
+    wrong = []
+    for cid, words in WORDS.items():
+        code = main([str(a) for a in cases[cid]])
+        err = capsys.readouterr().err
+        if code != 2 or words not in err:
+            wrong.append(f"{cid}: exit {code}, wanted {words!r} in: {err.strip()}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_a_read_only_file_system_is_one_line(files, tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("no mount here")
+    try:
+        for argv, words in ((["evolve", "quickstart", "--out", str(ro / "run")], "read-only"),
+                            (["run", str(files["prog.txt"]), "--png", str(ro / "x.png")], "read-only"),
+                            (["effort", "--runs", "2", str(ROOT / "experiments" / "lawnmower.toml"),
+                              "--out", str(ro / "e")], "read-only")):
+            proc = subprocess.run([sys.executable, "-m", "gpvac", *argv], capture_output=True, text=True,
+                                  timeout=60, cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+            _check(" ".join(argv), proc.returncode, proc.stderr)
+            assert words in proc.stderr, proc.stderr
+    finally:
+        subprocess.run(["umount", "-l", str(ro)], capture_output=True)
 
 
 @pytest.mark.parametrize("argv", [

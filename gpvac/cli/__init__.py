@@ -31,8 +31,8 @@ EPILOG = """\
 a first session:
   gpvac rooms list                                   the built-in rooms
   gpvac rooms show living_room --png living.png      look at one
-  gpvac run experiments/programs/north_south.txt --room living_room
-  gpvac evolve experiments/quickstart.toml           evolve a controller (seconds)
+  gpvac run north_south --room living_room          a built-in program, by name
+  gpvac evolve quickstart                            evolve a controller (seconds)
   gpvac run checkpoints/quickstart/best.json --room bedroom
   gpvac simulate checkpoints/quickstart/best.json --room bedroom     on the simulated Pioneer
   gpvac simulate north-south --room living_room      the paper's hand-made strategies

@@ -83,8 +83,8 @@ def workers(what: str = "a number of processes"):
             raise argparse.ArgumentTypeError(f"{text!r} is not a whole number; expected {what} from 1 "
                                              f"to {worker_limit()}") from None
         if not 1 <= value <= worker_limit():
-            raise argparse.ArgumentTypeError(f"{text}: expected {what} from 1 to {worker_limit()}, the most "
-                                             f"this machine runs ({worker_limit_reason()})")
+            raise argparse.ArgumentTypeError(f"{text}: expected {what} from 1 to {worker_limit()}: this machine "
+                                             f"runs at most {worker_limit()} local processes ({worker_limit_reason()})")
         return value
 
     return parse

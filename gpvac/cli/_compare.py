@@ -13,9 +13,9 @@ COMPARE_EXAMPLES = """\
   gpvac compare compare                                   the mission's comparison (a config)
   gpvac compare compare checkpoints/quickstart/best.json  ... plus a program
   gpvac compare north-south random-bounce --rooms living_room,gen:home:3 --minutes 10 --seeds 2
-  gpvac compare north-south checkpoints/quickstart/best.json --rooms ipa:office_a#room=2
+  gpvac compare north-south checkpoints/quickstart/best.json --rooms gen:office:5 --seeds 1
   gpvac compare compare --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
-  gpvac compare --grid experiments/programs/north_south.txt checkpoints/quickstart/best.json
+  gpvac compare --grid checkpoints/quickstart/best.json   grid programs, in the grid simulator
   gpvac compare sweeps --png sweeps.png                   odometry-error and lighting sweeps
 
 Each (strategy, room, seed) is one `gpvac simulate` run (the same numbers as
@@ -40,9 +40,9 @@ with the grid simulator from every start pose of each room (fast).
 
 EFFORT_EXAMPLES = """\
   gpvac effort checkpoints/lawnmower-runs/run-*             E over finished run folders
-  gpvac effort --runs 10 experiments/lawnmower.toml --out checkpoints/lawnmower-runs --jobs 2
-  gpvac effort checkpoints/vacuum-* --target 0.9            success = best fitness >= 0.9
-  gpvac effort runs/noadf/run-* --against runs/adf/run-*    E without / E with ADFs
+  gpvac effort --runs 4 lawnmower --out checkpoints/lawnmower-runs --jobs 2
+  gpvac effort checkpoints/lawnmower-runs/run-* --target 60   success = best fitness >= 60
+  gpvac effort checkpoints/lawnmower-runs/run-0[01] --against checkpoints/lawnmower-runs/run-0[23]
 
 A run succeeds at the first generation whose best reaches the run's target_fitness (the
 lawnmower: 64 squares). P(M,i) is the fraction of runs successful by generation i, R(z) =
@@ -212,6 +212,11 @@ def _effort(args) -> int:
 
     run_dirs = list(args.paths)
     if args.runs is not None:
+        if len(run_dirs) == 1 and not run_dirs[0].lower().endswith(".toml"):  # a built-in config's name
+            from gpvac.paths import builtin_config_path
+
+            named = builtin_config_path(run_dirs[0]) if "/" not in run_dirs[0] else None
+            run_dirs = [str(named)] if named is not None else run_dirs
         if len(run_dirs) != 1 or not run_dirs[0].lower().endswith(".toml"):
             raise ConfigError("--runs K takes exactly one run config, e.g. "
                               "gpvac effort --runs 10 experiments/lawnmower.toml --out DIR")

@@ -16,7 +16,7 @@ EXAMPLES = """\
 
 then, in another terminal:
   gpvac robot info --port socket://127.0.0.1:8101
-  gpvac robot drive --port /dev/pts/5
+  gpvac robot drive --port /dev/pts/N
 
 The first line printed is the URL or device to connect to. The robot answers SYNC0-2, OPEN,
 CLOSE and the motion commands of the chosen model's firmware and sends a SIP every 100 ms of

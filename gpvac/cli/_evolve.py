@@ -10,12 +10,14 @@ from gpvac.cli import add_command
 
 EVOLVE_EXAMPLES = """\
   gpvac evolve quickstart                             the README's run (built-in config, by name)
-  gpvac evolve experiments/quickstart.toml            the same, from the file
-  gpvac evolve experiments/vacuum.toml --workers 2    paper scale
-  gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
-  gpvac evolve experiments/lawnmower_adf.toml         the lawnmower with two ADFs
-  gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
-  gpvac evolve experiments/quickstart.toml --out /tmp/qs --force
+  gpvac evolve vacuum --workers 2                     paper scale
+  gpvac evolve lawnmower --seed 7                     Koza's lawnmower
+  gpvac evolve lawnmower_adf                          the lawnmower with two ADFs
+  gpvac evolve situated-vacuum3                       evolved on the simulated robot itself
+  gpvac evolve quickstart --set population.size=300 --set run.name=bigger
+  gpvac evolve quickstart --out /tmp/qs --force
+
+CONFIG is a .toml file (in a checkout: experiments/quickstart.toml) or a built-in config's name.
 
 The run folder (default checkpoints/<run name>/) receives config.toml (the resolved config),
 checkpoint-*.json, logbook.csv, best.json, fitness.png and best_<room>.png. --set takes any
@@ -26,8 +28,8 @@ Ctrl-C writes a checkpoint; continue with `gpvac resume RUN_DIR`.
 
 RESUME_EXAMPLES = """\
   gpvac resume checkpoints/quickstart
-  gpvac resume checkpoints/vacuum --generations 100   extend a finished run
-  gpvac resume checkpoints/vacuum --workers 1
+  gpvac resume checkpoints/quickstart --generations 50   extend a finished run
+  gpvac resume checkpoints/quickstart --workers 1
 
 Continues from the newest valid checkpoint (a corrupt one is skipped with a warning); the
 resumed run ends exactly as the uninterrupted run would, whatever the worker count.

@@ -13,7 +13,7 @@ from gpvac.cli import add_command, add_command_group
 INFO_EXAMPLES = """\
   gpvac robot info --port /dev/ttyUSB0                   the real Pioneer 1 on a USB serial cable
   gpvac robot info --port socket://127.0.0.1:8101        gpvac emulate (or MobileSim with --model p3dx)
-  gpvac robot info --port /dev/pts/5 --json
+  gpvac robot info --port /dev/pts/N --json
 """
 
 DRIVE_EXAMPLES = """\

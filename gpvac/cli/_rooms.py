@@ -38,8 +38,11 @@ SHOW_EXAMPLES = """\
   gpvac rooms show living_room
   gpvac rooms show narrow_gap --png narrow_gap.png
   gpvac rooms show gen:home:7 --png home7.png --scale 16
-  gpvac rooms show ipa:lab_ipa#room=2 --png room.png
-  gpvac rooms show maps/scan.pgm --resolution 0.025 --json
+  gpvac rooms show kitchen_island --json
+
+With the IPA floor plans (../shared/maps/ipa beside a checkout, or GPVAC_IPA_MAPS): gpvac rooms
+show ipa:lab_ipa#room=2 --png room.png. Your own map: gpvac rooms show maps/scan.pgm
+--resolution 0.025 --json.
 
 """ + ROOM_FORMS
 

@@ -10,10 +10,13 @@ from gpvac.cli import add_command
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 EXAMPLES = f"""\
-  gpvac run experiments/programs/north_south.txt --room empty_rectangle
-  gpvac run experiments/programs/north_south.txt --room living_room --png ns.png
+  gpvac run north_south --room empty_rectangle        a built-in program, by name
+  gpvac run north_south --room living_room --png ns.png
   gpvac run checkpoints/quickstart/best.json --room bedroom --start 1 --json
-  gpvac run my_program.txt --room maps/flat.yaml --budget 4 --noise 0.05 --seed 3
+  gpvac run random_walk --room gen:home:3 --budget 4 --noise 0.05 --seed 3
+
+Your own files: gpvac run my_program.txt --room maps/flat.yaml (built-in programs: north_south,
+random_walk, wall_bounce, goto_uncleaned; a file of that name here comes first).
 
 PROGRAM_FILE holds program text such as
   if_obstacle_ahead(turn_right, forward)
@@ -41,12 +44,29 @@ def register(sub) -> None:
     p.set_defaults(func=_run)
 
 
+def builtin_program(spec: str) -> str:
+    """``spec`` itself when it is a file here; else the built-in program of that name
+    (``north_south`` or ``north_south.txt``: experiments/programs/north_south.txt)."""
+    import os
+
+    from gpvac.paths import programs_dir
+
+    if os.path.exists(spec) or "/" in spec or not spec:
+        return spec
+    for name in (spec, f"{spec}.txt", f"{spec}.json"):
+        path = programs_dir() / name
+        if path.is_file():
+            return str(path)
+    return spec
+
+
 def _run(args) -> int:
     from gpvac.primitives.files import load_any_program
     from gpvac.sim.ascii_room import format_ascii_room
     from gpvac.sim.evaluate import run_program
     from gpvac.sim.rooms import load_room
 
+    args.program = builtin_program(args.program)
     A.check_outputs({"--png": args.png}, [args.program, args.room])
     program = load_any_program(args.program)
     room = load_room(args.room, resolution=args.resolution)

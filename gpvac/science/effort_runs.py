@@ -102,7 +102,33 @@ def read_run(run_dir, target: float | None = None) -> RunInfo:
         _, last = _logbook_first(run_dir, math.inf)
     else:
         success, last = _logbook_first(run_dir, target)
+    _check_against_checkpoint(run_dir, cfg, target, success, last)
     return RunInfo(run_dir, cfg.run.seed, cfg.population.size, cfg.run.generations, last, success)
+
+
+def _check_against_checkpoint(run_dir: Path, cfg, target, success, last) -> None:
+    """best.json and logbook.csv are plain files anyone can edit: the run's newest checkpoint
+    (every field checked against its digest, its logbook against its counts) must tell the
+    same first success and last generation, or the run is refused, never counted."""
+    from gpvac.errors import CheckpointError
+    from gpvac.evolve.run.checkpoint import list_checkpoints, read_checkpoint
+
+    found = list_checkpoints(run_dir)
+    if not found:
+        raise ConfigError(f"{run_dir}: no checkpoint-*.json to check best.json and logbook.csv against; "
+                          f"give run folders as gpvac evolve leaves them")
+    try:
+        state = read_checkpoint(found[0]).state
+    except CheckpointError as err:
+        raise ConfigError(f"{run_dir}: its newest checkpoint does not verify ({err})") from None
+    goal = cfg.run.target_fitness if target is None else target
+    truth = next((int(r["gen"]) for r in state.logbook if float(r["best_so_far"]) >= goal), None)
+    if target is None:
+        truth = state.solved_generation
+    if (success, last) != (truth, state.generation):
+        raise ConfigError(f"{run_dir}: best.json / logbook.csv say first success {success}, last generation "
+                          f"{last}, but its checkpoint {found[0].name} says {truth}, {state.generation}; a "
+                          f"file was edited: run it again (gpvac resume or evolve) or leave it out")
 
 
 def effort_of_runs(run_dirs: Sequence, target: float | None = None, z: float = 0.99,

@@ -24,6 +24,9 @@ from gpvac.sim import _kernels as K
 from gpvac.sim import _lawn_kernels as LK
 from gpvac.sim.room import Pose, Room
 
+#: The kernels a noise-free grid evaluation calls (their numba cache decides a cold start).
+NOISE_FREE_KERNELS = (TK.case_senses, TK.evaluate_noise_free_batch)
+
 FITNESS_FUNCTIONS = ("coverage", "auc")
 STATS = ("cleaned", "actions", "bumps", "turns", "auc")
 

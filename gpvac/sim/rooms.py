@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from difflib import get_close_matches
+import os
 from pathlib import Path
 
 from gpvac.errors import RoomError
@@ -93,6 +94,11 @@ def load_room(spec: str | Path, resolution: float | None = None) -> Room:
     path = Path(spec_str)
     if path.is_file():
         return load_room_file(path, resolution=resolution)
+    if os.path.lexists(path):  # a folder, FIFO, device or dangling link: say what it is
+        from gpvac.inputs import check_regular_file
+
+        check_regular_file(path, "room", RoomError)
+        raise RoomError(f"{path}: cannot be read as a room file")  # pragma: no cover - a race
     names = builtin_room_names()
     near = get_close_matches(spec_str, names, n=3)
     hint = f"; did you mean {', '.join(near)}?" if near else ""

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from gpvac.errors import CheckpointError, ConfigError
+from gpvac.errors import CheckpointError, ConfigError, OutputError
 from gpvac.evolve import evolve, list_checkpoints, resume
 from gpvac.evolve.run.lock import run_lock
 
@@ -256,3 +256,132 @@ def test_deploy_refuses_to_overwrite_a_log(tmp_path):
     proc = gpvac("deploy", "north-south", "--port", "/nonexistent/tty", "--log", log)
     assert proc.returncode == 2 and "--log" in proc.stderr and "--force" in proc.stderr
     assert log.read_text() == "my log\n"
+
+
+# ---- checkpoints verified as a whole (issue 23): every field resume or effort relies on
+def _py_state(data):
+    data["random_state"]["python"][1][5] ^= 1  # a state the generator still accepts
+
+
+def _np_state(data):
+    data["random_state"]["numpy"]["state"]["state"] += 2
+
+
+FIELD_EDITS = {
+    "generation": lambda d: d.update(generation=d["generation"] - 1),
+    "solved_generation": lambda d: d.update(solved_generation=1),
+    "logbook": lambda d: d["logbook"].pop(1),
+    "evaluations": lambda d: d.update(evaluations=d["evaluations"] + 7),
+    "random_state": _py_state,
+    "best": lambda d: d["best"].update(generation=0),
+    "population": lambda d: d["population"].reverse(),
+    "hall_of_fame": lambda d: d["hall_of_fame"][0].__setitem__(1, d["hall_of_fame"][0][1] - 1e-9),
+    "config": lambda d: d["config"]["run"].update(seed=5),
+    "problem_digest": lambda d: d.update(problem_digest="0" * 16),
+}
+
+
+@pytest.mark.parametrize("field", sorted(FIELD_EDITS))
+def test_an_edited_field_is_refused_by_its_digest(finished, tmp_path, field):
+    from gpvac.evolve.run.checkpoint import read_checkpoint
+
+    run, _ = _copy(finished, tmp_path)
+    edit_newest(run, FIELD_EDITS[field], compact=True, redigest=False)
+    with pytest.raises(CheckpointError, match=f"field '{field}' does not match the digest"):
+        read_checkpoint(list_checkpoints(run)[0])
+
+
+RECOMPUTED = {  # the same edits with the digests rewritten, as a forger would: recomputed
+    "generation": "not the one its name says",
+    "solved_generation": "solved generation 1",
+    "logbook": "logbook has rows",
+    "evaluations": "logbook sums",
+    "best": "first reaches it in generation",
+}
+
+
+@pytest.mark.parametrize("field", sorted(RECOMPUTED))
+def test_a_forged_field_is_refused_by_recomputing_it(finished, tmp_path, field):
+    from gpvac.evolve.run.checkpoint import read_checkpoint
+
+    run, _ = _copy(finished, tmp_path)
+    edit_newest(run, FIELD_EDITS[field], compact=True)
+    with pytest.raises(CheckpointError, match=RECOMPUTED[field]):
+        read_checkpoint(list_checkpoints(run)[0])
+
+
+def test_a_forged_random_state_or_best_fitness_never_continues_the_run(finished, tmp_path):
+    """What cannot be recomputed from the checkpoint alone is caught when resuming: a forged
+    random state (digest rewritten) is invisible, so the digest is what guards it; a forged
+    best fitness is re-scored."""
+    run, best = _copy(finished, tmp_path)
+    edit_newest(run, lambda d: d["best"].update(fitness=d["best"]["fitness"] + 0.01), compact=True)
+    with pytest.warns(RuntimeWarning, match=r"skipping .*checkpoint-000003"):
+        outcome = resume(run, quiet=True)
+    assert outcome.generation == 3 and best_of(run) == best
+
+
+def test_effort_refuses_a_run_whose_logbook_was_edited(finished, tmp_path, capsys):
+    """A false success written into logbook.csv is not counted: the checkpoint disagrees."""
+    from gpvac.cli import main
+
+    run, _ = _copy(finished, tmp_path)
+    shutil.copy(finished[0] / "best.json", run / "best.json")
+    assert main(["effort", str(run), "--target", "5.0", "--bootstrap", "0"]) == 0  # as written: no success
+    capsys.readouterr()
+    head, *rows = (run / "logbook.csv").read_text().splitlines()
+    col = head.split(",").index("best_so_far")
+    forged = [",".join("9.0" if k == col else v for k, v in enumerate(r.split(","))) for r in rows]
+    (run / "logbook.csv").write_text("\n".join([head, *forged]) + "\n")
+    assert main(["effort", str(run), "--target", "5.0", "--bootstrap", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "gpvac: error:" in err and "checkpoint" in err and "edited" in err, err
+
+
+def test_a_finished_run_leaves_no_lock(finished):
+    run, _ = finished
+    assert not (run / ".gpvac-lock").exists()
+
+
+def test_resume_of_a_folder_that_is_no_run_leaves_nothing(tmp_path):
+    from gpvac.cli import main
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["resume", str(empty)]) == 2
+    assert list(empty.iterdir()) == []
+
+
+def test_force_keeps_a_file_whose_record_was_edited_to_name_it(tmp_path):
+    """The record is checked against what is there: naming a user's file (or one outside
+    the folder) in .gpvac-files does not make gpvac delete or replace it."""
+    run = tmp_path / "run"
+    evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)
+    (run / "notes.txt").write_text("mine")
+    outside = tmp_path / "outside.txt"
+    outside.write_text("not in the run folder")
+    record = json.loads((run / ".gpvac-files").read_text())
+    record["files"].update({"notes.txt": None, "../outside.txt": None})
+    (run / ".gpvac-files").write_text(json.dumps(record))
+    evolve(tiny(tmp_path, "run.generations=1", "population.size=22"), run, force=True, quiet=True)
+    assert (run / "notes.txt").read_text() == "mine" and outside.read_text() == "not in the run folder"
+
+
+def test_a_user_file_in_out_is_never_replaced(tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "best.json").write_text('{"my": "notes"}')
+    for force in (False, True):
+        with pytest.raises(OutputError, match="not written by gpvac"):
+            evolve(tiny(tmp_path, "run.generations=1"), out, force=force, quiet=True)
+    assert (out / "best.json").read_text() == '{"my": "notes"}'
+    assert sorted(p.name for p in out.iterdir()) == ["best.json"]
+
+
+def test_worker_counts_are_bounded_by_the_machine(tmp_path):
+    from gpvac.inputs import worker_limit
+
+    n = worker_limit() + 1
+    with pytest.raises(ConfigError, match=rf"\[parallel\] workers = {n}: this machine runs at most {n - 1}"):
+        tiny(tmp_path, f"parallel.workers={n}")
+    assert tiny(tmp_path, f"parallel.workers={n - 1}").parallel.workers == n - 1

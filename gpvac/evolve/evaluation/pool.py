@@ -41,7 +41,7 @@ from typing import Sequence
 import numpy as np
 
 from gpvac.errors import ConfigError, GpvacError
-from gpvac.evolve.evaluation.worker_tasks import evaluate_chunk, prepare
+from gpvac.evolve.evaluation.worker_tasks import evaluate_chunk, evaluation_kernels_cached, prepare, prepare_report
 from gpvac.evolve.evaluation.worker_processes import _local_executor, release_workers, start_workers, stop_workers  # noqa: F401
 from gpvac.evolve.evaluation.problem import EvalSpec
 from gpvac.primitives import Program
@@ -78,6 +78,10 @@ class EvaluationPool:
         self._client = None
         self._spec_future = None
         self._preparing = None  # the local workers' futures of building the evaluator
+        #: True when numba's cache lacks the evaluation kernels: until the workers have built
+        #: them, the workers evaluate alone (the parent does not compile the same kernels at
+        #: the same time) and the parent is free to compile its own (gpvac.evolve.run.warmup)
+        self.cold_start = False
         #: Seconds spent so far encoding programs (in this process) and waiting for fitness.
         self.seconds = {"encode": 0.0, "evaluate": 0.0}
 
@@ -86,6 +90,7 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
+            self.cold_start = not evaluation_kernels_cached(self.spec.kind)
             self._executor = _local_executor(self.workers - 1)
             # each worker builds its evaluator while we breed
             self._preparing = [self._executor.submit(prepare, self.spec, self.spec.kind)
@@ -150,6 +155,13 @@ class EvaluationPool:
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world))
+        if self._client is None and not self.workers_ready() and self.cold_start:  # all to the workers
+            costs = batch.sizes if world == "grid" else np.ones(n)
+            chunks = balanced_chunks(costs, max(1, min(self.workers - 1, n // per_worker)))
+            futures = [self._executor.submit(evaluate_chunk, self.spec, batch.take(a, b), int(seed), world)
+                       for a, b in chunks]
+            self.seconds["encode"] += time.perf_counter() - t0
+            return PendingFitness(self, n, chunks, futures=futures)
         if self._client is None and not self.workers_ready():  # all here, in the thread
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, [(0, n)], futures=[
@@ -168,6 +180,12 @@ class EvaluationPool:
             futures = [self._thread.submit(self._send_then_evaluate, parts, int(seed), world)]
             return PendingFitness(self, n, chunks, futures=futures, sending=True)
         return PendingFitness(self, n, chunks, futures=futures)
+
+    def warm_report(self, robot: bool) -> None:
+        """Cold start: have a worker compile the kernels of the run's end (route pictures and,
+        with ``robot``, the simulated robot of the closing table) after its queued chunks."""
+        if self._executor is not None and self.cold_start and self.spec.kind == "vacuum":
+            self._executor.submit(prepare_report, robot)
 
     def _send_then_evaluate(self, parts: list[EncodedBatch], seed: int, world: str):
         """In this process's evaluation thread: hand ``parts[1:]`` to the workers, evaluate

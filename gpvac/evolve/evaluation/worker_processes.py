@@ -27,6 +27,12 @@ def _local_executor(workers: int):
     return get_memmapping_executor(workers, initializer=worker_started, initargs=(os.getpid(),))
 
 
+def local_executor(workers: int):
+    """The reusable local executor of ``workers`` processes that the evaluation pool uses
+    (the same processes, when the count matches): for other independent jobs of a run."""
+    return _local_executor(workers)
+
+
 def loky_backend():
     """joblib's loky backend for ``Parallel(backend=loky_backend())`` whose workers end with
     this process (their initializer is :func:`~gpvac.evolve.evaluation.orphan.worker_started`),

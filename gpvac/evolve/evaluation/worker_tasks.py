@@ -14,6 +14,26 @@ from gpvac.evolve.evaluation.orphan import watch_parent
 _BUILT: dict = {}
 
 
+def evaluation_kernels_cached(kind: str = "vacuum") -> bool:
+    """Whether numba's on-disk cache holds ``kind``'s evaluation kernels (False: the first
+    process that calls them compiles them, seconds). Asks numba's cache index, without
+    compiling or loading anything."""
+    import os
+
+    if kind != "vacuum":
+        return True
+    from gpvac.sim.evaluate import NOISE_FREE_KERNELS
+
+    for kernel in NOISE_FREE_KERNELS:
+        cache = getattr(kernel, "_cache", None)
+        index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+        if index is None:
+            return True  # numba without this cache layout: assume warm (the old schedule)
+        if not os.path.exists(index):
+            return False
+    return True
+
+
 def evaluate_chunk(spec, batch, seed: int, world: str = "grid") -> np.ndarray:
     """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``, in ``world``."""
     fitness = _BUILT.get(spec.digest)
@@ -42,3 +62,22 @@ def prepare(spec, kind: str = "vacuum") -> None:
         if len(_BUILT) > 4:
             _BUILT.clear()
         _BUILT[spec.digest] = spec.build()
+
+
+def prepare_report(robot: bool = True) -> None:
+    """Load (compiling on a cold cache) the kernels a run's end uses: the grid run with its
+    path (route pictures, best.json) and, with ``robot``, the simulated robot of the closing
+    table's robot column. Nothing is kept; the kernels land in numba's cache for the parent."""
+    from gpvac.primitives import get_primitive_set, parse_program
+    from gpvac.sim.evaluate import run_program
+    from gpvac.sim.room import Pose, Room
+
+    room = Room("warm-up", np.zeros((3, 3), dtype=bool), (Pose(1, 1, 0),), 0.4, source="warm-up")
+    run_program(parse_program("forward", get_primitive_set("vacuum")), room, 0)
+    if robot:
+        from gpvac.robot.simulation import simulate
+
+        walled = np.ones((6, 6), dtype=bool)
+        walled[1:-1, 1:-1] = False
+        simulate("north-south", Room("warm-up", walled, (Pose(4, 1, 0),), 0.4, source="warm-up"),
+                 minutes=0.05, seed=0, start=0)

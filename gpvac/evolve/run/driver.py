@@ -25,6 +25,7 @@ from gpvac.errors import CheckpointError, ConfigError, ProgramError
 from gpvac.evolve.run import manifest as _runfiles, report, verify as _verify
 from gpvac.evolve.run.lock import run_lock
 from gpvac.evolve.run.progress import Progress
+from gpvac.evolve.run.warmup import warm_variation
 from gpvac.evolve.run.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
 from gpvac.evolve.config.run_config import EvolveConfig, config_from_dict, default_run_dir, load_config
 from gpvac.evolve.run.evolver import Evolver
@@ -331,6 +332,9 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
                 t1 = time.perf_counter()
                 pending = pool.submit(programs, evolver.eval_seed, evolver.pending_world)
                 t2 = time.perf_counter()
+                if first and pool.cold_start:  # the workers compile the evaluation; we, the variation
+                    pool.warm_report(robot=config.rooms.held_out_robot_minutes > 0)
+                    warm_variation(config)
                 if files_due:  # the previous generation's files, while the workers evaluate
                     write_files()
                     files_due = False

@@ -39,13 +39,16 @@ def robot_coverage(programs: dict, rooms: Sequence, minutes: float, base_seed: i
     cases = held_out_cases(rooms, base_seed)
     runs = list(programs.items()) + [(label, what) for what, label in STRATEGIES]
     jobs = [(what, c.room, minutes, c.seed, c.start) for _, what in runs for c in cases]
-    if workers > 1:
-        from joblib import Parallel, delayed
+    if workers > 1 and len(jobs) > 1:
+        # the evaluation workers of the run (loky's reusable executor, already warm) take every
+        # job but each workers-th, which this process runs meanwhile; each job is independent
+        from gpvac.evolve.evaluation.worker_processes import local_executor
 
-        from gpvac.evolve.evaluation.worker_processes import loky_backend
-
-        values = Parallel(n_jobs=min(workers, len(jobs)), backend=loky_backend())(
-            delayed(_strategy_coverage)(*job) for job in jobs)
+        executor = local_executor(min(workers, len(jobs)) - 1)
+        step = min(workers, len(jobs))
+        futures = {k: executor.submit(_strategy_coverage, *job) for k, job in enumerate(jobs) if k % step}
+        here = {k: _strategy_coverage(*job) for k, job in enumerate(jobs) if not k % step}
+        values = [here[k] if k in here else futures[k].result() for k in range(len(jobs))]
     else:
         values = [_strategy_coverage(*job) for job in jobs]
     return {label: float(np.mean(values[i * len(cases):(i + 1) * len(cases)])) for i, (label, _) in enumerate(runs)}

@@ -1,0 +1,89 @@
+"""Every example of every ``--help``, run from the installed wheel in an empty folder.
+
+The examples are read from the help texts themselves (each line ``  gpvac ...`` of an
+``examples:`` section), so a new example is tested the day it is written. They run in one
+empty folder, in the order of the commands' help, after the Quick start's ``gpvac evolve
+quickstart`` (whose run folder later examples read). Each one must either finish with exit 0
+or, if it is a long job (a paper-scale run, an emulator that serves until Ctrl-C), still be
+running without an error line after ``BUDGET_S`` seconds. Examples that talk to a robot on a
+port no empty folder has (a serial device, a pty of an emulator started elsewhere, a TCP
+port nobody serves) must give the one-line error that names the port.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import time
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+#: Seconds an example may run before a long one counts as started well (and is stopped).
+BUDGET_S = 12
+#: Commands whose examples connect to a robot (real, MobileSim, or an emulator elsewhere).
+ROBOT_COMMANDS = ("robot", "deploy")
+#: Examples run to their end before the others, which read the folders they write.
+PREPARE = ("gpvac evolve quickstart", "gpvac effort --runs 4 lawnmower --out checkpoints/lawnmower-runs --jobs 2")
+#: Every command and sub-command with a --help of its own.
+COMMANDS = ("", "rooms", "rooms list", "rooms show", "run", "evolve", "resume", "robot", "robot info",
+            "robot drive", "emulate", "simulate", "deploy", "compare", "effort")
+
+
+def _examples(gpvac) -> list[str]:
+    found: list[str] = []
+    for command in COMMANDS:
+        out = gpvac(*command.split(), "--help").stdout
+        for line in out.splitlines():
+            if line.startswith("  gpvac "):
+                example = re.split(r"\s{2,}", line.strip())[0]  # drop the comment beside it
+                if example not in found:
+                    found.append(example)
+    return found
+
+
+def _run(example: str, cwd, env) -> tuple[int | None, str]:
+    """(exit code, or None if still running after BUDGET_S; stderr) of one example in a shell."""
+    proc = subprocess.Popen(["bash", "-c", example], cwd=cwd, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        _, err = proc.communicate(timeout=BUDGET_S)
+        return proc.returncode, err
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C: a run checkpoints, an emulator stops
+        try:
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            _, err = proc.communicate()
+        return None, err
+
+
+def test_every_help_example_works_from_the_wheel(installed):
+    py, gpvac, empty, env = installed
+    env = dict(env, PATH=f"{py.parent}{os.pathsep}{env.get('PATH', '')}")
+    examples = _examples(gpvac)
+    assert len(examples) >= 40, examples
+    for first in PREPARE:  # the examples whose folders later ones read: run to the end first
+        assert first in examples, first
+        done = gpvac(*first.split()[1:], timeout=600)
+        assert done.returncode == 0, f"{first}: {done.stderr[-600:]}"
+        examples.remove(first)
+    failures = []
+    t0 = time.monotonic()
+    for example in examples:
+        code, err = _run(example, empty, env)
+        errors = [line for line in err.splitlines() if line.startswith("gpvac: error:")]
+        if "Traceback" in err:
+            failures.append(f"{example}: traceback\n{err[-600:]}")
+        elif example.split()[1] in ROBOT_COMMANDS:
+            port = example.split("--port ")[1].split()[0]
+            if not (code == 2 and len(errors) == 1 and port in errors[0]):
+                failures.append(f"{example}: wanted the one error line naming {port}, got exit {code}: {err[-300:]}")
+        elif errors or code not in (0, None):
+            failures.append(f"{example}: exit {code}: {err.strip()[-400:]}")
+    assert not failures, "\n\n".join(failures)
+    assert time.monotonic() - t0 < 60 * 15
