@@ -36,6 +36,8 @@ from gpvac.outputs import remove
 
 RECORD = ".gpvac-files"
 RECORD_FORMAT = "gpvac-files"
+#: The digest of a name listed in the first record format (names only, no digests).
+LEGACY = "legacy"
 CONFIG_FILE = "config.toml"
 LOGBOOK = "logbook.csv"
 OUTPUTS = (LOGBOOK, "best.json", "fitness.png", CONFIG_FILE)
@@ -60,10 +62,10 @@ def recorded_digests(run_dir: Path) -> dict[str, str | None]:
     except (OSError, ValueError, RecursionError):
         return {}
     if isinstance(data, list):  # the first record format: names only
-        return {n: None for n in data if _plain_name(n)}
+        return {n: LEGACY for n in data if _plain_name(n)}
     if not isinstance(data, dict) or not isinstance(data.get("files"), dict):
         return {}
-    return {n: (d if isinstance(d, str) and len(d) == 64 else None)
+    return {n: (d if isinstance(d, str) and (len(d) == 64 or d == LEGACY) else None)
             for n, d in data["files"].items() if _plain_name(n)}
 
 
@@ -167,8 +169,10 @@ def ours(run_dir: Path, name: str, digests: dict | None = None) -> bool:
         return False
     digests = recorded_digests(run_dir) if digests is None else digests
     digest = digests.get(name)
-    if digest is not None and sha256(path) == digest:
+    if digest not in (None, LEGACY) and sha256(path) == digest:
         return True
+    if digest == LEGACY and name.endswith(".png") and _head(path).startswith(PNG_SIGNATURE):
+        return True  # a picture of a run from before pictures carried gpvac's name, listed then
     return shaped_like_gpvac(path)
 
 
