@@ -7,7 +7,8 @@ quickstart`` (whose run folder later examples read). Each one must either finish
 or, if it is a long job (a paper-scale run, an emulator that serves until Ctrl-C), still be
 running without an error line after ``BUDGET_S`` seconds. Examples that talk to a robot on a
 port no empty folder has (a serial device, a pty of an emulator started elsewhere, a TCP
-port nobody serves) must give the one-line error that names the port.
+port nobody serves) must give the one-line error that names the port (``robot drive``, which
+needs a keyboard, says that it needs a terminal).
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ def _examples(gpvac) -> list[str]:
 
 def _run(example: str, cwd, env) -> tuple[int | None, str]:
     """(exit code, or None if still running after BUDGET_S; stderr) of one example in a shell."""
-    proc = subprocess.Popen(["bash", "-c", example], cwd=cwd, env=env, stdout=subprocess.DEVNULL,
+    proc = subprocess.Popen(["bash", "-c", example], cwd=cwd, env=env, stdin=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         _, err = proc.communicate(timeout=BUDGET_S)
@@ -81,7 +83,7 @@ def test_every_help_example_works_from_the_wheel(installed):
             failures.append(f"{example}: traceback\n{err[-600:]}")
         elif example.split()[1] in ROBOT_COMMANDS:
             port = example.split("--port ")[1].split()[0]
-            if not (code == 2 and len(errors) == 1 and port in errors[0]):
+            if not (code == 2 and len(errors) == 1 and (port in errors[0] or "terminal" in errors[0])):
                 failures.append(f"{example}: wanted the one error line naming {port}, got exit {code}: {err[-300:]}")
         elif errors or code not in (0, None):
             failures.append(f"{example}: exit {code}: {err.strip()[-400:]}")
