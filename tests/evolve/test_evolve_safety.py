@@ -273,7 +273,7 @@ FIELD_EDITS = {
     "logbook": lambda d: d["logbook"].pop(1),
     "evaluations": lambda d: d.update(evaluations=d["evaluations"] + 7),
     "random_state": _py_state,
-    "best": lambda d: d["best"].update(generation=0),
+    "best": lambda d: d["best"].update(generation=d["best"]["generation"] + 1),
     "population": lambda d: d["population"].reverse(),
     "hall_of_fame": lambda d: d["hall_of_fame"][0].__setitem__(1, d["hall_of_fame"][0][1] - 1e-9),
     "config": lambda d: d["config"]["run"].update(seed=5),
