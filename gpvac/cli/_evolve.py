@@ -13,7 +13,7 @@ EVOLVE_EXAMPLES = """\
   gpvac evolve vacuum --workers 2                     paper scale
   gpvac evolve lawnmower --seed 7                     Koza's lawnmower
   gpvac evolve lawnmower_adf                          the lawnmower with two ADFs
-  gpvac evolve situated-vacuum3                       evolved on the simulated robot itself
+  gpvac evolve situated                               evolved on the simulated robot itself
   gpvac evolve quickstart --set population.size=300 --set run.name=bigger
   gpvac evolve quickstart --out /tmp/qs --force
 
