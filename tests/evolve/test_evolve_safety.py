@@ -292,7 +292,7 @@ def test_an_edited_field_is_refused_by_its_digest(finished, tmp_path, field):
 
 
 RECOMPUTED = {  # the same edits with the digests rewritten, as a forger would: recomputed
-    "generation": "not the one its name says",
+    "generation": "holds generation 2 but its logbook has rows",
     "solved_generation": "solved generation 1",
     "logbook": "logbook has rows",
     "evaluations": "logbook sums",
