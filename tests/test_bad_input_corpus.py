@@ -91,6 +91,8 @@ def files(tmp_path_factory):
         w(name, f"image: map.png\nresolution: {res}\norigin: [0, 0, 0]\nnegate: 0\n"
                 f"occupied_thresh: 0.65\nfree_thresh: 0.196\n")
     w("missing_keys.yaml", "image: map.png\n")
+    w("dup_keys.yaml", "image: map.png\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                       "occupied_thresh: 0.65\nfree_thresh: 0.196\nresolution: 5\n")
     w("noimage.yaml", "image: nothere.png\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
                       "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
     w("badyaml.yaml", "image: [unclosed\n")
@@ -183,6 +185,7 @@ def _cases(f):
           ("rooms-show-yaml-noimage", ["rooms", "show", f["noimage.yaml"]]),
           ("rooms-show-yaml-syntax", ["rooms", "show", f["badyaml.yaml"]]),
           ("rooms-show-yaml-deep", ["rooms", "show", f["deep.yaml"]]),
+          ("rooms-show-yaml-duplicate-key", ["rooms", "show", f["dup_keys.yaml"]]),
           ("rooms-list-option", ["rooms", "list", "--bogus"])]
     for name in ("1e-9", "1e6", "1e300", "-1", "nan", "abc", "0"):
         c.append((f"rooms-show-yaml-res-{name}", ["rooms", "show", f[f"res_{name}.yaml"]]))
@@ -460,6 +463,7 @@ WORDS = {  # what the one error line must say (issue 23's misleading messages, f
     "effort-target-nan": "finite number",
     "compare-marks-abc": "'abc' is not a number",
     "resume-root": "no checkpoint",
+    "rooms-show-yaml-duplicate-key": "given twice",
 }
 
 

@@ -108,6 +108,29 @@ def _in_ipa_folder(path: Path) -> bool:
     return True
 
 
+def _strict_yaml_loader():
+    """yaml.SafeLoader that refuses a mapping with a key twice (PyYAML keeps the last silently)."""
+    import yaml
+
+    class StrictLoader(yaml.SafeLoader):
+        pass
+
+    def mapping(loader, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice (first on line {seen[key]}); keep one",
+                    key_node.start_mark)
+            if isinstance(key, (str, int, float, bool)):
+                seen[key] = key_node.start_mark.line + 1
+        return loader.construct_mapping(node, deep)
+
+    StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    return StrictLoader
+
+
 def _yaml_free_pixels(path: Path) -> tuple[np.ndarray, dict]:
     import yaml
 
@@ -115,7 +138,7 @@ def _yaml_free_pixels(path: Path) -> tuple[np.ndarray, dict]:
 
     text = read_text(path, "map YAML", RoomError)
     try:
-        meta = yaml.safe_load(text)
+        meta = yaml.load(text, Loader=_strict_yaml_loader())  # noqa: S506 - a SafeLoader subclass
     except RecursionError:
         raise RoomError(f"{path}: the map YAML is nested too deeply") from None
     except yaml.YAMLError as err:
