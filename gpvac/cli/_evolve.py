@@ -10,13 +10,15 @@ from gpvac.cli import add_command
 
 EVOLVE_EXAMPLES = """\
   gpvac evolve quickstart                             the README's run (built-in config, by name)
-  gpvac evolve experiments/quickstart.toml            the same, from the file
-  gpvac evolve experiments/vacuum.toml --workers 2    paper scale
-  gpvac evolve experiments/lawnmower.toml --seed 7    Koza's lawnmower
-  gpvac evolve experiments/lawnmower_adf.toml         the lawnmower with two ADFs
-  gpvac evolve experiments/neuro.toml                 neuroevolution: CMA-ES over network weights
-  gpvac evolve experiments/quickstart.toml --set population.size=300 --set run.name=bigger
-  gpvac evolve experiments/quickstart.toml --out /tmp/qs --force
+  gpvac evolve vacuum --workers 2                     paper scale
+  gpvac evolve lawnmower --seed 7                     Koza's lawnmower
+  gpvac evolve lawnmower_adf                          the lawnmower with two ADFs
+  gpvac evolve situated                               evolved on the simulated robot itself
+  gpvac evolve neuro                                  neuroevolution: CMA-ES over network weights
+  gpvac evolve quickstart --set population.size=300 --set run.name=bigger
+  gpvac evolve quickstart --out /tmp/qs --force
+
+CONFIG is a .toml file (in a checkout: experiments/quickstart.toml) or a built-in config's name.
 
 The run folder (default checkpoints/<run name>/) receives config.toml (the resolved config),
 checkpoint-*.json, logbook.csv, best.json, fitness.png and best_<room>.png. --set takes any
@@ -27,8 +29,8 @@ Ctrl-C writes a checkpoint; continue with `gpvac resume RUN_DIR`.
 
 RESUME_EXAMPLES = """\
   gpvac resume checkpoints/quickstart
-  gpvac resume checkpoints/vacuum --generations 100   extend a finished run
-  gpvac resume checkpoints/vacuum --workers 1
+  gpvac resume checkpoints/quickstart --generations 50   extend a finished run
+  gpvac resume checkpoints/quickstart --workers 1
 
 Continues from the newest valid checkpoint (a corrupt one is skipped with a warning); the
 resumed run ends exactly as the uninterrupted run would, whatever the worker count.
@@ -44,7 +46,7 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", type=A.output_dir, help="run folder (default: <run.output>/<run.name>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one config key (repeatable)")
-    p.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes (= --set parallel.workers=N)")
+    p.add_argument("--workers", type=A.workers(), metavar="N", help="evaluation processes (= --set parallel.workers=N)")
     p.add_argument("--seed", type=A.seed(), metavar="S", help="run seed (= --set run.seed=S)")
     p.add_argument("--force", action="store_true", help="overwrite a run folder that holds a different run")
     p.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
@@ -56,7 +58,7 @@ def register(sub) -> None:
                     examples=RESUME_EXAMPLES)
     r.add_argument("run_dir", metavar="RUN_DIR", help="the run folder, e.g. checkpoints/quickstart")
     r.add_argument("--generations", type=A.integer(0, 1_000_000, "a generation number"), metavar="N", help="run until generation N (default: the config's)")
-    r.add_argument("--workers", type=A.integer(1, 256, "a number of processes"), metavar="N", help="evaluation processes")
+    r.add_argument("--workers", type=A.workers(), metavar="N", help="evaluation processes")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override a key that does not change results ([parallel], [checkpoint])")
     r.add_argument("--quiet", action="store_true", help="no progress and no table; only the result line")
