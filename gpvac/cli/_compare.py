@@ -17,6 +17,7 @@ COMPARE_EXAMPLES = """\
   gpvac compare experiments/compare.toml --seeds 1 --minutes 5 --csv runs.csv --markdown table.md
   gpvac compare --grid experiments/programs/north_south.txt checkpoints/quickstart/best.json
   gpvac compare experiments/sweeps.toml --png sweeps.png    odometry-error and lighting sweeps
+  gpvac compare experiments/compare.toml --world mujoco     the same table in MuJoCo
 
 Each (strategy, room, seed) is one `gpvac simulate` run (the same numbers as
 `gpvac simulate WHAT --room ROOM --seed S --minutes N --json`), run in --workers loky
@@ -25,7 +26,7 @@ processes. The table shows per strategy and room the mean coverage of the reacha
 ROOM is a built-in name, a room file, gen:KIND:SEED or ipa:MAP#room=K (IPA rooms are skipped
 with a note when ../shared/maps/ipa is absent). A config file has one [compare] section with
 the keys strategies, rooms, minutes, seeds, first_seed, start, starts, marks, workers,
-odometry_error, lighting, grid_programs, grid_budget; options given on the command line
+odometry_error, lighting, world, grid_programs, grid_budget; options given on the command line
 override it. Sweeps: odometry_error = [0, 1, 2, 4] (multiples of the default odometry error)
 and lighting = ["standard", "half"] run every strategy under each condition (shown as
 "north-south [odometry x2, half light]").
@@ -33,6 +34,8 @@ and lighting = ["standard", "half"] run every strategy under each condition (sho
 paired Wilcoxon signed-rank test of each strategy against the best, over room x seed x start.
 --png FILE draws coverage against time: mean and band (min-max) over seeds x starts, one line
 per strategy, a panel per room and an overall panel.
+--world mujoco (or world = "mujoco") runs every cell on the Pioneer in MuJoCo, an independent
+physics (the optional extra: pip install -e '.[mujoco]'); the default is gpvac's continuous world.
 --grid compares grid programs (program files / best.json; default experiments/programs/*.txt)
 with the grid simulator from every start pose of each room (fast).
 --csv writes one row per run, --json prints everything (runs, summary, overall).
@@ -81,6 +84,10 @@ def register(sub) -> None:
     p.add_argument("--marks", type=lambda t: [float(x) for x in _csv_list(t)], metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
     p.add_argument("--workers", type=int, metavar="N", help="processes (default 2)")
+    from gpvac.robot.simulation import WORLDS
+
+    p.add_argument("--world", choices=WORLDS, metavar="WORLD",
+                   help="continuous (gpvac's own world, the default) or mujoco (the Pioneer in MuJoCo)")
     p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
     p.add_argument("--budget", type=float, metavar="F", help=f"--grid: action budget x reachable cells ({DEFAULT_BUDGET_FACTOR:g})")
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
@@ -139,7 +146,7 @@ def _compare(args) -> int:
             changes["grid_programs" if args.grid else "strategies"] = items
     if any(i.lower().endswith(".toml") for i in items):
         raise ConfigError(f"only one config file, and it comes first ({' '.join(args.items)})")
-    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "starts", "marks", "workers"):
+    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "starts", "marks", "workers", "world"):
         value = getattr(args, name)
         if value is not None:
             changes[name] = value
@@ -153,6 +160,8 @@ def _compare(args) -> int:
         if args.grid:
             raise ConfigError("--png draws coverage against time of SimRobot runs; it does not go with --grid")
         check_png_target(args.png)
+    if args.grid and args.world is not None:
+        raise ConfigError("--world picks the robot's simulated world; --grid programs run in the grid world only")
     if args.grid:
         from gpvac.science.compare import run_grid_comparison
 

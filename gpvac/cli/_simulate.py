@@ -18,6 +18,7 @@ SIM_EXAMPLES = """\
   gpvac simulate concentric-squares --room living_room --minutes 30 --png cs.png
   gpvac simulate random-bounce --room bedroom --seed 3 --json
   gpvac simulate checkpoints/quickstart/best.json --room kitchen_island
+  gpvac simulate boustrophedon --room living_room --world mujoco --png bcd-mujoco.png
 
 The robot is the paper's Pioneer 1 in the continuous world (sonar, light sensors, odometry
 drift), driven by the same behaviors, arbiter and control loop as a real robot, stepped in
@@ -27,6 +28,9 @@ floor. --json prints {"coverage", "minutes", "distance_m", "collisions", "minute
 once), "path_length_m", "rotation_rad", "rotations" (turns over 30 degrees; the IPA benchmark's
 names), "pose_error_m" / "pose_error_mean_m" (true position against the corrected estimate, at
 the end / on average), "coverage_curve": [[minute, fraction], ...]} (one point every 10 s).
+--world mujoco runs the same robot in MuJoCo instead (needs the extra: pip install -e
+'.[mujoco]'): the room extruded to walls, wheels with inertia, friction and slip, sonar cones,
+odometry from the wheel encoders; the same JSON, trace and picture.
 """
 
 DEPLOY_EXAMPLES = """\
@@ -57,6 +61,8 @@ def register(sub) -> None:
     A.add_model(p)
     p.add_argument("--lighting", choices=("standard", "half"), default="standard", help="light-sensor range")
     p.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
+    p.add_argument("--world", choices=WORLDS, default=DEFAULT_WORLD,
+                   help="continuous: gpvac's own world (default); mujoco: the Pioneer in MuJoCo (optional extra)")
     p.add_argument("--png", metavar="FILE", type=A.output_file,
                    help="draw the swept floor, the true path (red), the raw odometry (blue) and the corrected "
                         "estimate (orange)")
@@ -98,7 +104,7 @@ def _check_minutes(minutes: float) -> None:
 
 # ---------------------------------------------------------------------- simulate
 # the run itself lives in gpvac.robot.simulation (shared with gpvac compare)
-from gpvac.robot.simulation import simulate  # noqa: E402,F401
+from gpvac.robot.simulation import DEFAULT_WORLD, WORLDS, simulate  # noqa: E402,F401
 
 
 def _simulate(args) -> int:
@@ -108,7 +114,8 @@ def _simulate(args) -> int:
     room = load_room(args.room)
     room.start_pose(args.start)
     if not args.json:
-        print(f"simulate  {args.what} in {room.name} (start {args.start}), {args.minutes:g} min, seed {args.seed}")
+        where = "" if args.world == DEFAULT_WORLD else f" [{args.world}]"
+        print(f"simulate  {args.what} in {room.name}{where} (start {args.start}), {args.minutes:g} min, seed {args.seed}")
         print("  minute  coverage")
 
     def on_minute(minute, coverage):
@@ -117,7 +124,7 @@ def _simulate(args) -> int:
 
     result, robot, plan, stats = simulate(args.what, room, minutes=args.minutes, seed=args.seed,
                                           start=args.start, model=args.model, lighting=args.lighting,
-                                          localize=not args.no_localize, on_minute=on_minute)
+                                          localize=not args.no_localize, on_minute=on_minute, world=args.world)
     if args.png or args.trace:  # only the files named: --png never writes a JSON beside it
         robot.world.save_trace(args.trace, args.png, estimate=robot.estimate_path)
     if args.json:

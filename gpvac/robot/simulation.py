@@ -1,17 +1,46 @@
-"""One strategy or program on SimRobot for a number of simulated minutes.
+"""One strategy or program on a simulated robot for a number of simulated minutes.
 
 This is the run behind ``gpvac simulate`` and every cell of ``gpvac compare``: both call
 :func:`simulate`, so a comparison's numbers are exactly what ``gpvac simulate --json`` prints
-for the same strategy, room, start, seed and minutes.
+for the same strategy, room, start, seed, minutes and world. The world is gpvac's own
+continuous world (SimRobot, the default) or the Pioneer in MuJoCo (MujocoRobot, the optional
+``mujoco`` extra): :func:`make_robot` chooses.
 """
 
 from __future__ import annotations
 
+#: The simulated worlds a run can use (``--world``, the compare key ``world``).
+WORLDS = ("continuous", "mujoco")
+DEFAULT_WORLD = "continuous"
+
+
+def make_robot(world: str, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
+               odometry_error=None):
+    """The simulated robot of ``world`` (one of WORLDS) in ``room``; the MuJoCo world has no
+    odometry-error model (its odometry drifts from slip), so ``odometry_error`` must stay None
+    there. SimError when the mujoco extra is missing."""
+    from gpvac.errors import SimError
+
+    if world == "continuous":
+        from gpvac.robot.interface import SimRobot
+
+        extra = {} if odometry_error is None else {"odometry_error": tuple(odometry_error)}
+        return SimRobot(room, seed=seed, start=start, body=body, lighting=lighting, **extra)
+    if world == "mujoco":
+        if odometry_error is not None:
+            raise SimError("the MuJoCo world has no odometry-error model (its odometry drifts from wheel slip "
+                           "and contact); run odometry-error sweeps in the continuous world")
+        from gpvac.robot.mujoco import MujocoRobot
+
+        return MujocoRobot(room, seed=seed, start=start, body=body, lighting=lighting)
+    raise SimError(f"unknown world {world!r}: choose one of {', '.join(WORLDS)}")
+
 
 def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: int = 0,
              model: str = "pioneer1", lighting: str = "standard", localize: bool = True,
-             on_minute=None, odometry_error=None):
-    """Run ``what`` on SimRobot in ``room``; return (result dict, robot, plan, loop stats).
+             on_minute=None, odometry_error=None, world: str = DEFAULT_WORLD):
+    """Run ``what`` on the robot of ``world`` (SimRobot by default, see :func:`make_robot`) in
+    ``room``; return (result dict, robot, plan, loop stats).
 
     The result dict is ``{"coverage", "minutes", "distance_m", "collisions", "minutes_to_90",
     "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
@@ -22,13 +51,12 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     ``robot.estimate_path`` holds the corrected pose estimate, one row per cycle.
     """
     from gpvac.robot.control import run_loop
-    from gpvac.robot.interface import SimRobot
     from gpvac.robot.pioneer.models import get_model
     from gpvac.robot.strategies import build_strategy
     from gpvac.robot.metrics import run_metrics
 
-    extra = {} if odometry_error is None else {"odometry_error": tuple(odometry_error)}
-    robot = SimRobot(room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting, **extra)
+    robot = make_robot(world, room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting,
+                       odometry_error=odometry_error)
     plan = build_strategy(what, room=room, start_pose=robot.start_pose, start=start, seed=seed,
                           localize=localize)
     curve = [[0.0, round(robot.world.coverage, 4)]]

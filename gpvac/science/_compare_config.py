@@ -16,6 +16,7 @@ from pathlib import Path
 
 from gpvac.configfile import check_value, key, nearest, read_toml, resolve_room
 from gpvac.errors import ConfigError
+from gpvac.robot.simulation import DEFAULT_WORLD, WORLDS
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 SECTION = "compare"
@@ -43,6 +44,8 @@ class CompareConfig:
                                 f"odometry, at most {MAX_ODOMETRY_FACTOR:g}.")
     lighting: tuple = key(("standard",), "Lighting sweep: standard and/or half (the light sensors' range).",
                           items=LIGHTINGS)
+    world: str = key(DEFAULT_WORLD, "The simulated world: continuous (gpvac's own, SimRobot) or mujoco (the "
+                     "Pioneer in MuJoCo; the optional extra, no odometry_error sweep).", choices=WORLDS)
     marks: tuple = key((5.0, 10.0), "Minutes at which coverage is also reported (list of numbers).")
     workers: int = key(2, "Processes running the (strategy, room, seed) jobs.", low=1, high=256)
     grid_programs: tuple = key((), "Programs for --grid (default: experiments/programs/*.txt).")

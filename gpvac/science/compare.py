@@ -99,7 +99,7 @@ class Comparison:
             settings["budget"] = cfg.grid_budget
         else:
             settings.update(minutes=cfg.minutes, seeds=cfg.seeds, first_seed=cfg.first_seed, starts=cfg.starts,
-                            odometry_error=list(cfg.odometry_error), lighting=list(cfg.lighting))
+                            odometry_error=list(cfg.odometry_error), lighting=list(cfg.lighting), world=cfg.world)
         return {"settings": settings, "strategies": self.strategies, "rooms": self.rooms,
                 "runs": self.runs, "summary": self.summary(), "overall": self.overall(),
                 "notes": self.notes}
@@ -229,12 +229,13 @@ DEFAULT_ODOMETRY_ERROR = (0.01, 0.005, 0.002)
 
 
 def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start: int,
-             marks: tuple[float, ...], odometry: float = 1.0, lighting: str = "standard") -> tuple[int, dict]:
+             marks: tuple[float, ...], odometry: float = 1.0, lighting: str = "standard",
+             world: str = "continuous") -> tuple[int, dict]:
     from gpvac.robot.simulation import simulate
 
     odo = None if odometry == 1.0 else tuple(e * odometry for e in DEFAULT_ODOMETRY_ERROR)
     result, _robot, _plan, _stats = simulate(what, _room(spec), minutes=minutes, seed=seed, start=start,
-                                             lighting=lighting, odometry_error=odo)
+                                             lighting=lighting, odometry_error=odo, world=world)
     record = {k: result[k] for k in ("coverage", "minutes", "distance_m", "collisions") + METRICS}
     record["marks"] = {f"{m:g}min": coverage_at(result["coverage_curve"], m) for m in marks}
     record["curve"] = result["coverage_curve"]
@@ -285,6 +286,8 @@ def _run_jobs(jobs: list[tuple], workers: int, progress: bool | None):
 def run_comparison(config: CompareConfig, progress: bool | None = None) -> Comparison:
     """Every strategy x room x seed of ``config`` on SimRobot (in ``config.workers`` processes)."""
     notes: list[str] = []
+    if config.world == "mujoco":
+        _check_mujoco(config, notes)
     rooms = _rooms_to_run(config, notes)
     names = _check_strategies(config, _room(rooms[0]["spec"]))
     marks = tuple(m for m in config.marks if m < config.minutes)
@@ -297,13 +300,26 @@ def run_comparison(config: CompareConfig, progress: bool | None = None) -> Compa
                 for start in range(config.start, config.start + config.starts):
                     for seed in range(config.first_seed, config.first_seed + config.seeds):
                         meta.append({"strategy": name + suffix, "room": room["room"], "seed": seed,
-                                     "start": start, "odometry_error": odo, "lighting": light})
+                                     "start": start, "odometry_error": odo, "lighting": light,
+                                     "world": config.world})
                         jobs.append((len(jobs), what, room["spec"], seed, config.minutes, start, marks,
-                                     odo, light))
+                                     odo, light, config.world))
     records = [None] * len(jobs)
     for index, record in _run_jobs(jobs, config.workers, progress):
         records[index] = {**meta[index], **record}
     return Comparison("sim", config, labels, rooms, records, notes)
+
+
+def _check_mujoco(config: CompareConfig, notes: list[str]) -> None:
+    """world = "mujoco": the extra must be installed, and there is no odometry-error model to sweep."""
+    from gpvac.robot.mujoco import import_mujoco
+
+    import_mujoco()
+    if config.odometry_error != (1.0,):
+        raise ConfigError(f"{config.source}: world = \"mujoco\" has no odometry-error model (its odometry drifts "
+                          f"from wheel slip and contact): drop odometry_error, or run the sweep in the "
+                          f"continuous world")
+    notes.append("world: mujoco -- every run is the Pioneer in MuJoCo (MujocoRobot), not SimRobot")
 
 
 def default_grid_programs() -> tuple[str, ...]:

@@ -61,6 +61,22 @@ def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
     return out
 
 
+def sonar_echoes(true: np.ndarray, rng: np.random.Generator, body: RobotBody, noise: float) -> np.ndarray:
+    """The sonar readings for noise-free ranges ``true`` (m): relative Gaussian noise ``noise``
+    on every echo, ``body.sonar_max_range`` for none, and the close-range dropout (the module
+    docstring); draws len(true) normals, then len(true) uniforms, from ``rng``. The one copy
+    of the sonar's echo model (the MuJoCo world uses it too)."""
+    n = len(true)
+    gauss = rng.standard_normal(n)
+    unif = rng.random(n)
+    seen = true < body.sonar_max_range
+    out = np.where(seen, np.clip(true * (1 + noise * gauss), 0.0, body.sonar_max_range), body.sonar_max_range)
+    if body.sonar_min_reliable > 0:
+        lost = seen & (true < body.sonar_min_reliable) & (unif < 1 - true / body.sonar_min_reliable)
+        out[lost] = body.sonar_max_range
+    return out
+
+
 class ContinuousWorld:
     """One robot in one room; see the module docstring for the models."""
 
@@ -210,18 +226,7 @@ class ContinuousWorld:
 
     def sonar(self) -> np.ndarray:
         """One range (m) per sonar pose, with seeded noise and close-range dropouts."""
-        true = self.true_sonar()
-        n = len(true)
-        gauss = self._sonar_rng.standard_normal(n)
-        unif = self._sonar_rng.random(n)
-        b = self.body
-        seen = true < b.sonar_max_range
-        out = np.where(seen, np.clip(true * (1 + self.sonar_noise * gauss), 0.0, b.sonar_max_range),
-                       b.sonar_max_range)
-        if b.sonar_min_reliable > 0:
-            lost = seen & (true < b.sonar_min_reliable) & (unif < 1 - true / b.sonar_min_reliable)
-            out[lost] = b.sonar_max_range
-        return out
+        return sonar_echoes(self.true_sonar(), self._sonar_rng, self.body, self.sonar_noise)
 
     def light_ranges(self) -> np.ndarray:
         """Distance (m) each light module sees along its axis, capped at its current range."""
