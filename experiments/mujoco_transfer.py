@@ -1,0 +1,134 @@
+"""The transfer table (issue 24): every strategy and program of record in both simulated worlds.
+
+Runs ``experiments/compare.toml``'s rooms with the four hand strategies and the evolved
+programs of ``experiments/programs/*.json`` twice -- on SimRobot (gpvac's continuous world)
+and on MujocoRobot (the Pioneer in MuJoCo) -- through ``gpvac compare``'s own
+``run_comparison``, and prints side by side per strategy: mean coverage at 10 and 20 minutes,
+collisions, mean pose error, the rank order in each world and Kendall's tau between the two
+orders (scipy), then the per-room coverage differences.
+
+    GPVAC_IPA_MAPS=../shared/maps/ipa python experiments/mujoco_transfer.py --seeds 1 \\
+        --json transfer.json --markdown transfer.md
+
+Each world's 20-minute run gives its 10-minute figure too (the coverage curve's mark), so one
+run per (strategy, room, seed, world) fills both columns.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from gpvac.science import load_compare_config  # noqa: E402
+from gpvac.science.compare import run_comparison  # noqa: E402
+
+HAND = ["north-south", "concentric-squares", "boustrophedon", "random-bounce"]
+WORLDS = ("continuous", "mujoco")
+
+
+def _mean(values):
+    values = [v for v in values if v is not None]
+    return statistics.fmean(values) if values else None
+
+
+def per_strategy(runs: list[dict], strategies: list[str]) -> dict:
+    out = {}
+    for s in strategies:
+        mine = [r for r in runs if r["strategy"] == s]
+        out[s] = {"runs": len(mine), "cov10": _mean(r["marks"].get("10min", r["coverage"]) for r in mine),
+                  "cov20": _mean(r["coverage"] for r in mine), "collisions": _mean(r["collisions"] for r in mine),
+                  "pose_error": _mean(r["pose_error_mean_m"] for r in mine)}
+    return out
+
+
+def ranks(table: dict, key: str) -> dict:
+    order = sorted(table, key=lambda s: -table[s][key])
+    return {s: order.index(s) + 1 for s in table}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--config", default=str(ROOT / "experiments" / "compare.toml"))
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--minutes", type=float, default=20.0)
+    ap.add_argument("--rooms", help="comma-separated subset of the config's rooms")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--json", help="write every run and the summary here")
+    ap.add_argument("--markdown", help="write the tables here")
+    args = ap.parse_args(argv)
+    from scipy.stats import kendalltau
+
+    programs = sorted(str(p) for p in (ROOT / "experiments" / "programs").glob("*.json"))
+    base = load_compare_config(args.config)
+    changes = {"strategies": HAND + programs, "minutes": args.minutes, "seeds": args.seeds,
+               "first_seed": args.first_seed, "marks": [10.0], "workers": args.workers}
+    if args.rooms:
+        changes["rooms"] = [r.strip() for r in args.rooms.split(",")]
+    config = base.replace(**changes)
+    results, walls = {}, {}
+    for world in WORLDS:
+        t = time.perf_counter()
+        results[world] = run_comparison(config.replace(world=world), progress=True)
+        walls[world] = time.perf_counter() - t
+        print(f"{world}: {len(results[world].runs)} runs in {walls[world]:.0f} s", file=sys.stderr, flush=True)
+    labels = results["continuous"].strategies
+    tables = {w: per_strategy(results[w].runs, labels) for w in WORLDS}
+    rank = {w: {k: ranks(tables[w], k) for k in ("cov10", "cov20")} for w in WORLDS}
+    tau = {}
+    for k in ("cov10", "cov20"):
+        a = [tables["continuous"][s][k] for s in labels]
+        b = [tables["mujoco"][s][k] for s in labels]
+        res = kendalltau(a, b)
+        tau[k] = (float(res.statistic), float(res.pvalue))
+    rooms = [r["room"] for r in results["continuous"].rooms]
+    lines = [f"Transfer table: {len(labels)} strategies x {len(rooms)} rooms x {config.seeds} seed(s) "
+             f"({config.first_seed}..{config.first_seed + config.seeds - 1}), {config.minutes:g} min, start {config.start}; "
+             f"coverage = mean over rooms x seeds. Wall time: continuous {walls['continuous']:.0f} s, "
+             f"mujoco {walls['mujoco']:.0f} s ({config.workers} workers).", "",
+             "| strategy | cov 10 min SimRobot | cov 10 min MuJoCo | cov 20 min SimRobot | cov 20 min MuJoCo "
+             "| diff 20 (pts) | collisions Sim / MuJoCo | pose error m Sim / MuJoCo | rank 20 Sim / MuJoCo |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for s in labels:
+        c, m = tables["continuous"][s], tables["mujoco"][s]
+        lines.append(f"| {s} | {c['cov10']:.1%} | {m['cov10']:.1%} | {c['cov20']:.1%} | {m['cov20']:.1%} | "
+                     f"{(m['cov20'] - c['cov20']) * 100:+.1f} | {c['collisions']:.1f} / {m['collisions']:.1f} | "
+                     f"{c['pose_error']:.3f} / {m['pose_error']:.3f} | "
+                     f"{rank['continuous']['cov20'][s]} / {rank['mujoco']['cov20'][s]} |")
+    lines += ["", f"Kendall tau between the two worlds' orders by mean coverage: at 10 min "
+              f"{tau['cov10'][0]:.3f} (p {tau['cov10'][1]:.3g}), at 20 min {tau['cov20'][0]:.3f} "
+              f"(p {tau['cov20'][1]:.3g}).", "",
+              "Per room, 20-minute coverage MuJoCo minus SimRobot (points):", "",
+              "| room | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
+    for room in rooms:
+        cells = []
+        for s in labels:
+            vals = {}
+            for w in WORLDS:
+                vals[w] = _mean(r["coverage"] for r in results[w].runs if r["strategy"] == s and r["room"] == room)
+            cells.append(f"{(vals['mujoco'] - vals['continuous']) * 100:+.1f}")
+        lines.append(f"| {room} | " + " | ".join(cells) + " |")
+    notes = sorted(set(results["continuous"].notes) | set(results["mujoco"].notes))
+    lines += [""] + [f"Note: {n}" for n in notes]
+    text = "\n".join(lines)
+    print(text)
+    if args.markdown:
+        Path(args.markdown).write_text(text + "\n", encoding="utf-8")
+    if args.json:
+        data = {"settings": {"seeds": config.seeds, "first_seed": config.first_seed, "minutes": config.minutes,
+                             "rooms": rooms, "strategies": labels, "wall_s": walls},
+                "per_strategy": tables, "ranks": rank, "kendall_tau": tau,
+                "runs": {w: results[w].runs for w in WORLDS}}
+        Path(args.json).write_text(json.dumps(data), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
