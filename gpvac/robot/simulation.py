@@ -15,30 +15,37 @@ DEFAULT_WORLD = "continuous"
 
 
 def make_robot(world: str, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
-               odometry_error=None):
+               odometry_error=None, sonar_cone: float | None = None):
     """The simulated robot of ``world`` (one of WORLDS) in ``room``; the MuJoCo world has no
     odometry-error model (its odometry drifts from slip), so ``odometry_error`` must stay None
-    there. SimError when the mujoco extra is missing."""
+    there. ``sonar_cone`` (half-angle, rad) overrides the world's sonar beam: the continuous
+    world's default is a single ray (0), MuJoCo's a +-15 degree fan. SimError when the mujoco
+    extra is missing."""
     from gpvac.errors import SimError
 
     if world == "continuous":
         from gpvac.robot.interface import SimRobot
 
         extra = {} if odometry_error is None else {"odometry_error": tuple(odometry_error)}
+        if sonar_cone is not None:
+            extra["sonar_cone"] = float(sonar_cone)
         return SimRobot(room, seed=seed, start=start, body=body, lighting=lighting, **extra)
     if world == "mujoco":
         if odometry_error is not None:
             raise SimError("the MuJoCo world has no odometry-error model (its odometry drifts from wheel slip "
                            "and contact); run odometry-error sweeps in the continuous world")
-        from gpvac.robot.mujoco import MujocoRobot
+        from dataclasses import replace
 
-        return MujocoRobot(room, seed=seed, start=start, body=body, lighting=lighting)
+        from gpvac.robot.mujoco import PIONEER1_PHYSICS, MujocoRobot
+
+        extra = {} if sonar_cone is None else {"physics": replace(PIONEER1_PHYSICS, sonar_cone=float(sonar_cone))}
+        return MujocoRobot(room, seed=seed, start=start, body=body, lighting=lighting, **extra)
     raise SimError(f"unknown world {world!r}: choose one of {', '.join(WORLDS)}")
 
 
 def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: int = 0,
              model: str = "pioneer1", lighting: str = "standard", localize: bool = True,
-             on_minute=None, odometry_error=None, world: str = DEFAULT_WORLD):
+             on_minute=None, odometry_error=None, world: str = DEFAULT_WORLD, sonar_cone: float | None = None):
     """Run ``what`` on the robot of ``world`` (SimRobot by default, see :func:`make_robot`) in
     ``room``; return (result dict, robot, plan, loop stats).
 
@@ -47,7 +54,8 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     "pose_error_mean_m", "coverage_curve": [[minute, fraction], ...]}`` (the metrics:
     :mod:`gpvac.robot.metrics`) with one curve point every 10 s of robot time (and a last one
     at the end). ``on_minute(minute, coverage)`` is called every minute. ``odometry_error``
-    (scale, random, heading; see ``ContinuousWorld``) replaces the world's default.
+    (scale, random, heading; see ``ContinuousWorld``) replaces the world's default, and
+    ``sonar_cone`` the world's sonar beam (see :func:`make_robot`).
     ``robot.estimate_path`` holds the corrected pose estimate, one row per cycle.
     """
     from gpvac.robot.control import run_loop
@@ -56,7 +64,7 @@ def simulate(what: str, room, *, minutes: float = 20.0, seed: int = 0, start: in
     from gpvac.robot.metrics import run_metrics
 
     robot = make_robot(world, room, seed=seed, start=start, body=get_model(model).body(), lighting=lighting,
-                       odometry_error=odometry_error)
+                       odometry_error=odometry_error, sonar_cone=sonar_cone)
     plan = build_strategy(what, room=room, start_pose=robot.start_pose, start=start, seed=seed,
                           localize=localize)
     curve = [[0.0, round(robot.world.coverage, 4)]]

@@ -27,9 +27,10 @@ def _f(*values) -> str:
 
 
 def ray_headings(heading: float, cone: float, rays: int) -> list[float]:
-    """Headings (robot frame, rad) of ``rays`` rays spread evenly over heading +- cone."""
+    """Headings (robot frame, rad) of ``rays`` rays spread evenly over heading +- cone (all
+    ``rays`` along the axis for a cone of 0: a single-ray sonar, as the continuous world's)."""
     if rays <= 1 or cone <= 0:
-        return [heading]
+        return [heading] * max(rays, 1)
     return [heading + cone * (2 * k / (rays - 1) - 1) for k in range(rays)]
 
 

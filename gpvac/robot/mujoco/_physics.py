@@ -17,7 +17,8 @@ whose Pioneer 1 geometry is ``PIONEER1_BODY``); the encoder resolution is the mo
 - each wheel motor: a velocity servo with gain 1 N m per rad/s, limited to 1.6 N m (20 N at
   the tyre, about eight times what the 0.3 m/s^2 acceleration needs);
 - the sonar cone: +-15 degrees, the usual figure for the Polaroid 6500 transducers the Pioneer
-  1 carries, sampled by ``SONAR_RAYS`` rangefinder rays.
+  1 carries, sampled by ``SONAR_RAYS`` rangefinder rays (0: a single ray, as the continuous
+  world's default; ``simulate(sonar_cone=...)`` sets it in either world).
 
 Time: 5 ms physics steps under MuJoCo's implicit-in-velocity integrator; the firmware's
 acceleration ramp, the odometry and the vacuum are updated every ``SERVO_STEPS`` steps (20 ms,
@@ -58,6 +59,16 @@ class PioneerPhysics:
     sonar_cone: float = math.radians(15.0)
     timestep: float = 0.005
     wall_height: float = 0.5
+
+    def __post_init__(self):
+        for name, value in self.__dict__.items():
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and (value >= 0 or name == "caster_x")):
+                raise ValueError(f"PioneerPhysics.{name} must be a finite number >= 0, got {value!r}")
+        if not self.sonar_cone < math.pi / 2:
+            raise ValueError(f"PioneerPhysics.sonar_cone must be a half-angle in [0, pi/2) radians, "
+                             f"got {self.sonar_cone!r}")
+        if self.timestep <= 0 or self.wheel_radius <= 0:
+            raise ValueError("PioneerPhysics.timestep and wheel_radius must be positive")
 
     @property
     def mass(self) -> float:

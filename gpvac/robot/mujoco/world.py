@@ -70,7 +70,7 @@ class MujocoWorld:
 
     def __init__(self, room, body=PIONEER1_BODY, *, seed: int = 0, start: int = 0, lighting: str = "standard",
                  sonar_noise: float = 0.01, physics: PioneerPhysics = PIONEER1_PHYSICS, encoder_tick: float | None = None,
-                 resolution: float | None = None):
+                 resolution: float | None = None, start_pose: tuple[float, float, float] | None = None):
         mujoco = import_mujoco()
         from gpvac.sim.continuous.world import DEFAULT_RESOLUTION
 
@@ -83,7 +83,7 @@ class MujocoWorld:
         where = room.source or room.name
         boxes = room_boxes(room.grid, room.cell_size, where)
         check_mujoco_memory(room, len(boxes), resolution or DEFAULT_RESOLUTION, where)
-        self._map = room_floor(room, body.radius, start, resolution or DEFAULT_RESOLUTION)
+        self._map = room_floor(room, body.radius, start, resolution or DEFAULT_RESOLUTION, start_pose)
         self.resolution = self._map.res
         self.start_pose = self._map.start_pose
         self.boxes = boxes

@@ -1,0 +1,51 @@
+"""Every strategy and every evolved program of record runs unchanged on the Pioneer in MuJoCo.
+
+Two rooms (the paper's empty rectangle and the furnished living room), two simulated minutes
+each, seed 0, through ``simulate(world="mujoco")`` -- the behaviour layer, the arbiter, the
+pose corrector and the control loop a real Pioneer gets. The stated coverage is 5 points
+below what seed 0 measured when the test was written, rounded down to 5 %
+(tests/robot/test_strategies_sim.py states SimRobot's the same way).
+"""
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from gpvac.paths import programs_dir  # noqa: E402
+from gpvac.robot.simulation import simulate  # noqa: E402
+from gpvac.robot.strategies import STRATEGY_NAMES  # noqa: E402
+from gpvac.sim.rooms import load_room  # noqa: E402
+
+MINUTES = 2.0
+PROGRAMS = sorted(p.name for p in programs_dir().glob("*.json"))
+#: (room, strategy or program file) -> coverage after 2 minutes, seed 0
+STATED = {
+    ("empty_rectangle", "north-south"): 0.45, ("living_room", "north-south"): 0.35,
+    ("empty_rectangle", "concentric-squares"): 0.30, ("living_room", "concentric-squares"): 0.20,
+    ("empty_rectangle", "concentric-squares-fuzzy"): 0.30, ("living_room", "concentric-squares-fuzzy"): 0.35,
+    ("empty_rectangle", "boustrophedon"): 0.35, ("living_room", "boustrophedon"): 0.30,
+    ("empty_rectangle", "random-bounce"): 0.30, ("living_room", "random-bounce"): 0.15,
+    ("empty_rectangle", "situated_best.json"): 0.35, ("living_room", "situated_best.json"): 0.25,
+    ("empty_rectangle", "situated_drift_best.json"): 0.35, ("living_room", "situated_drift_best.json"): 0.20,
+    ("empty_rectangle", "situated_vacuum1_best.json"): 0.30, ("living_room", "situated_vacuum1_best.json"): 0.30,
+    ("empty_rectangle", "situated_vacuum3_best.json"): 0.45, ("living_room", "situated_vacuum3_best.json"): 0.30,
+}
+
+
+def test_the_programs_of_record_are_here_and_stated():
+    assert len(PROGRAMS) >= 4
+    assert set(STATED) == {(r, w) for r in ("empty_rectangle", "living_room") for w in list(STRATEGY_NAMES) + PROGRAMS}
+
+
+@pytest.mark.parametrize("room", ["empty_rectangle", "living_room"])
+@pytest.mark.parametrize("what", list(STRATEGY_NAMES) + PROGRAMS)
+def test_runs_unchanged_in_mujoco(room, what):
+    path = programs_dir() / what
+    result, robot, plan, stats = simulate(str(path) if path.is_file() else what, load_room(room),
+                                          minutes=MINUTES, seed=0, world="mujoco")
+    assert result["minutes"] == pytest.approx(MINUTES) and stats.reason == "time"
+    curve = [c for _, c in result["coverage_curve"]]
+    assert curve == sorted(curve) and curve[-1] == result["coverage"]
+    assert result["coverage"] >= STATED[room, what], (room, what, result["coverage"])
+    assert result["pose_error_mean_m"] < 0.5
+    assert robot.world.distance > 5.0  # it drove: more than 5 m in two minutes
