@@ -21,10 +21,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from gpvac.robot.mujoco import PIONEER1_PHYSICS  # noqa: E402
 from gpvac.robot.simulation import simulate  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
 
-CONE = math.radians(15.0)
+CONE = PIONEER1_PHYSICS.sonar_cone  # MuJoCo's beam, +-15 degrees
 SETTINGS = (("continuous", 0.0), ("continuous", CONE), ("mujoco", CONE), ("mujoco", 0.0))
 
 
