@@ -25,7 +25,7 @@ processes. The table shows per strategy and room the mean coverage of the reacha
 ROOM is a built-in name, a room file, gen:KIND:SEED or ipa:MAP#room=K (IPA rooms are skipped
 with a note when ../shared/maps/ipa is absent). A config file has one [compare] section with
 the keys strategies, rooms, minutes, seeds, first_seed, start, starts, marks, workers,
-odometry_error, lighting, grid_programs, grid_budget; options given on the command line
+odometry_error, lighting, world, grid_programs, grid_budget; options given on the command line
 override it. Sweeps: odometry_error = [0, 1, 2, 4] (multiples of the default odometry error)
 and lighting = ["standard", "half"] run every strategy under each condition (shown as
 "north-south [odometry x2, half light]").
@@ -33,6 +33,8 @@ and lighting = ["standard", "half"] run every strategy under each condition (sho
 paired Wilcoxon signed-rank test of each strategy against the best, over room x seed x start.
 --png FILE draws coverage against time: mean and band (min-max) over seeds x starts, one line
 per strategy, a panel per room and an overall panel.
+--world mujoco (or world = "mujoco") runs every cell on the Pioneer in MuJoCo, an independent
+physics (the optional extra: pip install -e '.[mujoco]'); the default is gpvac's continuous world.
 --grid compares grid programs (program files / best.json; default experiments/programs/*.txt)
 with the grid simulator from every start pose of each room (fast).
 --csv writes one row per run, --json prints everything (runs, summary, overall).
@@ -81,6 +83,10 @@ def register(sub) -> None:
     p.add_argument("--marks", type=A.number_list(0, 100_000, what="a minute"), metavar="M1,M2",
                    help="minutes at which coverage is also shown (default 5,10)")
     p.add_argument("--workers", type=A.workers(), metavar="N", help="processes (default 2)")
+    from gpvac.robot.simulation import WORLDS
+
+    p.add_argument("--world", choices=WORLDS, metavar="WORLD",
+                   help="continuous (gpvac's own world, the default) or mujoco (the Pioneer in MuJoCo)")
     p.add_argument("--grid", action="store_true", help="compare grid programs in the grid simulator instead")
     p.add_argument("--budget", type=float, metavar="F", help=f"--grid: action budget x reachable cells ({DEFAULT_BUDGET_FACTOR:g})")
     p.add_argument("--csv", metavar="FILE", type=A.output_file, help="write one CSV row per run")
@@ -142,7 +148,7 @@ def _compare(args) -> int:
             changes["grid_programs" if args.grid else "strategies"] = items
     if any(i.lower().endswith(".toml") for i in items):
         raise ConfigError(f"only one config file, and it comes first ({' '.join(args.items)})")
-    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "starts", "marks", "workers"):
+    for name in ("rooms", "minutes", "seeds", "first_seed", "start", "starts", "marks", "workers", "world"):
         value = getattr(args, name)
         if value is not None:
             changes[name] = value
@@ -156,6 +162,8 @@ def _compare(args) -> int:
         if args.grid:
             raise ConfigError("--png draws coverage against time of SimRobot runs; it does not go with --grid")
         check_png_target(args.png)
+    if args.grid and args.world is not None:
+        raise ConfigError("--world picks the robot's simulated world; --grid programs run in the grid world only")
     if args.grid:
         from gpvac.science.compare import run_grid_comparison
 

@@ -14,11 +14,12 @@ EVOLVE_EXAMPLES = """\
   gpvac evolve lawnmower --seed 7                     Koza's lawnmower
   gpvac evolve lawnmower_adf                          the lawnmower with two ADFs
   gpvac evolve situated                               evolved on the simulated robot itself
-  gpvac evolve neuro                                  neuroevolution: CMA-ES over network weights
   gpvac evolve quickstart --set population.size=300 --set run.name=bigger
   gpvac evolve quickstart --out /tmp/qs --force
 
 CONFIG is a .toml file (in a checkout: experiments/quickstart.toml) or a built-in config's name.
+`gpvac evolve neuro` (with the extra: pip install 'gpvac[neuro]') evolves network weights with
+CMA-ES instead of programs ([genome] kind = "network").
 
 The run folder (default checkpoints/<run name>/) receives config.toml (the resolved config),
 checkpoint-*.json, logbook.csv, best.json, fitness.png and best_<room>.png. --set takes any
