@@ -55,9 +55,19 @@ def _grid(cmp) -> tuple[list[str], list[list[str]]]:
 def _p(o: dict) -> str:
     if o["vs_best_p"] is None:
         return "(best)" if o["strategy"] == o["vs_best"] else "-"
-    p = o["vs_best_p"]
-    shown = "p < 0.0001" if p < 1e-4 else f"p = {p:.3g}"  # the p-value is kept to 4 decimals
-    return f"{o['vs_best_diff']:+.1%}, {shown} (n = {o['pairs']})"
+
+    def shown(p):  # p-values are kept to 4 decimals
+        return "< 0.0001" if p < 1e-4 else f"{p:.3g}"
+
+    holm = o.get("vs_best_p_holm")
+    text = f"{o['vs_best_diff']:+.1%}, p = {shown(o['vs_best_p'])}"
+    if holm is not None:
+        text += f" (Holm {shown(holm)})"
+    if o.get("vs_best_a12") is not None:
+        text += f", A12 = {o['vs_best_a12']:.2f}"
+    if o.get("vs_best_tost_p") is not None:
+        text += f", TOST +-1 pt p = {shown(o['vs_best_tost_p'])}"
+    return text + f" (n = {o['pairs']} rooms)"
 
 
 def _overall_lines(cmp) -> list[list[str]]:
@@ -96,8 +106,10 @@ def format_text(cmp) -> str:
             out.append("")
         last_room = r[0]
         out.append(line(shown))
-    out += ["", "overall (mean over rooms of the mean coverage; rooms where best; paired Wilcoxon "
-                "signed-rank test against the best, over room x seed x start: mean difference, p):"]
+    out += ["", "overall (mean over rooms of the mean coverage; rooms where best; against the best, "
+                "the room as the unit (mean over seeds x starts first): mean difference, paired "
+                "Wilcoxon signed-rank p, Holm-adjusted over the strategies, Vargha-Delaney A12, "
+                "TOST equivalence within +-1 point):"]
     width = max([24] + [len(o[0]) for o in _overall_lines(cmp)])
     for s, c, b, p in _overall_lines(cmp):
         out.append(f"  {s:<{width}} {c:>6}   best in {b:<8}  {p}")
@@ -110,7 +122,7 @@ def format_markdown(cmp) -> str:
     out = [f"_{_heading(cmp)}_", "", "| " + " | ".join(header) + " |",
            "|" + "|".join("---" if i in (0, 2) else "---:" for i in range(len(header))) + "|"]
     out += ["| " + " | ".join(r) + " |" for r in rows]
-    out += ["", "| strategy | mean coverage over rooms | best in | vs the best: mean difference, Wilcoxon p |",
+    out += ["", "| strategy | mean coverage over rooms | best in | vs the best, rooms as the unit: mean difference, Wilcoxon p (Holm), A12, TOST p |",
             "|---|---:|---:|---|"]
     out += [f"| {s} | {c} | {b} | {p} |" for s, c, b, p in _overall_lines(cmp)]
     out += [f"\nNote: {n}" for n in cmp.notes]

@@ -68,9 +68,12 @@ class Comparison:
         return rows
 
     def overall(self) -> list[dict]:
-        """Per strategy: mean coverage over rooms, in how many rooms it was best, and (sim) a
-        paired Wilcoxon signed-rank test of its final coverage against the best strategy's,
-        over every room x seed x start both ran (``vs_best_p``; None for the best itself)."""
+        """Per strategy: mean coverage over rooms, in how many rooms it was best, and a paired
+        test of its final coverage against the best strategy's with the ROOM as the unit
+        (mean over seeds and starts first; :func:`paired_vs`), Holm-adjusted over the
+        strategies compared (``vs_best_p_holm``; None for the best itself)."""
+        from gpvac.science.stats import holm
+
         rows = self.summary()
         out = []
         for strategy in self.strategies:
@@ -87,9 +90,11 @@ class Comparison:
                         "best_in": wins})
         if out:
             best = max(out, key=lambda o: o["coverage_mean"])["strategy"]
-            which = "start" if self.mode == "grid" else ("seed", "start")
             for o in out:
-                o.update(paired_vs(self.runs, o["strategy"], best, which))
+                o.update(paired_vs(self.runs, o["strategy"], best))
+            adjusted = holm([o["vs_best_p"] for o in out])
+            for o, p in zip(out, adjusted):
+                o["vs_best_p_holm"] = None if p is None else round(p, 4)
         return out
 
     def as_dict(self) -> dict:
@@ -118,23 +123,22 @@ def _metric_means(cell: list[dict]) -> dict:
     return out
 
 
-def paired_vs(runs: list[dict], strategy: str, best: str, which) -> dict:
-    """Wilcoxon signed-rank test of ``strategy``'s coverage against ``best``'s, paired by room
-    and ``which`` (seed and start): {"vs_best": best, "pairs", "vs_best_diff" (mean difference),
-    "vs_best_p" (two-sided exact p; None for the best itself or without pairs)}."""
-    from gpvac.science.stats import wilcoxon_signed_rank
+def paired_vs(runs: list[dict], strategy: str, best: str, key: str = "coverage") -> dict:
+    """``strategy``'s ``key`` against ``best``'s with the room as the unit: each room's mean
+    over its seeds and starts, paired by room (:func:`gpvac.science.stats.compare_paired`).
+    {"vs_best", "pairs" (rooms), "vs_best_diff" (mean difference over rooms), "vs_best_p"
+    (two-sided Wilcoxon signed-rank, SciPy), "vs_best_a12", "vs_best_tost_p" (equivalence
+    within +-1 point); p-values None for the best itself or without common rooms}."""
+    from gpvac.science.stats import compare_paired, room_means
 
-    keys = (which,) if isinstance(which, str) else tuple(which)
-
-    def index(name):
-        return {(r["room"],) + tuple(r[k] for k in keys): r["coverage"] for r in runs if r["strategy"] == name}
-
-    mine, theirs = index(strategy), index(best)
-    common = sorted(set(mine) & set(theirs), key=str)
-    diffs = [mine[k] - theirs[k] for k in common]
-    p = None if strategy == best or not diffs else round(wilcoxon_signed_rank(diffs), 4)
-    return {"vs_best": best, "pairs": len(diffs),
-            "vs_best_diff": round(statistics.fmean(diffs), 4) if diffs else None, "vs_best_p": p}
+    mine, theirs = room_means(runs, strategy, key), room_means(runs, best, key)
+    row = compare_paired(mine, theirs)
+    same = strategy == best or not row["rooms"]
+    return {"vs_best": best, "pairs": row["rooms"],
+            "vs_best_diff": None if row["mean_diff"] is None else round(row["mean_diff"], 4),
+            "vs_best_p": None if same else round(row["p"], 4),
+            "vs_best_a12": None if same else round(row["a12"], 3),
+            "vs_best_tost_p": None if same else round(row["tost_p"], 4)}
 
 
 GRID_MARKS = (0.5, 1.0)  # grid coverage also reported after 0.5x and 1x the reachable cells

@@ -103,7 +103,8 @@ def test_png_starts_and_the_paired_test(tmp_path, capsys):
     assert all(k in data["runs"][0] for k in ("minutes_to_90", "overlap", "pose_error_mean_m", "rotations"))
     best = max(data["overall"], key=lambda o: o["coverage_mean"])
     other = [o for o in data["overall"] if o is not best][0]
-    assert best["vs_best_p"] is None and other["pairs"] == 2 and 0 < other["vs_best_p"] <= 1
+    assert best["vs_best_p"] is None and 0 < other["vs_best_p"] <= 1
+    assert other["pairs"] == 1  # the room is the unit: its two starts are averaged first
     assert png.read_bytes().startswith(b"\x89PNG")
     assert main(args + ["--png", str(png)]) == 0  # its own picture may be replaced
     capsys.readouterr()

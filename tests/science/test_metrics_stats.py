@@ -1,4 +1,4 @@
-"""The run metrics (overlap, IPA rotations, minutes to 90 %) and the exact Wilcoxon test."""
+"""The run metrics (overlap, IPA rotations, minutes to 90 %); the statistics are in test_stats.py."""
 
 import math
 
@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from gpvac.robot.metrics import minutes_to, overlap_fraction, rotation_metrics
-from gpvac.science.stats import wilcoxon_signed_rank
 
 
 def _line(x0, x1, y, step=0.03):
@@ -36,14 +35,3 @@ def test_minutes_to_90_is_none_when_never_reached():
     curve = [(0.0, 0.0), (60.0, 0.5), (120.0, 0.91), (180.0, 0.95)]
     assert minutes_to(curve, 0.9) == 2.0
     assert minutes_to(curve[:2], 0.9) is None
-
-
-def test_wilcoxon_exact_p_values():
-    assert wilcoxon_signed_rank([0.1, 0.2, 0.3, 0.4, 0.5]) == pytest.approx(2 / 32)  # all one sign, n = 5
-    assert wilcoxon_signed_rank([0.0, 0.0]) == 1.0
-    assert wilcoxon_signed_rank([0.1, -0.1, 0.2, -0.2]) == 1.0  # symmetric
-    # n = 6, W+ = 1 (the smallest difference is the only negative one): 2 * 2/64
-    assert wilcoxon_signed_rank([-0.01, 0.2, 0.3, 0.4, 0.5, 0.6]) == pytest.approx(4 / 64)
-    # ties get mean ranks and the null distribution of those ranks
-    p = wilcoxon_signed_rank([0.1, 0.1, 0.1, -0.1])
-    assert p == pytest.approx(2 * 5 / 16)
