@@ -25,6 +25,7 @@ COMMAND_MODULES = [
     "_emulate",
     "_simulate",
     "_compare",
+    "_study",
 ]
 
 EPILOG = """\

@@ -30,7 +30,9 @@ override it. Sweeps: odometry_error = [0, 1, 2, 4] (multiples of the default odo
 and lighting = ["standard", "half"] run every strategy under each condition (shown as
 "north-south [odometry x2, half light]").
 --starts N makes start poses a dimension (start .. start+N-1). The overall table ends with a
-paired Wilcoxon signed-rank test of each strategy against the best, over room x seed x start.
+test of each strategy against the best with the ROOM as the unit (each room's mean over seeds
+x starts first): paired Wilcoxon signed-rank p (SciPy), Holm-adjusted over the strategies,
+Vargha-Delaney A12, and a TOST equivalence p within +-1 point (what a "level" claim needs).
 --png FILE draws coverage against time: mean and band (min-max) over seeds x starts, one line
 per strategy, a panel per room and an overall panel.
 --grid compares grid programs (program files / best.json; default experiments/programs/*.txt)

@@ -211,7 +211,7 @@ class PendingFitness:
             results = [first] + [f.result() for f in sent]
         else:
             results = [f.result() for f in self.futures]
-        out = np.empty(self.n, dtype=np.float64)
+        out = np.empty((self.n,) + np.shape(results[0])[1:], dtype=np.float64)  # (n,) or (n, objectives)
         for (a, b), res in zip(self.chunks, results):
             out[a:b] = res
         pool.seconds["evaluate"] += time.perf_counter() - self.started

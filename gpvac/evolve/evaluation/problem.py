@@ -54,6 +54,8 @@ class RobotSpec:
     world seeds derived from ``base_seed`` (fixed for the whole run, so a program's robot
     fitness is a pure function of the program). Fitness is the mean over cases of final
     coverage or its area under the curve, less ``bump_penalty`` per collision per minute.
+    With ``objectives = 2`` (``selection.method = "nsga2"``) a program's fitness is that and
+    its collisions per simulated minute (mean over cases), in two columns.
     """
 
     minutes: float
@@ -63,6 +65,7 @@ class RobotSpec:
     function: str
     bump_penalty: float
     base_seed: int
+    objectives: int = 1
 
     def cases(self, rooms: Sequence[Room]) -> list:
         from gpvac.robot.situated import situated_cases
@@ -87,6 +90,7 @@ class EvalSpec:
         text = repr(self)
         if self.robot is None:  # a grid run's digest is what it was before the robot existed
             text = text.replace(", robot=None)", ")")
+        text = text.replace(", objectives=1)", ")")  # and a single-objective robot run's too
         object.__setattr__(self, "digest", hashlib.sha256(text.encode()).hexdigest()[:16])
 
     def build(self) -> "SpecScorer":
@@ -134,13 +138,22 @@ class SpecScorer:
         if world == "robot":
             r = self.spec.robot
             results = self.robot().evaluate(batch)
-            return np.asarray(results.fitness(r.function, r.bump_penalty), dtype=np.float64)
+            value = np.asarray(results.fitness(r.function, r.bump_penalty), dtype=np.float64)
+            if r.objectives == 1:
+                return value
+            return np.column_stack([value, collisions_per_minute(results)])
         if self.lawn is not None:
             return self.lawn.evaluate(batch)[:, 0].astype(np.float64)
         grid = copy.copy(self.grid)  # a cached evaluator may be shared by threads: never mutate it
         grid.seed = int(seed) & 0xFFFFFFFF
         results = grid.evaluate(batch)
         return np.asarray(results.fitness(self.spec.function, self.spec.bump_penalty), dtype=np.float64)
+
+
+def collisions_per_minute(results) -> np.ndarray:
+    """(n_programs,) collisions per simulated minute of situated results, mean over cases."""
+    per_case = results.collisions / results.minutes if results.minutes > 0 else results.collisions
+    return np.asarray(per_case, dtype=np.float64).mean(axis=1)
 
 
 def _derived_seed(*words: int) -> int:
@@ -223,7 +236,8 @@ class Problem:
             robot = None
             if fit.world != "grid":
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
-                                  fit.function, fit.robot_bump_penalty, r.seed)
+                                  fit.function, fit.robot_bump_penalty, r.seed,
+                                  2 if config.selection.method == "nsga2" else 1)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
                                  fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
                                  robot=robot)

@@ -1,0 +1,64 @@
+"""``gpvac study CONFIG``: independent runs, validation picks, controls, the sealed test."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from gpvac.cli import add_command
+
+EXAMPLES = """\
+  gpvac study experiments/study-reactive.toml            run (or resume) the whole study
+  gpvac study experiments/study-reactive.toml --no-test  runs, controls and validation only
+  gpvac study experiments/study-reactive.toml --record experiments/programs/evolved_reactive_record.json
+  gpvac study experiments/study.toml --out /data/studies  the study folder goes to /data/studies/NAME
+
+A study config names an evolution config ([study] config, with set = ["key=value", ...] and
+optional [study.variants] name = [...overrides]), runs (independent seeds, at least 2) and
+three disjoint room sets: [rooms] train (fitness), validation (picks each run's program of
+record and the study's) and test (reported only). Each run is a normal run folder under
+STUDY/runs/ (resumable); the controls run at equal evaluations: random search (as many random
+programs of the pool as each run evaluated), the best of generation 0, every one-primitive
+program, the best hand-written program of the pool; all are picked on the validation rooms
+and then, with the hand strategies, run on the test rooms on SimRobot ([test] minutes, seeds).
+The study folder gets summary.md (median and IQR over runs, room-level Wilcoxon with Holm,
+A12, a bootstrap CI of the median difference, TOST +-1 point), test_rooms.md, runs.csv,
+test_curve.png and, for nsga2 runs, fronts/. Running it again resumes what is unfinished; a
+changed config is refused. --record copies the study's program of record (validation-picked)
+to a file.
+"""
+
+
+def register(sub) -> None:
+    p = add_command(sub, "study", help="a study: independent runs, sealed test rooms, controls, statistics",
+                    description="Run or resume a study of evolution against its controls on sealed test rooms.",
+                    examples=EXAMPLES)
+    p.add_argument("config", help="the study config (TOML), e.g. experiments/study-reactive.toml")
+    p.add_argument("--out", metavar="DIR", help="folder that holds the study folder (default [study] output)")
+    p.add_argument("--no-test", action="store_true", help="stop after the runs, controls and validation picks")
+    p.add_argument("--record", metavar="FILE", help="copy the study's program of record (JSON) here")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=_study)
+
+
+def _study(args) -> int:
+    import dataclasses
+
+    from gpvac.errors import ConfigError
+    from gpvac.science.study import load_study_config, run_study
+
+    study = load_study_config(args.config)
+    if args.out:
+        study = dataclasses.replace(study, study=dataclasses.replace(study.study, output=args.out))
+    if args.record and Path(args.record).exists() and Path(args.record).is_dir():
+        raise ConfigError(f"--record {args.record}: is a folder; name a file, e.g. evolved_record.json")
+    run_study(study, progress=False if args.no_progress else None, test=not args.no_test)
+    folder = study.folder
+    first = study.variants[0][0]
+    if args.record:
+        shutil.copyfile(folder / f"record-{first}.json", args.record)
+        print(f"program of record ({first}, picked on the validation rooms): {args.record}")
+    if not args.no_test:
+        print((folder / "summary.md").read_text())
+    print(f"study folder: {folder}")
+    return 0
