@@ -100,7 +100,7 @@ def primitive_programs(pset, names, source: str) -> list[str]:
 
 def hand_programs(pset, files, source: str) -> list[tuple[str, str]]:
     """[(file name, program text in ``pset``)] of the hand-written programs; "pool" = every
-    program file of experiments/programs/ that is written in ``pset``'s primitives."""
+    program text file (.txt) of experiments/programs/ written in ``pset``'s primitives."""
     from gpvac.paths import programs_dir
     from gpvac.primitives import parse_program
     from gpvac.primitives.files import load_any_program
@@ -108,7 +108,7 @@ def hand_programs(pset, files, source: str) -> list[tuple[str, str]]:
     out = []
     for entry in files:
         pool = entry == "pool"
-        paths = sorted(p for p in programs_dir().iterdir() if p.suffix in (".txt", ".json")) if pool else [Path(entry)]
+        paths = sorted(programs_dir().glob("*.txt")) if pool else [Path(entry)]  # hand-written: the .json there are evolved
         for path in paths:
             try:
                 program = load_any_program(path)
