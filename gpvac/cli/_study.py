@@ -23,7 +23,7 @@ program, the best hand-written program of the pool; all are picked on the valida
 and then, with the hand strategies, run on the test rooms on SimRobot ([test] minutes, seeds).
 The study folder gets summary.md (median and IQR over runs, room-level Wilcoxon with Holm,
 A12, a bootstrap CI of the median difference, TOST +-1 point), test_rooms.md, runs.csv,
-test_curve.png and, for nsga2 runs, fronts/. Running it again resumes what is unfinished; a
+test_curve.png (an nsga2 run also leaves front.json and front.png). Running it again resumes what is unfinished; a
 changed config is refused. --record copies the study's program of record (validation-picked)
 to a file.
 """

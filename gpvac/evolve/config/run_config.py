@@ -220,6 +220,7 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
         raise ConfigError(f"{src}: [rooms] does not apply to primitive set {pset.id} (it runs on "
                           f"the [lawn]); remove the rooms section")
     _world_checks(src, fit, pset, pop)
+    _nsga2_checks(src, sel, fit, pop)
     if not run.name:
         stem = Path(src).stem if src not in ("<dict>", "<text>") else "run"
         run = dataclasses.replace(run, name=stem)
@@ -243,6 +244,24 @@ def _world_checks(src: str, fit, pset, pop) -> None:
     if fit.world == "staged" and fit.staged_k > pop.size:
         raise ConfigError(f"{src}: [fitness] staged_k = {fit.staged_k} is above [population] size = "
                           f"{pop.size}; it must be at most the population")
+
+
+def _nsga2_checks(src: str, sel, fit, pop) -> None:
+    """nsga2 needs two objectives, the robot (collisions are counted there) and a population
+    that DEAP's crowded tournament takes (a multiple of 4)."""
+    if sel.method != "nsga2":
+        return
+    if tuple(sel.objectives) != S.OBJECTIVES:
+        shown = ", ".join(sel.objectives) or "none"
+        raise ConfigError(f"{src}: [selection] method = \"nsga2\" with objectives = [{shown}]: NSGA-II "
+                          f"ranks by Pareto dominance and needs both objectives, objectives = "
+                          f"[\"fitness\", \"collisions\"]; for one objective use method = \"tournament\"")
+    if fit.world != "robot":
+        raise ConfigError(f"{src}: [selection] method = \"nsga2\" needs [fitness] world = \"robot\" (its "
+                          f"second objective is collisions on the simulated robot); world is {fit.world!r}")
+    if pop.size % 4:
+        raise ConfigError(f"{src}: [population] size = {pop.size}: nsga2's crowded tournament needs a "
+                          f"multiple of 4; use size = {pop.size + (-pop.size) % 4}")
 
 
 def config_from_dict(data: dict, source: str = "<dict>", overrides: Iterable[str] = (),

@@ -15,6 +15,9 @@ from gpvac.sim import DEFAULT_BUDGET_FACTOR
 MUTATIONS = ("uniform", "node_replacement", "shrink", "insert", "ephemeral")
 ROOM_KINDS = ("home", "room", "office")
 WORLDS = ("grid", "robot", "staged")
+SELECTIONS = ("tournament", "double_tournament", "fitness_proportionate", "nsga2")
+#: NSGA-II's objectives, in the order a fitness holds them.
+OBJECTIVES = ("fitness", "collisions")
 
 
 @dataclass(frozen=True)
@@ -42,9 +45,12 @@ class PopulationSection:
 
 @dataclass(frozen=True)
 class SelectionSection:
-    method: str = key("tournament", "tournament, double_tournament (Luke & Panait parsimony), or "
-                                    "fitness_proportionate (Koza's, with greedy over-selection).",
-                      choices=("tournament", "double_tournament", "fitness_proportionate"))
+    method: str = key("tournament", "tournament, double_tournament (Luke & Panait parsimony), "
+                                    "fitness_proportionate (Koza's, with greedy over-selection), or nsga2 "
+                                    "(DEAP's NSGA-II over [selection] objectives; world = robot).",
+                      choices=SELECTIONS)
+    objectives: tuple = key(OBJECTIVES, "nsga2: the objectives, fitness (the fitness function, maximised) "
+                                        "and collisions (per simulated minute, minimised).", items=OBJECTIVES)
     tournament_size: int = key(7, "Individuals per fitness tournament.", low=1)
     parsimony_size: float = key(1.4, "double_tournament: the smaller of two wins with probability "
                                      "parsimony_size / 2.", low=1.0, high=2.0)

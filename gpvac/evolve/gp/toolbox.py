@@ -131,6 +131,10 @@ def _register_select(tb: base.Toolbox, config) -> None:
         tb.register("select", _tournament, tournsize=sel.tournament_size)
     elif sel.method == "fitness_proportionate":
         tb.register("select", select_fitness_proportionate, **overselection(config))
+    elif sel.method == "nsga2":  # the Evolver breeds from nsga2.parents and keeps nsga2.survivors
+        from gpvac.evolve.gp.nsga2 import survivors
+
+        tb.register("select", survivors)
     else:
         tb.register("select", _double_tournament, fitness_size=sel.tournament_size,
                     parsimony_size=sel.parsimony_size, fitness_first=sel.fitness_first)

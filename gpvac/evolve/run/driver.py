@@ -28,6 +28,7 @@ from gpvac.evolve.run.progress import Progress
 from gpvac.evolve.run.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
 from gpvac.evolve.config.run_config import EvolveConfig, config_from_dict, default_run_dir, load_config
 from gpvac.evolve.run.evolver import Evolver
+from gpvac.evolve.run.front import FRONT_FILES, write_front
 from gpvac.evolve.evaluation.worker_processes import start_config_workers, stop_workers
 from gpvac.evolve.evaluation.pool import EvaluationPool
 from gpvac.evolve.evaluation.problem import Problem
@@ -79,7 +80,8 @@ def _clear_run_files(run_dir: Path) -> None:
 def _record_run_files(run_dir: Path, problem: Problem) -> None:
     """Record, before writing any, the names of the files this run will write."""
     pictures = [f"best_{report._safe(room.name)}.png" for room in problem.held_out_rooms]
-    _runfiles.record(run_dir, [*OUTPUT_FILES, *pictures])
+    front = FRONT_FILES if problem.config.selection.method == "nsga2" else ()
+    _runfiles.record(run_dir, [*OUTPUT_FILES, *pictures, *front])
 
 
 def prepare_run_dir(config: EvolveConfig, run_dir: Path, force: bool = False) -> int | None:
@@ -376,6 +378,8 @@ def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Probl
     report.write_best_json(run_dir / "best.json", record)
     report.plot_fitness(run_dir / "fitness.png", state.logbook, title=config.run.name)
     report.coverage_pictures(run_dir, problem, runs)
+    if evolver.nsga2:  # the last generation's Pareto front
+        write_front(run_dir, evolver, config.run.name)
     table = report.comparison_table(problem, best, record)
     echo(table)
     echo(f"best fitness {record['fitness']:.6g} (generation {record['generation_found']}): "

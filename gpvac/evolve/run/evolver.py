@@ -40,6 +40,7 @@ import numpy as np
 from deap import algorithms, base, tools
 
 from gpvac.errors import CheckpointError
+from gpvac.evolve.gp import nsga2
 from gpvac.evolve.gp.batch_pick import select
 from gpvac.evolve.gp.deap_types import fitness_gt
 from gpvac.evolve.run.state import (RunState, python_state_from_json,  # noqa: F401 (re-exported)
@@ -120,6 +121,7 @@ class Evolver:
         self.pset = config.primitive_set
         self.world = config.fitness.world
         self.staged = self.world == "staged"
+        self.nsga2 = config.selection.method == "nsga2"  # fitness = (fitness, collisions per minute)
         self._pending: _Pending | None = None
         self._hof = tools.HallOfFame(config.elitism.hall_of_fame, similar=operator.eq)
         self.logbook = tools.Logbook()
@@ -152,6 +154,10 @@ class Evolver:
             if len(entry) != 3:
                 raise ValueError("a staged run's checkpoint entry is [text, grid, robot]")
             self._set_staged(ind, entry[1], entry[2])
+        elif self.nsga2:
+            if len(entry) != 3:
+                raise ValueError("an nsga2 run's checkpoint entry is [text, fitness, collisions per minute]")
+            nsga2.set_values(ind, entry[1:])
         else:
             if len(entry) != 2:
                 raise ValueError(f"a {self.world} run's checkpoint entry is [text, fitness]")
@@ -163,6 +169,8 @@ class Evolver:
     def _entry(self, ind) -> tuple:
         if self.staged:
             return (ind.text, float(ind.grid), None if ind.robot is None else float(ind.robot))
+        if self.nsga2:
+            return (ind.text, *map(float, ind.fitness.values))
         return (ind.text, float(ind.fitness.values[0]))
 
     def _restore(self, state: RunState):
@@ -174,6 +182,8 @@ class Evolver:
                                   f"(world = {self.world}): {err}") from None
         for ind in reversed(hof_items):  # inserting worst first rebuilds the same order
             self._hof.insert(ind)
+        if self.nsga2 and self._population:  # the crowding distances the next tournaments read
+            nsga2.assign_crowding(self._population)
         for row in state.logbook:
             self.logbook.record(**{"world": "grid", **row})  # rows written before worlds were grid
         self._python_random = python_state_from_json(state.python_random)
@@ -209,8 +219,22 @@ class Evolver:
         return dict(self._best) if self._best else None
 
     def hall_of_fame(self) -> list[tuple[Program, float]]:
-        """(program, fitness) best first; under staged the fitness is robot for robot-scored ones."""
-        return [(self.deap_set.to_program(ind), float(ind.fitness.values[-1])) for ind in self._hof]
+        """(program, fitness) best first; under staged the fitness is robot for robot-scored ones,
+        under nsga2 the first objective."""
+        k = 0 if self.nsga2 else -1
+        return [(self.deap_set.to_program(ind), float(ind.fitness.values[k])) for ind in self._hof]
+
+    def pareto_front(self) -> list[tuple[Program, float, float]]:
+        """nsga2: the population's non-dominated programs (program, fitness, collisions per
+        minute), best fitness first, distinct by text."""
+        if not self.nsga2:
+            raise RuntimeError("pareto_front() is for selection.method = \"nsga2\"")
+        seen, out = set(), []
+        for ind in nsga2.first_front(self._population):
+            if ind.text not in seen:
+                seen.add(ind.text)
+                out.append((self.deap_set.to_program(ind), *map(float, ind.fitness.values)))
+        return out
 
     @property
     def eval_seed(self) -> int:
@@ -231,6 +255,11 @@ class Evolver:
         tb, cfg = self.toolbox, self.config
         if self._generation < 0:
             return tb.population(n=cfg.population.size)
+        if self.nsga2:  # parents and their offspring; tell keeps the best mu of both
+            chosen = nsga2.parents(self._population, cfg.population.size)
+            offspring = algorithms.varAnd(chosen, tb, cfg.variation.crossover_probability,
+                                          cfg.variation.mutation_probability)
+            return list(self._population) + offspring
         n_elites = cfg.elitism.elites
         # = tools.selBest (same order, ties kept stable), comparing wvalues tuples in C
         best = heapq.nlargest(n_elites, self._population, key=_wvalues) if n_elites else []
@@ -322,13 +351,21 @@ class Evolver:
         p = self._pending
         if p is None:
             raise RuntimeError("tell() without a pending ask()")
-        values = np.asarray(fitnesses, dtype=np.float64).ravel()
+        values = np.asarray(fitnesses, dtype=np.float64)
+        values = values.reshape(len(values), -1) if self.nsga2 else values.ravel()
+        if self.nsga2 and len(values) and values.shape[1] != len(nsga2.WEIGHTS):
+            raise ValueError(f"tell() got {values.shape[1]} objectives per program; nsga2 takes "
+                             f"{len(nsga2.WEIGHTS)} (fitness, collisions per minute)")
         if len(values) != len(p.texts):
             raise ValueError(f"tell() got {len(values)} fitness values for {len(p.texts)} programs")
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
         by_text = dict(zip(p.texts, values.tolist()))
         population = p.population
+        if self.nsga2:
+            for ind in p.invalid:
+                nsga2.set_values(ind, by_text[ind.text])
+            population = nsga2.survivors(population, self.config.population.size)
         if self.staged:
             if p.world == "grid":
                 for ind in p.invalid:
@@ -344,6 +381,8 @@ class Evolver:
             for i in reversed(range(len(self._hof))):  # a grid-only entry now robot-scored goes
                 if self._hof[i].robot is None and self._hof[i].text in known:
                     self._hof.remove(i)
+        elif self.nsga2:
+            pass  # told above
         else:
             for ind in p.invalid:
                 f = ind.fitness

@@ -91,6 +91,9 @@ def check_fitness(ck, evolver, pool, config) -> None:
     but a robot run is costly, so it is re-scored for the hall of fame and the best program --
     the numbers that reach best.json -- and checked finite for the rest."""
     world = config.fitness.world
+    if config.selection.method == "nsga2":
+        _check_pareto(ck, pool, config)
+        return
     grid, robot, top = recorded_fitness(ck, world)
     if config.fitness.sensor_noise == 0:
         _rescore(ck, pool, config, grid, "grid")
@@ -113,3 +116,29 @@ def _rescore(ck, pool, config, found: dict[str, float], world: str) -> None:
             raise CheckpointError(f"{ck.path}: records {world} fitness {recorded!r} for a program that "
                                   f"scores {float(score)!r} (the checkpoint was edited or belongs to other "
                                   f"rooms): {text[:60]}{'...' if len(text) > 60 else ''}")
+
+
+def _check_pareto(ck, pool, config) -> None:
+    """nsga2: entries are (text, fitness, collisions per minute); both objectives of the hall
+    of fame are re-scored on the robot, every value is checked finite."""
+    from gpvac.primitives import parse_program
+
+    state, path = ck.state, ck.path
+    found: dict[str, tuple[float, float]] = {}
+    for entry in list(state.population) + list(state.hall_of_fame):
+        if len(entry) != 3 or entry[2] is None or not all(math.isfinite(v) for v in entry[1:]):
+            raise CheckpointError(f"{path}: an nsga2 entry must be [text, fitness, collisions per minute], "
+                                  f"finite; got {list(entry)[:3]!r}")
+        if entry[0] in found and found[entry[0]] != tuple(entry[1:]):
+            raise CheckpointError(f"{path}: records two objective pairs for one program")
+        found[entry[0]] = tuple(entry[1:])
+    texts = list(dict.fromkeys(e[0] for e in state.hall_of_fame))
+    if not texts:
+        return
+    scores = np.asarray(pool.evaluate([parse_program(t, config.primitive_set) for t in texts], 0, "robot"))
+    for text, score in zip(texts, scores.reshape(len(texts), -1)):
+        recorded = found[text]
+        if not all(abs(float(a) - b) <= TOLERANCE for a, b in zip(score, recorded)):
+            raise CheckpointError(f"{path}: records objectives {recorded!r} for a program that scores "
+                                  f"{tuple(map(float, score))!r} (the checkpoint was edited or belongs to "
+                                  f"other rooms): {text[:60]}{'...' if len(text) > 60 else ''}")

@@ -21,7 +21,7 @@ _NAMES = {
     "HAND_STRATEGIES": "config",
     "plan_runs": "runs", "RunPlan": "runs",
     "RoomSetScorer": "scoring", "pick_record": "scoring",
-    "run_study": "orchestrate", "pareto_front": "orchestrate",
+    "run_study": "orchestrate",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -12,7 +12,7 @@ The stages, each resumable (its results are kept in the study folder and reused)
    rooms on SimRobot (:mod:`.testing`); nothing there chooses anything;
 5. the report: summary.md / summary.json (median and IQR over runs, the room-level tests),
    test_rooms.md, runs.csv, test_curve.png (each run's best so far on the test rooms, robot
-   world, against evaluations), fronts/ (nsga2).
+   world, against evaluations); an nsga2 run's front is in its folder (front.json, front.png).
 
 ``study.json`` holds the study's identity (its config and the evolution config's digest);
 a study folder whose identity differs is refused, naming what changed.
@@ -84,23 +84,16 @@ def _bar(total, desc, show, unit="run"):
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False)
 
 
-def _candidates(state, k: int, nsga2: bool) -> list[str]:
+def _candidates(state, k: int, folder: Path | None) -> list[str]:
+    """A run's hall of fame (its best ``k``), its best, and (nsga2: ``folder``) its last front."""
+    from gpvac.evolve.run.front import read_front
+
     texts = [e[0] for e in state.hall_of_fame][:k]
     if state.best:
         texts.append(state.best["program"])
-    if nsga2:
-        texts += [e[0] for e in pareto_front(state.population)]
+    if folder is not None:
+        texts += [e["program"] for e in read_front(folder)]
     return list(dict.fromkeys(texts))
-
-
-def pareto_front(population) -> list[tuple]:
-    """The non-dominated entries (text, objective 1 to maximise, collisions to minimise)."""
-    entries = list({e[0]: e for e in population}.values())
-    front = []
-    for e in entries:
-        if not any(o[1] >= e[1] and o[2] <= e[2] and (o[1] > e[1] or o[2] < e[2]) for o in entries):
-            front.append(e)
-    return sorted(front, key=lambda e: -e[1])
 
 
 def _pick(scorer, texts, budget, extra=None):
@@ -140,12 +133,10 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
             scorers[plan.variant].load(folder / f"validation-cache-{plan.variant}.json")
         state = final_state(plan.folder)
         nsga2 = plan.config.selection.method == "nsga2"
-        rec = _pick(scorers[plan.variant], _candidates(state, k, nsga2), budget,
+        rec = _pick(scorers[plan.variant], _candidates(state, k, plan.folder if nsga2 else None), budget,
                     {"run": plan.name, "variant": plan.variant, "evaluations": state.evaluations,
                      "training_fitness": state.best["fitness"] if state.best else None})
         records[plan.name] = rec
-        if nsga2:
-            write_front(folder / "fronts" / plan.name, pareto_front(state.population), plan.name)
         per_variant.setdefault(plan.variant, []).append(plan.name)
     for v, s in scorers.items():
         s.save(folder / f"validation-cache-{v}.json")
@@ -236,26 +227,6 @@ def record_json(rec: dict, pset, study, variant: str) -> str:
         "validation_rooms": list(study.rooms.validation),
         "validation_collisions_per_min": rec["validation_collisions_per_min"],
         "within_collision_budget": rec["within_budget"], "note": rec["note"]})
-
-
-def write_front(base: Path, front: list[tuple], title: str) -> None:
-    """The last generation's Pareto front as JSON and a picture."""
-    base.parent.mkdir(parents=True, exist_ok=True)
-    _write(base.with_suffix(".json"), json.dumps(
-        [{"program": t, "fitness": f, "collisions_per_min": c} for t, f, c in front], indent=1))
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot([e[2] for e in front], [e[1] for e in front], "o-", drawstyle="steps-post")
-    ax.set_xlabel("collisions per simulated minute (training)")
-    ax.set_ylabel("fitness (training)")
-    ax.set_title(f"Pareto front, last generation: {title}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(base.with_suffix(".png"), dpi=110)
-    plt.close(fig)
 
 
 def build_report(study, folder, plans, records, variant_records, ctrl, all_runs, ident) -> dict:
