@@ -111,6 +111,8 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     folder = study.folder
     plans = plan_runs(study, folder)           # every run config checked before anything runs
     pset = plans[0].config.primitive_set
+    prims = C.primitive_programs(pset, study.controls.primitives, study.source)  # bad controls: refused now
+    hand = C.hand_programs(pset, study.controls.programs, study.source)
     ident = check_identity(study, folder)
     budget = study.validation.collision_budget
     k = study.validation.candidates
@@ -168,10 +170,8 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         picks = [_pick(scorer, [t for t, _ in C.generation0(checkpoints_of(p.folder))[:k]], budget, {"run": p.index})
                  for p in first]
         ctrl["generation-0"] = _best_of(picks, budget, "the best of generation 0")
-    prims = C.primitive_programs(pset, cfg.primitives, study.source)
     if prims:
         ctrl["best-primitive"] = {**_pick(scorer, prims, budget), "about": "the best one-primitive program"}
-    hand = C.hand_programs(pset, cfg.programs, study.source)
     if hand:
         texts = [t for _, t in hand]
         rec = _pick(scorer, texts, budget)

@@ -1,0 +1,154 @@
+"""gpvac study: sealed room sets, programs of record picked on validation, controls, resume."""
+
+import json
+
+import pytest
+
+from gpvac.cli import main
+from gpvac.science.study import load_study_config, pick_record
+
+EVO = """
+[run]
+generations = 1
+[population]
+size = 8
+init_max_height = 4
+[elitism]
+hall_of_fame = 4
+elites = 1
+[selection]
+tournament_size = 3
+[fitness]
+primitive_set = "vacuum-2"
+function = "auc"
+world = "robot"
+robot_minutes = 0.3
+robot_seeds = 2
+robot_noise = true
+[rooms]
+train = ["empty_rectangle"]
+[parallel]
+workers = 1
+"""
+
+STUDY = """
+[study]
+config = "evo.toml"
+runs = 2
+[rooms]
+train = ["empty_rectangle"]
+validation = ["bedroom", "kitchen_island"]
+test = ["living_room", "gen:room:8399001"]
+[validation]
+candidates = 3
+[controls]
+primitives = ["forward_until_obstacle", "turn_random"]
+[test]
+minutes = 0.4
+seeds = 1
+marks = [0.2]
+strategies = ["random-bounce"]
+workers = 1
+"""
+
+
+def _files(tmp_path, study=STUDY, evo=EVO):
+    (tmp_path / "evo.toml").write_text(evo)
+    path = tmp_path / "study.toml"
+    path.write_text(study)
+    return path
+
+
+def _refused(capsys, args, *words):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gpvac: error: ") and err.count("\n") == 1, err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("runs = 2", "runs = 1", ["runs = 1", "at least 2"]),
+    ('validation = ["bedroom", "kitchen_island"]', 'validation = ["bedroom", "living_room"]',
+     ["'living_room'", "validation and test", "disjoint"]),
+    ('train = ["empty_rectangle"]\nvalidation', 'train = ["bedroom"]\nvalidation', ["'bedroom'", "train and validation"]),
+    ('test = ["living_room", "gen:room:8399001"]', "test = []", ["test is empty"]),
+    ('primitives = ["forward_until_obstacle", "turn_random"]', 'primitives = ["goto_uncleaned"]',
+     ["'goto_uncleaned'", "not a terminal of vacuum-2"]),
+    ('primitives = ["forward_until_obstacle", "turn_random"]',
+     'primitives = ["turn_random"]\nprograms = ["GOTO"]', ["goto_uncleaned.txt", "pool vacuum-2"]),
+    ('strategies = ["random-bounce"]', 'strategies = ["roomba"]', ["'roomba'", "hand strategy"]),
+    ('runs = 2', 'runs = 2\nset = ["selection.method=nsga2", "selection.objectives=[\\"fitness\\"]"]',
+     ["nsga2", "one objective"]),
+], ids=["one-run", "validation-and-test", "train-and-validation", "empty-test", "unknown-primitive",
+        "program-of-another-pool", "unknown-strategy", "nsga2-one-objective"])
+def test_bad_studies_are_refused_before_anything_runs(tmp_path, capsys, old, new, words):
+    from gpvac.paths import programs_dir
+
+    text = STUDY.replace(old, new).replace("GOTO", str(programs_dir() / "goto_uncleaned.txt"))
+    assert text != STUDY
+    _refused(capsys, ["study", str(_files(tmp_path, text)), "--out", str(tmp_path / "out")], *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_collision_budget_none_met_names_the_closest():
+    rec = pick_record(["a", "b", "c"], [0.9, 0.8, 0.7], [3.0, 1.5, 2.0], budget=1.0)
+    assert rec["program"] == "b" and not rec["within_budget"]
+    assert "no candidate meets the collision budget of 1" in rec["note"] and "1.50" in rec["note"]
+    rec = pick_record(["a", "b", "c"], [0.9, 0.8, 0.7], [3.0, 1.5, 0.5], budget=2.0)
+    assert rec["program"] == "b" and rec["within_budget"] and not rec["note"]  # best within budget
+    assert pick_record(["a", "b"], [0.9, 0.8], [3.0, 1.5], budget=0)["program"] == "a"  # no budget
+
+
+def test_a_small_study_end_to_end_and_resumed(tmp_path, capsys):
+    path = _files(tmp_path)
+    out_dir = ["--out", str(tmp_path / "out")]
+    assert main(["study", str(path), "--no-progress", "--record", str(tmp_path / "rec.json"), *out_dir]) == 0
+    out = capsys.readouterr().out
+    folder = tmp_path / "out" / "study"
+    for name in ("summary.md", "summary.json", "test_rooms.md", "runs.csv", "test_curve.png",
+                 "validation.json", "runs/main-run00/best.json", "runs/main-run01/checkpoint-000000.json"):
+        assert (folder / name).is_file(), name
+    assert "Room-level tests" in out and "random-bounce" in out
+    val = json.loads((folder / "validation.json").read_text())
+    # each run's record is the validation-best of its candidates
+    for rec in val["runs"].values():
+        best = max(rec["candidates"], key=lambda c: c["validation_fitness"])
+        assert rec["validation_fitness"] == best["validation_fitness"]
+    # the study's record is the validation-best run record, and --record holds it
+    study_rec = val["records"]["main"]
+    assert study_rec["validation_fitness"] == max(r["validation_fitness"] for r in val["runs"].values())
+    saved = json.loads((tmp_path / "rec.json").read_text())
+    assert saved["program"] == study_rec["program"] and saved["chosen_on"] == "validation rooms"
+    assert saved["validation_rooms"] == ["bedroom", "kitchen_island"]
+    # random search had the evaluations of its run
+    state = json.loads((folder / "runs/main-run00/checkpoint-000001.json").read_text())
+    rs = json.loads((folder / "controls/random-00.json").read_text())
+    assert rs["evaluations"] == state["evaluations"]
+    # the test ran on the test rooms only, room-level tests over both
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["test_rooms_run"] == ["gen:room:8399001", "living_room"]
+    assert {c["versus"] for c in summary["comparisons"]} >= {"random-search", "generation-0", "random-bounce"}
+    assert all(c["rooms"] == 2 for c in summary["comparisons"])
+    first = (folder / "summary.json").read_bytes()
+    # resumed: nothing reruns, the same numbers
+    assert main(["study", str(path), "--no-progress", *out_dir]) == 0
+    assert "finished earlier" in capsys.readouterr().out
+    assert (folder / "summary.json").read_bytes() == first
+    # a changed config is refused, naming the change; nothing is lost
+    _refused(capsys, ["study", str(_files(tmp_path, STUDY.replace("seeds = 1", "seeds = 2"))), *out_dir],
+             "another config", "test.seeds: 1 -> 2")
+    assert (folder / "summary.json").read_bytes() == first
+
+
+def test_study_configs_in_experiments_load():
+    from gpvac.paths import experiments_dir
+    from gpvac.science.study import plan_runs
+
+    for name in ("study-reactive.toml", "study.toml"):
+        study = load_study_config(experiments_dir() / name)
+        assert len(study.rooms.test) >= 30
+        assert not set(study.rooms.test) & (set(study.rooms.train) | set(study.rooms.validation))
+        plans = plan_runs(study, study.folder)
+        assert len(plans) == study.study.runs * len(study.variants)
