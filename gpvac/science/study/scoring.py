@@ -23,8 +23,8 @@ def room_set_config(run_config, rooms, coverage: bool = False):
     from gpvac.evolve import config_from_dict
 
     data = run_config.to_dict()
-    if coverage:
-        data["fitness"].update(function="coverage", robot_bump_penalty=0.0)
+    if coverage:  # from start 0, where the SimRobot test starts (a room's later starts may not fit the robot)
+        data["fitness"].update(function="coverage", robot_bump_penalty=0.0, robot_starts=1)
     data["rooms"].update(train=list(rooms), generated=0, held_out=[], held_out_generated=0,
                          random_starts=0)
     data["fitness"]["world"] = "robot"
