@@ -93,3 +93,21 @@ def test_nsga2_resume_refuses_an_edited_objective(tmp_path):
         resumed = resume(out.run_dir, generations=3, quiet=True, progress_bar=False)
     assert any("records objectives" in str(w.message) for w in caught)  # skipped for the older one
     assert resumed.generation == 3
+
+
+def test_robot_seeds_and_starts_with_noise_on_are_separate_cases(tmp_path):
+    # 2 world seeds x 2 start poses per training room, noise on: four cases a room, and a
+    # program's fitness is their mean (the collisions column too)
+    cfg = tiny_config(tmp_path, *ROBOT, "fitness.robot_starts=2", "fitness.robot_noise=true")
+    problem = Problem(cfg)
+    cases = problem.spec.robot.cases(problem.train_rooms)
+    assert len(cases) == 4
+    assert len({(c.seed, c.start) for c in cases}) == 4 and len({c.seed for c in cases}) >= 2
+    from gpvac.robot.situated import SituatedEvaluator
+
+    prog = parse_program("if_obstacle_ahead(turn_random, forward)", cfg.primitive_set)
+    res = SituatedEvaluator(cases, minutes=0.3, noise=True).evaluate([prog])
+    assert len(set(res.auc[0].tolist())) > 1  # the cases differ
+    with EvaluationPool(problem.spec, 1) as pool:
+        got = pool.evaluate([prog], 0, "robot")
+    assert got[0, 0] == pytest.approx(res.auc[0].mean()) and got[0, 1] == pytest.approx(res.collisions[0].mean() / 0.3)
