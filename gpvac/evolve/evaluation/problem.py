@@ -54,6 +54,8 @@ class RobotSpec:
     world seeds derived from ``base_seed`` (fixed for the whole run, so a program's robot
     fitness is a pure function of the program). Fitness is the mean over cases of final
     coverage or its area under the curve, less ``bump_penalty`` per collision per minute.
+    With ``objectives = 2`` (``selection.method = "nsga2"``) a program's fitness is that and
+    its collisions per simulated minute (mean over cases), in two columns.
     """
 
     minutes: float
@@ -65,13 +67,16 @@ class RobotSpec:
     base_seed: int
     early_stop: str = "off"     # SituatedEvaluator's early stop
     stop_window: float = 60.0
+    objectives: int = 1         # 2 with selection.method = "nsga2": fitness and collisions per minute
 
-    def __repr__(self) -> str:  # without the early stop when off: a run's digest is what it was
+    def __repr__(self) -> str:  # without the defaults of later keys: a run's digest is what it was
         text = (f"RobotSpec(minutes={self.minutes!r}, seeds={self.seeds!r}, starts={self.starts!r}, "
                 f"noise={self.noise!r}, function={self.function!r}, bump_penalty={self.bump_penalty!r}, "
                 f"base_seed={self.base_seed!r}")
         if self.early_stop != "off":
             text += f", early_stop={self.early_stop!r}, stop_window={self.stop_window!r}"
+        if self.objectives != 1:
+            text += f", objectives={self.objectives!r}"
         return text + ")"
 
     def cases(self, rooms: Sequence[Room]) -> list:
@@ -97,6 +102,7 @@ class EvalSpec:
         text = repr(self)
         if self.robot is None:  # a grid run's digest is what it was before the robot existed
             text = text.replace(", robot=None)", ")")
+        text = text.replace(", objectives=1)", ")")  # and a single-objective robot run's too
         object.__setattr__(self, "digest", hashlib.sha256(text.encode()).hexdigest()[:16])
 
     def build(self) -> "SpecScorer":
@@ -145,13 +151,22 @@ class SpecScorer:
         if world == "robot":
             r = self.spec.robot
             results = self.robot().evaluate(batch)
-            return np.asarray(results.fitness(r.function, r.bump_penalty), dtype=np.float64)
+            value = np.asarray(results.fitness(r.function, r.bump_penalty), dtype=np.float64)
+            if r.objectives == 1:
+                return value
+            return np.column_stack([value, collisions_per_minute(results)])
         if self.lawn is not None:
             return self.lawn.evaluate(batch)[:, 0].astype(np.float64)
         grid = copy.copy(self.grid)  # a cached evaluator may be shared by threads: never mutate it
         grid.seed = int(seed) & 0xFFFFFFFF
         results = grid.evaluate(batch)
         return np.asarray(results.fitness(self.spec.function, self.spec.bump_penalty), dtype=np.float64)
+
+
+def collisions_per_minute(results) -> np.ndarray:
+    """(n_programs,) collisions per simulated minute of situated results, mean over cases."""
+    per_case = results.collisions / results.minutes if results.minutes > 0 else results.collisions
+    return np.asarray(per_case, dtype=np.float64).mean(axis=1)
 
 
 def _derived_seed(*words: int) -> int:
@@ -234,8 +249,9 @@ class Problem:
             robot = None
             if fit.world != "grid":
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
+                robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
                                   fit.function, fit.robot_bump_penalty, r.seed, fit.robot_early_stop,
-                                  fit.robot_early_stop_window)
+                                  fit.robot_early_stop_window, 2 if config.selection.method == "nsga2" else 1)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
                                  fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
                                  robot=robot)

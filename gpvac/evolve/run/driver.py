@@ -29,6 +29,7 @@ from gpvac.evolve.run.warmup import warm_variation
 from gpvac.evolve.run.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
 from gpvac.evolve.config.run_config import EvolveConfig, config_from_dict, default_run_dir, load_config
 from gpvac.evolve.run.evolver import Evolver
+from gpvac.evolve.run.front import FRONT_FILES, write_front
 from gpvac.evolve.evaluation.worker_processes import start_config_workers, stop_workers
 from gpvac.evolve.evaluation.pool import EvaluationPool
 from gpvac.evolve.evaluation.problem import Problem
@@ -81,7 +82,8 @@ def _clear_run_files(run_dir: Path) -> None:
 def run_file_names(problem: Problem | None) -> list[str]:
     """The files a run of ``problem`` writes besides its checkpoints."""
     rooms = problem.held_out_rooms if problem is not None and problem.kind == "vacuum" else ()
-    return [*OUTPUT_FILES, *(f"best_{report._safe(room.name)}.png" for room in rooms)]
+    front = FRONT_FILES if problem is not None and problem.config.selection.method == "nsga2" else ()
+    return [*OUTPUT_FILES, *(f"best_{report._safe(room.name)}.png" for room in rooms), *front]
 
 
 def _record_run_files(run_dir: Path, problem: Problem) -> None:
@@ -392,7 +394,11 @@ def finish(run_dir: Path, evolver: Evolver, config: EvolveConfig, problem: Probl
     report.write_best_json(run_dir / "best.json", record)
     report.plot_fitness(run_dir / "fitness.png", state.logbook, title=config.run.name)
     pictures = report.coverage_pictures(run_dir, problem, runs)
-    _runfiles.record_written(run_dir, [run_dir / "best.json", run_dir / "fitness.png", *pictures])
+    written = [run_dir / "best.json", run_dir / "fitness.png", *pictures]
+    if evolver.nsga2:  # the last generation's Pareto front
+        write_front(run_dir, evolver, config.run.name)
+        written += [run_dir / name for name in FRONT_FILES]
+    _runfiles.record_written(run_dir, written)
     table = report.comparison_table(problem, best, record)
     echo(table)
     echo(f"best fitness {record['fitness']:.6g} (generation {record['generation_found']}): "
