@@ -249,7 +249,6 @@ class Problem:
             robot = None
             if fit.world != "grid":
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
-                robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
                                   fit.function, fit.robot_bump_penalty, r.seed, fit.robot_early_stop,
                                   fit.robot_early_stop_window, 2 if config.selection.method == "nsga2" else 1)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
