@@ -42,8 +42,8 @@ def installed(tmp_path_factory):
            if k not in ("PYTHONPATH", "GPVAC_EXPERIMENTS", "GPVAC_IPA_MAPS")}
     env["MPLBACKEND"] = "Agg"
 
-    def gpvac(*args, timeout=240):
+    def gpvac(*args, timeout=240, cwd=empty):
         return subprocess.run([str(env_dir / "bin" / "gpvac"), *map(str, args)], capture_output=True,
-                              text=True, timeout=timeout, cwd=empty, env=env)
+                              text=True, timeout=timeout, cwd=cwd, env=env)
 
     return py, gpvac, empty, env

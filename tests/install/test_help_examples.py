@@ -64,14 +64,15 @@ def _run(example: str, cwd, env) -> tuple[int | None, str]:
         return None, err
 
 
-def test_every_help_example_works_from_the_wheel(installed):
-    py, gpvac, empty, env = installed
+def test_every_help_example_works_from_the_wheel(installed, tmp_path):
+    py, gpvac, _, env = installed
+    empty = tmp_path  # a folder of its own: the other install tests start from an empty one too
     env = dict(env, PATH=f"{py.parent}{os.pathsep}{env.get('PATH', '')}")
     examples = _examples(gpvac)
     assert len(examples) >= 40, examples
     for first in PREPARE:  # the examples whose folders later ones read: run to the end first
         assert first in examples, first
-        done = gpvac(*first.split()[1:], timeout=600)
+        done = gpvac(*first.split()[1:], timeout=600, cwd=empty)
         assert done.returncode == 0, f"{first}: {done.stderr[-600:]}"
         examples.remove(first)
     failures = []

@@ -46,5 +46,7 @@ def test_rooms_evolve_and_run_work_from_an_empty_folder(installed):
     ran = gpvac("run", best, "--room", "living_room", "--json")
     assert ran.returncode == 0, ran.stderr
     assert 0 < json.loads(ran.stdout)["coverage"] <= 1
-    shipped = gpvac("run", "north_south.txt", "--room", "bedroom")
-    assert shipped.returncode == 2 and "gpvac: error:" in shipped.stderr  # not a file here
+    shipped = gpvac("run", "north_south.txt", "--room", "bedroom")  # no such file here: the built-in program
+    assert shipped.returncode == 0 and "vacuumed" in shipped.stdout, shipped.stderr
+    missing = gpvac("run", "no_such_program.txt", "--room", "bedroom")
+    assert missing.returncode == 2 and "gpvac: error:" in missing.stderr

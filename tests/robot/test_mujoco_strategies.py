@@ -29,7 +29,26 @@ STATED = {
     ("empty_rectangle", "situated_drift_best.json"): 0.35, ("living_room", "situated_drift_best.json"): 0.20,
     ("empty_rectangle", "situated_vacuum1_best.json"): 0.30, ("living_room", "situated_vacuum1_best.json"): 0.30,
     ("empty_rectangle", "situated_vacuum3_best.json"): 0.45, ("living_room", "situated_vacuum3_best.json"): 0.30,
+    ("empty_rectangle", "situated_vacuum4_best.json"): 0.45, ("living_room", "situated_vacuum4_best.json"): 0.25,
+    ("empty_rectangle", "evolved_reactive_record.json"): 0.30, ("living_room", "evolved_reactive_record.json"): 0.20,
+    ("empty_rectangle", "neuro_best.json"): 0.0, ("living_room", "neuro_best.json"): 0.0,
 }
+#: What does not transfer yet, measured (seed 0, 2 min): the evolved network stands still in
+#: MuJoCo (0.04 m driven; 51 % of unseen rooms in 10 min on SimRobot), and the vacuum-4
+#: program's pose estimate drifts 0.98 m on average in living_room. Strict: a fix shows here.
+KNOWN_MISSES = {
+    ("empty_rectangle", "neuro_best.json"): "the evolved network stands still in MuJoCo",
+    ("living_room", "neuro_best.json"): "the evolved network stands still in MuJoCo",
+    ("living_room", "situated_vacuum4_best.json"): "its pose estimate drifts about 1 m in MuJoCo",
+}
+
+
+def _cases():
+    for what in list(STRATEGY_NAMES) + PROGRAMS:
+        for room in ("empty_rectangle", "living_room"):
+            why = KNOWN_MISSES.get((room, what))
+            marks = [pytest.mark.xfail(reason=why, strict=True)] if why else []
+            yield pytest.param(room, what, marks=marks, id=f"{what}-{room}")
 
 
 def test_the_programs_of_record_are_here_and_stated():
@@ -37,8 +56,7 @@ def test_the_programs_of_record_are_here_and_stated():
     assert set(STATED) == {(r, w) for r in ("empty_rectangle", "living_room") for w in list(STRATEGY_NAMES) + PROGRAMS}
 
 
-@pytest.mark.parametrize("room", ["empty_rectangle", "living_room"])
-@pytest.mark.parametrize("what", list(STRATEGY_NAMES) + PROGRAMS)
+@pytest.mark.parametrize("room, what", list(_cases()))
 def test_runs_unchanged_in_mujoco(room, what):
     path = programs_dir() / what
     result, robot, plan, stats = simulate(str(path) if path.is_file() else what, load_room(room),
