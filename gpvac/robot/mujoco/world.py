@@ -33,6 +33,7 @@ from gpvac.robot.mujoco._geometry import room_boxes
 from gpvac.robot.mujoco._mjcf import world_xml
 from gpvac.robot.mujoco._physics import PIONEER1_PHYSICS, SERVO_STEPS, SONAR_RAYS, PioneerPhysics
 from gpvac.sim.continuous import LIGHT_RANGES, PIONEER1_BODY, kernels as K, room_floor, sonar_echoes, wrap_angle
+from gpvac.sim.continuous.record import RunRecord
 
 INSTALL_HINT = "pip install -e '.[mujoco]' (or: pip install mujoco)"
 #: Memory of one MuJoCo world beyond its boxes (model, data arena), and per box (bytes).
@@ -65,7 +66,7 @@ def check_mujoco_memory(room, boxes: int, resolution: float, where: str = "") ->
                  "use a smaller room (or a single room of a floor plan, PLAN#room=K)", SimError)
 
 
-class MujocoWorld:
+class MujocoWorld(RunRecord):
     """One Pioneer in one room under MuJoCo; see the module docstring for the models."""
 
     def __init__(self, room, body=PIONEER1_BODY, *, seed: int = 0, start: int = 0, lighting: str = "standard",
@@ -287,34 +288,7 @@ class MujocoWorld:
         return mask
 
     # ----------------------------------------------------------------- results
-    @property
-    def reachable_floor(self) -> np.ndarray:
-        return self._map.to_grid_rows(self._map.floor).copy()
-
-    @property
-    def cleaned_raster(self) -> np.ndarray:
-        return self._map.to_grid_rows(self._cleaned).copy()
-
-    @property
-    def obstacle_raster(self) -> np.ndarray:
-        return self._map.to_grid_rows(self._map.occ).copy()
-
-    @property
-    def coverage(self) -> float:
-        return self._cleaned_count / self._map.floor_cells
-
-    @property
-    def coverage_curve(self) -> list[tuple[float, float]]:
-        return list(self._curve)
-
-    @property
-    def true_path(self) -> np.ndarray:
-        return np.array(self._true_rows, dtype=float).reshape(-1, 3)
-
-    @property
-    def odom_path(self) -> np.ndarray:
-        return np.array(self._odom_rows, dtype=float).reshape(-1, 3)
-
+    # (the rasters, coverage, its curve and the paths: RunRecord)
     def save_trace(self, path_json, path_png=None, estimate=None) -> None:
         """The continuous world's trace JSON and picture, from this world's paths and raster."""
         from gpvac.sim.continuous import ContinuousWorld

@@ -46,6 +46,7 @@ import numpy as np
 from gpvac.sim.continuous import kernels as K
 from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody, wrap_angle
 from gpvac.sim.continuous._raster import DEFAULT_RESOLUTION, room_floor
+from gpvac.sim.continuous.record import RunRecord
 from gpvac.sim.room import Room
 
 MAX_SUBSTEP = 0.02
@@ -78,7 +79,7 @@ def sonar_echoes(true: np.ndarray, rng: np.random.Generator, body: RobotBody, no
     return out
 
 
-class ContinuousWorld:
+class ContinuousWorld(RunRecord):
     """One robot in one room; see the module docstring for the models."""
 
     def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = DEFAULT_RESOLUTION,
@@ -302,37 +303,7 @@ class ContinuousWorld:
         return max(1, int(math.ceil(dt / MAX_SUBSTEP - 1e-9)))
 
     # ----------------------------------------------------------------- results
-    @property
-    def reachable_floor(self) -> np.ndarray:
-        """Fine raster (row 0 north) of the floor the robot can sweep from its start."""
-        return self._map.to_grid_rows(self._map.floor).copy()
-
-    @property
-    def cleaned_raster(self) -> np.ndarray:
-        """Fine raster (row 0 north) of every vacuumed fine cell."""
-        return self._map.to_grid_rows(self._cleaned).copy()
-
-    @property
-    def obstacle_raster(self) -> np.ndarray:
-        """Fine raster (row 0 north) of obstacles."""
-        return self._map.to_grid_rows(self._map.occ).copy()
-
-    @property
-    def coverage(self) -> float:
-        return self._cleaned_count / self._map.floor_cells
-
-    @property
-    def coverage_curve(self) -> list[tuple[float, float]]:
-        return list(self._curve)
-
-    @property
-    def true_path(self) -> np.ndarray:
-        return np.array(self._true_rows, dtype=float).reshape(-1, 3)
-
-    @property
-    def odom_path(self) -> np.ndarray:
-        return np.array(self._odom_rows, dtype=float).reshape(-1, 3)
-
+    # (the rasters, coverage, its curve and the paths: RunRecord)
     def cleaned_cells(self, cell_size: float | None = None, threshold: float = 0.5) -> np.ndarray:
         """Bool (rows, cols), row 0 north: cells with at least ``threshold`` of their reachable
         floor vacuumed (cells with no reachable floor are False). ``cell_size`` defaults to the
