@@ -157,15 +157,19 @@ class SimRobot(RobotInterface):
 
     def __init__(self, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
                  **world_kwargs):
-        from gpvac.sim.continuous import ContinuousWorld
-
         super().__init__()
         self.room = room
         self.body = body or PIONEER1_BODY
-        self.world = ContinuousWorld(room, body=self.body, seed=seed, start=start,
-                                     lighting=lighting, **world_kwargs)
+        self.world = self._make_world(room, self.body, seed=seed, start=start, lighting=lighting, **world_kwargs)
         self._started = False
         self._cycle = 0
+
+    @staticmethod
+    def _make_world(room, body, **kwargs):
+        """The world this robot steps in lockstep (a subclass may step another one)."""
+        from gpvac.sim.continuous import ContinuousWorld
+
+        return ContinuousWorld(room, body=body, **kwargs)
 
     @property
     def start_pose(self) -> tuple[float, float, float]:
