@@ -152,3 +152,53 @@ def test_study_configs_in_experiments_load():
         assert not set(study.rooms.test) & (set(study.rooms.train) | set(study.rooms.validation))
         plans = plan_runs(study, study.folder)
         assert len(plans) == study.study.runs * len(study.variants)
+
+
+NEURO = EVO.replace("[elitism]", "[genome]\nkind = \"network\"\nhidden = 2\nrecurrent = false\nsigma = 0.5\n[elitism]")
+PEER = '\n[peers.network]\nconfig = "neuro.toml"\nset = ["population.size=4"]\n'
+
+
+@pytest.mark.parametrize("peer, words", [
+    ('\n[peers.network]\nconfig = "evo.toml"\n', ["[peers.network]", "network genome"]),
+    ('\n[peers.network]\nconfig = "neuro.toml"\nruns = 1\n', ["[peers.network]", "runs = 1", "at least 2"]),
+    ('\n[peers.network]\nconfig = "neuro.toml"\nseed = 3\n', ["[peers.network]", "unknown key 'seed'"]),
+    ('\n[peers.main]\nconfig = "neuro.toml"\n', ["[peers.main]", "already has that name"]),
+    ('\n[peers.network]\nconfig = "nope.toml"\n', ["[peers.network]", "'nope.toml'", "no such file"]),
+], ids=["gp-config", "one-run", "unknown-key", "name-taken", "missing-config"])
+def test_bad_peers_are_refused_before_anything_runs(tmp_path, capsys, peer, words):
+    (tmp_path / "neuro.toml").write_text(NEURO)
+    _refused(capsys, ["study", str(_files(tmp_path, STUDY + peer)), "--out", str(tmp_path / "out")], *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_study_gains_a_network_peer_on_the_same_rooms_without_rerunning_anything(tmp_path, capsys):
+    out_dir = ["--out", str(tmp_path / "out")]
+    folder = tmp_path / "out" / "study"
+    assert main(["study", str(_files(tmp_path)), "--no-progress", *out_dir]) == 0
+    capsys.readouterr()
+    gp_test = {p.name: p.read_bytes() for p in (folder / "test").glob("*.json")}
+    (tmp_path / "neuro.toml").write_text(NEURO)
+    assert main(["study", str(_files(tmp_path, STUDY + PEER)), "--no-progress", *out_dir]) == 0
+    out = capsys.readouterr().out
+    assert out.count("finished earlier") == 2 and "network-run00: ran" in out and "network-run01: ran" in out
+    # the GP runs' test runs were reused as they were
+    assert all((folder / "test" / n).read_bytes() == b for n, b in gp_test.items())
+    val = json.loads((folder / "validation.json").read_text())
+    peers = val["peer_runs"]
+    assert set(peers) == {"network-run00", "network-run01"}
+    rec = val["peer_records"]["network"]
+    assert rec["validation_fitness"] == max(r["validation_fitness"] for r in peers.values())
+    assert all(r["evaluations"] == 4 * 2 for r in peers.values())  # population 4 x generations 0..1
+    summary = json.loads((folder / "summary.json").read_text())
+    labels = {r["strategy"] for r in summary["strategies"]}
+    assert {"network-run00", "network-run01"} <= labels
+    # GP's record against the network's, and the network's against the hand strategies
+    gp = summary["records"]["main"]["run"]
+    pairs = {(c["record"], c["versus"]) for c in summary["comparisons"]}
+    assert (gp, rec["run"]) in pairs and (rec["run"], "random-bounce") in pairs
+    assert "network (peer)" in (folder / "summary.md").read_text()
+    # resumed: nothing reruns, the same numbers
+    first = (folder / "summary.json").read_bytes()
+    assert main(["study", str(tmp_path / "study.toml"), "--no-progress", *out_dir]) == 0
+    assert capsys.readouterr().out.count("finished earlier") == 4
+    assert (folder / "summary.json").read_bytes() == first

@@ -13,6 +13,8 @@ Sections (every key declared once below, checked by :mod:`gpvac.configfile`):
 - ``[controls]``: random search, the best of generation 0, one-primitive programs, hand-written
   programs of the pool (default: every program file of experiments/programs/ in the pool).
 - ``[test]``: SimRobot on the test rooms (minutes, seeds, marks) and the hand strategies.
+- ``[peers.NAME]`` (optional, any number): a peer method, another evolution config with a
+  network genome (``config``, its own ``set``, ``runs``; :mod:`.peers`).
 """
 
 from __future__ import annotations
@@ -86,6 +88,7 @@ class StudyConfig:
     controls: ControlsSection
     test: TestSection
     variants: tuple = ()          # (name, overrides) per configuration, in file order
+    peers: tuple = ()             # peers.Peer per [peers.NAME] table, in file order
     source: str = "<dict>"
     base: str = ""                # the folder relative paths were resolved against
 
@@ -100,7 +103,8 @@ class StudyConfig:
 
     def identity(self) -> dict:
         """What decides the study's results: everything but the output folder, the test's
-        worker count, and the evolution config's own text (its digest is added by the caller)."""
+        worker count, the peers (they change nothing else; a study may gain one later, see
+        :mod:`.peers`) and the evolution config's own text (its digest is added by the caller)."""
         d = self.to_dict()
         d["study"].pop("output", None)
         d["test"].pop("workers", None)
@@ -180,7 +184,7 @@ def study_config_from_dict(data: dict, source: str = "<dict>", base: Path | None
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: expected [study] and [rooms] sections")
     for name in data:
-        if name not in SECTIONS:
+        if name not in SECTIONS and name != "peers":
             raise ConfigError(f"{source}: unknown section [{name}]{nearest(name, SECTIONS)}")
     raw_study = data.get("study", {})
     runs = raw_study.get("runs") if isinstance(raw_study, dict) else None
@@ -212,8 +216,44 @@ def study_config_from_dict(data: dict, source: str = "<dict>", base: Path | None
     if base is not None:
         controls = dataclasses.replace(controls, programs=tuple(
             p if p == "pool" or Path(p).is_absolute() else str((base / p).resolve()) for p in controls.programs))
+    peers = _peers(source, data.get("peers"), base, {n for n, _ in variants})
     return StudyConfig(study, rooms, ValidationSection(**values["validation"]), controls, test,
-                       variants, source, str(base or ""))
+                       variants, peers, source, str(base or ""))
+
+
+def _peers(source: str, raw, base: Path | None, taken: set) -> tuple:
+    from gpvac.science.study.peers import Peer
+
+    if raw is None:
+        return ()
+    example = ('[peers.network]\nconfig = "neuro.toml"\nset = ["population.size=20"]')
+    if not isinstance(raw, dict) or not all(isinstance(v, dict) for v in raw.values()):
+        raise ConfigError(f"{source}: [peers] must hold one table per peer method, e.g.\n{example}")
+    out = []
+    for name, table in raw.items():
+        where = f"{source}: [peers.{name}]"
+        if "/" in name or not name or name in taken:
+            why = "a configuration already has that name" if name in taken else "must be a plain folder name"
+            raise ConfigError(f"{where}: {why}; rename the peer")
+        unknown = set(table) - {"config", "set", "runs"}
+        if unknown:
+            k = sorted(unknown)[0]
+            raise ConfigError(f"{where}: unknown key {k!r}{nearest(k, ('config', 'set', 'runs'))}")
+        cfg = table.get("config")
+        if not isinstance(cfg, str) or not cfg:
+            raise ConfigError(f"{where}: config is missing: name the peer's evolution config, e.g.\n{example}")
+        path = Path(cfg) if base is None or Path(cfg).is_absolute() else (base / cfg).resolve()
+        if not path.is_file():
+            raise ConfigError(f"{where}: config = {cfg!r}: no such file ({path})")
+        ov = table.get("set", [])
+        if not isinstance(ov, list) or not all(isinstance(x, str) for x in ov):
+            raise ConfigError(f"{where}: set = {ov!r}: expected a list of \"section.key=value\" strings")
+        runs = table.get("runs", 0)
+        if not isinstance(runs, int) or isinstance(runs, bool) or runs == 1 or runs < 0:
+            raise ConfigError(f"{where}: runs = {runs!r}: at least 2 independent runs (0: the study's runs)")
+        out.append(Peer(name, str(path), tuple(ov), runs))
+        taken.add(name)
+    return tuple(out)
 
 
 def load_study_config(path: str | Path) -> StudyConfig:

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from gpvac.errors import ConfigError
 from gpvac.science.study import controls as C
+from gpvac.science.study import peers as P
 from gpvac.science.study import report as R
 from gpvac.science.study.runs import checkpoints_of, do_run, final_state, plan_runs
 from gpvac.science.study.scoring import RoomSetScorer, pick_record
@@ -110,6 +111,7 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     show = sys.stderr.isatty() if progress is None else progress
     folder = study.folder
     plans = plan_runs(study, folder)           # every run config checked before anything runs
+    peer_plans = P.plan_peer_runs(study, folder)
     pset = plans[0].config.primitive_set
     prims = C.primitive_programs(pset, study.controls.primitives, study.source)  # bad controls: refused now
     hand = C.hand_programs(pset, study.controls.programs, study.source)
@@ -118,9 +120,9 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     k = study.validation.candidates
 
     # 1. the runs
-    bar = _bar(len(plans), "study runs", show)
-    for plan in plans:
-        echo(do_run(plan, progress_bar=show))
+    bar = _bar(len(plans) + len(peer_plans), "study runs", show)
+    for plan in plans + peer_plans:
+        echo(do_run(plan, progress_bar=show) if plan in plans else P.do_peer_run(plan, progress_bar=show))
         if bar is not None:
             bar.update(1)
     if bar is not None:
@@ -178,7 +180,9 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         rec["file"] = next(n for n, t in hand if t == rec["program"])
         ctrl["best-hand-written"] = {**rec, "about": f"the best hand-written program of the pool ({rec['file']})"}
     scorer.save(folder / f"validation-cache-{plans[0].variant}.json")
+    peer_runs, peer_records = P.pick_peer_records(study, peer_plans)
     validation = {"runs": records, "records": variant_records, "controls": ctrl,
+                  "peer_runs": peer_runs, "peer_records": peer_records,
                   "rooms": list(study.rooms.validation), "collision_budget": budget}
     _write(folder / "validation.json", json.dumps(validation, indent=1))
     for v, rec in variant_records.items():
@@ -200,11 +204,13 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         path = program_file(folder, name, rec["program"], pset, f"study {study.study.name}: control {rec['about']}")
         entries.append({"label": label, "what": str(path), "text": rec["program"]})
         rec["label"] = label
+    entries += P.test_entries(peer_runs)
     for s in study.test.strategies:
         entries.append({"label": s, "what": s, "text": None})
     got = test_runs(study, folder, entries, progress=show, echo=echo)
     all_runs = [r for e in entries for r in flatten(got[e["label"]])]
-    summary = build_report(study, folder, plans, records, variant_records, ctrl, all_runs, ident)
+    summary = build_report(study, folder, plans, records, variant_records, ctrl, all_runs, ident,
+                           (peer_plans, peer_runs, peer_records))
     # 5. the curve over evaluations (robot world, test rooms)
     test_curve(study, folder, plans, show)
     return summary
@@ -229,17 +235,22 @@ def record_json(rec: dict, pset, study, variant: str) -> str:
         "within_collision_budget": rec["within_budget"], "note": rec["note"]})
 
 
-def build_report(study, folder, plans, records, variant_records, ctrl, all_runs, ident) -> dict:
+def build_report(study, folder, plans, records, variant_records, ctrl, all_runs, ident, peers=((), {}, {})) -> dict:
+    peer_plans, peer_runs, peer_records = peers
     cols = R.coverage_columns(study)
     headers = dict(cols)
     labels = list(dict.fromkeys(r["strategy"] for r in all_runs))
     run_labels = {v: [p.name for p in plans if p.variant == v] for v in variant_records}
+    run_labels.update({v: [p.name for p in peer_plans if p.variant == v] for v in peer_records})
     rows = [R.strategy_row(all_runs, label, cols) for label in labels]
     keys = [c for c, _ in cols if c in ("cov@10", "coverage")] or [cols[-1][0]]
-    others = [ctrl[n]["label"] for n in ctrl] + list(study.test.strategies)
+    peer_labels = [rec["run"] for rec in peer_records.values()]
+    others = [ctrl[n]["label"] for n in ctrl] + peer_labels + list(study.test.strategies)
     comps = []
     for v, rec in variant_records.items():
         comps += R.comparisons(all_runs, rec["run"], others, keys)
+    for rec in peer_records.values():  # each peer's record against the hand strategies
+        comps += R.comparisons(all_runs, rec["run"], list(study.test.strategies), keys)
     from gpvac.science.stats import holm, verdict
 
     for row, p in zip(comps, holm([r["p"] for r in comps])):  # Holm over every comparison made
@@ -250,7 +261,8 @@ def build_report(study, folder, plans, records, variant_records, ctrl, all_runs,
         runs_summary[v] = R.run_summary({n: [r for r in all_runs if r["strategy"] == n] for n in names}, names, cols)
     gains = {}
     if "best-primitive" in ctrl:
-        for v, names in run_labels.items():
+        for v in variant_records:
+            names = run_labels[v]
             gains[v] = {key: R.median_run_gain(all_runs, names, ctrl["best-primitive"]["label"], key) for key in keys}
     plan0 = plans[0].config
     scale = {"runs": study.study.runs, "population": plan0.population.size, "generations": plan0.run.generations,
@@ -258,7 +270,8 @@ def build_report(study, folder, plans, records, variant_records, ctrl, all_runs,
     summary = {"study": study.study.name, "identity": ident, "scale": scale,
                "rooms": {k: list(getattr(study.rooms, k)) for k in ("train", "validation", "test")},
                "test_rooms_run": sorted({r["room"] for r in all_runs}),
-               "records": variant_records, "strategies": rows, "runs_summary": runs_summary,
+               "records": variant_records, "peer_records": peer_records, "peer_runs": peer_runs,
+               "strategies": rows, "runs_summary": runs_summary,
                "median_run_gain_over_best_primitive": gains, "comparisons": comps}
     _write(folder / "summary.json", json.dumps(summary, indent=1, default=float))
     _write(folder / "summary.md", summary_markdown(study, summary, cols, headers, records, ctrl))
@@ -294,6 +307,10 @@ def summary_markdown(study, s, cols, headers, records, ctrl) -> str:
     for v, rec in s["records"].items():
         out.append(f"| {v} | {rec['run']} | {rec['validation_fitness']:.4f} | "
                    f"{rec['validation_collisions_per_min']:.2f} | `{rec['program']}` |")
+    for v, rec in s.get("peer_records", {}).items():
+        out.append(f"| {v} (peer) | {rec['run']} | {rec['validation_fitness']:.4f} | "
+                   f"{rec['validation_collisions_per_min']:.2f} | network genome `{rec['best_json']}` "
+                   f"({rec['evaluations']} evaluations) |")
     out += ["", "Controls (each picked on the validation rooms as the runs' records are):", "",
             "| control | validation fitness | program |", "|---|---:|---|"]
     for name, rec in ctrl.items():
