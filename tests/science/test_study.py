@@ -202,3 +202,7 @@ def test_a_study_gains_a_network_peer_on_the_same_rooms_without_rerunning_anythi
     assert main(["study", str(tmp_path / "study.toml"), "--no-progress", *out_dir]) == 0
     assert capsys.readouterr().out.count("finished earlier") == 4
     assert (folder / "summary.json").read_bytes() == first
+    # the peer's settings changed: refused, naming its run folder; nothing is lost
+    _refused(capsys, ["study", str(_files(tmp_path, STUDY + PEER.replace("size=4", "size=5"))), *out_dir],
+             "network-run00", "different run", "[peers.network]")
+    assert (folder / "summary.json").read_bytes() == first

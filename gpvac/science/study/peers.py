@@ -66,8 +66,22 @@ def _newest(folder: Path):
 
 
 def run_finished(plan: RunPlan) -> bool:
+    """Whether the run's folder holds this very run, finished (a different run is refused)."""
+    from gpvac.evolve import load_config
+
     data = _newest(plan.folder)
-    return bool(data) and data["generation"] >= plan.config.run.generations and (plan.folder / "best.json").is_file()
+    if not data:
+        return False
+    saved = plan.folder / "config.toml"
+    try:
+        same = load_config(saved).identity() == plan.config.identity()
+    except (GpvacError, OSError):
+        same = False
+    if not same:
+        raise ConfigError(f"{plan.folder} holds a different run than [peers.{plan.variant}] asks for now; a study "
+                          f"resumes only with the settings it started with: move {plan.folder} away or give "
+                          f"the peer another name")
+    return data["generation"] >= plan.config.run.generations and (plan.folder / "best.json").is_file()
 
 
 def do_peer_run(plan: RunPlan, progress_bar: bool | None = None) -> str:
