@@ -26,6 +26,10 @@ A12, a bootstrap CI of the median difference, TOST +-1 point), test_rooms.md, ru
 test_curve.png (an nsga2 run also leaves front.json and front.png). Running it again resumes what is unfinished; a
 changed config is refused. --record copies the study's program of record (validation-picked)
 to a file.
+
+A peer method runs beside the GP runs on the same rooms and settings, picked and tested the
+same way: [peers.NAME] config = "neuro.toml" (a network genome, CMA-ES), set = [...], runs = N.
+A study may gain a peer after it ran; nothing it ran before is run again.
 """
 
 
