@@ -24,6 +24,7 @@ import stat
 from pathlib import Path
 
 from gpvac.errors import GpvacError
+from gpvac.outputs import file_kind, named_path
 
 MiB = 1 << 20
 GiB = 1 << 30
@@ -35,27 +36,13 @@ CHECKPOINT_LIMIT = 512 * MiB
 MAX_NESTING = 200
 
 
-def _kind(mode: int) -> str:
-    if stat.S_ISDIR(mode):
-        return "a folder"
-    if stat.S_ISFIFO(mode):
-        return "a FIFO (named pipe)"
-    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "a device"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "not a regular file"
-
-
 def _size_text(n: int) -> str:
     return f"{n / GiB:.1f} GiB" if n >= GiB else f"{n / MiB:.1f} MiB" if n >= MiB else f"{n} bytes"
 
 
 def check_regular_file(path: str | Path, what: str, error: type[GpvacError], limit: int | None = TEXT_LIMIT) -> int:
     """Refuse unless ``path`` is a regular file of at most ``limit`` bytes; its size."""
-    path = Path(path)
-    if "\x00" in str(path):
-        raise error(f"{str(path)!r}: a file name cannot contain a NUL character")
+    path = named_path(path, error)
     try:
         st = os.stat(path)
     except FileNotFoundError:
@@ -63,7 +50,7 @@ def check_regular_file(path: str | Path, what: str, error: type[GpvacError], lim
     except OSError as err:
         raise error(f"{path}: cannot read the {what}: {err.strerror or err}") from None
     if not stat.S_ISREG(st.st_mode):
-        raise error(f"{path}: is {_kind(st.st_mode)}, not a {what} file; give a regular file")
+        raise error(f"{path}: is {file_kind(st.st_mode)}, not a {what} file; give a regular file")
     if limit is not None and st.st_size > limit:
         raise error(f"{path}: is {_size_text(st.st_size)}; a {what} may be at most {_size_text(limit)}")
     return st.st_size

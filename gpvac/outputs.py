@@ -38,7 +38,9 @@ DISK_FULL = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
-def _kind(mode: int) -> str:
+def file_kind(mode: int) -> str:
+    """What a file of ``st_mode`` ``mode`` is, in words, for a refusal ("a folder", "a FIFO
+    (named pipe)"...); the one wording :mod:`gpvac.inputs` and this module use."""
     if stat.S_ISDIR(mode):
         return "a folder"
     if stat.S_ISLNK(mode):
@@ -93,9 +95,18 @@ def _check_place(path: Path, what: str, error: type[GpvacError]) -> None:
 
 def _describe(path: Path) -> str:
     try:
-        return _kind(os.lstat(path).st_mode)
+        return file_kind(os.lstat(path).st_mode)
     except OSError:
         return "missing"
+
+
+def named_path(path: str | Path, error: type[GpvacError], noun: str = "a file name") -> Path:
+    """``path`` as a Path, refused (``error``) when it holds a NUL character, which no file
+    name may: the first check of every reader and writer here and in :mod:`gpvac.inputs`."""
+    path = Path(path)
+    if "\x00" in str(path):
+        raise error(f"{str(path)!r}: {noun} cannot contain a NUL character")
+    return path
 
 
 def same_file(a: str | Path, b: str | Path) -> bool:
@@ -109,9 +120,7 @@ def same_file(a: str | Path, b: str | Path) -> bool:
 
 def check_target(path: str | Path, what: str = "output", error: type[GpvacError] = OutputError) -> Path:
     """Refuse unless ``path`` is absent or a regular file (not a link) that may be replaced."""
-    path = Path(path)
-    if "\x00" in str(path):
-        raise error(f"{str(path)!r}: a file name cannot contain a NUL character")
+    path = named_path(path, error)
     try:
         st = os.lstat(path)
     except FileNotFoundError:
@@ -122,7 +131,7 @@ def check_target(path: str | Path, what: str = "output", error: type[GpvacError]
         raise error(f"{path}: is a symbolic link (to {os.readlink(path)}); gpvac does not write through "
                     f"links onto other files: give the {what} a plain file name")
     if not stat.S_ISREG(st.st_mode):
-        raise error(f"{path}: is {_kind(st.st_mode)}, not a file; the {what} must be a regular file "
+        raise error(f"{path}: is {file_kind(st.st_mode)}, not a file; the {what} must be a regular file "
                     f"(give another name)")
     return path
 
@@ -150,9 +159,7 @@ def check_output(path: str | Path, what: str = "output", *, inputs: Iterable = (
 def check_folder(path: str | Path, what: str = "output folder", error: type[GpvacError] = OutputError) -> Path:
     """Refuse a folder that cannot be made or filled: a file (or link to one) in its way, a
     special place, a read-only or unwritable ancestor."""
-    path = Path(path)
-    if "\x00" in str(path):
-        raise error(f"{str(path)!r}: a path cannot contain a NUL character")
+    path = named_path(path, error, "a path")
     if os.path.lexists(path) and not path.is_dir():
         raise error(f"{path}: is {_describe(path)}, not a folder; give the {what} another name")
     for parent in reversed(path.parents):
@@ -276,7 +283,7 @@ def remove(path: str | Path, error: type[GpvacError] = OutputError) -> bool:
     except FileNotFoundError:
         return False
     if not (stat.S_ISREG(st.st_mode) or stat.S_ISLNK(st.st_mode)):
-        raise error(f"{path}: is {_kind(st.st_mode)}; gpvac deletes only files it wrote")
+        raise error(f"{path}: is {file_kind(st.st_mode)}; gpvac deletes only files it wrote")
     try:
         os.unlink(path)
     except FileNotFoundError:
