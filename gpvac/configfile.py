@@ -22,7 +22,7 @@ from typing import Any, Iterable
 
 from gpvac.errors import ConfigError
 
-__all__ = ["check_value", "fields_of", "key", "nearest", "read_toml", "resolve_room", "toml_value"]
+__all__ = ["check_value", "fields_of", "flat_keys", "key", "nearest", "read_toml", "resolve_room", "toml_value"]
 
 
 def key(default, doc: str, *, low=None, high=None, high_open: bool = False, choices=None,
@@ -31,6 +31,18 @@ def key(default, doc: str, *, low=None, high=None, high_open: bool = False, choi
     return field(default=default, metadata={
         "doc": doc, "low": low, "high": high, "high_open": high_open, "choices": choices,
         "items": items, "optional": optional})
+
+
+def flat_keys(d: dict, prefix: str = "") -> dict:
+    """A nested dict (a config's identity, a TOML table) flattened to dotted keys:
+    ``{"a": {"b": 1}}`` -> ``{"a.b": 1}``; what a "key: old -> new" difference list compares."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(flat_keys(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
 
 
 def read_toml(path: str | Path, what: str = "config") -> dict:

@@ -27,7 +27,7 @@ _NAMES = {
     "describe_keys": "config.run_config", "load_config": "config.run_config",
     "LOG_COLUMNS": "run.evolver", "Evolver": "run.evolver", "RunState": "run.evolver",
     "EvaluationPool": "evaluation.pool", "EvalSpec": "evaluation.problem", "Problem": "evaluation.problem",
-    "RunOutcome": "run.driver", "default_run_dir": "run.driver", "evolve": "run.driver",
+    "RunOutcome": "run.state", "default_run_dir": "run.driver", "evolve": "run.driver",
     "resume": "run.driver",
 }
 

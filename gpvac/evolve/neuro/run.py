@@ -19,7 +19,6 @@ import json
 import re
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +32,8 @@ from gpvac.evolve.neuro.evaluation import NeuroPool, NeuroSpec
 from gpvac.evolve.run.checkpoint import write_atomic
 from gpvac.evolve.run.lock import run_lock
 from gpvac.evolve.run.progress import Progress
-from gpvac.robot.network import NetworkShape, genome_dict
+from gpvac.evolve.run.state import RunOutcome
+from gpvac.robot.network import NetworkShape
 from gpvac.sim.continuous import PIONEER1_BODY
 
 FORMAT = "gpvac-network-checkpoint"
@@ -43,13 +43,8 @@ CONFIG_FILE = "config.toml"
 LOG_COLUMNS = ("gen", "evals", "best", "mean", "best_so_far", "sigma", "seconds")
 
 
-@dataclass
-class NeuroOutcome:
-    run_dir: Path
-    generation: int
-    best: dict | None
-    interrupted: bool = False
-    table: str = ""
+#: What a network run returns: a run's outcome (no phase times).
+NeuroOutcome = RunOutcome
 
 
 def shape_of(config: EvolveConfig) -> NetworkShape:

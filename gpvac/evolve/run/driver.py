@@ -16,14 +16,15 @@ from __future__ import annotations
 import sys
 import time
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
 from gpvac import __version__
+from gpvac.configfile import flat_keys
 from gpvac.errors import CheckpointError, ConfigError, ProgramError
 from gpvac.evolve.run import manifest as _runfiles, report, verify as _verify
 from gpvac.evolve.run.lock import run_lock
+from gpvac.evolve.run.state import RunOutcome
 from gpvac.evolve.run.progress import Progress
 from gpvac.evolve.run.warmup import warm_variation
 from gpvac.evolve.run.checkpoint import list_checkpoints, readable_checkpoints, save_checkpoint, write_atomic
@@ -48,29 +49,9 @@ OUTPUT_FILES = ("logbook.csv", "best.json", "fitness.png", CONFIG_FILE)
 PHASES = ("variation", "encode", "bookkeeping", "evaluation", "tell")
 
 
-@dataclass
-class RunOutcome:
-    run_dir: Path
-    generation: int
-    best: dict | None
-    interrupted: bool = False
-    table: str = ""
-    phases: dict = field(default_factory=dict)
-
-
-def _flat(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def config_differences(a: EvolveConfig, b: EvolveConfig) -> list[str]:
     """``key: a -> b`` for every result-deciding key that differs."""
-    fa, fb = _flat(a.identity()), _flat(b.identity())
+    fa, fb = flat_keys(a.identity()), flat_keys(b.identity())
     return [f"{k}: {fa.get(k)!r} -> {fb.get(k)!r}" for k in sorted(set(fa) | set(fb)) if fa.get(k) != fb.get(k)]
 
 

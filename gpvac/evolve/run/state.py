@@ -1,8 +1,10 @@
-"""A run's state as plain values: what a checkpoint holds and an Evolver resumes from."""
+"""A run's state as plain values: what a checkpoint holds and an Evolver resumes from; and what
+a finished (or interrupted) run returns, a GP run's or a network run's."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 from gpvac.errors import CheckpointError
 
@@ -15,6 +17,20 @@ def python_state_to_json(state) -> list:
 def python_state_from_json(data) -> tuple:
     version, internal, gauss = data
     return (int(version), tuple(int(x) for x in internal), gauss)
+
+
+@dataclass
+class RunOutcome:
+    """What ``evolve``/``resume`` (and ``evolve_network``) return: the run folder, the last
+    generation, the best so far, whether it was interrupted, the closing table, and (GP runs)
+    the seconds per phase."""
+
+    run_dir: Path
+    generation: int
+    best: dict | None
+    interrupted: bool = False
+    table: str = ""
+    phases: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
