@@ -13,7 +13,7 @@ _NAMES = {
     "get_primitive_set": "registry", "primitive_set_ids": "registry",
     "LAWNMOWER": "lawnmower",
     "MAX_DEPTH": "text", "Node": "text", "Program": "text", "format_program": "text",
-    "load_program_file": "text", "parse_program": "text", "program_file_text": "text",
+    "load_program_file": "text", "parse_program": "text", "prefix_height": "text", "program_file_text": "text",
     "VACUUM": "vacuum", "VACUUM2": "vacuum", "VACUUM3": "vacuum", "VACUUM4": "vacuum",
 }
 

@@ -33,6 +33,27 @@ _SPACE = re.compile(r"\s*")
 _HEADER = re.compile(r"^\s*;\s*primitive-set\s*:\s*([A-Za-z0-9_.-]+)\s*$", re.MULTILINE)
 
 
+def prefix_height(arities) -> int:
+    """The height of a tree given its nodes' arities in prefix order (0 or None: a leaf), the
+    root being depth 0 (DEAP's convention): the walk of
+    :func:`gpvac.primitives.node_ids.height_step` in plain Python, for
+    one tree at a time (``Program.height``, a DEAP branch's height)."""
+    left: list[int] = []  # per open call, the arguments still to finish
+    best = 0
+    for a in arities:
+        if a:
+            left.append(a)
+            if len(left) > best:
+                best = len(left)
+            continue
+        while left:
+            left[-1] -= 1
+            if left[-1]:
+                break
+            left.pop()
+    return best
+
+
 @dataclass(frozen=True)
 class Node:
     """A program node: a primitive name and its arity, or a constant with its ``value``."""
@@ -99,20 +120,7 @@ class Program:
     @property
     def height(self) -> int:
         """Depth of the deepest node, the root being depth 0 (DEAP's convention)."""
-        best = 0
-        stack = []  # remaining children counts along the current path
-        for node in self.nodes:
-            depth = len(stack)
-            best = max(best, depth)
-            if node.arity:
-                stack.append(node.arity)
-            else:
-                while stack:
-                    stack[-1] -= 1
-                    if stack[-1]:
-                        break
-                    stack.pop()
-        return best
+        return prefix_height(node.arity for node in self.nodes)
 
 
 def _tokens(text: str):

@@ -20,7 +20,7 @@ import random
 import numpy as np
 from deap import base, creator, gp
 
-from gpvac.primitives import Node, Program, PrimitiveSet
+from gpvac.primitives import Node, Program, PrimitiveSet, prefix_height
 from gpvac.primitives.node_ids import encode_ids, id_table, list_height, tree_ids
 from gpvac.primitives.encode import EncodedBatch, ProgramBatch, code_table
 
@@ -62,22 +62,7 @@ def _register_arities(arities: dict[int, int]) -> None:
 def _fast_height(self) -> int:
     """``PrimitiveTree.height`` (depth of the deepest node), twice as fast: staticLimit asks it
     of every child of every variation."""
-    arity = _PRIMITIVE_ARITY.get
-    left: list[int] = []
-    best = 0
-    for node in self:
-        a = arity(id(node))
-        if a:
-            left.append(a)
-            if len(left) > best:
-                best = len(left)
-            continue
-        while left:
-            left[-1] -= 1
-            if left[-1]:
-                break
-            left.pop()
-    return best
+    return prefix_height(map(_PRIMITIVE_ARITY.get, map(id, self)))
 
 
 #: The key of a tree's cached height in its ``__dict__``.
