@@ -1,5 +1,5 @@
-"""The mower itself, shared by the single-tree (``_lawn_kernels``) and the ADF
-(``_lawn_adf_kernel``) lawnmower kernels: where it starts, and what LEFT, MOW and FROG do.
+"""The mower itself, as the lawnmower kernel (``_lawn_kernels``) moves it: where it starts,
+and what LEFT, MOW and FROG do.
 
 The lawn is a torus of ``rows`` x ``cols`` squares; the mower starts in the middle square
 (mown), facing north. Heading 0 = north (row - 1), 1 = east, 2 = south, 3 = west.
