@@ -21,14 +21,13 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "latest_checkpoint": "run.checkpoint", "list_checkpoints": "run.checkpoint",
-    "read_checkpoint": "run.checkpoint", "save_checkpoint": "run.checkpoint",
-    "EvolveConfig": "config.run_config", "config_from_dict": "config.run_config",
-    "describe_keys": "config.run_config", "load_config": "config.run_config",
-    "LOG_COLUMNS": "run.evolver", "Evolver": "run.evolver", "RunState": "run.evolver",
-    "EvaluationPool": "evaluation.pool", "EvalSpec": "evaluation.problem", "Problem": "evaluation.problem",
-    "RunOutcome": "run.state", "default_run_dir": "run.driver", "evolve": "run.driver",
-    "resume": "run.driver",
+    "run.checkpoint": ("latest_checkpoint", "list_checkpoints", "read_checkpoint", "save_checkpoint"),
+    "config.run_config": ("EvolveConfig", "config_from_dict", "describe_keys", "load_config"),
+    "run.evolver": ("LOG_COLUMNS", "Evolver", "RunState"),
+    "evaluation.pool": ("EvaluationPool",),
+    "evaluation.problem": ("EvalSpec", "Problem"),
+    "run.state": ("RunOutcome",),
+    "run.driver": ("default_run_dir", "evolve", "resume"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -8,13 +8,12 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "CONTROL": "_table", "MOTOR": "_table", "SENSOR": "_table", "VALUE": "_table",
-    "ConstantSpec": "_table", "Primitive": "_table", "PrimitiveSet": "_table",
-    "get_primitive_set": "registry", "primitive_set_ids": "registry",
-    "LAWNMOWER": "lawnmower",
-    "MAX_DEPTH": "text", "Node": "text", "Program": "text", "format_program": "text",
-    "load_program_file": "text", "parse_program": "text", "prefix_height": "text", "program_file_text": "text",
-    "VACUUM": "vacuum", "VACUUM2": "vacuum", "VACUUM3": "vacuum", "VACUUM4": "vacuum",
+    "_table": ("CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "Primitive", "PrimitiveSet"),
+    "registry": ("get_primitive_set", "primitive_set_ids"),
+    "lawnmower": ("LAWNMOWER",),
+    "text": ("MAX_DEPTH", "Node", "Program", "format_program", "load_program_file", "parse_program",
+        "prefix_height", "program_file_text"),
+    "vacuum": ("VACUUM", "VACUUM2", "VACUUM3", "VACUUM4"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

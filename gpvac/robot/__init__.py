@@ -13,16 +13,15 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "Pioneer": "gpvac.robot.pioneer.driver", "VirtualPioneer": "gpvac.robot.pioneer.emulator",
-    "DEFAULT_MODEL": "gpvac.robot.pioneer.models", "MODELS": "gpvac.robot.pioneer.models",
-    "RobotModel": "gpvac.robot.pioneer.models", "get_model": "gpvac.robot.pioneer.models",
-    "LoopStats": "control", "run_loop": "control",
-    "PioneerRobot": "interface", "RobotInterface": "interface", "RobotState": "interface",
-    "SimRobot": "interface", "default_start_pose": "interface",
-    "STRATEGY_NAMES": "strategies", "Plan": "strategies", "build_strategy": "strategies",
-    "Deployment": "deploy",
-    "Localizer": "localize",
-    "simulate": "simulation",
+    "gpvac.robot.pioneer.driver": ("Pioneer",),
+    "gpvac.robot.pioneer.emulator": ("VirtualPioneer",),
+    "gpvac.robot.pioneer.models": ("DEFAULT_MODEL", "MODELS", "RobotModel", "get_model"),
+    "control": ("LoopStats", "run_loop"),
+    "interface": ("PioneerRobot", "RobotInterface", "RobotState", "SimRobot", "default_start_pose"),
+    "strategies": ("STRATEGY_NAMES", "Plan", "build_strategy"),
+    "deploy": ("Deployment",),
+    "localize": ("Localizer",),
+    "simulation": ("simulate",),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -14,15 +14,11 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "Effort": "effort", "computational_effort": "effort", "runs_needed": "effort",
-    "first_success": "effort",
-    "CompareConfig": "_compare_config", "load_compare_config": "_compare_config",
-    "compare_config_from_dict": "_compare_config",
-    "Comparison": "compare", "run_comparison": "compare", "run_grid_comparison": "compare",
-    "RunsEffort": "effort_runs", "effort_of_runs": "effort_runs", "run_batch": "effort_runs",
-    "format_effort": "effort_runs",
-    "format_csv": "_compare_table", "format_json": "_compare_table", "format_markdown": "_compare_table",
-    "format_text": "_compare_table",
+    "effort": ("Effort", "computational_effort", "runs_needed", "first_success"),
+    "_compare_config": ("CompareConfig", "load_compare_config", "compare_config_from_dict"),
+    "compare": ("Comparison", "run_comparison", "run_grid_comparison"),
+    "effort_runs": ("RunsEffort", "effort_of_runs", "run_batch", "format_effort"),
+    "_compare_table": ("format_csv", "format_json", "format_markdown", "format_text"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -9,17 +9,15 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _EXPORTS = {
-    "Room": "gpvac.sim.room", "Pose": "gpvac.sim.room", "HEADINGS": "gpvac.sim.room",
-    "parse_ascii_room": "gpvac.sim.ascii_room", "load_ascii_room": "gpvac.sim.ascii_room",
-    "format_ascii_room": "gpvac.sim.ascii_room",
-    "load_room": "gpvac.sim.rooms", "builtin_room_names": "gpvac.sim.rooms",
-    "generate_room": "gpvac.sim.generate",
-    "load_map_file": "gpvac.sim.map_image", "ipa_rooms": "gpvac.sim.floor_plans",
-    "render_room_png": "gpvac.sim.render",
-    "FitnessCase": "gpvac.sim.evaluate", "cases_for": "gpvac.sim.evaluate",
-    "GridEvaluator": "gpvac.sim.evaluate", "GridResults": "gpvac.sim.evaluate",
-    "LawnEvaluator": "gpvac.sim.evaluate", "run_program": "gpvac.sim.evaluate",
-    "fitness_values": "gpvac.sim.evaluate", "FITNESS_FUNCTIONS": "gpvac.sim.evaluate",
+    "gpvac.sim.room": ("Room", "Pose", "HEADINGS"),
+    "gpvac.sim.ascii_room": ("parse_ascii_room", "load_ascii_room", "format_ascii_room"),
+    "gpvac.sim.rooms": ("load_room", "builtin_room_names"),
+    "gpvac.sim.generate": ("generate_room",),
+    "gpvac.sim.map_image": ("load_map_file",),
+    "gpvac.sim.floor_plans": ("ipa_rooms",),
+    "gpvac.sim.render": ("render_room_png",),
+    "gpvac.sim.evaluate": ("FitnessCase", "cases_for", "GridEvaluator", "GridResults", "LawnEvaluator", "run_program",
+        "fitness_values", "FITNESS_FUNCTIONS"),
 }
 
 #: A grid program runs until it has spent this many actions per reachable floor cell (the

@@ -16,10 +16,10 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "NeuroOutcome": "run", "evolve_network": "run", "list_checkpoints": "run", "resume_network": "run",
-    "shape_of": "run", "is_network_run": "run",
-    "NeuroPool": "evaluation", "NeuroSpec": "evaluation",
-    "best_record": "best", "NetworkEvaluator": "evaluator", "prepare_case": "evaluator",
+    "run": ("NeuroOutcome", "evolve_network", "list_checkpoints", "resume_network", "shape_of", "is_network_run"),
+    "evaluation": ("NeuroPool", "NeuroSpec"),
+    "best": ("best_record",),
+    "evaluator": ("NetworkEvaluator", "prepare_case"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

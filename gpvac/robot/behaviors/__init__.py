@@ -13,25 +13,17 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "Arbiter": "_arbiter", "Command": "_arbiter", "FuzzyArbiter": "_arbiter",
-    "PriorityArbiter": "_arbiter",
-    "CRUISE": "_basic", "CREEP": "_basic", "DECEL": "_basic", "TURN_DECEL": "_basic",
-    "TURN_RATE": "_basic", "Avoid": "_basic", "DriveDistance": "_basic",
-    "Escape": "_basic", "HoldHeading": "_basic", "Settle": "_basic",
-    "TurnBy": "_basic", "TurnTo": "_basic", "Wander": "_basic", "approach_speed": "_basic",
-    "turn_rate_for": "_basic",
-    "Behavior": "_behavior",
-    "AVERAGING_CHANNELS": "_desire", "CHANNELS": "_desire", "NOTHING": "_desire",
-    "OVERRIDE_CHANNELS": "_desire", "Desire": "_desire", "Want": "_desire",
-    "clamp_strength": "_desire",
-    "fuzzy_blend": "_resolve", "resolve_fuzzy": "_resolve", "resolve_priority": "_resolve",
+    "_arbiter": ("Arbiter", "Command", "FuzzyArbiter", "PriorityArbiter"),
+    "_basic": ("CRUISE", "CREEP", "DECEL", "TURN_DECEL", "TURN_RATE", "Avoid", "DriveDistance", "Escape",
+        "HoldHeading", "Settle", "TurnBy", "TurnTo", "Wander", "approach_speed", "turn_rate_for",
+        "STOP_CLEARANCE", "HEADING_GAIN", "TURN_TOLERANCE", "StuckWatch", "stopping_speed"),
+    "_behavior": ("Behavior",),
+    "_desire": ("AVERAGING_CHANNELS", "CHANNELS", "NOTHING", "OVERRIDE_CHANNELS", "Desire", "Want", "clamp_strength"),
+    "_resolve": ("fuzzy_blend", "resolve_fuzzy", "resolve_priority"),
     # what strategies build on: reading the sensors, steering helpers
-    "ECHO_FRACTION": "_sensing", "GRAZE_RANGE": "_sensing", "LIGHTS_LEFT": "_sensing", "LIGHTS_RIGHT": "_sensing",
-    "LIGHTS_BACK": "_sensing",
-    "LightMemory": "_sensing", "clearance_ahead": "_sensing", "clearance_side": "_sensing",
-    "echo_points_world": "_sensing", "heading_error": "_sensing", "keep_off": "_sensing",
-    "snap_heading": "_sensing", "sonar_pose_table": "_sensing", "wrap": "_sensing",
-    "STOP_CLEARANCE": "_basic", "HEADING_GAIN": "_basic", "TURN_TOLERANCE": "_basic", "StuckWatch": "_basic", "stopping_speed": "_basic",
+    "_sensing": ("ECHO_FRACTION", "GRAZE_RANGE", "LIGHTS_LEFT", "LIGHTS_RIGHT", "LIGHTS_BACK", "LightMemory",
+        "clearance_ahead", "clearance_side", "echo_points_world", "heading_error", "keep_off", "snap_heading",
+        "sonar_pose_table", "wrap"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -16,10 +16,11 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "Pioneer": "driver", "VirtualPioneer": "emulator",
-    "DEFAULT_MODEL": "models", "MODELS": "models", "P2DX": "models", "P3DX": "models",
-    "PIONEER1": "models", "RobotModel": "models", "get_model": "models", "model_for_subclass": "models",
-    "SipState": "_robot_state",
+    "driver": ("Pioneer",),
+    "emulator": ("VirtualPioneer",),
+    "models": ("DEFAULT_MODEL", "MODELS", "P2DX", "P3DX", "PIONEER1", "RobotModel", "get_model",
+        "model_for_subclass"),
+    "_robot_state": ("SipState",),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

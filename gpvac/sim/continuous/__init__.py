@@ -10,9 +10,9 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "LIGHT_NAMES": "_body", "LIGHT_RANGES": "_body", "PIONEER1_BODY": "_body", "RobotBody": "_body",
-    "light_poses_for": "_body", "wrap_angle": "_body",
-    "ContinuousWorld": "world", "sonar_echoes": "world", "FloorMap": "_raster", "room_floor": "_raster",
+    "_body": ("LIGHT_NAMES", "LIGHT_RANGES", "PIONEER1_BODY", "RobotBody", "light_poses_for", "wrap_angle"),
+    "world": ("ContinuousWorld", "sonar_echoes"),
+    "_raster": ("FloorMap", "room_floor"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)
