@@ -152,26 +152,34 @@ def _first_blocking_file(path: Path) -> Path | None:
     return None
 
 
-def check_output_file(text: str, option: str = "") -> Path:
-    """A file to write: its folder exists and is writable storage, and the file is absent or a
-    regular file (no folder, device, FIFO or link there); see :mod:`gpvac.outputs`."""
+def _output_place(text: str, check, what: str, folder: bool) -> Path:
+    """The checks a file and a folder to write share: a usable name, no file standing where a
+    folder must be (for a ``folder``, the path itself too), then ``check(path, what)`` from
+    :mod:`gpvac.outputs`, its refusal turned into argparse's."""
     from gpvac.errors import OutputError
-    from gpvac.outputs import check_output
 
     path = _check_name(text)
-    blocker = _first_blocking_file(path)
+    blocker = path if folder and path.exists() and not path.is_dir() else _first_blocking_file(path)
     if blocker is not None:
         raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
-    parent = path.parent
-    if not parent.is_dir():
-        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist; create it first")
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text}: is a folder; give a file name")
+    if not folder:  # a file: its folder must exist, and it must not be a folder itself
+        if not path.parent.is_dir():
+            raise argparse.ArgumentTypeError(f"{text}: the folder {path.parent} does not exist; create it first")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text}: is a folder; give a file name")
     try:
-        check_output(path, "output")
+        check(path, what)
     except OutputError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
     return path
+
+
+def check_output_file(text: str, option: str = "") -> Path:
+    """A file to write: its folder exists and is writable storage, and the file is absent or a
+    regular file (no folder, device, FIFO or link there); see :mod:`gpvac.outputs`."""
+    from gpvac.outputs import check_output
+
+    return _output_place(text, check_output, "output", folder=False)
 
 
 def output_file(text: str) -> str:
@@ -191,17 +199,9 @@ def output_png(text: str) -> str:
 def output_dir(text: str) -> str:
     """argparse type: a folder the command will create or fill; no file may stand in its way,
     and it must be on writable storage (not /proc, /sys, a read-only disk)."""
-    from gpvac.errors import OutputError
     from gpvac.outputs import check_folder
 
-    path = _check_name(text)
-    blocker = path if path.exists() and not path.is_dir() else _first_blocking_file(path)
-    if blocker is not None:
-        raise argparse.ArgumentTypeError(f"{text}: {blocker} is a file, not a folder")
-    try:
-        check_folder(path, "output folder")
-    except OutputError as err:
-        raise argparse.ArgumentTypeError(str(err)) from None
+    _output_place(text, check_folder, "output folder", folder=True)
     return text
 
 
