@@ -5,6 +5,7 @@ Avoid and Wander. Units: m, m/s, rad, rad/s; headings in the pose-estimate frame
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -79,6 +80,7 @@ class StuckWatch:
         return False
 
 
+@dataclass(eq=False, repr=False)
 class TurnBy(Behavior):
     """Turn by ``angle`` radians (odometry heading) on the turn channel; finishes when there.
 
@@ -86,15 +88,16 @@ class TurnBy(Behavior):
     that "gives commands on the speed channel" and so overrides a lower Constant_Velocity).
     """
 
-    def __init__(self, angle: float, tolerance: float = TURN_TOLERANCE, hold_speed: bool = False,
-                 strength: float = 1.0, rate: float = TURN_RATE):
-        self.angle = float(angle)
-        self.tolerance = tolerance
-        self.hold_speed = hold_speed
-        self.strength = strength
-        self.rate = rate
-        self.target = 0.0
-        self._done = False
+    angle: float
+    tolerance: float = TURN_TOLERANCE
+    hold_speed: bool = False
+    strength: float = 1.0
+    rate: float = TURN_RATE
+    target: float = field(default=0.0, init=False)
+    _done: bool = field(default=False, init=False)
+
+    def __post_init__(self):
+        self.angle = float(self.angle)
 
     def initialize(self, state) -> None:
         self.target = wrap(state.pose[2] + self.angle)
@@ -210,6 +213,7 @@ class Settle(Behavior):
         return self._left <= 0
 
 
+@dataclass(eq=False, repr=False)
 class Avoid(Behavior):
     """Slow down for obstacles ahead and (with ``turn``) turn away before touching them.
 
@@ -233,27 +237,27 @@ class Avoid(Behavior):
     still counts.
     """
 
-    def __init__(self, slow_clearance: float = 0.45, turn_clearance: float = 0.15,
-                 stop_clearance: float = STOP_CLEARANCE, cruise: float = CRUISE, turn: bool = True,
-                 turn_rate: float = 0.9, reach: float = 0.9, lights: bool = False, bumps: bool = False,
-                 bump_turn: float = 0.7, bump_reach: float = 0.25, recall: bool = False):
-        self.slow_clearance = slow_clearance
-        self.turn_clearance = turn_clearance
-        self.stop_clearance = stop_clearance
-        self.cruise = cruise
-        self.turn = turn
-        self.turn_rate = turn_rate
-        self.reach = reach
-        self.direction = 0
-        self.active = False
-        self.level = 0.0  # the strength of this cycle's turn (0 when not turning)
-        self.last_active_time = -math.inf
-        self.memory = LightMemory() if lights else None
-        self.bumps = bumps
-        self.bump_turn = bump_turn
-        self.bump_reach = bump_reach
-        self._bump = None
-        self.recall = Recall() if recall else None
+    slow_clearance: float = 0.45
+    turn_clearance: float = 0.15
+    stop_clearance: float = STOP_CLEARANCE
+    cruise: float = CRUISE
+    turn: bool = True
+    turn_rate: float = 0.9
+    reach: float = 0.9
+    lights: bool = False
+    bumps: bool = False
+    bump_turn: float = 0.7
+    bump_reach: float = 0.25
+    recall: bool = False  # on: __post_init__ puts the Recall memory here
+    direction: int = field(default=0, init=False)
+    active: bool = field(default=False, init=False)
+    level: float = field(default=0.0, init=False)  # the strength of this cycle's turn (0 when not turning)
+    last_active_time: float = field(default=-math.inf, init=False)
+    _bump: tuple | None = field(default=None, init=False)
+
+    def __post_init__(self):
+        self.memory = LightMemory() if self.lights else None
+        self.recall = Recall() if self.recall else None
 
     def _bumped(self, state) -> bool:
         x, y, th = state.pose
@@ -293,24 +297,23 @@ class Avoid(Behavior):
         return Desire(turn=(self.direction * self.turn_rate, strength), max_speed=limit)
 
 
+@dataclass(eq=False, repr=False)
 class Escape(Behavior):
     """Get free after touching something the sensors missed (a corner between two sonar
     beams): when a wheel stalls in 3 of the last 10 cycles, back up ``back`` metres (unless a
     rear light is lit; at most 2 s) and turn ``angle`` radians away, overriding everything
     else."""
 
-    def __init__(self, rng: np.random.Generator | None = None, back: float = 0.10,
-                 angle: float = 1.0, speed: float = 0.10):
-        self.rng = rng
-        self.back = back
-        self.angle = angle
-        self.speed = speed
-        self._stalls: list[bool] = []
-        self._phase = ""
-        self._start = (0.0, 0.0)
-        self._target = 0.0
-        self._t0 = 0.0
-        self.escapes = 0
+    rng: np.random.Generator | None = None
+    back: float = 0.10
+    angle: float = 1.0
+    speed: float = 0.10
+    _stalls: list = field(default_factory=list, init=False)
+    _phase: str = field(default="", init=False)
+    _start: tuple = field(default=(0.0, 0.0), init=False)
+    _target: float = field(default=0.0, init=False)
+    _t0: float = field(default=0.0, init=False)
+    escapes: int = field(default=0, init=False)
 
     @property
     def active(self) -> bool:
