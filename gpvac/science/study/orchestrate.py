@@ -27,6 +27,7 @@ import json
 import sys
 from pathlib import Path
 
+from gpvac.configfile import flat_keys
 from gpvac.errors import ConfigError
 from gpvac.science.study import controls as C
 from gpvac.science.study import peers as P
@@ -45,16 +46,6 @@ def _write(path: Path, text: str) -> None:
     write_atomic(path, text)
 
 
-def _flat(d, prefix=""):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def check_identity(study, folder: Path) -> dict:
     """Write or check ``study.json``; a ConfigError naming the changes if it differs."""
     config_text = Path(study.study.config).read_bytes()
@@ -66,7 +57,7 @@ def check_identity(study, folder: Path) -> dict:
         except (OSError, ValueError, KeyError):
             raise ConfigError(f"{path}: unreadable; it is not a study folder gpvac wrote (move it away)") from None
         if old != ident:
-            a, b = _flat(old), _flat(ident)
+            a, b = flat_keys(old), flat_keys(ident)
             diff = [f"{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
             raise ConfigError(f"{folder} holds a study with another config ({'; '.join(diff[:5])}). A study "
                               f"resumes only with the config it started with; give the new one another "
