@@ -7,6 +7,7 @@
   :func:`pick_record` (validation-best within a collision budget)
 - :mod:`~gpvac.science.study.controls` -- random search, generation 0, one-primitive and
   hand-written programs
+- :mod:`~gpvac.science.study.peers` -- peer methods (a network genome) on the same rooms
 - :mod:`~gpvac.science.study.testing` -- SimRobot on the test rooms, cached
 - :mod:`~gpvac.science.study.report` -- tables and statistics
 - :mod:`~gpvac.science.study.orchestrate` -- :func:`run_study`, the whole study
@@ -17,11 +18,11 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "StudyConfig": "config", "load_study_config": "config", "study_config_from_dict": "config",
-    "HAND_STRATEGIES": "config",
-    "plan_runs": "runs", "RunPlan": "runs",
-    "RoomSetScorer": "scoring", "pick_record": "scoring",
-    "run_study": "orchestrate",
+    "config": ("StudyConfig", "load_study_config", "study_config_from_dict", "HAND_STRATEGIES"),
+    "runs": ("plan_runs", "RunPlan"),
+    "scoring": ("RoomSetScorer", "pick_record"),
+    "peers": ("Peer", "plan_peer_runs"),
+    "orchestrate": ("run_study",),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)
