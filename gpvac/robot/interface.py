@@ -45,7 +45,9 @@ class RobotState:
     robot's radius (m), ``battery`` volts when known. ``light_range`` is the detection range
     (m, from the robot's edge) of a light module under the current lighting
     (``gpvac.sim.continuous.LIGHT_RANGES``: 4 in standard, 12 in half); the defaults are the
-    Pioneer 1's (``PIONEER1_BODY``).
+    Pioneer 1's (``PIONEER1_BODY``). ``sonar_cone`` is the sonar beam's half-angle (rad): 0 for
+    a single ray along each transducer's axis (the continuous world's default), more for a
+    cone whose echo is the nearest surface anywhere within it (MuJoCo's fan).
     """
 
     time: float
@@ -62,6 +64,7 @@ class RobotState:
     sonar_recent: np.ndarray | None = None
     cycle: int = 0
     light_range: float = LIGHT_RANGES["standard"]
+    sonar_cone: float = 0.0
 
 
 def _rigid(frm: tuple[float, float, float], to: tuple[float, float, float]):
@@ -186,7 +189,7 @@ class SimRobot(RobotInterface):
             time=round(self._cycle * self.cycle_time, 9), pose=w.odom_pose, v=v, w=rot,
             sonar=w.sonar(), sonar_poses=self.body.sonar_poses, lights=w.lights(),
             stall=w.stalled, radius=self.body.radius, sonar_max_range=self.body.sonar_max_range,
-            battery=None, cycle=self._cycle, light_range=w.light_range)
+            battery=None, cycle=self._cycle, light_range=w.light_range, sonar_cone=w.sonar_cone)
 
     def _send(self, v: float, w: float) -> None:
         self.world.set_command(v, w)

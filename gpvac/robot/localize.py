@@ -25,6 +25,14 @@ points and spans ``min_length`` metres is taken to be a wall or a furniture side
   put) moves the estimate by ``position_gain`` times itself, when it fits markedly better than
   no shift. Door frames, corners and furniture ends then fix the position along a lane too.
 
+Sonar beams: an echo is placed where the surface that returned it lies. A single ray
+(``state.sonar_cone`` 0) echoes from its axis. A cone's echo is the nearest surface anywhere
+within +-cone of the axis, so :func:`cone_echo_offset` decides per echo: when a room axis lies
+within the cone, a wall across that axis returns it from the foot of the perpendicular, and
+the echo is placed along that axis; when none does, the nearest surface may lie on either edge
+of the beam or be a corner, and the echo is not used. (Placing every echo on the axis put the
+diagonal sonars' walls 10 % too near and pulled the estimate 0.5-0.7 m off.)
+
 The correction is one rigid transform applied to the raw odometry, so stored points stay
 consistent after every correction.
 """
@@ -39,6 +47,35 @@ import numpy as np
 from gpvac.robot._scan_match import (SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_RES, best_shift, distance_field,
                                      map_segments)
 from gpvac.robot.behaviors import ECHO_FRACTION, wrap
+
+
+#: A sonar cone's echo: the rays over the cone along which the map is cast from the estimate,
+#: and how far (m) the echo's range may lie from the nearest of them to be placed there.
+CONE_RAYS = 7
+CONE_TOLERANCE = 0.25
+
+
+def cone_echo_offset(r: float, beam: float, offsets: np.ndarray, predicted: np.ndarray | None,
+                     tolerance: float = CONE_TOLERANCE) -> float | None:
+    """Where a sonar cone's echo of range ``r`` came from, as an angle from the transducer's
+    axis (rad), or None when that is unknown (the echo is not used).
+
+    A cone's echo is the nearest surface anywhere within it, not a point on its axis.
+    ``offsets`` are the angles of rays spread over the cone (the last one its half-angle),
+    ``predicted`` the map's range along each of them from the estimated pose. With a map, the
+    echo came from the ray with the nearest surface, when its range agrees with that surface's
+    within ``tolerance`` (else it is not what the map explains: None). Without one
+    (``predicted`` None), rooms are taken to be rectilinear: when a room axis lies within the
+    cone, a wall across it returns the echo from the foot of the perpendicular (``beam``, the
+    axis' heading in the room frame, gives the offset to it); otherwise it could come from
+    either edge or a corner (None).
+    """
+    if predicted is None:
+        axis = round(beam / (math.pi / 2)) * (math.pi / 2)
+        off = wrap(axis - beam)
+        return off if abs(off) <= offsets[-1] else None
+    k = int(np.argmin(predicted))
+    return float(offsets[k]) if abs(r - predicted[k]) <= tolerance else None
 
 
 def _principal(pts: np.ndarray):
@@ -120,6 +157,8 @@ class Localizer:
         self._tracks: dict[int, list] = {}
         self._fresh: dict[int, int] = {}
         self.corrections: list[tuple[float, str, float]] = []
+        self._cone = None  # with a sonar cone: (cone, ray offsets, rays as sensor poses, map raster)
+        self._predicted = (None, None)  # (time, the map's range along every cone ray) at the estimate
 
     # ------------------------------------------------------------------ transform
     def _apply(self, x: float, y: float, th: float) -> tuple[float, float, float]:
@@ -149,13 +188,14 @@ class Localizer:
 
     def _scan(self, state, raw) -> None:
         """With ``scan``: collect echoes; now and then shift the estimate onto the map (module doc)."""
-        x, y, th = raw
+        th = raw[2]
         ct, st = math.cos(th), math.sin(th)
         limit = min(self.max_range, state.sonar_max_range * ECHO_FRACTION)
-        for r, (px, py, pth) in zip(state.sonar, state.sonar_poses):
+        for i, r in enumerate(state.sonar):
             if r < limit and r >= 0.05:
-                lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
-                self._echoes.append((state.time, x + ct * lx - st * ly, y + st * lx + ct * ly))
+                pt = self._echo_point(state, raw, ct, st, r, i)
+                if pt is not None:
+                    self._echoes.append((state.time, *pt))
         cut = 0
         while cut < len(self._echoes) and self._echoes[cut][0] < state.time - self.scan_window:
             cut += 1
@@ -199,19 +239,57 @@ class Localizer:
         self.t[0 if axis == 1 else 1] += shift
         self.corrections.append((state.time, "x" if axis == 1 else "y", shift))
 
+    def _echo_point(self, state, raw, ct: float, st: float, r: float, i: int) -> tuple[float, float] | None:
+        """The raw-odometry-frame point that sonar ``i``'s echo of range ``r`` came from (``ct``,
+        ``st``: the raw heading's cosine and sine), or None when its direction is unknown
+        (with a cone: :func:`cone_echo_offset`)."""
+        px, py, pth = state.sonar_poses[i]
+        if state.sonar_cone:
+            cone, offsets, predicted = self._cone_rays(state, raw)
+            off = cone_echo_offset(r, raw[2] + self.a + pth, offsets,
+                                   None if predicted is None else predicted[i])
+            if off is None:
+                return None
+            pth = pth + off
+        lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
+        return (raw[0] + ct * lx - st * ly, raw[1] + st * lx + ct * ly)
+
+    def _cone_rays(self, state, raw):
+        """(cone, ray offsets over it, the map's range along each ray of each sonar from the
+        estimate, (sonars, rays); None without a map), computed once per cycle."""
+        from gpvac.sim.continuous import kernels as K
+
+        cone = state.sonar_cone
+        if self._cone is None or self._cone[0] != cone:
+            offsets = np.linspace(-cone, cone, CONE_RAYS)
+            poses = np.array([(px, py, pth + o) for px, py, pth in state.sonar_poses for o in offsets])
+            occp = None if self.room is None else K.pad_raster(np.asarray(self.room.grid, dtype=bool)[::-1])
+            self._cone = (cone, offsets, poses, occp)
+            self._predicted = (None, None)
+        cone, offsets, poses, occp = self._cone
+        if occp is None:
+            return cone, offsets, None
+        if self._predicted[0] != state.time:
+            x, y, th = self._apply(*raw)
+            out = np.empty(len(poses))
+            K.sense_padded(occp, float(self.room.cell_size), x, y, th, poses, float(state.sonar_max_range), out)
+            self._predicted = (state.time, out.reshape(len(state.sonar_poses), CONE_RAYS))
+        return cone, offsets, self._predicted[1]
+
     def _observe(self, state, raw) -> None:
         straight = abs(state.w) < self.straight_w and abs(state.v) > 0.03
         if not straight:
             self._tracks.clear()
             return
-        x, y, th = raw
+        th = raw[2]
         ct, st = math.cos(th), math.sin(th)
         limit = min(self.max_range, state.sonar_max_range * ECHO_FRACTION)
-        for i, (r, (px, py, pth)) in enumerate(zip(state.sonar, state.sonar_poses)):
+        for i, r in enumerate(state.sonar):
             if not (r < limit) or r < 0.05:
                 continue
-            lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
-            pt = (x + ct * lx - st * ly, y + st * lx + ct * ly)
+            pt = self._echo_point(state, raw, ct, st, r, i)
+            if pt is None:
+                continue
             track = self._tracks.setdefault(i, [])
             if track:
                 last = track[-1]

@@ -139,6 +139,11 @@ class MujocoWorld(RunRecord):
     def light_range(self) -> float:
         return LIGHT_RANGES[self._lighting]
 
+    @property
+    def sonar_cone(self) -> float:
+        """The sonar fan's half-angle (rad), as the continuous world's ``sonar_cone``."""
+        return self.physics.sonar_cone
+
     #: No error model: odometry drifts from slip and contact only (the trace's fields).
     odometry_error = (0.0, 0.0, 0.0)
     odometry_bias = (0.0, 0.0)
