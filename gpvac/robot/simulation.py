@@ -12,6 +12,8 @@ from __future__ import annotations
 #: The simulated worlds a run can use (``--world``, the compare key ``world``).
 WORLDS = ("continuous", "mujoco")
 DEFAULT_WORLD = "continuous"
+#: Each world's robot and what it is, as tables and plots name them.
+WORLD_TITLES = {"continuous": ("SimRobot", "continuous world"), "mujoco": ("MujocoRobot", "the Pioneer in MuJoCo")}
 
 
 def make_robot(world: str, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",

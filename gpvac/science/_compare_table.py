@@ -6,6 +6,8 @@ import csv
 import io
 import json
 
+from gpvac.robot.simulation import WORLD_TITLES
+
 
 def _columns(cmp) -> list[tuple[str, str]]:
     """(header, summary key) of the per-cell table."""
@@ -84,7 +86,8 @@ def _heading(cmp) -> str:
              else f"seeds {cfg.first_seed}..{cfg.first_seed + cfg.seeds - 1}")
     starts = (f"start {cfg.start}" if cfg.starts == 1
               else f"starts {cfg.start}..{cfg.start + cfg.starts - 1}")
-    return (f"SimRobot (continuous world), {cfg.minutes:g} simulated min, {seeds}, {starts}; "
+    robot, world = WORLD_TITLES[cfg.world]
+    return (f"{robot} ({world}), {cfg.minutes:g} simulated min, {seeds}, {starts}; "
             f"coverage = swept fraction of the reachable floor, mean ± sd over seeds x starts")
 
 

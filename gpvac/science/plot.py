@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from gpvac.errors import ConfigError
+from gpvac.robot.simulation import WORLD_TITLES
 
 SOFTWARE = "gpvac compare"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -119,8 +120,8 @@ def plot_comparison(cmp, path) -> None:
     for row in axes:
         row[0].set_ylabel("coverage %")
     cfg = cmp.config
-    fig.suptitle(f"coverage of the reachable floor on SimRobot: mean over {cfg.seeds} seed(s) x {cfg.starts} "
-                 f"start(s), band = lowest-highest run", fontsize=10)
+    fig.suptitle(f"coverage of the reachable floor on {WORLD_TITLES[cfg.world][0]}: mean over {cfg.seeds} "
+                 f"seed(s) x {cfg.starts} start(s), band = lowest-highest run", fontsize=10)
     fig.tight_layout()
     from gpvac.outputs import write_with
 

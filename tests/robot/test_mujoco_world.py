@@ -208,6 +208,14 @@ def test_without_the_extra_world_mujoco_says_how_to_install_it(tmp_path):
     assert out.read_text() == "{}"  # nothing lost
 
 
+def test_compare_names_the_world_it_ran_in(run_cli):
+    runs = {world: run_cli("compare", "north-south", "--rooms", "empty_rectangle", "--minutes", "0.2",
+                           "--world", world, check=True).stdout for world in ("mujoco", "continuous")}
+    assert runs["mujoco"].startswith("MujocoRobot (the Pioneer in MuJoCo), 0.2 simulated min")
+    assert "SimRobot" not in runs["mujoco"].splitlines()[0]
+    assert runs["continuous"].startswith("SimRobot (continuous world), 0.2 simulated min")
+
+
 def test_compare_config_world_key_is_checked():
     from gpvac.errors import ConfigError
     from gpvac.science._compare_config import compare_config_from_dict
