@@ -36,9 +36,16 @@ STATED = {
 #: What does not transfer yet, measured (seed 0, 2 min): the evolved network stands still in
 #: MuJoCo (0.04 m driven; 51 % of unseen rooms in 10 min on SimRobot), and the vacuum-4
 #: program's pose estimate drifts 0.98 m on average in living_room. Strict: a fix shows here.
+#: Why the network stands still: it commands full reverse and a full turn from its first cycle,
+#: backs into the corner behind its start pose within 0.3 s, and keeps pushing; in MuJoCo both
+#: wheels then push the chassis into the walls and wall friction holds it (0.04 m in 2 min),
+#: while the continuous world lets a blocked disc turn freely ("rotation is always free") and
+#: the turn frees it. With frictionless walls MuJoCo lets it go (and becomes unstable). The
+#: network relies on our world's contact model; our code scales its inputs and outputs right.
+NETWORK_PINNED = "the evolved network reverses into a corner and is pinned there by wall friction in MuJoCo"
 KNOWN_MISSES = {
-    ("empty_rectangle", "neuro_best.json"): "the evolved network stands still in MuJoCo",
-    ("living_room", "neuro_best.json"): "the evolved network stands still in MuJoCo",
+    ("empty_rectangle", "neuro_best.json"): NETWORK_PINNED,
+    ("living_room", "neuro_best.json"): NETWORK_PINNED,
     ("living_room", "situated_vacuum4_best.json"): "its pose estimate drifts about 1 m in MuJoCo",
 }
 
