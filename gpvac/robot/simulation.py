@@ -18,9 +18,10 @@ WORLD_TITLES = {"continuous": ("SimRobot", "continuous world"), "mujoco": ("Mujo
 
 def make_robot(world: str, room, *, seed: int = 0, start: int = 0, body=None, lighting: str = "standard",
                odometry_error=None, sonar_cone: float | None = None):
-    """The simulated robot of ``world`` (one of WORLDS) in ``room``; the MuJoCo world has no
-    odometry-error model (its odometry drifts from slip), so ``odometry_error`` must stay None
-    there. ``sonar_cone`` (half-angle, rad) overrides the world's sonar beam: the continuous
+    """The simulated robot of ``world`` (one of WORLDS) in ``room``. ``odometry_error`` (scale,
+    random, heading) replaces the world's: the continuous world's default is (0.01, 0.005,
+    0.002); MuJoCo's is none (its odometry drifts from slip), and this adds the same model on
+    top of its encoders. ``sonar_cone`` (half-angle, rad) overrides the world's sonar beam: the continuous
     world's default is a single ray (0), MuJoCo's a +-15 degree fan. SimError when the mujoco
     extra is missing."""
     from gpvac.errors import SimError
@@ -33,14 +34,13 @@ def make_robot(world: str, room, *, seed: int = 0, start: int = 0, body=None, li
             extra["sonar_cone"] = float(sonar_cone)
         return SimRobot(room, seed=seed, start=start, body=body, lighting=lighting, **extra)
     if world == "mujoco":
-        if odometry_error is not None:
-            raise SimError("the MuJoCo world has no odometry-error model (its odometry drifts from wheel slip "
-                           "and contact); run odometry-error sweeps in the continuous world")
         from dataclasses import replace
 
         from gpvac.robot.mujoco import PIONEER1_PHYSICS, MujocoRobot
 
         extra = {} if sonar_cone is None else {"physics": replace(PIONEER1_PHYSICS, sonar_cone=float(sonar_cone))}
+        if odometry_error is not None:
+            extra["odometry_error"] = tuple(odometry_error)
         return MujocoRobot(room, seed=seed, start=start, body=body, lighting=lighting, **extra)
     raise SimError(f"unknown world {world!r}: choose one of {', '.join(WORLDS)}")
 

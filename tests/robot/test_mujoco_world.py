@@ -95,6 +95,29 @@ def test_a_straight_line_matches_the_model_in_distance_heading_and_odometry():
     assert robot.world.collisions == 0 and state.v == pytest.approx(0.0, abs=1e-3)
 
 
+def test_the_odometry_error_option_is_the_continuous_worlds_model_on_top_of_the_encoders():
+    from gpvac.sim.continuous import ContinuousWorld
+
+    error = (0.03, 0.0, 0.02)  # 3 % scale, 0.02 rad per metre of heading drift, no random walk
+    room = box_room()
+    ends = []
+    for odometry_error in ((0.0, 0.0, 0.0), error, error):
+        robot = MujocoRobot(room, seed=4, start_pose=(1.0, 1.0, math.pi / 4), odometry_error=odometry_error)
+        robot.wait_state()
+        drive(robot, 0.3, 0.0, 8.0)
+        state = drive(robot, 0.0, 0.0, 2.0)
+        ends.append((robot.world.true_pose, state.pose, robot.world.odometry_bias))
+    (true0, odo0, bias0), (true1, odo1, bias1), again = ends
+    assert bias0 == (0.0, 0.0) and again == ends[1]  # none by default; the same seed, the same run
+    assert true1 == true0  # the error is in the counting, not in the physics
+    # the same draw as the continuous world's for the same seed: one model
+    assert bias1 == ContinuousWorld(room, seed=4, odometry_error=error).odometry_bias
+    e, h = bias1
+    travel = math.hypot(true1[0] - 1.0, true1[1] - 1.0)
+    assert math.hypot(odo1[0] - 1.0, odo1[1] - 1.0) == pytest.approx((1 + e) * travel, abs=0.02)
+    assert math.remainder(odo1[2] - odo0[2], 2 * math.pi) == pytest.approx(h * travel, abs=0.01)
+
+
 def test_a_90_degree_turn_matches_the_model_in_heading_and_odometry():
     robot = MujocoRobot(box_room(), start_pose=(2.2, 2.2, 0.0))
     robot.wait_state()

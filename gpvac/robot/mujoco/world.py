@@ -7,8 +7,11 @@ around it and measures what SimRobot's world measures, on the same quantities:
 - Commands: (v, w) clipped to the model's limits; every servo tick (20 ms) the set-points
   move toward them under the model's accelerations and become the two wheel-speed targets.
 - Odometry: each wheel's joint angle counted in encoder ticks (the model's ``dist_conv``),
-  integrated with the nominal wheel radius and wheel base. There is no error model: the
-  odometry drifts only where the tyres slip or the contacts are soft.
+  integrated with the nominal wheel radius and wheel base. By default there is no error model:
+  the odometry drifts only where the tyres slip or the contacts are soft. ``odometry_error``
+  (scale, random, heading) adds the continuous world's model on top of the encoders (a real
+  Pioneer's wheels are not the nominal ones: ``gpvac.sim.continuous.odometry_model``), drawn
+  from the same seed, one random term per servo tick.
 - Bumps: a contact between the chassis and a wall or piece of furniture. A wheel is stalled
   while the chassis touches an obstacle ahead of (or behind) the axle and that wheel drives
   toward it; ``collisions`` counts the changes from no stalled wheel to one, as SimRobot does.
@@ -18,8 +21,9 @@ around it and measures what SimRobot's world measures, on the same quantities:
 - Coverage: the chassis' true position swept as a disc of the robot's radius on the same fine
   raster and reachable floor as SimRobot (``room_floor``), every servo tick.
 
-Randomness: only the sonar noise, from ``SeedSequence(seed)`` as in the continuous world; the
-physics is deterministic, so the same seed and commands give the same floats.
+Randomness: the sonar noise and, with ``odometry_error``, the odometry's, from
+``SeedSequence(seed)`` as in the continuous world; the physics is deterministic, so the same
+seed and commands give the same floats.
 """
 
 from __future__ import annotations
@@ -32,7 +36,8 @@ from gpvac.errors import SimError
 from gpvac.robot.mujoco._geometry import room_boxes
 from gpvac.robot.mujoco._mjcf import world_xml
 from gpvac.robot.mujoco._physics import PIONEER1_PHYSICS, SERVO_STEPS, SONAR_RAYS, PioneerPhysics
-from gpvac.sim.continuous import LIGHT_RANGES, PIONEER1_BODY, kernels as K, room_floor, sonar_echoes, wrap_angle
+from gpvac.sim.continuous import (LIGHT_RANGES, PIONEER1_BODY, kernels as K, odometry_model, room_floor, sonar_echoes,
+                                  wrap_angle)
 from gpvac.sim.continuous.record import RunRecord
 
 INSTALL_HINT = "pip install -e '.[mujoco]' (or: pip install mujoco)"
@@ -71,7 +76,8 @@ class MujocoWorld(RunRecord):
 
     def __init__(self, room, body=PIONEER1_BODY, *, seed: int = 0, start: int = 0, lighting: str = "standard",
                  sonar_noise: float = 0.01, physics: PioneerPhysics = PIONEER1_PHYSICS, encoder_tick: float | None = None,
-                 resolution: float | None = None, start_pose: tuple[float, float, float] | None = None):
+                 resolution: float | None = None, start_pose: tuple[float, float, float] | None = None,
+                 odometry_error: tuple[float, float, float] = (0.0, 0.0, 0.0)):
         mujoco = import_mujoco()
         from gpvac.sim.continuous.world import DEFAULT_RESOLUTION
 
@@ -104,7 +110,15 @@ class MujocoWorld(RunRecord):
         self._n_sonar = len(body.sonar_poses)
         self._n_light = len(body.light_poses)
         self.encoder_tick = float(encoder_tick) if encoder_tick is not None else _default_tick()
-        self._sonar_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
+        odo_seq, sonar_seq = np.random.SeedSequence(seed).spawn(2)
+        self._sonar_rng = np.random.default_rng(sonar_seq)
+        if len(odometry_error) != 3 or any(not (math.isfinite(e) and e >= 0) for e in odometry_error):
+            raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
+                             f"heading drift), got {odometry_error!r}")
+        self.odometry_error = tuple(float(e) for e in odometry_error)
+        self._odo_rng = np.random.default_rng(odo_seq) if any(self.odometry_error) else None
+        if self._odo_rng is not None:
+            self._odo_model, self.odometry_bias = odometry_model(self._odo_rng, self.odometry_error, body.wheel_base)
         self._cmd = (0.0, 0.0)
         self._target = [0.0, 0.0]  # the firmware's ramped (v, w) set-point
         x, y, th = self.start_pose
@@ -144,8 +158,7 @@ class MujocoWorld(RunRecord):
         """The sonar fan's half-angle (rad), as the continuous world's ``sonar_cone``."""
         return self.physics.sonar_cone
 
-    #: No error model: odometry drifts from slip and contact only (the trace's fields).
-    odometry_error = (0.0, 0.0, 0.0)
+    #: Without ``odometry_error`` no error model: odometry drifts from slip and contact only.
     odometry_bias = (0.0, 0.0)
 
     # ----------------------------------------------------------------- state
@@ -220,6 +233,10 @@ class MujocoWorld(RunRecord):
         ticks = np.floor(d.qpos[self._wheel_q] * self.physics.wheel_radius / self.encoder_tick).astype(np.int64)
         dl, dr = (ticks - self._ticks) * self.encoder_tick
         self._ticks = ticks
+        if self._odo_rng is not None:  # the continuous world's error model on top of the encoders
+            kl, kr, sd = self._odo_model
+            nl, nr = self._odo_rng.standard_normal(2)
+            dl, dr = kl * dl + sd * math.sqrt(abs(dl)) * nl, kr * dr + sd * math.sqrt(abs(dr)) * nr
         ds, dth = (dl + dr) / 2, (dr - dl) / self.body.wheel_base
         x, y, th = self._odom
         mid = th + dth / 2

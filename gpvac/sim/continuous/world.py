@@ -63,6 +63,16 @@ def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
     return out
 
 
+def odometry_model(rng: np.random.Generator, odometry_error, wheel_base: float):
+    """The odometry error of one world (module doc): ((left scale, right scale, random sd per
+    sqrt(m)), (e, h)), e and h drawn from ``rng``. A wheel that travels d metres then counts
+    ``scale * d + sd * sqrt(|d|) * z`` (z standard normal, a fresh one per update)."""
+    scale_sd, random_sd, heading_sd = odometry_error
+    e, hd = rng.standard_normal(2) * (scale_sd, heading_sd)
+    half = hd * wheel_base / 2
+    return np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), random_sd]), (float(e), float(hd))
+
+
 def sonar_echoes(true: np.ndarray, rng: np.random.Generator, body: RobotBody, noise: float) -> np.ndarray:
     """The sonar readings for noise-free ranges ``true`` (m): relative Gaussian noise ``noise``
     on every echo, ``body.sonar_max_range`` for none, and the close-range dropout (the module
@@ -108,11 +118,7 @@ class ContinuousWorld(RunRecord):
         odo_seq, sonar_seq = seq.spawn(2)
         self._odo_rng = np.random.default_rng(odo_seq)
         self._sonar_rng = np.random.default_rng(sonar_seq)
-        scale_sd, self._random_sd, heading_sd = self.odometry_error
-        e, hd = self._odo_rng.standard_normal(2) * (scale_sd, heading_sd)
-        half = hd * body.wheel_base / 2
-        self.odometry_bias = (float(e), float(hd))
-        self._odo = np.array([(1 + e) * (1 - half), (1 + e) * (1 + half), self._random_sd])
+        self._odo, self.odometry_bias = odometry_model(self._odo_rng, self.odometry_error, body.wheel_base)
         self._body_vec = np.array([body.radius, body.wheel_base, body.max_speed, body.max_rot_speed,
                                    body.accel, body.rot_accel])
         if not (math.isfinite(sonar_cone) and 0 <= sonar_cone < math.pi / 2):
