@@ -9,6 +9,7 @@ orders (scipy), then the per-room coverage differences.
 
     GPVAC_IPA_MAPS=../shared/maps/ipa python experiments/mujoco_transfer.py --seeds 1 \\
         --json transfer.json --markdown transfer.md
+    python experiments/mujoco_transfer.py --seeds 1 --strategies boustrophedon,concentric-squares
 
 Each world's 20-minute run gives its 10-minute figure too (the coverage curve's mark), so one
 run per (strategy, room, seed, world) fills both columns.
@@ -132,6 +133,7 @@ def main(argv=None) -> int:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--minutes", type=float, default=20.0)
     ap.add_argument("--rooms", help="comma-separated subset of the config's rooms")
+    ap.add_argument("--strategies", help="comma-separated subset of the strategies and programs (file names)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", help="write every run and the summary here")
     ap.add_argument("--markdown", help="write the tables here")
@@ -144,8 +146,14 @@ def main(argv=None) -> int:
         return 0
 
     programs = sorted(str(p) for p in (ROOT / "experiments" / "programs").glob("*.json"))
+    strategies = HAND + programs
+    if args.strategies:
+        wanted = [w.strip() for w in args.strategies.split(",")]
+        strategies = [s for s in strategies if s in wanted or Path(s).name in wanted]
+        if len(strategies) != len(wanted):
+            raise SystemExit(f"--strategies: not all of {wanted} are among {[Path(s).name for s in HAND + programs]}")
     base = load_compare_config(args.config)
-    changes = {"strategies": HAND + programs, "minutes": args.minutes, "seeds": args.seeds,
+    changes = {"strategies": strategies, "minutes": args.minutes, "seeds": args.seeds,
                "first_seed": args.first_seed, "marks": [10.0], "workers": args.workers}
     if args.rooms:
         changes["rooms"] = [r.strip() for r in args.rooms.split(",")]
