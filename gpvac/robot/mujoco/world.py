@@ -36,8 +36,8 @@ from gpvac.errors import SimError
 from gpvac.robot.mujoco._geometry import room_boxes
 from gpvac.robot.mujoco._mjcf import world_xml
 from gpvac.robot.mujoco._physics import PIONEER1_PHYSICS, SERVO_STEPS, SONAR_RAYS, PioneerPhysics
-from gpvac.sim.continuous import (LIGHT_RANGES, PIONEER1_BODY, kernels as K, odometry_model, room_floor, sonar_echoes,
-                                  wrap_angle)
+from gpvac.sim.continuous import (PIONEER1_BODY, WorldFront, checked_odometry_error, kernels as K, odometry_model,
+                                  room_floor, sonar_echoes, wrap_angle)
 from gpvac.sim.continuous.record import RunRecord
 
 INSTALL_HINT = "pip install -e '.[mujoco]' (or: pip install mujoco)"
@@ -71,7 +71,7 @@ def check_mujoco_memory(room, boxes: int, resolution: float, where: str = "") ->
                  "use a smaller room (or a single room of a floor plan, PLAN#room=K)", SimError)
 
 
-class MujocoWorld(RunRecord):
+class MujocoWorld(RunRecord, WorldFront):
     """One Pioneer in one room under MuJoCo; see the module docstring for the models."""
 
     def __init__(self, room, body=PIONEER1_BODY, *, seed: int = 0, start: int = 0, lighting: str = "standard",
@@ -112,10 +112,7 @@ class MujocoWorld(RunRecord):
         self.encoder_tick = float(encoder_tick) if encoder_tick is not None else _default_tick()
         odo_seq, sonar_seq = np.random.SeedSequence(seed).spawn(2)
         self._sonar_rng = np.random.default_rng(sonar_seq)
-        if len(odometry_error) != 3 or any(not (math.isfinite(e) and e >= 0) for e in odometry_error):
-            raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
-                             f"heading drift), got {odometry_error!r}")
-        self.odometry_error = tuple(float(e) for e in odometry_error)
+        self.odometry_error = checked_odometry_error(odometry_error)
         self._odo_rng = np.random.default_rng(odo_seq) if any(self.odometry_error) else None
         if self._odo_rng is not None:
             self._odo_model, self.odometry_bias = odometry_model(self._odo_rng, self.odometry_error, body.wheel_base)
@@ -139,20 +136,6 @@ class MujocoWorld(RunRecord):
         mujoco.mj_forward(m, self.data)
 
     # ----------------------------------------------------------------- settings
-    @property
-    def lighting(self) -> str:
-        return self._lighting
-
-    @lighting.setter
-    def lighting(self, value: str) -> None:
-        if value not in LIGHT_RANGES:
-            raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {value!r}")
-        self._lighting = value
-
-    @property
-    def light_range(self) -> float:
-        return LIGHT_RANGES[self._lighting]
-
     @property
     def sonar_cone(self) -> float:
         """The sonar fan's half-angle (rad), as the continuous world's ``sonar_cone``."""
@@ -188,19 +171,7 @@ class MujocoWorld(RunRecord):
     def stalled(self) -> tuple[bool, bool]:
         return self._stall
 
-    @property
-    def command(self) -> tuple[float, float]:
-        return self._cmd
-
     # ----------------------------------------------------------------- acting
-    def set_command(self, v: float, w: float) -> None:
-        """Desired translational (m/s) and rotational (rad/s) velocity, clipped to the limits."""
-        v, w = float(v), float(w)
-        if not (math.isfinite(v) and math.isfinite(w)):
-            raise ValueError(f"velocity command must be finite, got v={v!r}, w={w!r}")
-        b = self.body
-        self._cmd = (min(max(v, -b.max_speed), b.max_speed), min(max(w, -b.max_rot_speed), b.max_rot_speed))
-
     def step(self, dt: float = 0.1) -> None:
         """Advance simulated time by ``dt`` seconds (whole servo ticks) under the current command."""
         dt = float(dt)

@@ -11,8 +11,9 @@ from gpvac._lazy import lazy_names
 
 _NAMES = {
     "LIGHT_NAMES": "_body", "LIGHT_RANGES": "_body", "PIONEER1_BODY": "_body", "RobotBody": "_body",
-    "light_poses_for": "_body", "wrap_angle": "_body",
-    "ContinuousWorld": "world", "sonar_echoes": "world", "odometry_model": "world", "FloorMap": "_raster", "room_floor": "_raster",
+    "light_poses_for": "_body", "wrap_angle": "_body", "WorldFront": "_front",
+    "ContinuousWorld": "world", "sonar_echoes": "world", "odometry_model": "world",
+    "checked_odometry_error": "world", "FloorMap": "_raster", "room_floor": "_raster",
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -44,7 +44,8 @@ import math
 import numpy as np
 
 from gpvac.sim.continuous import kernels as K
-from gpvac.sim.continuous._body import LIGHT_RANGES, PIONEER1_BODY, RobotBody, wrap_angle
+from gpvac.sim.continuous._body import PIONEER1_BODY, RobotBody, wrap_angle
+from gpvac.sim.continuous._front import WorldFront
 from gpvac.sim.continuous._raster import DEFAULT_RESOLUTION, room_floor
 from gpvac.sim.continuous.record import RunRecord
 from gpvac.sim.room import Room
@@ -61,6 +62,14 @@ def _cone_poses(poses, cone: float, rays: int = 5) -> np.ndarray:
     out = np.repeat(poses, rays, axis=0)
     out[:, 2] += np.tile(spread, len(poses))
     return out
+
+
+def checked_odometry_error(odometry_error) -> tuple[float, float, float]:
+    """``odometry_error`` as three floats, or ValueError unless it is three sds >= 0."""
+    if len(odometry_error) != 3 or any(not (math.isfinite(e) and e >= 0) for e in odometry_error):
+        raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
+                         f"heading drift), got {odometry_error!r}")
+    return tuple(float(e) for e in odometry_error)
 
 
 def odometry_model(rng: np.random.Generator, odometry_error, wheel_base: float):
@@ -89,7 +98,7 @@ def sonar_echoes(true: np.ndarray, rng: np.random.Generator, body: RobotBody, no
     return out
 
 
-class ContinuousWorld(RunRecord):
+class ContinuousWorld(RunRecord, WorldFront):
     """One robot in one room; see the module docstring for the models."""
 
     def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = DEFAULT_RESOLUTION,
@@ -104,10 +113,7 @@ class ContinuousWorld(RunRecord):
         if not (math.isfinite(sonar_noise) and sonar_noise >= 0):
             raise ValueError(f"sonar_noise must be a relative sd >= 0, got {sonar_noise!r}")
         self.sonar_noise = float(sonar_noise)
-        if len(odometry_error) != 3 or any(not (math.isfinite(e) and e >= 0) for e in odometry_error):
-            raise ValueError(f"odometry_error must be three sds >= 0 (scale, random per metre, "
-                             f"heading drift), got {odometry_error!r}")
-        self.odometry_error = tuple(float(e) for e in odometry_error)
+        self.odometry_error = checked_odometry_error(odometry_error)
         self._map = room_floor(room, body.radius, start, resolution, start_pose)
         self._occ_padded = K.pad_raster(self._map.occ)  # for the sensors' rays
         self._shortcuts = None  # the collision shortcut rasters, built by arrays() on first use
@@ -143,21 +149,6 @@ class ContinuousWorld(RunRecord):
         self._odom_rows: list[tuple[float, float, float]] = []
         self._curve: list[tuple[float, float]] = []
 
-    # ----------------------------------------------------------------- settings
-    @property
-    def lighting(self) -> str:
-        return self._lighting
-
-    @lighting.setter
-    def lighting(self, value: str) -> None:
-        if value not in LIGHT_RANGES:
-            raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {value!r}")
-        self._lighting = value
-
-    @property
-    def light_range(self) -> float:
-        return LIGHT_RANGES[self._lighting]
-
     # ----------------------------------------------------------------- state
     @property
     def true_pose(self) -> tuple[float, float, float]:
@@ -184,11 +175,6 @@ class ContinuousWorld(RunRecord):
         return (bool(self._state[K.S_STALL_L] > 0.5), bool(self._state[K.S_STALL_R] > 0.5))
 
     @property
-    def command(self) -> tuple[float, float]:
-        """The clipped (v, w) command in force."""
-        return self._cmd
-
-    @property
     def distance(self) -> float:
         return float(self._state[K.S_DIST])
 
@@ -197,14 +183,6 @@ class ContinuousWorld(RunRecord):
         return int(self._state[K.S_COLL])
 
     # ----------------------------------------------------------------- acting
-    def set_command(self, v: float, w: float) -> None:
-        """Desired translational (m/s) and rotational (rad/s) velocity, clipped to the limits."""
-        v, w = float(v), float(w)
-        if not (math.isfinite(v) and math.isfinite(w)):
-            raise ValueError(f"velocity command must be finite, got v={v!r}, w={w!r}")
-        b = self.body
-        self._cmd = (min(max(v, -b.max_speed), b.max_speed), min(max(w, -b.max_rot_speed), b.max_rot_speed))
-
     def reset_odometry(self, pose: tuple[float, float, float] | None = None) -> None:
         """Set the dead-reckoning pose (world frame) to ``pose``, or to the true pose."""
         x, y, th = self.true_pose if pose is None else (float(v) for v in pose)
