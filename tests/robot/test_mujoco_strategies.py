@@ -29,13 +29,15 @@ STATED = {
     ("empty_rectangle", "situated_drift_best.json"): 0.35, ("living_room", "situated_drift_best.json"): 0.20,
     ("empty_rectangle", "situated_vacuum1_best.json"): 0.30, ("living_room", "situated_vacuum1_best.json"): 0.30,
     ("empty_rectangle", "situated_vacuum3_best.json"): 0.45, ("living_room", "situated_vacuum3_best.json"): 0.30,
-    ("empty_rectangle", "situated_vacuum4_best.json"): 0.45, ("living_room", "situated_vacuum4_best.json"): 0.25,
+    ("empty_rectangle", "situated_vacuum4_best.json"): 0.45, ("living_room", "situated_vacuum4_best.json"): 0.35,
     ("empty_rectangle", "evolved_reactive_record.json"): 0.30, ("living_room", "evolved_reactive_record.json"): 0.20,
     ("empty_rectangle", "neuro_best.json"): 0.0, ("living_room", "neuro_best.json"): 0.0,
 }
 #: What does not transfer yet, measured (seed 0, 2 min): the evolved network stands still in
-#: MuJoCo (0.04 m driven; 51 % of unseen rooms in 10 min on SimRobot), and the vacuum-4
-#: program's pose estimate drifts 0.98 m on average in living_room. Strict: a fix shows here.
+#: MuJoCo (0.04 m driven; 51 % of unseen rooms in 10 min on SimRobot). Strict: a fix shows here.
+#: (The vacuum-4 program's estimate drifted 0.98 m in living_room while the pose corrector put
+#: every echo of MuJoCo's sonar cone on the transducer's axis; placed where the cone saw them,
+#: it stays within 0.01 m and covers 40.7 %.)
 #: Why the network stands still: it commands full reverse and a full turn from its first cycle,
 #: backs into the corner behind its start pose within 0.3 s, and keeps pushing; in MuJoCo both
 #: wheels then push the chassis into the walls and wall friction holds it (0.04 m in 2 min),
@@ -46,7 +48,6 @@ NETWORK_PINNED = "the evolved network reverses into a corner and is pinned there
 KNOWN_MISSES = {
     ("empty_rectangle", "neuro_best.json"): NETWORK_PINNED,
     ("living_room", "neuro_best.json"): NETWORK_PINNED,
-    ("living_room", "situated_vacuum4_best.json"): "its pose estimate drifts about 1 m in MuJoCo",
 }
 
 
