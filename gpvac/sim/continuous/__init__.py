@@ -11,7 +11,8 @@ from gpvac._lazy import lazy_names
 
 _NAMES = {
     "_body": ("LIGHT_NAMES", "LIGHT_RANGES", "PIONEER1_BODY", "RobotBody", "light_poses_for", "wrap_angle"),
-    "world": ("ContinuousWorld", "sonar_echoes"),
+    "_front": ("WorldFront",),
+    "world": ("ContinuousWorld", "sonar_echoes", "odometry_model", "checked_odometry_error"),
     "_raster": ("FloorMap", "room_floor"),
 }
 
