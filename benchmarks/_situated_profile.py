@@ -6,8 +6,12 @@ loop over exactly that run's inputs -- the sonar and light rays at every cycle's
 the body step (with contact) over the recorded commands drawn from the run's own odometry
 generator, the coverage raster over the same sub-step segments, the noise draws -- and timed.
 What the whole kernel takes beyond their sum is the control loop itself: the behaviours,
-the arbiter, the program walk, the robot's cell maps and the map plan. The pose corrector is
-timed in Python, over the recorded states, as SimRobot runs it (the kernel has none).
+the arbiter, the program walk, the robot's cell maps and the map plan. With ``localize`` the
+run has the pose corrector on (in the kernel and on SimRobot, with the settings gpvac simulate
+gives the program); the corrector is then replayed alone too, in numba over the recorded
+states (its share of the kernel), and in both cases it is timed as SimRobot runs it (the
+numba corrector behind ``Localizer``'s Python shell) and as its plain-Python twin runs
+(``_localize_reference``, the corrector before it moved to numba).
 """
 
 from __future__ import annotations
@@ -17,9 +21,12 @@ import time
 import numpy as np
 from numba import njit
 
+from gpvac.robot import _localize_kernel as LK
+from gpvac.robot._localize_reference import ReferenceLocalizer
 from gpvac.robot.control import run_loop
 from gpvac.robot.interface import CYCLE, SimRobot
 from gpvac.robot.localize import Localizer
+from gpvac.robot.strategies import program_localizer_settings
 from gpvac.robot.situated import SituatedCase, SituatedEvaluator
 from gpvac.robot.strategies.evolved import program_strategy
 from gpvac.sim.continuous import kernels as K
@@ -79,6 +86,17 @@ def _draws(odo_rng, sonar_rng, cycles, nsub, n_sonar):
     return s
 
 
+@njit(cache=False)
+def _corrector(p, m, s, cone, times, poses, vw, sonar, lights, mounts, sonar_max, reach, log):
+    """The corrector alone over a run's recorded inputs (as the kernel calls it)."""
+    acc = 0.0
+    for c in range(times.shape[0]):
+        x, y, th, _ = LK.correct(p, m, s, cone, times[c], c, poses[c, 0], poses[c, 1], poses[c, 2], vw[c, 0], vw[c, 1],
+                                 sonar[c], mounts, sonar_max, lights[c], reach, log)
+        acc += x + y + th
+    return acc
+
+
 def _best(fn, repeat):
     best = float("inf")
     for _ in range(repeat):
@@ -88,10 +106,11 @@ def _best(fn, repeat):
     return best
 
 
-def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bool = True) -> list[tuple[str, float]]:
+def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bool = True,
+            localize: bool = False) -> list[tuple[str, float]]:
     """[(component, seconds)] for one evaluation of ``program``; the first row is the whole kernel."""
     case = SituatedCase(room, 0, seed)
-    ev = SituatedEvaluator([case], minutes=minutes, noise=noise)
+    ev = SituatedEvaluator([case], minutes=minutes, noise=noise, localize=localize)
     ev.evaluate([program])
     t_kernel = _best(lambda: ev.evaluate([program]), repeat)
     prep = ev.prepared[0]
@@ -108,7 +127,17 @@ def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bo
         cmds.append(world.command)
         robot_states.append(state)
 
-    run_loop(robot, arb, duration=minutes * 60.0, on_cycle=on_cycle)
+    settings = program_localizer_settings(program, room)
+    raw_states = []
+
+    class Recording:  # the corrector the run has, recording the raw states it is given
+        loc = Localizer(room, **settings)
+
+        def correct(self, state):
+            raw_states.append(state)
+            return self.loc.correct(state)
+
+    run_loop(robot, arb, duration=minutes * 60.0, on_cycle=on_cycle, localizer=Recording() if localize else None)
     poses = np.array(states)
     cmds = np.array(cmds)
     n = len(cmds)
@@ -137,16 +166,41 @@ def profile(program, room, seed: int, minutes: float, repeat: int = 3, noise: bo
     _, odo_rng, sonar_rng, _, _ = prep.generators()
     t_draws = _best(lambda: _draws(odo_rng, sonar_rng, n, nsub, out_s.shape[0]), repeat)
 
-    loc = Localizer(room)
-    t = time.perf_counter()
-    for s in robot_states:
-        loc.correct(s)
-    t_loc = time.perf_counter() - t
+    states = raw_states if localize else robot_states
+
+    def timed(loc):
+        t = time.perf_counter()
+        for s in states:
+            loc.correct(s)
+        return time.perf_counter() - t
+
+    t_shell = timed(Localizer(room, **settings))
+    t_python = timed(ReferenceLocalizer(room, **settings))
 
     parts = [("sonar ray casts (7 per cycle)", t_sonar), ("light sensors (8 rays per cycle)", t_light),
              ("body and collision step", max(t_body_all - t_marks, 0.0)), ("coverage raster", t_marks),
              ("noise draws", t_draws)]
+    if localize:
+        p = LK.corrector_params(True, **settings)
+        m = LK.loc_map(room, p.scan)
+        mounts = np.ascontiguousarray(np.asarray(states[0].sonar_poses, dtype=float).reshape(-1, 3))
+        times = np.array([s.time for s in states])
+        poses = np.array([s.pose for s in states])
+        vw = np.array([(s.v, s.w) for s in states])
+        sonar = np.ascontiguousarray(np.array([s.sonar for s in states], dtype=float))
+        lights = np.array([s.lights for s in states], dtype=np.int64)
+        reach = states[0].radius + states[0].light_range
+        log = np.zeros((LK.log_rows(len(mounts)), 3))
+
+        def replay():
+            _corrector(p, m, LK.loc_state(len(mounts), p), LK.loc_cone(0.0, mounts), times, poses, vw, sonar,
+                       lights, mounts,
+                       states[0].sonar_max_range, reach, log)
+
+        parts.append(("pose corrector (numba, as in the kernel)", _best(replay, repeat)))
     rest = t_kernel - sum(t for _, t in parts)
+    where = "in the kernel" if localize else "not in this kernel run"
     return ([("whole kernel", t_kernel)] + parts
             + [("behaviours, arbiter, walk, cell maps, map plan (the rest)", max(rest, 0.0)),
-               ("pose corrector (Python, as SimRobot runs it; not in the kernel)", t_loc)])
+               (f"pose corrector on SimRobot: numba behind Localizer's shell ({where})", t_shell),
+               (f"pose corrector, its plain-Python twin ({where})", t_python)])

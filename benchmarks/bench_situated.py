@@ -5,6 +5,7 @@ the ratios; the load average is printed beside them):
 
     .venv/bin/python benchmarks/bench_situated.py
     .venv/bin/python benchmarks/bench_situated.py --profile
+    .venv/bin/python benchmarks/bench_situated.py --profile --localize
     .venv/bin/python benchmarks/bench_situated.py --early-stop
     .venv/bin/python benchmarks/bench_situated.py --evolve experiments/situated-paper.toml
 
@@ -12,7 +13,8 @@ Prints (1) the kernel's time for --minutes (default 10) simulated minutes of one
 (default the vacuum-3 program of record) in one room with one world seed, the same run through
 SimRobot + ProgramBehavior + the control loop (the Python twin) and the ratio, checking that
 both gave the same coverage, collisions and distance (targets: <= 6 ms, stretch 3 ms;
->= 500x SimRobot); (2) with --profile, the per-component times of that evaluation; (3) batch
+>= 500x SimRobot; --localize runs both with the pose corrector on, as issue 22 counts it);
+(2) with --profile, the per-component times of that evaluation; (3) batch
 throughput: --batch random programs x 3 rooms x 2 seeds in one ``evaluate`` call; (5) with
 --early-stop, each early stop against none on --batch random programs in 4 rooms; (4) with
 --evolve CONFIG, that run for --generations generations on 1 and on 2 workers, and the
@@ -70,20 +72,22 @@ def load(args):
 
 def one_run(args, program, room) -> bool:
     case = SituatedCase(room, 0, args.seed)
-    ev = SituatedEvaluator([case], minutes=args.minutes)
-    SituatedEvaluator([case], minutes=0.1).evaluate([program])  # warm-up: load the cached kernels
+    ev = SituatedEvaluator([case], minutes=args.minutes, localize=args.localize)
+    # warm-up: load the cached kernels
+    SituatedEvaluator([case], minutes=0.1, localize=args.localize).evaluate([program])
     ev.evaluate([program])  # builds the case's world once
     holder = {}
     t_kernel, c_kernel = best_of(lambda: holder.__setitem__("k", ev.evaluate([program])), args.repeat)
     t, c = time.perf_counter(), time.process_time()
-    ref = reference_run(program, case, args.minutes)
+    ref = reference_run(program, case, args.minutes, localize=args.localize)
     t_ref, c_ref = time.perf_counter() - t, time.process_time() - c
     k = holder["k"]
     same = (float(k.coverage[0, 0]) == ref["coverage"] and int(k.collisions[0, 0]) == ref["collisions"]
             and float(k.distance[0, 0]) == ref["distance"])
     sim_s = args.minutes * 60
     print(f"1. {args.minutes:g} simulated minutes of {Path(args.program).name} in {room.name}, world seed "
-          f"{args.seed}, noise and drift on, no pose corrector (one core)")
+          f"{args.seed}, noise and drift on, {'the pose corrector on' if args.localize else 'no pose corrector'} "
+          f"(one core)")
     print(f"   kernel               {t_kernel * 1000:8.1f} ms wall {c_kernel * 1000:8.1f} ms cpu   "
           f"{sim_s / c_kernel:9.0f}x real time (cpu)   target <= 6 ms (stretch 3 ms): "
           f"{'ok' if c_kernel <= 0.006 else 'MISSED'} (cpu)")
@@ -98,13 +102,14 @@ def one_run(args, program, room) -> bool:
 def profile_table(args, program, room) -> None:
     from _situated_profile import profile
 
-    rows = profile(program, room, args.seed, args.minutes, repeat=args.repeat)
+    rows = profile(program, room, args.seed, args.minutes, repeat=args.repeat, localize=args.localize)
     total = rows[0][1]
     print(f"\n2. per component, one evaluation as in 1. (best of {args.repeat}; the rest is the kernel "
           f"less the replayed parts)")
     print(f"   {'component':66s} {'ms':>8s} {'share':>6s}")
     for name, t in rows:
-        share = f"{100 * t / total:5.1f}%" if "not in the kernel" not in name else "     -"
+        in_kernel = "pose corrector on SimRobot" not in name and "twin" not in name
+        share = f"{100 * t / total:5.1f}%" if in_kernel else "     -"
         print(f"   {name:66s} {t * 1000:8.2f} {share}")
 
 
@@ -114,13 +119,14 @@ def batch(args) -> None:
     progs = [random_program(pset, rng, max_height=6, min_height=2) for _ in range(args.batch)]
     rooms = [load_room(r) for r in ("living_room", "bedroom", "cluttered_office")]
     cases = [SituatedCase(r, 0, s) for r in rooms for s in (0, 1)]
-    bev = SituatedEvaluator(cases, minutes=args.minutes)
+    bev = SituatedEvaluator(cases, minutes=args.minutes, localize=args.localize)
     bev.evaluate(progs[:1])
     t, c = time.perf_counter(), time.process_time()
     bev.evaluate(progs)
     t_batch, c_batch = time.perf_counter() - t, time.process_time() - c
     runs = len(progs) * len(cases)
-    print(f"\n3. batch: {len(progs)} random vacuum-3 programs x {len(cases)} cases = {runs} runs in "
+    print(f"\n3. batch{' (pose corrector on)' if args.localize else ''}: {len(progs)} random vacuum-3 programs x "
+          f"{len(cases)} cases = {runs} runs in "
           f"{t_batch:.2f} s wall ({c_batch:.2f} s cpu): {runs / c_batch:.1f} runs/s, "
           f"{runs * args.minutes / c_batch:.0f} simulated minutes per cpu second")
 
@@ -182,6 +188,7 @@ def main(argv=None) -> int:
     ap.add_argument("--batch", type=int, default=20, help="random programs in the throughput batch")
     ap.add_argument("--repeat", type=int, default=3, help="kernel timings (the best is kept)")
     ap.add_argument("--profile", action="store_true", help="per-component times of one evaluation")
+    ap.add_argument("--localize", action="store_true", help="the pose corrector on (in the kernel and on SimRobot)")
     ap.add_argument("--evolve", metavar="CONFIG", help="time this run config on 1 and 2 workers")
     ap.add_argument("--generations", type=int, default=1, help="--evolve: generations to run")
     ap.add_argument("--early-stop", action="store_true", help="early stop against none (section 5)")

@@ -190,3 +190,34 @@ def test_an_early_stop_fills_in_the_curve_with_the_floats_of_the_full_run():
 def test_a_bad_early_stop_is_refused_naming_the_fix(kwargs, match):
     with pytest.raises(ValueError, match=match):
         SituatedEvaluator([SituatedCase(load_room("bedroom"))], minutes=1.0, **kwargs)
+
+
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM3], ids=lambda p: p.id)
+def test_kernel_with_the_pose_corrector_equals_simrobot_with_it(pset):
+    """localize=True: the corrector runs inside the kernel as Localizer runs on SimRobot (the
+    settings gpvac simulate gives each program): the same floats on random programs."""
+    programs = _programs(10, 21, pset)
+    cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
+    ev = SituatedEvaluator(cases, minutes=0.5, localize=True)
+    kernel = ev.evaluate(programs)
+    twin = ev.evaluate_reference(programs)
+    for f in FIELDS:
+        assert np.array_equal(getattr(kernel, f), getattr(twin, f)), f
+    assert kernel.coverage.max() > 0.05 and kernel.collisions.sum() > 0
+
+
+@pytest.mark.parametrize("source,room,minutes", [
+    ("experiments/programs/situated_vacuum3_best.json", "living_room", 4.0),
+    ("experiments/programs/north_south.txt", "bedroom", 3.0),
+])
+def test_kernel_with_the_pose_corrector_over_minutes(source, room, minutes):
+    """Minutes of drift, wall fits, map matches and (for the map program) touches: the kernel
+    with the corrector gives SimRobot's floats, and the corrector changed the run."""
+    program = load_any_program(source)
+    case = SituatedCase(load_room(room), 0, 2)
+    k = SituatedEvaluator([case], minutes=minutes, localize=True).evaluate([program])
+    ref = reference_run(program, case, minutes, localize=True)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+    off = SituatedEvaluator([case], minutes=minutes).evaluate([program])
+    assert (off.distance[0, 0], off.coverage[0, 0]) != (k.distance[0, 0], k.coverage[0, 0])

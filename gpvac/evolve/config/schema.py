@@ -105,6 +105,9 @@ class FitnessSection:
     robot_starts: int = key(1, "robot/staged: start poses per training room on the robot "
                                "(its first N; 0 = all of them).", low=0, high=1000)
     robot_noise: bool = key(True, "robot/staged: sonar noise and odometry drift on.")
+    robot_localize: bool = key(False, "robot/staged: run the sonar-line pose corrector in the "
+                                      "situated kernel, as gpvac simulate and the robot do (the "
+                                      "settings each program gets there).")
     robot_bump_penalty: float = key(0.0, "robot/staged: fitness lost per collision per simulated "
                                          "minute.", low=0.0, high=1.0)
     robot_early_stop: str = key("off", "robot/staged: end a case early. saturated: once all its "

@@ -68,6 +68,7 @@ class RobotSpec:
     early_stop: str = "off"     # SituatedEvaluator's early stop
     stop_window: float = 60.0
     objectives: int = 1         # 2 with selection.method = "nsga2": fitness and collisions per minute
+    localize: bool = False      # the pose corrector in the kernel ([fitness] robot_localize)
 
     def __repr__(self) -> str:  # without the defaults of later keys: a run's digest is what it was
         text = (f"RobotSpec(minutes={self.minutes!r}, seeds={self.seeds!r}, starts={self.starts!r}, "
@@ -77,6 +78,8 @@ class RobotSpec:
             text += f", early_stop={self.early_stop!r}, stop_window={self.stop_window!r}"
         if self.objectives != 1:
             text += f", objectives={self.objectives!r}"
+        if self.localize:
+            text += ", localize=True"
         return text + ")"
 
     def cases(self, rooms: Sequence[Room]) -> list:
@@ -142,7 +145,8 @@ class SpecScorer:
             from gpvac.robot.situated import SituatedEvaluator
 
             self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise,
-                                            early_stop=r.early_stop, stop_window=r.stop_window)
+                                            early_stop=r.early_stop, stop_window=r.stop_window,
+                                            localize=r.localize)
         return self._robot
 
     def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid") -> np.ndarray:
@@ -250,7 +254,8 @@ class Problem:
             if fit.world != "grid":
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
                                   fit.function, fit.robot_bump_penalty, r.seed, fit.robot_early_stop,
-                                  fit.robot_early_stop_window, 2 if config.selection.method == "nsga2" else 1)
+                                  fit.robot_early_stop_window, 2 if config.selection.method == "nsga2" else 1,
+                                  fit.robot_localize)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
                                  fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
                                  robot=robot)

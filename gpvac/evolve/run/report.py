@@ -58,6 +58,8 @@ def best_record(state, config, problem: Problem, held_out_runs: dict | None = No
         record["robot_fitness"] = {"minutes": fit.robot_minutes, "seeds": fit.robot_seeds,
                                    "starts": fit.robot_starts, "noise": fit.robot_noise,
                                    "bump_penalty": fit.robot_bump_penalty}
+        if fit.robot_localize:
+            record["robot_fitness"]["localize"] = True
         if fit.world == "staged":
             record["robot_fitness"]["staged_k"] = fit.staged_k
     if state.solved_generation is not None:
@@ -89,7 +91,7 @@ def robot_rooms(problem: Problem, program: Program, rooms) -> dict:
     if not rooms:
         return {"world": "robot", "minutes": r.minutes, "mean_coverage": None, "rooms": {}}
     cases = r.cases(rooms)
-    res = SituatedEvaluator(cases, minutes=r.minutes, noise=r.noise).evaluate([program])
+    res = SituatedEvaluator(cases, minutes=r.minutes, noise=r.noise, localize=r.localize).evaluate([program])
     per_room: dict = {}
     for j, case in enumerate(cases):
         entry = per_room.setdefault(case.room.name, {"cov": [], "bumps": []})

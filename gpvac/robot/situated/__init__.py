@@ -13,16 +13,16 @@ takes the world's frozen records (``ContinuousWorld.arrays()``, ``.sensors()``) 
 (``_steps``: ProgramParams, Clock, StartState, Generators), never the world's private state;
 ``SituatedEvaluator(early_stop=...)`` ends cases early (exactly at saturation).
 
-Dead reckoning: the kernel does not run the sonar-line pose corrector
-(``gpvac.robot.localize``), so ``localize=False`` is the default here, and its twin is a
-SimRobot run with the localizer off (``gpvac simulate --no-localize``). Measured on SimRobot
-(stop-and-go execution, 10 simulated minutes, living_room / bedroom / kitchen_island x seeds
-0-1): the quickstart's evolved best covers 73.5 % with the corrector and 69.9 % without;
-the grid North/South program 68.2 % and 65.9 %. Half of the runs are the same
-either way (the corrector never fires); where the drift matters it costs a few points, so a
-program evolved here is scored slightly pessimistically against what ``gpvac simulate`` and
-``gpvac deploy`` (corrector on) give. ``SituatedEvaluator(localize=True)`` runs the Python
-twin with the corrector instead of the kernel (slow; for checks).
+Dead reckoning: with ``SituatedEvaluator(localize=True)`` (``[fitness] robot_localize =
+true``) the kernel runs the sonar-line pose corrector every cycle, the very numba functions
+behind SimRobot's ``Localizer`` (``gpvac.robot._localize_kernel``), with the settings ``gpvac
+simulate`` gives the program (``strategies.program_localizer_settings``: touches too for a
+program that plans on the map); its twin is then a SimRobot run with the corrector on
+(``reference_run(..., localize=True)``, what ``gpvac simulate PROGRAM`` runs), float for float.
+``localize=False`` stays the default, and its twin is ``gpvac simulate --no-localize``. Measured
+on SimRobot before the corrector moved to numba (stop-and-go execution, 10 simulated minutes,
+living_room / bedroom / kitchen_island x seeds 0-1): the quickstart's evolved best covers
+73.5 % with the corrector and 69.9 % without; the grid North/South program 68.2 % and 65.9 %.
 
 vacuum-3's ``goto_uncleaned`` plans on the robot's own maps, so its programs lean on the pose
 estimate: without the corrector and with drift on (the kernel's noisy world) the move alone

@@ -11,11 +11,13 @@ from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.primitives.vacuum import ROBOT_CELL
+from gpvac.robot import _localize_kernel as LK
 from gpvac.robot.behaviors import CRUISE, sonar_pose_table
 from gpvac.robot.interface import CYCLE
 from gpvac.robot.situated import _kernel as KS
 from gpvac.robot.situated._cases import SituatedCase, SituatedResults
 from gpvac.robot.situated._reference import check_minutes, reference_run, world_options
+from gpvac.robot.strategies import MAP_PROGRAM_LOCALIZER
 from gpvac.sim.continuous import LIGHT_RANGES, ContinuousWorld
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
@@ -60,7 +62,23 @@ class _Prepared:
         self.map_shape = np.array(robot_map_shape(case.room, cell, MAP_MARGIN), dtype=np.int64)
         # goto_uncleaned's map of cells it may not enter (ProgramBehavior's GridMaps.obstacle)
         self.plan_obst = (~robot_free_map(case.room, cell, MAP_MARGIN)).astype(np.uint8).ravel()
+        self.n_sonar = len(self.sonar_table)
+        self.cone = LK.loc_cone(0.0, w.body.sonar_poses)  # the continuous world's sonar: single rays
         self._clock = None
+        self._loc_map = None
+        self._off = None
+
+    def corrector(self, params: LK.LocParams | None) -> KS.Corrector:
+        """A fresh pose corrector for one run with ``params`` (None: off), on this room's map."""
+        if params is None:  # off: nothing is touched, so one record serves every run
+            if self._off is None:
+                self._off = KS.Corrector(False, _LOC_DEFAULT, _NO_MAP, LK.loc_state(self.n_sonar, _LOC_DEFAULT),
+                                         self.cone, _no_log(self.n_sonar))
+            return self._off
+        if self._loc_map is None or self._loc_map[0] != params.scan:  # built once per room (and scan)
+            self._loc_map = (params.scan, LK.loc_map(self.case.room, params.scan))
+        return KS.Corrector(True, params, self._loc_map[1], LK.loc_state(self.n_sonar, params), self.cone,
+                            np.zeros((LK.log_rows(self.n_sonar), 3)))
 
     @property
     def cleaned0(self) -> np.ndarray:
@@ -96,12 +114,26 @@ class _Prepared:
         return odo, odo_rng, sonar_rng, esc_rng, V.turn_random_generator(seed)
 
 
-def _run(prep: _Prepared, codes, ends, root, clock, params, out) -> None:
+#: The pose corrector's settings the kernel runs for a program (``gpvac simulate``'s, see
+#: ``strategies.program_localizer_settings``): the defaults, and those of programs that plan on
+#: the map (``goto_uncleaned``). Every situated case has a room, so position is on.
+_LOC_DEFAULT = LK.corrector_params(True)
+_LOC_MAP_PROGRAM = LK.corrector_params(True, **MAP_PROGRAM_LOCALIZER)
+_NO_MAP = LK.loc_map(None, False)
+
+
+def _no_log(n_sonar: int) -> np.ndarray:
+    return np.zeros((LK.log_rows(n_sonar), 3))
+
+
+def _run(prep: _Prepared, codes, ends, root, clock, params, out, loc=None) -> None:
+    """One program on one case; ``loc`` the corrector's settings (None: none)."""
     odo, odo_rng, sonar_rng, esc_rng, turn_rng = prep.generators()
     rec = prep.record
     start = KS.StartState(rec.state, rec.cleaned.copy(), rec.count, odo)
     KS.run_program(codes, ends, root, rec.world, rec.sensors, start, clock, params,
-                   KS.Generators(odo_rng, sonar_rng, esc_rng, turn_rng), prep.plan_obst.copy(), out)
+                   KS.Generators(odo_rng, sonar_rng, esc_rng, turn_rng), prep.plan_obst.copy(), prep.corrector(loc),
+                   out)
 
 
 #: Early stop per case (``SituatedEvaluator(early_stop=...)``): none; once the case's
@@ -146,9 +178,10 @@ class SituatedEvaluator:
     ``early_stop`` (:data:`EARLY_STOPS`) ends a case early: ``"saturated"`` once all its
     floor is vacuumed (coverage and curve exact; ``collisions``, ``distance`` and ``actions``
     are then those at the stop), ``"window"`` also after ``stop_window`` seconds with no new
-    floor (approximate). ``localize`` is False by default: the situated kernel does not run the sonar-line
-    dead-reckoning correction (see the package docstring for what that costs); with True,
-    ``evaluate`` runs the Python twin with the localizer (slow). ``flow`` is
+    floor (approximate). ``localize`` runs the sonar-line pose corrector inside the kernel, with
+    the settings ``gpvac simulate`` gives each program (``MAP_PROGRAM_LOCALIZER`` for one
+    that plans on the map, else the defaults): the twin of a SimRobot run with the corrector
+    on. It is False by default (see the package docstring). ``flow`` is
     ``ProgramBehavior``'s execution (True: continuous forwards, no settle before a macro
     that needs no sonar; False: stop-and-go), ``predict`` its look-ahead (the next sensors
     read half a cell before a drive ends, for its end point).
@@ -191,19 +224,21 @@ class SituatedEvaluator:
 
     def evaluate(self, programs) -> SituatedResults:
         """Every program on every case: arrays (n_programs, n_cases)."""
-        if self.localize:
-            return self.evaluate_reference(programs)
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(list(programs))
         self._check_codes(batch)
         n, m = batch.n_programs, self.n_cases
         res = np.zeros((n, m, KS.N_RESULTS))
         codes = batch.codes.astype(np.int64)
         ends = batch.ends.astype(np.int64)
+        locs = [None] * n
+        if self.localize:  # gpvac simulate's corrector for each program (strategies.program_localizer_settings)
+            locs = [_LOC_MAP_PROGRAM if (codes[batch.offsets[i]:batch.offsets[i + 1]] == KS.GOTO).any()
+                    else _LOC_DEFAULT for i in range(n)]
         for j, prep in enumerate(self.prepared):
             params = prep.params(self.flow, self.predict)
             clock = prep.clock(self.minutes, *self._stop)
             for i in range(n):
-                _run(prep, codes, ends, int(batch.offsets[i]), clock, params, res[i, j])
+                _run(prep, codes, ends, int(batch.offsets[i]), clock, params, res[i, j], locs[i])
         return SituatedResults(coverage=res[:, :, KS.R_COVERAGE], auc=res[:, :, KS.R_AUC],
                                collisions=res[:, :, KS.R_COLLISIONS].astype(np.int64),
                                distance=res[:, :, KS.R_DISTANCE],

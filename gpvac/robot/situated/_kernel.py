@@ -25,27 +25,31 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
+from gpvac.robot import _localize_kernel as LK
 from gpvac.sim.continuous import kernels as K
 from gpvac.robot.situated._vacuum4 import LANE, lane_target  # vacuum-4
 from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records are the evaluator's too)
     AXIS_SNAP, CRUISE, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, HEADING_GAIN, LANE_GAIN, LANE_MAX,
     N_RESULTS, RUN, RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_CYCLES, R_DISTANCE, STOP_CLEARANCE,
     TURN_HI, TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, TURN_TOLERANCE, WALK_ALL, WALK_NONE, WALK_QUICK, Clock,
-    Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
+    Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
     _read_sonar,
 )
 
 
 @njit(cache=True)
-def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, plan_obst, out):
+def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, plan_obst, loc, out):
     """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
     docstring. The records: ``world`` (``kernels.WorldArrays``) and ``sensors``
     (``kernels.SensorParams``) from the world, ``start`` (:data:`StartState`; its ``cleaned``
     raster, with the start already swept, is mutated), ``clock`` (:data:`Clock`), ``prog``
     (:data:`ProgramParams`), ``rngs`` (:data:`Generators`). ``plan_obst`` (goto_uncleaned's
     map of cells it may not enter, flat over the cell maps: the room map's obstacles, then the
-    cells where its drives were blocked) is mutated; ``out`` gets the ``R_*`` results."""
+    cells where its drives were blocked) is mutated. ``loc`` is the pose corrector
+    (:data:`Corrector`: on or off, its settings, the room's map, its carried state, mutated,
+    and a log scratch), run on each cycle's odometry pose and latest sonar readings as
+    ``Localizer.correct`` runs on SimRobot's. ``out`` gets the ``R_*`` results."""
     body = sensors.body
     radius = body[0]
     max_v = body[2]
@@ -77,6 +81,8 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     sonar_rng = rngs.sonar
     esc_rng = rngs.escape
     turn_rng = rngs.turn
+    loc_on, loc_p, loc_m, loc_s, loc_cone, loc_log = loc
+    reach = radius + light_range
 
     st = start.state.copy()
     count = start.count
@@ -86,6 +92,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     n_s = sonar_poses.shape[0]
     n_l = light_poses.shape[0]
     true_s = np.empty(n_s)
+    latest = np.empty(n_s)
     reading = np.empty(n_s)
     light_r = np.empty(n_l)
     window = np.empty((3, n_s))
@@ -194,6 +201,12 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
         for k in range(n_l):
             if light_r[k] < light_range:
                 lights |= 1 << k
+        if loc_on:  # the pose corrector (Localizer.correct): the estimate replaces the odometry
+            slot = (win_pos + 2) % 3  # this cycle's readings
+            for k in range(n_s):
+                latest[k] = window[slot, k]
+            px, py, pth, _ = LK.correct(loc_p, loc_m, loc_s, loc_cone, now, cyc, px, py, pth, vel, st[K.S_W], latest,
+                                        sonar_poses, sonar_max, lights, reach, loc_log)
         _echo_points(recent, sonar_table, sonar_max * ECHO_FRACTION, seen, ex, ey)
         # ---------------------------------------------------------------- Escape (110)
         esc_on, esc_v, esc_w = _escape(esc, hist, stall_any, recent, sonar_th, sonar_max, lights, (px, py, pth),

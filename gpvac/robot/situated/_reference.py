@@ -1,6 +1,7 @@
 """The Python twin of the situated kernel: ProgramBehavior under ``program_strategy``'s
 arbiter, through gpvac's control loop, on SimRobot -- exactly what ``gpvac simulate
-PROGRAM`` runs (with ``localize=False``: ``--no-localize``)."""
+PROGRAM`` runs (with ``localize=False``: ``--no-localize``; with True, the pose corrector
+``gpvac simulate`` gives the program)."""
 
 from __future__ import annotations
 
@@ -28,13 +29,14 @@ def reference_run(program, case, minutes: float = 10.0, *, lighting: str = "stan
     from gpvac.robot.control import run_loop
     from gpvac.robot.interface import SimRobot
     from gpvac.robot.localize import Localizer
+    from gpvac.robot.strategies import program_localizer_settings
     from gpvac.robot.strategies.evolved import program_strategy
 
     minutes = check_minutes(minutes)
     robot = SimRobot(case.room, seed=case.seed, start=case.start, lighting=lighting, **world_options(noise))
     arb = program_strategy(program, seed=case.seed, flow=flow, predict=predict, room=case.room)
     behavior = arb.behaviors[-1][0]
-    loc = Localizer(case.room) if localize else None
+    loc = Localizer(case.room, **program_localizer_settings(program, case.room)) if localize else None
     run_loop(robot, arb, duration=minutes * 60.0, localizer=loc)
     w = robot.world
     curve = w.coverage_curve

@@ -56,6 +56,11 @@ Clock = namedtuple("Clock", "times n_cycles nsub dt saturated window")
 StartState = namedtuple("StartState", "state cleaned count odo")
 #: The generators SimRobot and program_strategy draw from: odometry, sonar, Escape, turn_random.
 Generators = namedtuple("Generators", "odo sonar escape turn")
+#: The pose corrector as the kernel runs it: on (bool), its settings, the room's map, its
+#: carried state and the sonar beam (``gpvac.robot._localize_kernel``'s LocParams, LocMap,
+#: LocState, LocCone; the state is mutated) and a scratch log (rows of
+#: ``_localize_kernel.log_rows``).
+Corrector = namedtuple("Corrector", "on params map state cone log")
 
 # results vector
 # (R_CYCLES: the control cycles simulated, fewer than the clock's after an early stop)

@@ -118,18 +118,27 @@ def build_strategy(what, *, room=None, start_pose=None, start: int = 0, seed: in
 MAP_PROGRAM_LOCALIZER = {"axis_tolerance": math.radians(20), "max_offset": 0.35, "contact": True}
 
 
-def _program_plan(program, name: str, room, seed: int, localize: bool) -> Plan:
-    """A program's plan: ``program_strategy``'s arbiter and its pose corrector,
+def program_localizer_settings(program, room) -> dict:
+    """The pose corrector's keywords for ``program`` in ``room`` (None: no map):
     :data:`MAP_PROGRAM_LOCALIZER` when the program plans on the map (``goto_uncleaned``), else
-    the default one (position only with a room)."""
+    the defaults (position only with a room). ``gpvac simulate`` and the situated kernel
+    (``SituatedEvaluator(localize=True)``) both take them from here."""
+    from gpvac.robot.strategies.evolved import plans_on_map
+
+    return dict(MAP_PROGRAM_LOCALIZER) if room is not None and plans_on_map(program) else {}
+
+
+def _program_plan(program, name: str, room, seed: int, localize: bool) -> Plan:
+    """A program's plan: ``program_strategy``'s arbiter and its pose corrector
+    (:func:`program_localizer_settings`)."""
     from gpvac.robot.localize import Localizer
-    from gpvac.robot.strategies.evolved import plans_on_map, program_strategy
+    from gpvac.robot.strategies.evolved import program_strategy
 
     arb = program_strategy(program, seed=seed, room=room)
     loc = None
     if localize:
-        loc = Localizer(room, **MAP_PROGRAM_LOCALIZER) if room is not None and plans_on_map(program) else Localizer(room)
+        loc = Localizer(room, **program_localizer_settings(program, room))
     return Plan(name, arb, loc, f"{name} ({program.pset.id}, {len(program)} nodes)", arb.behaviors[-1][0])
 
 
-__all__ = ["Plan", "STRATEGY_NAMES", "build_strategy"]
+__all__ = ["Plan", "STRATEGY_NAMES", "build_strategy", "program_localizer_settings"]
