@@ -70,6 +70,21 @@ def _mounts(sonar_poses) -> np.ndarray:
     return hit[1]
 
 
+_WARM = []
+
+
+def _warm_up() -> None:
+    """Load (or compile) the numba corrector once per process, before a run: on a robot the
+    first cycle must not wait for it (the emulator's SIPs would be lost meanwhile)."""
+    if _WARM:
+        return
+    p = LK.corrector_params(False)
+    mounts = np.zeros((1, 3))
+    LK.correct(p, LK.loc_map(None, False), LK.loc_state(1, p), LK.loc_cone(0.0, mounts), 0.0, 0, 0.0, 0.0, 0.0,
+               0.0, 0.0, np.zeros(1), mounts, 5.0, 0, 0.3, np.zeros((LK.log_rows(1), 3)))
+    _WARM.append(True)
+
+
 class Localizer:
     """Keeps a corrected pose estimate; ``correct(state)`` returns the state with it.
 
@@ -87,6 +102,7 @@ class Localizer:
         self._state = None
         self._log = None
         self._cone = None
+        _warm_up()
         self.corrections: list[tuple[float, str, float]] = []
 
     @property

@@ -24,6 +24,6 @@ def test_robot_localize_scores_programs_with_the_corrector_on(tmp_path):
         got_on = pool.evaluate([prog], 0, "robot")
     with EvaluationPool(off.spec, 1) as pool:
         got_off = pool.evaluate([prog], 0, "robot")
-    np.testing.assert_array_equal(got_on[:, 0], want)
-    assert got_on[0, 0] != got_off[0, 0]  # drift corrected: a different run
+    np.testing.assert_array_equal(got_on, want)
+    assert got_on[0] != got_off[0]  # drift corrected: a different run
 
