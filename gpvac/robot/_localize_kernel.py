@@ -273,6 +273,31 @@ def fit_line(pts, n, max_rms, keep):
 
 
 @njit(cache=True)
+def cone_echo_offset(r, beam, offsets, predicted, base, has_map, tolerance):
+    """Where a sonar cone's echo of range ``r`` came from, as an angle from the transducer's
+    axis: (known, angle). ``offsets`` are the rays over the cone (the last its half-angle);
+    with a map, ``predicted[base:base + len(offsets)]`` the map's range along each from the
+    estimate: the echo came from the ray with the nearest surface when its range agrees with
+    that within ``tolerance``. Without one, rooms are taken to be rectilinear: a room axis
+    within the cone (``beam``, the axis' heading in the room frame) gives the foot of the
+    perpendicular; else it could be either edge or a corner (unknown)."""
+    n_r = offsets.shape[0]
+    if has_map:
+        k = 0
+        for q in range(1, n_r):
+            if predicted[base + q] < predicted[base + k]:
+                k = q
+        if not abs(r - predicted[base + k]) <= tolerance:
+            return False, 0.0
+        return True, offsets[k]
+    axis = np.rint(beam / (math.pi / 2)) * (math.pi / 2)
+    off = wrap(axis - beam)
+    if abs(off) <= offsets[n_r - 1]:
+        return True, off
+    return False, 0.0
+
+
+@njit(cache=True)
 def _echo_point(m, vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_poses, sonar_max):
     """Where (raw odometry frame) sonar ``i``'s echo of range ``r`` came from: (known, x, y).
     A single ray echoes from its axis. A cone's echo is the nearest surface anywhere within it:
@@ -281,27 +306,15 @@ def _echo_point(m, vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_pos
     the perpendicular to a wall across a room axis within the cone; else unknown."""
     pth = sonar_poses[i, 2]
     if cone.cone > 0:
-        offsets = cone.offsets
-        if m.occp.shape[0] > 1:
-            pred = cone.predicted
-            if vec[V_PRED] != now:
-                ex, ey, eth = _apply(vec, raw_x, raw_y, raw_th)
-                K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, sonar_max, pred)
-                vec[V_PRED] = now
-            n_r = offsets.shape[0]
-            k = 0
-            for q in range(1, n_r):
-                if pred[i * n_r + q] < pred[i * n_r + k]:
-                    k = q
-            if not abs(r - pred[i * n_r + k]) <= CONE_TOLERANCE:
-                return False, 0.0, 0.0
-            off = offsets[k]
-        else:
-            beam = raw_th + vec[V_A] + pth
-            axis = np.rint(beam / (math.pi / 2)) * (math.pi / 2)
-            off = wrap(axis - beam)
-            if abs(off) > offsets[offsets.shape[0] - 1]:
-                return False, 0.0, 0.0
+        has_map = m.occp.shape[0] > 1
+        if has_map and vec[V_PRED] != now:
+            ex, ey, eth = _apply(vec, raw_x, raw_y, raw_th)
+            K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, sonar_max, cone.predicted)
+            vec[V_PRED] = now
+        known, off = cone_echo_offset(r, raw_th + vec[V_A] + pth, cone.offsets, cone.predicted,
+                                      i * cone.offsets.shape[0], has_map, CONE_TOLERANCE)
+        if not known:
+            return False, 0.0, 0.0
         pth = pth + off
     lx = sonar_poses[i, 0] + r * math.cos(pth)
     ly = sonar_poses[i, 1] + r * math.sin(pth)

@@ -12,9 +12,33 @@ from dataclasses import replace
 
 import numpy as np
 
+from gpvac.robot._localize_kernel import CONE_RAYS, CONE_TOLERANCE
 from gpvac.robot._scan_match import (SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_RES, best_shift, distance_field,
                                      map_segments)
 from gpvac.robot.behaviors import ECHO_FRACTION, wrap
+
+
+def cone_echo_offset(r: float, beam: float, offsets: np.ndarray, predicted: np.ndarray | None,
+                     tolerance: float = CONE_TOLERANCE) -> float | None:
+    """Where a sonar cone's echo of range ``r`` came from, as an angle from the transducer's
+    axis (rad), or None when that is unknown (the echo is not used).
+
+    A cone's echo is the nearest surface anywhere within it, not a point on its axis.
+    ``offsets`` are the angles of rays spread over the cone (the last one its half-angle),
+    ``predicted`` the map's range along each of them from the estimated pose. With a map, the
+    echo came from the ray with the nearest surface, when its range agrees with that surface's
+    within ``tolerance`` (else it is not what the map explains: None). Without one
+    (``predicted`` None), rooms are taken to be rectilinear: when a room axis lies within the
+    cone, a wall across it returns the echo from the foot of the perpendicular (``beam``, the
+    axis' heading in the room frame, gives the offset to it); otherwise it could come from
+    either edge or a corner (None).
+    """
+    if predicted is None:
+        axis = round(beam / (math.pi / 2)) * (math.pi / 2)
+        off = wrap(axis - beam)
+        return off if abs(off) <= offsets[-1] else None
+    k = int(np.argmin(predicted))
+    return float(offsets[k]) if abs(r - predicted[k]) <= tolerance else None
 
 
 def _principal(pts: np.ndarray):
@@ -96,6 +120,8 @@ class ReferenceLocalizer:
         self._tracks: dict[int, list] = {}
         self._fresh: dict[int, int] = {}
         self.corrections: list[tuple[float, str, float]] = []
+        self._cone = None  # with a sonar cone: (cone, ray offsets, rays as sensor poses, map raster)
+        self._predicted = (None, None)  # (time, the map's range along every cone ray) at the estimate
 
     # ------------------------------------------------------------------ transform
     def _apply(self, x: float, y: float, th: float) -> tuple[float, float, float]:
@@ -125,13 +151,14 @@ class ReferenceLocalizer:
 
     def _scan(self, state, raw) -> None:
         """With ``scan``: collect echoes; now and then shift the estimate onto the map (module doc)."""
-        x, y, th = raw
+        th = raw[2]
         ct, st = math.cos(th), math.sin(th)
         limit = min(self.max_range, state.sonar_max_range * ECHO_FRACTION)
-        for r, (px, py, pth) in zip(state.sonar, state.sonar_poses):
+        for i, r in enumerate(state.sonar):
             if r < limit and r >= 0.05:
-                lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
-                self._echoes.append((state.time, x + ct * lx - st * ly, y + st * lx + ct * ly))
+                pt = self._echo_point(state, raw, ct, st, r, i)
+                if pt is not None:
+                    self._echoes.append((state.time, *pt))
         cut = 0
         while cut < len(self._echoes) and self._echoes[cut][0] < state.time - self.scan_window:
             cut += 1
@@ -175,19 +202,57 @@ class ReferenceLocalizer:
         self.t[0 if axis == 1 else 1] += shift
         self.corrections.append((state.time, "x" if axis == 1 else "y", shift))
 
+    def _echo_point(self, state, raw, ct: float, st: float, r: float, i: int) -> tuple[float, float] | None:
+        """The raw-odometry-frame point that sonar ``i``'s echo of range ``r`` came from (``ct``,
+        ``st``: the raw heading's cosine and sine), or None when its direction is unknown
+        (with a cone: :func:`cone_echo_offset`)."""
+        px, py, pth = state.sonar_poses[i]
+        if state.sonar_cone:
+            cone, offsets, predicted = self._cone_rays(state, raw)
+            off = cone_echo_offset(r, raw[2] + self.a + pth, offsets,
+                                   None if predicted is None else predicted[i])
+            if off is None:
+                return None
+            pth = pth + off
+        lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
+        return (raw[0] + ct * lx - st * ly, raw[1] + st * lx + ct * ly)
+
+    def _cone_rays(self, state, raw):
+        """(cone, ray offsets over it, the map's range along each ray of each sonar from the
+        estimate, (sonars, rays); None without a map), computed once per cycle."""
+        from gpvac.sim.continuous import kernels as K
+
+        cone = state.sonar_cone
+        if self._cone is None or self._cone[0] != cone:
+            offsets = np.linspace(-cone, cone, CONE_RAYS)
+            poses = np.array([(px, py, pth + o) for px, py, pth in state.sonar_poses for o in offsets])
+            occp = None if self.room is None else K.pad_raster(np.asarray(self.room.grid, dtype=bool)[::-1])
+            self._cone = (cone, offsets, poses, occp)
+            self._predicted = (None, None)
+        cone, offsets, poses, occp = self._cone
+        if occp is None:
+            return cone, offsets, None
+        if self._predicted[0] != state.time:
+            x, y, th = self._apply(*raw)
+            out = np.empty(len(poses))
+            K.sense_padded(occp, float(self.room.cell_size), x, y, th, poses, float(state.sonar_max_range), out)
+            self._predicted = (state.time, out.reshape(len(state.sonar_poses), CONE_RAYS))
+        return cone, offsets, self._predicted[1]
+
     def _observe(self, state, raw) -> None:
         straight = abs(state.w) < self.straight_w and abs(state.v) > 0.03
         if not straight:
             self._tracks.clear()
             return
-        x, y, th = raw
+        th = raw[2]
         ct, st = math.cos(th), math.sin(th)
         limit = min(self.max_range, state.sonar_max_range * ECHO_FRACTION)
-        for i, (r, (px, py, pth)) in enumerate(zip(state.sonar, state.sonar_poses)):
+        for i, r in enumerate(state.sonar):
             if not (r < limit) or r < 0.05:
                 continue
-            lx, ly = px + r * math.cos(pth), py + r * math.sin(pth)
-            pt = (x + ct * lx - st * ly, y + st * lx + ct * ly)
+            pt = self._echo_point(state, raw, ct, st, r, i)
+            if pt is None:
+                continue
             track = self._tracks.setdefault(i, [])
             if track:
                 last = track[-1]

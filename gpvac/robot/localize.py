@@ -28,6 +28,17 @@ points and spans ``min_length`` metres is taken to be a wall or a furniture side
 The correction is one rigid transform applied to the raw odometry, so stored points stay
 consistent after every correction.
 
+Sonar beams: an echo is placed where the surface that returned it lies. A single ray
+(``state.sonar_cone`` 0) echoes from its axis. A cone's echo is the nearest surface anywhere
+within +-cone of the axis, so :func:`cone_echo_offset` decides per echo: when a room axis lies
+within the cone, a wall across that axis returns it from the foot of the perpendicular, and
+the echo is placed along that axis; when none does, the nearest surface may lie on either edge
+of the beam or be a corner, and the echo is not used. (Placing every echo on the axis put the
+diagonal sonars' walls 10 % too near and pulled the estimate 0.5-0.7 m off.) With a map, the
+map is cast along ``CONE_RAYS`` rays over the cone from the estimate once per cycle, and the
+echo comes from the ray with the nearest surface when its range agrees within
+``CONE_TOLERANCE``.
+
 Implementation: :class:`Localizer` is a thin shell over the numba corrector
 (:mod:`gpvac.robot._localize_kernel`), the same functions that the situated kernel runs inside
 its control loop (``SituatedEvaluator(localize=True)``), so SimRobot, the robot and fitness
@@ -43,6 +54,7 @@ from dataclasses import replace
 import numpy as np
 
 from gpvac.robot import _localize_kernel as LK
+from gpvac.robot._localize_kernel import CONE_RAYS, CONE_TOLERANCE  # noqa: F401  (part of this module's names)
 from gpvac.robot._scan_match import map_segments  # noqa: F401  (part of this module's names)
 
 
@@ -55,6 +67,19 @@ def fit_line(points, max_rms: float, keep: float):
     if m == 0:
         return None
     return np.array([cx, cy]), np.array([math.cos(angle), math.sin(angle)]), pts[:m].copy()
+
+
+def cone_echo_offset(r: float, beam: float, offsets, predicted, tolerance: float = CONE_TOLERANCE) -> float | None:
+    """Where a sonar cone's echo of range ``r`` came from, as an angle from the transducer's
+    axis (rad), or None when that is unknown (the echo is not used). ``offsets``: the rays over
+    the cone (the last its half-angle); ``predicted``: the map's range along each from the
+    estimate, or None without a map (then ``beam``, the axis' heading in the room frame,
+    decides; see the module docstring)."""
+    offsets = np.ascontiguousarray(offsets, dtype=np.float64)
+    has_map = predicted is not None
+    pred = np.ascontiguousarray(predicted if has_map else np.zeros(len(offsets)), dtype=np.float64)
+    known, off = LK.cone_echo_offset(float(r), float(beam), offsets, pred, 0, has_map, float(tolerance))
+    return float(off) if known else None
 
 
 #: Sonar mounting tables as arrays, per table object (a robot's body keeps one).
@@ -98,7 +123,7 @@ class Localizer:
     def __init__(self, room=None, **settings):
         self.room = room
         self.params = LK.corrector_params(room is not None, **settings)
-        self.map = LK.loc_map(room if self.params.position else None, self.params.scan)
+        self.map = LK.loc_map(room, self.params.scan)  # (a sonar cone's rays use the room without position too)
         self._state = None
         self._log = None
         self._cone = None

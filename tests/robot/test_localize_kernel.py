@@ -22,9 +22,10 @@ from gpvac.robot.strategies.boustrophedon import LOCALIZER
 from gpvac.sim.rooms import load_room
 
 
-def _states(what, room, minutes, seed=0):
-    """The raw states a corrector saw in a SimRobot run of ``what`` (its own corrector on)."""
-    robot = SimRobot(room, seed=seed)
+def _states(what, room, minutes, seed=0, cone=None):
+    """The raw states a corrector saw in a SimRobot run of ``what`` (its own corrector on;
+    ``cone``: the sonar beam's half-angle, default the world's single ray)."""
+    robot = SimRobot(room, seed=seed, **({} if cone is None else {"sonar_cone": cone}))
     plan = build_strategy(what, room=room, start_pose=robot.start_pose, seed=seed)
     seen = []
     loc = plan.localizer
@@ -38,13 +39,20 @@ def _states(what, room, minutes, seed=0):
     return seen
 
 
-@pytest.mark.parametrize("what,room,settings,minutes,kinds", [
-    ("experiments/programs/situated_vacuum3_best.json", "living_room", "program", 3.0, {"heading", "x", "y"}),
-    ("boustrophedon", "bedroom", LOCALIZER, 3.0, {"heading", "scan"}),
+CONE = math.radians(15)
+
+
+@pytest.mark.parametrize("what,room,settings,minutes,kinds,cone", [
+    ("experiments/programs/situated_vacuum3_best.json", "living_room", "program", 3.0, {"heading", "x", "y"}, None),
+    ("boustrophedon", "bedroom", LOCALIZER, 3.0, {"heading", "scan"}, None),
+    ("boustrophedon", "living_room", LOCALIZER, 2.0, {"heading", "scan"}, CONE),  # cone echoes on the map
+    ("north-south", None, {}, 2.0, {"heading"}, CONE),  # ... and by the room axes, without a map
 ])
-def test_the_kernel_corrects_as_its_python_twin_does(what, room, settings, minutes, kinds):
-    room = load_room(room)
-    states = _states(what, room, minutes)
+def test_the_kernel_corrects_as_its_python_twin_does(what, room, settings, minutes, kinds, cone):
+    state_room = load_room(room or "living_room")
+    room = None if room is None else state_room
+    states = _states(what, state_room, minutes, cone=cone)
+    assert all(s.sonar_cone == (cone or 0.0) for s in states)
     if settings == "program":
         settings = program_localizer_settings(load_any_program(what), room)
         assert settings.get("contact")  # the map program's corrector: touches too
