@@ -39,11 +39,12 @@ map is cast along ``CONE_RAYS`` rays over the cone from the estimate once per cy
 echo comes from the ray with the nearest surface when its range agrees within
 ``CONE_TOLERANCE``.
 
-Implementation: :class:`Localizer` is a thin shell over the numba corrector
+Implementation: :class:`KernelLocalizer` is a thin shell over the numba corrector
 (:mod:`gpvac.robot._localize_kernel`), the same functions that the situated kernel runs inside
-its control loop (``SituatedEvaluator(localize=True)``), so SimRobot, the robot and fitness
-correct the pose identically. Its plain-Python twin (the tests' reference) is
-``gpvac/robot/_localize_reference.py``.
+its control loop (``SituatedEvaluator(localize=True)``). Its plain-Python twin is
+``gpvac/robot/_localize_reference.py``, and it is still what :class:`Localizer` builds by
+default (``GPVAC_CORRECTOR=numba`` builds the kernel's): the figures of record were measured
+with it, and the two differ in the last bits (see :data:`CORRECTOR_ENV`).
 """
 
 from __future__ import annotations
@@ -110,7 +111,45 @@ def _warm_up() -> None:
     _WARM.append(True)
 
 
+#: Which implementation a ``Localizer`` is (SimRobot's, the virtual and the real robot's):
+#: ``"python"`` (the default, :class:`~gpvac.robot._localize_reference.ReferenceLocalizer`:
+#: every SimRobot figure in docs/results.md was measured with its floats) or ``"numba"``
+#: (:class:`KernelLocalizer`, the situated kernel's own functions, so that a SimRobot run is the
+#: float-for-float twin of a kernel run with the corrector on). The two agree to 1e-9 m on
+#: every correction (tests/robot/test_localize_kernel.py), but in a closed loop a last-bit
+#: difference can change a later decision: 3 of 13 ten-minute SimRobot runs moved (one by 2.7
+#: points), so the default switches to numba only with the regeneration of those figures.
+CORRECTOR_ENV = "GPVAC_CORRECTOR"
+CORRECTORS = ("python", "numba")
+
+
+def corrector() -> str:
+    """The implementation ``Localizer`` builds now (environment variable ``GPVAC_CORRECTOR``)."""
+    import os
+
+    from gpvac.errors import ConfigError
+
+    name = os.environ.get(CORRECTOR_ENV, "python").strip() or "python"
+    if name not in CORRECTORS:
+        raise ConfigError(f"{CORRECTOR_ENV}={name!r}: the pose corrector is one of {', '.join(CORRECTORS)} "
+                          f"(unset it for the default, python)")
+    return name
+
+
 class Localizer:
+    """SimRobot's and the robot's pose corrector: ``Localizer(room, **settings)`` builds a
+    :class:`KernelLocalizer` or a ReferenceLocalizer (same keywords, same methods), as
+    :func:`corrector` says."""
+
+    def __new__(cls, room=None, **settings):
+        if corrector() == "numba":
+            return KernelLocalizer(room, **settings)
+        from gpvac.robot._localize_reference import ReferenceLocalizer
+
+        return ReferenceLocalizer(room, **settings)
+
+
+class KernelLocalizer:
     """Keeps a corrected pose estimate; ``correct(state)`` returns the state with it.
 
     The keywords are :func:`gpvac.robot._localize_kernel.loc_params`'s (the module docstring

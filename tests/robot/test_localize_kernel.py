@@ -16,7 +16,7 @@ from gpvac.robot import _localize_reference as REF
 from gpvac.robot._scan_match import SCAN_RES, best_shift, distance_field
 from gpvac.robot.control import run_loop
 from gpvac.robot.interface import SimRobot
-from gpvac.robot.localize import Localizer, fit_line
+from gpvac.robot.localize import KernelLocalizer, fit_line
 from gpvac.robot.strategies import build_strategy, program_localizer_settings
 from gpvac.robot.strategies.boustrophedon import LOCALIZER
 from gpvac.sim.rooms import load_room
@@ -56,7 +56,7 @@ def test_the_kernel_corrects_as_its_python_twin_does(what, room, settings, minut
     if settings == "program":
         settings = program_localizer_settings(load_any_program(what), room)
         assert settings.get("contact")  # the map program's corrector: touches too
-    fast, slow = Localizer(room, **settings), REF.ReferenceLocalizer(room, **settings)
+    fast, slow = KernelLocalizer(room, **settings), REF.ReferenceLocalizer(room, **settings)
     a = np.array([fast.correct(s).pose for s in states])
     b = np.array([slow.correct(s).pose for s in states])
     assert np.abs(a - b).max() < 1e-9
@@ -125,3 +125,21 @@ def test_the_kernel_pieces_wrap_and_rotate_like_the_python_ones():
     ref = REF.ReferenceLocalizer(None)
     ref._rotate_about(0.1, 1.0, 2.0)
     assert vec[LK.V_A] == ref.a and np.allclose(vec[LK.V_TX:LK.V_TY + 1], ref.t, atol=1e-15)
+
+
+def test_localizer_is_the_python_reference_unless_the_kernel_is_asked_for(monkeypatch):
+    """SimRobot's figures of record were measured with the Python corrector: it stays the
+    default; GPVAC_CORRECTOR=numba gives the kernel's; anything else is refused, naming both."""
+    from gpvac.errors import ConfigError
+    from gpvac.robot._localize_reference import ReferenceLocalizer
+    from gpvac.robot.localize import KernelLocalizer, Localizer
+    from gpvac.sim.rooms import load_room
+
+    room = load_room("bedroom")
+    monkeypatch.delenv("GPVAC_CORRECTOR", raising=False)
+    assert isinstance(Localizer(room, scan=True), ReferenceLocalizer)
+    monkeypatch.setenv("GPVAC_CORRECTOR", "numba")
+    assert isinstance(Localizer(room, scan=True), KernelLocalizer)
+    monkeypatch.setenv("GPVAC_CORRECTOR", "fast")
+    with pytest.raises(ConfigError, match="GPVAC_CORRECTOR='fast'.*python, numba"):
+        Localizer(room)

@@ -193,9 +193,11 @@ def test_a_bad_early_stop_is_refused_naming_the_fix(kwargs, match):
 
 
 @pytest.mark.parametrize("pset", [VACUUM, VACUUM3], ids=lambda p: p.id)
-def test_kernel_with_the_pose_corrector_equals_simrobot_with_it(pset):
+def test_kernel_with_the_pose_corrector_equals_simrobot_with_it(pset, monkeypatch):
     """localize=True: the corrector runs inside the kernel as Localizer runs on SimRobot (the
-    settings gpvac simulate gives each program): the same floats on random programs."""
+    settings gpvac simulate gives each program; SimRobot on the kernel's corrector,
+    GPVAC_CORRECTOR=numba): the same floats on random programs."""
+    monkeypatch.setenv("GPVAC_CORRECTOR", "numba")
     programs = _programs(10, 21, pset)
     cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
     ev = SituatedEvaluator(cases, minutes=0.5, localize=True)
@@ -210,9 +212,11 @@ def test_kernel_with_the_pose_corrector_equals_simrobot_with_it(pset):
     ("experiments/programs/situated_vacuum3_best.json", "living_room", 4.0),
     ("experiments/programs/north_south.txt", "bedroom", 3.0),
 ])
-def test_kernel_with_the_pose_corrector_over_minutes(source, room, minutes):
+def test_kernel_with_the_pose_corrector_over_minutes(source, room, minutes, monkeypatch):
     """Minutes of drift, wall fits, map matches and (for the map program) touches: the kernel
-    with the corrector gives SimRobot's floats, and the corrector changed the run."""
+    with the corrector gives SimRobot's floats (on the kernel's corrector), and the corrector
+    changed the run."""
+    monkeypatch.setenv("GPVAC_CORRECTOR", "numba")
     program = load_any_program(source)
     case = SituatedCase(load_room(room), 0, 2)
     k = SituatedEvaluator([case], minutes=minutes, localize=True).evaluate([program])
