@@ -8,19 +8,15 @@ import importlib
 def lazy_names(package: str, modules: dict):
     """``(__getattr__, __dir__, __all__)`` for a package whose ``modules`` map each module
     (absolute, or relative to ``package``) to the public names it defines, each module named
-    once: ``{"run.checkpoint": ("latest_checkpoint", "save_checkpoint"), ...}``.
-
-    (A table in the older shape, each name mapped to its module, is read too, until the
-    packages still written that way move over.)"""
+    once: ``{"run.checkpoint": ("latest_checkpoint", "save_checkpoint"), ...}``."""
     names: dict[str, str] = {}
     for left, right in modules.items():
-        if isinstance(right, str):  # the older shape: name -> module
-            names[left] = right
-        else:
-            for name in right:
-                if name in names:
-                    raise ValueError(f"{package}: {name!r} is exported from both {names[name]!r} and {left!r}")
-                names[name] = left
+        if isinstance(right, str):
+            raise TypeError(f"{package}: {left!r}: map each module to a tuple of its names, not a name to a module")
+        for name in right:
+            if name in names:
+                raise ValueError(f"{package}: {name!r} is exported from both {names[name]!r} and {left!r}")
+            names[name] = left
     namespace = importlib.import_module(package).__dict__
     public = sorted(names)
 

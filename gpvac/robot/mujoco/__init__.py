@@ -12,9 +12,12 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "MujocoRobot": "robot", "MujocoWorld": "world", "INSTALL_HINT": "world", "import_mujoco": "world",
-    "room_boxes": "_geometry", "merge_cells": "_geometry", "check_boxes": "_geometry",
-    "world_xml": "_mjcf", "PIONEER1_PHYSICS": "_physics", "PioneerPhysics": "_physics", "SONAR_RAYS": "_physics",
+    "robot": ("MujocoRobot",),
+    "world": ("MujocoWorld", "INSTALL_HINT", "import_mujoco"),
+    "_geometry": ("room_boxes", "merge_cells", "check_boxes"),
+    "_mjcf": ("world_xml",),
+    "_physics": ("PIONEER1_PHYSICS", "PioneerPhysics", "SONAR_RAYS"),
 }
+
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -17,11 +17,10 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "KIND": "shape", "N_OUTPUTS": "shape", "NetworkShape": "shape", "check_body": "shape",
-    "check_weights": "shape", "genome_dict": "shape", "genome_from_dict": "shape", "initial_scale": "shape",
-    "NetworkBehavior": "behavior", "features_py": "behavior", "forward_py": "behavior",
-    "network_arbiter": "behavior",
-    "PreparedWorld": "drive", "cycles_for": "drive",
+    "shape": ("KIND", "N_OUTPUTS", "NetworkShape", "check_body", "check_weights", "genome_dict", "genome_from_dict", "initial_scale"),
+    "behavior": ("NetworkBehavior", "features_py", "forward_py", "network_arbiter"),
+    "drive": ("PreparedWorld", "cycles_for"),
 }
+
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -39,9 +39,10 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "SituatedCase": "_cases", "SituatedResults": "_cases", "situated_cases": "_cases",
-    "SituatedEvaluator": "_evaluator",
-    "reference_run": "_reference", "check_minutes": "_reference", "world_options": "_reference",
+    "_cases": ("SituatedCase", "SituatedResults", "situated_cases"),
+    "_evaluator": ("SituatedEvaluator",),
+    "_reference": ("reference_run", "check_minutes", "world_options"),
 }
+
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)
