@@ -16,7 +16,8 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "run": ("NeuroOutcome", "evolve_network", "list_checkpoints", "resume_network", "shape_of", "is_network_run"),
+    "run": ("NeuroOutcome", "evolve_network", "list_checkpoints", "resume_network", "shape_of", "is_network_run",
+            "holds_run"),
     "evaluation": ("NeuroPool", "NeuroSpec"),
     "best": ("best_record",),
     "evaluator": ("NetworkEvaluator", "prepare_case"),

@@ -135,11 +135,7 @@ def evolve_network(config: EvolveConfig, run_dir=None, *, force: bool = False, q
     with run_lock(run_dir):
         saved = run_dir / CONFIG_FILE
         if (saved.is_file() or list(run_dir.glob("checkpoint-*.json")) or list_checkpoints(run_dir)) and not force:
-            try:
-                same = load_config(saved).identity() == config.identity()
-            except (ConfigError, OSError):
-                same = False
-            if not same:
+            if not holds_run(run_dir, config):
                 raise ConfigError(f"{run_dir} holds a different run; use --force to overwrite it, give this "
                                   f"run another name (--set run.name=NAME) or folder (--out DIR), or "
                                   f"continue the old one with `gpvac resume {run_dir}`")
@@ -150,6 +146,14 @@ def evolve_network(config: EvolveConfig, run_dir=None, *, force: bool = False, q
         es = cmaes.new_strategy(shape_of(config).n_weights, config.genome.sigma, config.population.size,
                                 config.run.seed)
         return _drive(es, _State(), config, problem, run_dir, quiet, progress_bar)
+
+
+def holds_run(run_dir: Path, config: EvolveConfig) -> bool:
+    """Whether ``run_dir``'s saved config decides the same results as ``config``."""
+    try:
+        return load_config(Path(run_dir) / CONFIG_FILE).identity() == config.identity()
+    except (ConfigError, OSError):
+        return False
 
 
 def _read(path: Path) -> dict:

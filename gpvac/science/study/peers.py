@@ -67,17 +67,12 @@ def _newest(folder: Path):
 
 def run_finished(plan: RunPlan) -> bool:
     """Whether the run's folder holds this very run, finished (a different run is refused)."""
-    from gpvac.evolve import load_config
+    from gpvac.evolve.neuro import holds_run
 
     data = _newest(plan.folder)
     if not data:
         return False
-    saved = plan.folder / "config.toml"
-    try:
-        same = load_config(saved).identity() == plan.config.identity()
-    except (GpvacError, OSError):
-        same = False
-    if not same:
+    if not holds_run(plan.folder, plan.config):
         raise ConfigError(f"{plan.folder} holds a different run than [peers.{plan.variant}] asks for now; a study "
                           f"resumes only with the settings it started with: move {plan.folder} away or give "
                           f"the peer another name")
