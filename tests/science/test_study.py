@@ -206,3 +206,18 @@ def test_a_study_gains_a_network_peer_on_the_same_rooms_without_rerunning_anythi
     _refused(capsys, ["study", str(_files(tmp_path, STUDY + PEER.replace("size=4", "size=5"))), *out_dir],
              "network-run00", "different run", "[peers.network]")
     assert (folder / "summary.json").read_bytes() == first
+
+
+def test_a_control_that_is_also_the_best_primitive_keeps_its_own_row(tmp_path, capsys):
+    """The best hand-written program and the best primitive are the same program here: it runs
+    once on the test rooms, and both controls get their row, each test room counted once."""
+    (tmp_path / "fuo.txt").write_text("; primitive-set: vacuum-2\nforward_until_obstacle\n")
+    text = STUDY.replace('primitives = ["forward_until_obstacle", "turn_random"]',
+                         'primitives = ["forward_until_obstacle"]\nprograms = ["fuo.txt"]')
+    assert main(["study", str(_files(tmp_path, text)), "--no-progress", "--out", str(tmp_path / "out")]) == 0
+    capsys.readouterr()
+    summary = json.loads((tmp_path / "out" / "study" / "summary.json").read_text())
+    rows = {r["strategy"]: r for r in summary["strategies"]}
+    assert rows["best-hand-written"]["reached_90"].endswith("/2")
+    assert rows["primitive:forward_until_obstacle"]["reached_90"].endswith("/2")
+    assert {c["versus"] for c in summary["comparisons"]} >= {"best-hand-written", "primitive:forward_until_obstacle"}

@@ -49,8 +49,8 @@ def test_runs(study, folder: Path, entries: list[dict], progress: bool | None = 
     out = {}
     for e in entries:
         path = cache / f"{_key(e['what'] if e['text'] is None else '', e['text'], study)}.json"
-        if path.is_file():
-            out[e["label"]] = json.loads(path.read_text())["runs"]
+        if path.is_file():  # the same program under another label (a control that is also a primitive) runs once
+            out[e["label"]] = [{**r, "strategy": e["label"]} for r in json.loads(path.read_text())["runs"]]
             continue
         cfg = compare_config_from_dict({"compare": {
             "strategies": [str(e["what"])], "rooms": list(study.rooms.test), "minutes": t.minutes,
