@@ -23,6 +23,14 @@ WIDE_KERNELS = {
     ("gpvac/sim/_grid_goto.py", "grid_lane"): 13,
     ("gpvac/sim/_grid_table.py", "run_table"): 18,
     ("gpvac/sim/_kernels.py", "run_vacuum"): 18,
+    # the numba pose corrector (round 7): its state is already in records; the sensor
+    # readings of a cycle still travel as separate arrays and scalars
+    ("gpvac/robot/_localize_kernel.py", "_echo_point"): 13,
+    ("gpvac/robot/_localize_kernel.py", "_match"): 13,
+    ("gpvac/robot/_localize_kernel.py", "_observe"): 16,
+    ("gpvac/robot/_localize_kernel.py", "_touch"): 13,
+    ("gpvac/robot/_localize_kernel.py", "_scan"): 15,
+    ("gpvac/robot/_localize_kernel.py", "correct"): 17,
 }
 
 
