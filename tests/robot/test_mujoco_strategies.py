@@ -31,6 +31,7 @@ STATED = {
     ("empty_rectangle", "situated_vacuum3_best.json"): 0.45, ("living_room", "situated_vacuum3_best.json"): 0.30,
     ("empty_rectangle", "situated_vacuum4_best.json"): 0.45, ("living_room", "situated_vacuum4_best.json"): 0.35,
     ("empty_rectangle", "evolved_reactive_record.json"): 0.30, ("living_room", "evolved_reactive_record.json"): 0.20,
+    ("empty_rectangle", "evolved_record.json"): 0.50, ("living_room", "evolved_record.json"): 0.30,
     ("empty_rectangle", "neuro_best.json"): 0.0, ("living_room", "neuro_best.json"): 0.0,
 }
 #: What does not transfer yet, measured (seed 0, 2 min): the evolved network stands still in
