@@ -324,6 +324,19 @@ def _echo_point(m, vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_pos
 # ---------------------------------------------------------------------- wall lines
 
 
+
+@njit(cache=True)
+def _nearest_two(off, found, b0, b1):
+    """The two offsets of least size seen so far (b0 the nearest), after ``off`` is the
+    ``found``-th: a stable sort by size, kept two deep."""
+    if found == 0:
+        return off, b1
+    if abs(off) < abs(b0):
+        return off, b0
+    if found == 1 or abs(off) < abs(b1):
+        return b0, off
+    return b0, b1
+
 @njit(cache=True)
 def _match(p, segs, vec, here_x, here_y, axis_angle, cx, cy, lo, hi, now, log, n_log):
     """Move the estimate onto the one map face the line (centre, [lo, hi] along its axis) lies on."""
@@ -345,14 +358,7 @@ def _match(p, segs, vec, here_x, here_y, axis_angle, cx, cy, lo, hi, now, log, n
             continue
         off = segs[k, 1] - pos
         if abs(off) <= p.max_offset:
-            # the two nearest offsets (a stable sort by size)
-            if found == 0:
-                b0 = off
-            elif abs(off) < abs(b0):
-                b1 = b0
-                b0 = off
-            elif found == 1 or abs(off) < abs(b1):
-                b1 = off
+            b0, b1 = _nearest_two(off, found, b0, b1)
             found += 1
     if found == 0:
         return n_log
@@ -515,13 +521,7 @@ def _touch(p, segs, vec, raw_x, raw_y, raw_th, v, w, lights, reach, now, log, n_
                 and abs(segs[k, 1] - ahead * reach - pos) <= p.contact_offset):
             continue
         off = segs[k, 1] - ahead * reach - pos
-        if found == 0:
-            b0 = off
-        elif abs(off) < abs(b0):
-            b1 = b0
-            b0 = off
-        elif found == 1 or abs(off) < abs(b1):
-            b1 = off
+        b0, b1 = _nearest_two(off, found, b0, b1)
         found += 1
     if found == 0 or found > 1 and abs(b1 - b0) < 0.15:
         return n_log
