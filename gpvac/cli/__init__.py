@@ -10,7 +10,9 @@ import argparse
 import errno
 import importlib
 import os
+import signal
 import sys
+import threading
 import warnings
 
 from gpvac import __version__
@@ -87,6 +89,20 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
     finally:
         warnings.formatwarning = previous
+        if argv is None:  # the gpvac command itself, not a caller in Python
+            _quiet_ctrl_c_at_exit()
+
+
+def _quiet_ctrl_c_at_exit() -> None:
+    """Let a Ctrl-C that comes after the command's own end stop the process without a traceback.
+
+    Once a command has returned, Python still joins the threads of joblib's worker pool at
+    exit; a Ctrl-C then would raise KeyboardInterrupt inside that join and print a traceback
+    from the standard library. With the default handler the process just ends, as any Unix
+    tool does on Ctrl-C.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _main(argv: list[str] | None) -> int:
