@@ -25,6 +25,14 @@ come from: under ``staged`` those are the grid fitness of the whole population, 
 ``robot_*`` columns the robot fitness of its robot-scored members, and ``best_so_far`` (and
 ``best``, best.json) the best robot fitness so far. A program's robot fitness is a pure
 function of the program (fixed world seeds), so it is kept while the program survives.
+
+Fitness memo: where a program's fitness is a pure function of its text (the robot world,
+whose world seeds are fixed), ``ask`` leaves out the programs this Evolver has
+scored before (a child identical to an earlier program: 23-34 % of a vacuum-4 run's asks) and
+``tell`` fills their fitness in from the memo. The logbook's ``evals`` still counts every
+distinct new program of the generation, so budgets, results and logbooks are those of a run
+without the memo; only time is saved. The memo is not checkpointed: a resumed run scores its
+first repeats again and gets the same floats. :attr:`memo_hits` counts the programs left out.
 """
 
 from __future__ import annotations
@@ -78,6 +86,8 @@ def _wvalues(ind):
 
 #: The weights of a fitness to maximise (whose ``wvalues`` are its ``values``).
 _UNIT = (1.0,)
+#: Programs the fitness memo holds at most (about 100 MB of texts at paper scale x 10).
+MEMO_LIMIT = 300_000
 
 
 def _first_values(population) -> np.ndarray:
@@ -102,7 +112,7 @@ def _update_hall_of_fame(hof: tools.HallOfFame, population: list) -> None:
 class _Pending:
     population: list
     programs: Sequence[Program]
-    texts: list[str]
+    texts: list[str]                  # the asked programs' texts, in order (what tell gets values for)
     invalid: list
     python_random: tuple
     numpy_random: dict
@@ -110,6 +120,7 @@ class _Pending:
     started: float = field(default_factory=time.perf_counter)
     world: str = "grid"               # the world the asked programs are to be scored in
     grid_evals: int = 0               # staged: the grid stage's evaluations, once told
+    remembered: dict = field(default_factory=dict)  # text -> fitness from the memo (not asked)
 
 
 class Evolver:
@@ -123,6 +134,8 @@ class Evolver:
         self.staged = self.world == "staged"
         self.nsga2 = config.selection.method == "nsga2"  # fitness = (fitness, collisions per minute)
         self._pending: _Pending | None = None
+        self._memo: dict[str, object] = {}  # text -> fitness told earlier in this process
+        self.memo_hits = 0
         self._hof = tools.HallOfFame(config.elitism.hall_of_fame, similar=operator.eq)
         self.logbook = tools.Logbook()
         self.logbook.header = list(log_columns(self.world))
@@ -307,10 +320,14 @@ class Evolver:
         if self.staged:  # a new tree has no robot fitness yet
             for ind in fresh:
                 ind.robot = None
-        chosen, texts, seen = [], [], set()
+        memo = self._memo if self._memo_exact else {}
+        chosen, texts, seen, remembered = [], [], set(), {}
         for k, ind in enumerate(invalid):
             if ind.text not in seen:
                 seen.add(ind.text)
+                if ind.text in memo:
+                    remembered[ind.text] = memo[ind.text]
+                    continue
                 texts.append(ind.text)
                 chosen.append(k)
         if batch is not None:  # a ProgramBatch carries its encoding to the evaluator
@@ -321,8 +338,16 @@ class Evolver:
             programs = [ds.to_program(invalid[k]) for k in chosen]
         self._pending = _Pending(population, programs, texts, invalid, python_after,
                                  gen.bit_generator.state, eval_seed, started,
-                                 world="robot" if self.world == "robot" else "grid")
+                                 world="robot" if self.world == "robot" else "grid",
+                                 remembered=remembered)
         return programs
+
+    @property
+    def _memo_exact(self) -> bool:
+        """Whether a program's fitness is a pure function of its text: in the robot world (fixed
+        world seeds). Not on the grid, where ``turn_random`` and sensor noise draw from each
+        generation's evaluation seed, and not staged (which keeps its own robot fitness)."""
+        return self.world == "robot"
 
     def _robot_stage(self, p: _Pending) -> dict:
         """Staged, after the grid: ask for the best staged_k distinct programs by grid fitness
@@ -361,6 +386,10 @@ class Evolver:
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
         by_text = dict(zip(p.texts, values.tolist()))
+        if self._memo_exact and len(self._memo) < MEMO_LIMIT:
+            self._memo.update(by_text)
+        self.memo_hits += len(p.remembered)
+        by_text.update(p.remembered)
         population = p.population
         if self.nsga2:
             for ind in p.invalid:
