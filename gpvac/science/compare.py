@@ -21,6 +21,7 @@ from pathlib import Path
 
 from gpvac.errors import ConfigError, GpvacError
 from gpvac.science._compare_config import CompareConfig
+from gpvac.sim.continuous import ODOMETRY_ERROR
 
 
 @dataclass
@@ -229,7 +230,7 @@ def coverage_at(curve, minute: float) -> float:
 METRICS = ("minutes_to_90", "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
            "pose_error_mean_m")
 #: The world's default odometry error (scale, random, heading), which a sweep multiplies.
-DEFAULT_ODOMETRY_ERROR = (0.01, 0.005, 0.002)
+DEFAULT_ODOMETRY_ERROR = ODOMETRY_ERROR
 
 
 def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start: int,

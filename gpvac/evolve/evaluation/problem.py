@@ -190,7 +190,7 @@ def _check_start_memory(config) -> None:
                           ("held_out_random_starts", r.held_out_random_starts, len(room_specs(config, HELD_OUT)))):
         check_memory(float(n) * count * BYTES_PER_CASE,
                      f"{config.source}: [rooms] {key} = {n} (x {count} rooms)",
-                     f"use fewer random starts (each is also one more simulation per program)", ConfigError)
+                     "use fewer random starts (each is also one more simulation per program)", ConfigError)
 
 
 def _with_random_starts(room: Room, n: int, seed: int, which: int, index: int) -> Room:

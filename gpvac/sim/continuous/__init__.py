@@ -10,7 +10,7 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "_body": ("LIGHT_NAMES", "LIGHT_RANGES", "PIONEER1_BODY", "RobotBody", "light_poses_for", "wrap_angle"),
+    "_body": ("LIGHT_NAMES", "LIGHT_RANGES", "ODOMETRY_ERROR", "PIONEER1_BODY", "RobotBody", "light_poses_for", "wrap_angle"),
     "_front": ("WorldFront",),
     "world": ("ContinuousWorld", "sonar_echoes", "odometry_model", "checked_odometry_error"),
     "_raster": ("FloorMap", "room_floor"),

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 from gpvac.body import MAX_SPEED, MAX_TURN_SPEED, RADIUS
 
+#: The default odometry error (scale, random, heading) of the continuous world.
+ODOMETRY_ERROR = (0.01, 0.005, 0.002)
 #: Light-sensor range by lighting setting (the seed paper: 4 inches under standard light,
 #: one foot under half light).
 LIGHT_RANGES = {"standard": 4 * 0.0254, "half": 12 * 0.0254}

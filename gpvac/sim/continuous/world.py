@@ -44,7 +44,7 @@ import math
 import numpy as np
 
 from gpvac.sim.continuous import kernels as K
-from gpvac.sim.continuous._body import PIONEER1_BODY, RobotBody, wrap_angle
+from gpvac.sim.continuous._body import ODOMETRY_ERROR, PIONEER1_BODY, RobotBody, wrap_angle
 from gpvac.sim.continuous._front import WorldFront
 from gpvac.sim.continuous._raster import DEFAULT_RESOLUTION, room_floor
 from gpvac.sim.continuous.record import RunRecord
@@ -103,7 +103,7 @@ class ContinuousWorld(RunRecord, WorldFront):
 
     def __init__(self, room: Room, body: RobotBody = PIONEER1_BODY, *, resolution: float = DEFAULT_RESOLUTION,
                  seed: int = 0, lighting: str = "standard", sonar_noise: float = 0.01,
-                 odometry_error: tuple[float, float, float] = (0.01, 0.005, 0.002),
+                 odometry_error: tuple[float, float, float] = ODOMETRY_ERROR,
                  start: int = 0, start_pose: tuple[float, float, float] | None = None,
                  sonar_cone: float = 0.0):
         self.room = room
