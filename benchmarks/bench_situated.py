@@ -43,7 +43,7 @@ from gpvac.sim.rooms import load_room  # noqa: E402
 from gpvac.robot.situated import SituatedCase, SituatedEvaluator, reference_run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-KERNEL_SETS = ("vacuum-1", "vacuum-2", "vacuum-3")
+KERNEL_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4")
 
 
 def best_of(fn, repeat: int) -> tuple[float, float]:
