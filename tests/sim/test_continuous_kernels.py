@@ -194,3 +194,31 @@ def test_rays_from_anywhere_agree_with_the_reference():
         ang = rng.uniform(-math.pi, math.pi) if rng.random() < 0.8 else float(rng.integers(-2, 3)) * math.pi / 2
         assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == pytest.approx(
             R.cast_ray(occ, RES, ox, oy, ang, 3.0), abs=1e-9)
+
+
+def test_sonar_readings_kernel_is_the_worlds_echo_model():
+    """K.sonar_readings (the drive-loop kernels' sonar) gives sonar_echoes' readings, draws the
+    same numbers from the generator (its next draw is the same), and may write over its scratch;
+    the ranges cover echoes, no echo and the close-range dropouts."""
+    from gpvac.sim.continuous import PIONEER1_BODY, sonar_echoes
+
+    body = PIONEER1_BODY
+    rng = np.random.default_rng(11)
+    lost = 0
+    for trial in range(40):
+        true = rng.uniform(0.0, body.sonar_max_range * 1.2, 16)
+        true[true > body.sonar_max_range] = body.sonar_max_range
+        noise = (0.0, 0.01, 0.2)[trial % 3]
+        g_py, g_nb = np.random.default_rng(trial), np.random.default_rng(trial)
+        want = sonar_echoes(true, g_py, body, noise)
+        got, gauss = np.empty(16), np.empty(16)
+        K.sonar_readings(true, g_nb, body.sonar_max_range, body.sonar_min_reliable, noise, gauss, got)
+        assert np.array_equal(got, want)
+        same = true.copy()
+        K.sonar_readings(true, np.random.default_rng(trial), body.sonar_max_range, body.sonar_min_reliable, noise,
+                         same, same)
+        assert np.array_equal(same, want)
+        assert g_py.random() == g_nb.random()
+        lost += int(((true < body.sonar_min_reliable) & (want == body.sonar_max_range)).sum())
+    assert lost > 0
+

@@ -104,7 +104,6 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
     n_s = sonar_poses.shape[0]
     n_l = light_poses.shape[0]
     true_s = np.empty(n_s)
-    gauss = np.empty(n_s)
     reading = np.empty(n_s)
     light_r = np.empty(n_l)
     x = np.empty(n_in)
@@ -124,18 +123,7 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
             break
         # the robot state, as SimRobot reads it
         K.sense_padded(occp, res, st[K.S_X], st[K.S_Y], st[K.S_TH], sonar_poses, sonar_max, true_s)
-        for k in range(n_s):
-            gauss[k] = sonar_rng.standard_normal()
-        for k in range(n_s):
-            u = sonar_rng.random()
-            t = true_s[k]
-            if t < sonar_max:
-                r = min(max(t * (1 + sonar_noise * gauss[k]), 0.0), sonar_max)
-                if sonar_min_rel > 0 and t < sonar_min_rel and u < 1 - t / sonar_min_rel:
-                    r = sonar_max
-            else:
-                r = sonar_max
-            reading[k] = r
+        K.sonar_readings(true_s, sonar_rng, sonar_max, sonar_min_rel, sonar_noise, reading, reading)
         K.sense_padded(occp, res, st[K.S_X], st[K.S_Y], st[K.S_TH], light_poses, light_range, light_r)
         lights = 0
         for k in range(n_l):

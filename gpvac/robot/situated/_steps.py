@@ -288,20 +288,8 @@ def _read_sonar(true_s, reading, window, win_pos, win_n, recent, sensors, sonar_
     robot's sonar window (RobotInterface: each sonar's minimum over the last 3 cycles) into
     ``recent``; returns the window's next slot and fill."""
     n_s = true_s.shape[0]
-    sonar_max = sensors.sonar_max
-    min_rel = sensors.sonar_min_rel
-    for k in range(n_s):
-        reading[k] = sonar_rng.standard_normal()
-    for k in range(n_s):
-        u = sonar_rng.random()
-        t = true_s[k]
-        if t < sonar_max:
-            r = min(max(t * (1 + sensors.sonar_noise * reading[k]), 0.0), sonar_max)
-            if min_rel > 0 and t < min_rel and u < 1 - t / min_rel:
-                r = sonar_max
-        else:
-            r = sonar_max
-        window[win_pos, k] = r
+    K.sonar_readings(true_s, sonar_rng, sensors.sonar_max, sensors.sonar_min_rel, sensors.sonar_noise, reading,
+                     window[win_pos])
     win_pos = (win_pos + 1) % 3
     win_n = min(win_n + 1, 3)
     for k in range(n_s):

@@ -185,6 +185,27 @@ def sense_lights(world, x, y, th, poses, max_range, out):
     sense_padded(world.occp, world.res, x, y, th, poses, max_range, out)
 
 
+@njit(cache=True, inline="always")
+def sonar_readings(true_s, rng, sonar_max, min_rel, noise, gauss, out):
+    """:func:`~gpvac.sim.continuous.world.sonar_echoes` in numba, into ``out``: the readings for
+    the noise-free ranges ``true_s`` under relative noise ``noise``, ``sonar_max`` for no echo,
+    and the dropouts below ``min_rel``. The same draws from ``rng`` in the same order (one
+    normal per sonar into the scratch ``gauss``, then one uniform per sonar); ``gauss`` may be
+    ``out`` itself."""
+    n = true_s.shape[0]
+    for k in range(n):
+        gauss[k] = rng.standard_normal()
+    for k in range(n):
+        u = rng.random()
+        t = true_s[k]
+        r = sonar_max
+        if t < sonar_max:
+            r = min(max(t * (1 + noise * gauss[k]), 0.0), sonar_max)
+            if min_rel > 0 and t < min_rel and u < 1 - t / min_rel:
+                r = sonar_max
+        out[k] = r
+
+
 def row_counts(occ):
     """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
     ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
