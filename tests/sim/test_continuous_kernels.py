@@ -195,7 +195,6 @@ def test_rays_from_anywhere_agree_with_the_reference():
         assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == pytest.approx(
             R.cast_ray(occ, RES, ox, oy, ang, 3.0), abs=1e-9)
 
-
 def test_sonar_readings_kernel_is_the_worlds_echo_model():
     """K.sonar_readings (the drive-loop kernels' sonar) gives sonar_echoes' readings, draws the
     same numbers from the generator (its next draw is the same), and may write over its scratch;
@@ -222,3 +221,26 @@ def test_sonar_readings_kernel_is_the_worlds_echo_model():
         lost += int(((true < body.sonar_min_reliable) & (want == body.sonar_max_range)).sum())
     assert lost > 0
 
+
+def test_advance_drawn_draws_the_worlds_wheel_noise():
+    """K.advance_drawn draws the wheel noise as ContinuousWorld.step does (standard_normal of
+    shape (sub-steps, 2)) and then moves the robot as advance_safe does with that noise."""
+    rng = np.random.default_rng(6)
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    reach = ~occ
+    body = np.array([0.22, 0.30, 0.4, math.radians(100), 0.3, math.radians(100)])
+    odo = np.array([1.01, 0.995, 0.005])
+    world = K.WorldArrays(occ, K.pad_raster(occ), K.safe_raster(occ, RES, 0.22), K.row_counts(occ), reach, RES,
+                          int(reach.sum()), np.zeros((0, 0), bool))
+    sa = np.zeros(K.STATE_SIZE)
+    sa[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.6, 0.6, 0.2, 0.6, 0.6, 0.2)
+    sb, ca, cb = sa.copy(), np.zeros_like(occ), np.zeros_like(occ)
+    g_a, g_b = np.random.default_rng(9), np.random.default_rng(9)
+    scratch = np.empty((5, 2))
+    for _ in range(60):
+        v, w = rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)
+        na = K.advance_drawn(world, ca, sa, body, odo, v, w, 0.1, scratch, g_a)
+        nb = K.advance_safe(world, cb, sb, body, odo, v, w, 0.1, g_b.standard_normal((5, 2)))
+        assert na == nb and np.array_equal(sa, sb) and np.array_equal(ca, cb)
+    assert sa[K.S_DIST] > 0.5 and sa[K.S_OX] != sa[K.S_X]  # it drove, and the odometry drifted

@@ -100,12 +100,8 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
     count = count0
     auc_sum = 0.0
     n_curve = 0
-    noise = np.empty((nsub, 2))
-    n_s = sonar_poses.shape[0]
-    n_l = light_poses.shape[0]
-    true_s = np.empty(n_s)
-    reading = np.empty(n_s)
-    light_r = np.empty(n_l)
+    noise, true_s, reading, light_r = K.cycle_scratch(nsub, sensors)
+    n_l = light_r.shape[0]
     x = np.empty(n_in)
     h = np.zeros(n_hidden)
     y = np.empty(2)
@@ -113,10 +109,7 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
     cmd_w = 0.0
     for cyc in range(n_cycles + 1):
         if cyc > 0:
-            for k in range(nsub):
-                noise[k, 0] = odo_rng.standard_normal()
-                noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance_safe(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += K.advance_drawn(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise, odo_rng)
             auc_sum += count / floor_cells
             n_curve += 1
         if cyc == n_cycles:

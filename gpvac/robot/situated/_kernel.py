@@ -88,13 +88,10 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     count = start.count
     auc_sum = 0.0
     n_curve = 0
-    noise = np.empty((nsub, 2))
-    n_s = sonar_poses.shape[0]
-    n_l = light_poses.shape[0]
-    true_s = np.empty(n_s)
+    noise, true_s, reading, light_r = K.cycle_scratch(nsub, sensors)
+    n_s = true_s.shape[0]
+    n_l = light_r.shape[0]
     latest = np.empty(n_s)
-    reading = np.empty(n_s)
-    light_r = np.empty(n_l)
     window = np.empty((3, n_s))
     win_n = 0
     win_pos = 0
@@ -164,10 +161,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     simulated = n_cycles
     for cyc in range(n_cycles + 1):
         if cyc > 0:
-            for k in range(nsub):
-                noise[k, 0] = odo_rng.standard_normal()
-                noise[k, 1] = odo_rng.standard_normal()
-            new_floor = K.advance_safe(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise)
+            new_floor = K.advance_drawn(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise, odo_rng)
             count += new_floor
             auc_sum += count / floor_cells
             n_curve += 1

@@ -206,6 +206,16 @@ def sonar_readings(true_s, rng, sonar_max, min_rel, noise, gauss, out):
         out[k] = r
 
 
+@njit(cache=True)
+def cycle_scratch(nsub, sensors):
+    """The arrays one control cycle of a drive-loop kernel writes into:
+    the wheel noise of :func:`advance_drawn` (``nsub`` x 2), and per sonar and light module of
+    ``sensors`` (a :data:`SensorParams`) the true sonar ranges, the sonar readings and the
+    light ranges."""
+    n_s = sensors.sonar_poses.shape[0]
+    return np.empty((nsub, 2)), np.empty(n_s), np.empty(n_s), np.empty(sensors.light_poses.shape[0])
+
+
 def row_counts(occ):
     """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
     ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
@@ -259,6 +269,17 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
     none = np.zeros((0, 0), dtype=np.bool_)
     return advance_safe(WorldArrays(occ, occ, none, np.zeros((0, 0), dtype=np.int32), reach, res, 0, none),
                         cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
+
+
+@njit(cache=True, inline="always")
+def advance_drawn(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise, rng):
+    """:func:`advance_safe` with its wheel noise drawn from ``rng`` into ``noise`` first, row by
+    row: the draws of ``rng.standard_normal(noise.shape)``, as ``ContinuousWorld.step`` makes
+    them. Returns the number of newly vacuumed reachable fine cells."""
+    for k in range(noise.shape[0]):
+        noise[k, 0] = rng.standard_normal()
+        noise[k, 1] = rng.standard_normal()
+    return advance_safe(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
 
 
 @njit(cache=True)
