@@ -111,21 +111,10 @@ def _clearance_ahead(ex, ey, seen, lights, stall_any, v, radius, light_range):
         best = light_range
     if stall_any and v >= -1e-3:
         best = 0.0
-    half = radius
-    found = False
-    tmin = INF
-    for k in range(ex.shape[0]):
-        if not seen[k]:
-            continue
-        x = ex[k]
+    for k in range(ex.shape[0]):  # the travel to the nearest echo in the disc's path
         y = ey[k]
-        if x > 0 and abs(y) < half:
-            t = x - math.sqrt(half * half - y * y)
-            if not found or t < tmin:
-                tmin = t
-                found = True
-    if found:
-        best = min(best, max(tmin, 0.0))
+        if seen[k] and ex[k] > 0 and abs(y) < radius:
+            best = min(best, max(ex[k] - math.sqrt(radius * radius - y * y), 0.0))
     return best
 
 
@@ -135,20 +124,10 @@ def _clearance_side(ex, ey, seen, lights, side, radius, light_range):
     mask = 0b11000000 if side > 0 else 0b00001100
     if lights & mask:
         best = light_range
-    found = False
-    gmin = INF
-    for k in range(ex.shape[0]):
-        if not seen[k]:
-            continue
-        x = ex[k]
+    for k in range(ex.shape[0]):  # the gap to the nearest echo beside the robot's edge
         y = ey[k] * side
-        if y > 0 and abs(x) <= radius:
-            g = y - radius
-            if not found or g < gmin:
-                gmin = g
-                found = True
-    if found:
-        best = min(best, max(gmin, 0.0))
+        if seen[k] and y > 0 and abs(ex[k]) <= radius:
+            best = min(best, max(y - radius, 0.0))
     return best
 
 
