@@ -194,3 +194,53 @@ def test_rays_from_anywhere_agree_with_the_reference():
         ang = rng.uniform(-math.pi, math.pi) if rng.random() < 0.8 else float(rng.integers(-2, 3)) * math.pi / 2
         assert K.cast_ray_padded(occp, RES, ox, oy, ang, 3.0) == pytest.approx(
             R.cast_ray(occ, RES, ox, oy, ang, 3.0), abs=1e-9)
+
+def test_sonar_readings_kernel_is_the_worlds_echo_model():
+    """K.sonar_readings (the drive-loop kernels' sonar) gives sonar_echoes' readings, draws the
+    same numbers from the generator (its next draw is the same), and may write over its scratch;
+    the ranges cover echoes, no echo and the close-range dropouts."""
+    from gpvac.sim.continuous import PIONEER1_BODY, sonar_echoes
+
+    body = PIONEER1_BODY
+    rng = np.random.default_rng(11)
+    lost = 0
+    for trial in range(40):
+        true = rng.uniform(0.0, body.sonar_max_range * 1.2, 16)
+        true[true > body.sonar_max_range] = body.sonar_max_range
+        noise = (0.0, 0.01, 0.2)[trial % 3]
+        g_py, g_nb = np.random.default_rng(trial), np.random.default_rng(trial)
+        want = sonar_echoes(true, g_py, body, noise)
+        got, gauss = np.empty(16), np.empty(16)
+        K.sonar_readings(true, g_nb, body.sonar_max_range, body.sonar_min_reliable, noise, gauss, got)
+        assert np.array_equal(got, want)
+        same = true.copy()
+        K.sonar_readings(true, np.random.default_rng(trial), body.sonar_max_range, body.sonar_min_reliable, noise,
+                         same, same)
+        assert np.array_equal(same, want)
+        assert g_py.random() == g_nb.random()
+        lost += int(((true < body.sonar_min_reliable) & (want == body.sonar_max_range)).sum())
+    assert lost > 0
+
+
+def test_advance_drawn_draws_the_worlds_wheel_noise():
+    """K.advance_drawn draws the wheel noise as ContinuousWorld.step does (standard_normal of
+    shape (sub-steps, 2)) and then moves the robot as advance_safe does with that noise."""
+    rng = np.random.default_rng(6)
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    reach = ~occ
+    body = np.array([0.22, 0.30, 0.4, math.radians(100), 0.3, math.radians(100)])
+    odo = np.array([1.01, 0.995, 0.005])
+    world = K.WorldArrays(occ, K.pad_raster(occ), K.safe_raster(occ, RES, 0.22), K.row_counts(occ), reach, RES,
+                          int(reach.sum()), np.zeros((0, 0), bool))
+    sa = np.zeros(K.STATE_SIZE)
+    sa[[K.S_X, K.S_Y, K.S_TH, K.S_OX, K.S_OY, K.S_OTH]] = (0.6, 0.6, 0.2, 0.6, 0.6, 0.2)
+    sb, ca, cb = sa.copy(), np.zeros_like(occ), np.zeros_like(occ)
+    g_a, g_b = np.random.default_rng(9), np.random.default_rng(9)
+    scratch = np.empty((5, 2))
+    for _ in range(60):
+        v, w = rng.uniform(0.0, 0.4), rng.uniform(-1.0, 1.0)
+        na = K.advance_drawn(world, ca, sa, body, odo, v, w, 0.1, scratch, g_a)
+        nb = K.advance_safe(world, cb, sb, body, odo, v, w, 0.1, g_b.standard_normal((5, 2)))
+        assert na == nb and np.array_equal(sa, sb) and np.array_equal(ca, cb)
+    assert sa[K.S_DIST] > 0.5 and sa[K.S_OX] != sa[K.S_X]  # it drove, and the odometry drifted

@@ -100,13 +100,8 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
     count = count0
     auc_sum = 0.0
     n_curve = 0
-    noise = np.empty((nsub, 2))
-    n_s = sonar_poses.shape[0]
-    n_l = light_poses.shape[0]
-    true_s = np.empty(n_s)
-    gauss = np.empty(n_s)
-    reading = np.empty(n_s)
-    light_r = np.empty(n_l)
+    noise, true_s, reading, light_r = K.cycle_scratch(nsub, sensors)
+    n_l = light_r.shape[0]
     x = np.empty(n_in)
     h = np.zeros(n_hidden)
     y = np.empty(2)
@@ -114,28 +109,14 @@ def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, tim
     cmd_w = 0.0
     for cyc in range(n_cycles + 1):
         if cyc > 0:
-            for k in range(nsub):
-                noise[k, 0] = odo_rng.standard_normal()
-                noise[k, 1] = odo_rng.standard_normal()
-            count += K.advance_safe(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise)
+            count += K.advance_drawn(world, cleaned, st, body, odo, cmd_v, cmd_w, dt, noise, odo_rng)
             auc_sum += count / floor_cells
             n_curve += 1
         if cyc == n_cycles:
             break
         # the robot state, as SimRobot reads it
         K.sense_padded(occp, res, st[K.S_X], st[K.S_Y], st[K.S_TH], sonar_poses, sonar_max, true_s)
-        for k in range(n_s):
-            gauss[k] = sonar_rng.standard_normal()
-        for k in range(n_s):
-            u = sonar_rng.random()
-            t = true_s[k]
-            if t < sonar_max:
-                r = min(max(t * (1 + sonar_noise * gauss[k]), 0.0), sonar_max)
-                if sonar_min_rel > 0 and t < sonar_min_rel and u < 1 - t / sonar_min_rel:
-                    r = sonar_max
-            else:
-                r = sonar_max
-            reading[k] = r
+        K.sonar_readings(true_s, sonar_rng, sonar_max, sonar_min_rel, sonar_noise, reading, reading)
         K.sense_padded(occp, res, st[K.S_X], st[K.S_Y], st[K.S_TH], light_poses, light_range, light_r)
         lights = 0
         for k in range(n_l):

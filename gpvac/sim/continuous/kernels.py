@@ -185,6 +185,37 @@ def sense_lights(world, x, y, th, poses, max_range, out):
     sense_padded(world.occp, world.res, x, y, th, poses, max_range, out)
 
 
+@njit(cache=True, inline="always")
+def sonar_readings(true_s, rng, sonar_max, min_rel, noise, gauss, out):
+    """:func:`~gpvac.sim.continuous.world.sonar_echoes` in numba, into ``out``: the readings for
+    the noise-free ranges ``true_s`` under relative noise ``noise``, ``sonar_max`` for no echo,
+    and the dropouts below ``min_rel``. The same draws from ``rng`` in the same order (one
+    normal per sonar into the scratch ``gauss``, then one uniform per sonar); ``gauss`` may be
+    ``out`` itself."""
+    n = true_s.shape[0]
+    for k in range(n):
+        gauss[k] = rng.standard_normal()
+    for k in range(n):
+        u = rng.random()
+        t = true_s[k]
+        r = sonar_max
+        if t < sonar_max:
+            r = min(max(t * (1 + noise * gauss[k]), 0.0), sonar_max)
+            if min_rel > 0 and t < min_rel and u < 1 - t / min_rel:
+                r = sonar_max
+        out[k] = r
+
+
+@njit(cache=True)
+def cycle_scratch(nsub, sensors):
+    """The arrays one control cycle of a drive-loop kernel writes into:
+    the wheel noise of :func:`advance_drawn` (``nsub`` x 2), and per sonar and light module of
+    ``sensors`` (a :data:`SensorParams`) the true sonar ranges, the sonar readings and the
+    light ranges."""
+    n_s = sensors.sonar_poses.shape[0]
+    return np.empty((nsub, 2)), np.empty(n_s), np.empty(n_s), np.empty(sensors.light_poses.shape[0])
+
+
 def row_counts(occ):
     """Per row, the running count of obstacle cells: ``out[i, j]`` = obstacles in
     ``occ[i, :j]`` (for :func:`disc_collides_rows`)."""
@@ -238,6 +269,17 @@ def advance(occ, reach, cleaned, res, state, body, odo, cmd_v, cmd_w, dt, noise)
     none = np.zeros((0, 0), dtype=np.bool_)
     return advance_safe(WorldArrays(occ, occ, none, np.zeros((0, 0), dtype=np.int32), reach, res, 0, none),
                         cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
+
+
+@njit(cache=True, inline="always")
+def advance_drawn(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise, rng):
+    """:func:`advance_safe` with its wheel noise drawn from ``rng`` into ``noise`` first, row by
+    row: the draws of ``rng.standard_normal(noise.shape)``, as ``ContinuousWorld.step`` makes
+    them. Returns the number of newly vacuumed reachable fine cells."""
+    for k in range(noise.shape[0]):
+        noise[k, 0] = rng.standard_normal()
+        noise[k, 1] = rng.standard_normal()
+    return advance_safe(world, cleaned, state, body, odo, cmd_v, cmd_w, dt, noise)
 
 
 @njit(cache=True)
