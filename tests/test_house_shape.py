@@ -19,10 +19,6 @@ LONGEST_FUNCTION = 150
 MOST_KERNEL_PARAMETERS = 12
 #: (file, kernel) -> parameters, for the kernels over the bound today. Only shrink it.
 WIDE_KERNELS = {
-    ("gpvac/sim/_grid_goto.py", "grid_goto"): 19,
-    ("gpvac/sim/_grid_goto.py", "grid_lane"): 13,
-    ("gpvac/sim/_grid_table.py", "run_table"): 18,
-    ("gpvac/sim/_kernels.py", "run_vacuum"): 18,
     # the numba pose corrector (round 7): its state is already in records; the sensor
     # readings of a cycle still travel as separate arrays and scalars
     ("gpvac/robot/_localize_kernel.py", "_echo_point"): 13,

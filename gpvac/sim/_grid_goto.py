@@ -1,7 +1,19 @@
-"""The map moves on the grid, shared by both grid batch kernels (``_kernels.run_vacuum`` and
-``_grid_table.run_table``): vacuum-3's ``goto_uncleaned``, whose plan is
-:func:`gpvac.primitives.goto_plan.plan_uncleaned` (the robot's too), and vacuum-4's
-``lane_forward``."""
+"""The moves on the grid, shared by both grid batch kernels (``_kernels.run_vacuum`` and
+``_grid_table.run_table``): the straight walk of ``forward``, vacuum-2's
+``forward_until_obstacle`` and vacuum-4's ``lane_forward``, and vacuum-3's
+``goto_uncleaned``, whose plan is :func:`gpvac.primitives.goto_plan.plan_uncleaned` (the
+robot's too).
+
+They take three records, tuples that numba passes as flat arguments:
+
+- the room ``(flat, seen, step, width)``: the padded grid flattened (1 = obstacle), the
+  cleaned map of the same size, the four flat moves N, E, S, W and the grid's row length
+  (which turns a flat cell into a path row);
+- the walk ``(pos, h, actions, bumps, turns, n_clean, auc)``: the cell and heading, the
+  counts so far and the area under the cleaned-count curve; a move returns the walk after it;
+- the trace ``(record, path, curve)``: with ``record``, the path row and cleaned count
+  after every action (:func:`no_trace` when nothing is recorded).
+"""
 
 from __future__ import annotations
 
@@ -16,8 +28,9 @@ _TURN = (0, 3, 1, 2)
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _row(record, path, curve, actions, pos, width, n_clean):
-    """With ``record``: the path row and coverage-curve entry of action ``actions``."""
+def _row(trace, width, actions, pos, n_clean):
+    """With the trace's ``record``: the path row and coverage-curve entry of action ``actions``."""
+    record, path, curve = trace
     if record:
         path[actions, 0] = pos // width
         path[actions, 1] = pos % width
@@ -26,62 +39,27 @@ def _row(record, path, curve, actions, pos, width, n_clean):
 
 @njit(cache=True, nogil=True)
 def goto_scratch(size):
-    """``plan_uncleaned``'s scratch for a flat grid of ``size`` cells, the stamp counter, and
-    an empty path and curve (for runs that record nothing)."""
+    """``plan_uncleaned``'s scratch for a flat grid of ``size`` cells and the stamp counter."""
     return (np.zeros(size, dtype=np.int64), np.zeros(size, dtype=np.int8), np.zeros(size, dtype=np.int64),
-            np.zeros(1, dtype=np.int64), np.zeros((1, 2), dtype=np.int32), np.zeros(1, dtype=np.int32))
+            np.zeros(1, dtype=np.int64))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def no_trace():
+    """The trace of a run that records nothing (an empty path and curve)."""
+    return False, np.zeros((1, 2), dtype=np.int32), np.zeros(1, dtype=np.int32)
 
 
 @njit(cache=True, nogil=True)
-def grid_goto(flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, mark, came, queue,
-              stamp, record, path, curve, width):
-    """One ``goto_uncleaned`` from cell ``pos`` facing ``h`` (``step``: the four moves N, E,
-    S, W): quarter turns to the first move's heading and the moves of its leg, one action
-    each, none past the budget; with nothing left to clean, a forward. Returns (pos, h,
-    actions, bumps, turns, n_clean, auc)."""
-    order = np.empty(4, dtype=np.int64)
-    for q in range(4):
-        order[q] = step[(h + _TURN[q]) & 3]
-    stamp[0] += 1
-    q, n = plan_uncleaned(flat, seen, pos, order, RUN_CELLS, mark, stamp[0], came, queue)
-    if q < 0:  # a forward
-        actions += 1
-        if flat[pos + step[h]]:
-            bumps += 1
-        else:
-            pos += step[h]
-        auc += n_clean
-        _row(record, path, curve, actions, pos, width, n_clean)
-        return pos, h, actions, bumps, turns, n_clean, auc
-    quarter = 2 if q == 3 else (0 if q == 0 else 1)
-    dh = 3 if q == 1 else 1
-    for _ in range(quarter):
-        if actions >= budget:
-            return pos, h, actions, bumps, turns, n_clean, auc
-        h = (h + dh) & 3
-        actions += 1
-        turns += 1
-        auc += n_clean
-        _row(record, path, curve, actions, pos, width, n_clean)
-    for _ in range(n):
-        if actions >= budget:
-            break
-        pos += step[h]
-        if seen[pos] == 0:
-            seen[pos] = 1
-            n_clean += 1
-        actions += 1
-        auc += n_clean
-        _row(record, path, curve, actions, pos, width, n_clean)
-    return pos, h, actions, bumps, turns, n_clean, auc
-
-
-@njit(cache=True, nogil=True)
-def grid_lane(flat, seen, pos, step_h, budget, actions, bumps, n_clean, auc, record, path, curve, width):
-    """One ``lane_forward`` from cell ``pos`` by flat step ``step_h``: a forward (into an
-    obstacle, a bump), then on while the cell ahead is free and not cleaned, at most
-    ``RUN_CELLS`` cells, one action each, none past the budget. Returns (pos, actions, bumps,
-    n_clean, auc)."""
+def grid_walk(room, walk, budget, trace, most, lane):
+    """Straight ahead, one action per cell: a forward (into an obstacle, a bump), then on
+    while the cell ahead is free, at most ``most`` cells, none past the budget; with
+    ``lane`` it also stops before a cleaned cell. ``forward`` is ``most`` 1,
+    ``forward_until_obstacle`` ``RUN_CELLS``, ``lane_forward`` ``RUN_CELLS`` with ``lane``,
+    a ``goto_uncleaned`` leg its length. Returns the walk after it."""
+    flat, seen, step, width = room
+    pos, h, actions, bumps, turns, n_clean, auc = walk
+    step_h = step[h]
     moved = 0
     while True:
         actions += 1
@@ -95,8 +73,48 @@ def grid_lane(flat, seen, pos, step_h, budget, actions, bumps, n_clean, auc, rec
                 n_clean += 1
         moved += 1
         auc += n_clean
-        _row(record, path, curve, actions, pos, width, n_clean)
+        _row(trace, width, actions, pos, n_clean)
         nxt = pos + step_h
-        if actions >= budget or moved >= RUN_CELLS or flat[nxt] or seen[nxt]:
+        if actions >= budget or moved >= most or flat[nxt] or (lane and seen[nxt]):
             break
-    return pos, actions, bumps, n_clean, auc
+    return pos, h, actions, bumps, turns, n_clean, auc
+
+
+@njit(cache=True, nogil=True)
+def grid_goto(room, walk, budget, scratch, trace):
+    """One ``goto_uncleaned`` (``scratch``: :func:`goto_scratch` of at least the grid's
+    size): quarter turns to the first move's heading and the moves of its leg, one action
+    each, none past the budget; with nothing left to clean, a forward. Returns the walk
+    after it."""
+    flat, seen, step, width = room
+    pos, h, actions, bumps, turns, n_clean, auc = walk
+    mark, came, queue, stamp = scratch
+    order = np.empty(4, dtype=np.int64)
+    for q in range(4):
+        order[q] = step[(h + _TURN[q]) & 3]
+    stamp[0] += 1
+    q, n = plan_uncleaned(flat, seen, pos, order, RUN_CELLS, mark, stamp[0], came, queue)
+    if q < 0:  # a forward (every cell it can reach is cleaned)
+        return grid_walk(room, walk, budget, trace, 1, False)
+    quarter = 2 if q == 3 else (0 if q == 0 else 1)
+    dh = 3 if q == 1 else 1
+    for _ in range(quarter):
+        if actions >= budget:
+            return pos, h, actions, bumps, turns, n_clean, auc
+        h = (h + dh) & 3
+        actions += 1
+        turns += 1
+        auc += n_clean
+        _row(trace, width, actions, pos, n_clean)
+    for _ in range(n):  # the leg's cells are free
+        if actions >= budget:
+            break
+        pos += step[h]
+        if seen[pos] == 0:
+            seen[pos] = 1
+            n_clean += 1
+        actions += 1
+        auc += n_clean
+        _row(trace, width, actions, pos, n_clean)
+    return pos, h, actions, bumps, turns, n_clean, auc
+

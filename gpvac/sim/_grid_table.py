@@ -20,7 +20,7 @@ a few dozen actions per run.
 
 vacuum-4's ``if_cleaned_left`` / ``_right`` are two more bits of the word (8 bits, 256 entries
 per node), read only for a program that has one of them (``wide``), so that the other pools'
-tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_lane``.
+tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_walk``.
 
 Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
 the same passes, the same cycle skip. With sensor noise every if draws from the case's
@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_lane
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
 from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, IF_AHEAD, IF_CLEANED_LEFT, IF_CLEANED_RIGHT,
                                 LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, sense_table, thread_programs,
                                 xorshift32)
@@ -47,10 +47,12 @@ OP_MASK, PASS_ENDS, ROW_SHIFT = 7, 8, 4  # entry = row << 4 | pass_ends << 3 | o
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _fill(table, stamp, row, word, codes, go, alt, a, root, words):
+def _fill(tab, program, row, word):
     """The entry of (row, word): walk the ifs from the row's node (``a + row``) with that
     reading to the action they lead to; the entry's row is the node that runs after it
     (``root`` where the pass ends)."""
+    table, stamp, words = tab
+    codes, go, alt, a, root = program
     i = a + row
     while codes[i] >= IF_AHEAD:
         i = go[i] if (word >> (codes[i] - IF_AHEAD)) & 1 else alt[i]
@@ -64,14 +66,22 @@ def _fill(table, stamp, row, word, codes, go, alt, a, root, words):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps, pos, h,
-              budget, rng, skip_cycles, goto, words):
-    """One noise-free run, as ``run_vacuum`` without noise or path (``words``: ``WORDS``, or
-    ``WIDE_WORDS`` for a program that reads vacuum-4's side bits). Cells are indices into
-    all cases' padded grids back to back (``grids``; ``senses`` their sense tables, ``seen``
-    scratch of the same size, this case's part zeroed); ``steps`` the case's four moves.
-    ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``).
+def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
+    """One noise-free run, as ``run_vacuum`` without noise or path. ``tab`` = (table, stamp,
+    words): the program's table, its stamp and the words per row (``WORDS``, or
+    ``WIDE_WORDS`` for a program that reads vacuum-4's side bits). ``program`` = (codes, go,
+    alt, a, root): the batch threaded, the program's first node and its root. ``cases`` =
+    (grids, senses, seen): all cases' padded grids back to back, their sense tables, and
+    scratch of the same size (this case's part zeroed); cells are indices into them.
+    ``case`` = (steps, pos, h, budget): the case's four moves, start cell, heading and
+    actions. ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``), ``trace``
+    ``_grid_goto.no_trace()`` (nothing is recorded).
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
+    table, stamp, words = tab
+    a, root = program[3], program[4]
+    grids, senses, seen = cases
+    steps, pos, h, budget = case
+    room = (grids, seen, steps, 1)  # the width only turns a cell into a path row: none kept here
     seen[pos] = 1
     n_clean = 1
     actions, bumps, turns, auc = 0, 0, 0, 0
@@ -89,7 +99,7 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
         if e & STAMP_MASK == stamp:
             e &= ENTRY_MASK
         else:
-            e = _fill(table, stamp, row, word, codes, go, alt, a, root, words)
+            e = _fill(tab, program, row, word)
         op = e & OP_MASK
         if op == FORWARD:  # without a branch on bump or move, new cell or not
             blocked = word & 1  # the obstacle-ahead bit
@@ -127,11 +137,10 @@ def run_table(table, stamp, codes, go, alt, a, root, grids, senses, seen, steps,
             auc += n_clean
         elif op == GOTO:
             pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
-                grids, seen, pos, h, steps, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
-                goto[2], goto[3], False, goto[4], goto[5], 1)
+                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
         elif op == LANE:
-            pos, actions, bumps, n_clean, auc = grid_lane(grids, seen, pos, steps[h], budget, actions, bumps,
-                                                          n_clean, auc, False, goto[4], goto[5], 1)
+            pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
@@ -185,6 +194,7 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     table = np.zeros(longest * (WIDE_WORDS if side.any() else WORDS), dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
     goto = goto_scratch(grids.shape[0] if (codes == GOTO).any() else 1)
+    trace = no_trace()
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT
         words = WIDE_WORDS if side[offsets[k]:offsets[k + 1]].any() else WORDS
@@ -193,8 +203,8 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
             width = shapes[j, 1]
             seen[g:g + shapes[j, 0] * width] = 0
             rng[0] = case_seed(seed, j)
-            res = run_table(table, stamp, codes, go, alt, offsets[k], roots[k], grids, senses, seen,
-                            steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2],
-                            budgets[j], rng, skip_cycles, goto, words)
+            res = run_table((table, stamp, words), (codes, go, alt, offsets[k], roots[k]), (grids, senses, seen),
+                            (steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2], budgets[j]),
+                            rng, skip_cycles, goto, trace)
             for q in range(5):
                 out[k, j, q] = res[q]

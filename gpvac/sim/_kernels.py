@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_lane
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
@@ -164,14 +164,18 @@ def cycle_check(pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref
 
 
 @njit(cache=True, nogil=True)
-def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng,
-               cleaned, record, path, curve, skip_cycles, goto):
+def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
     """Run one program on one fitness case.
 
-    ``go``, ``alt``, ``root``: the program threaded by :func:`thread_programs`. ``grid``:
-    uint8 (rows+2, cols+2), 1 = obstacle, padded; ``sense`` its :func:`sense_table`. ``cleaned``: uint8 scratch of the same
-    shape (zeroed here). ``(r0, c0)`` are padded coordinates. With ``record``, ``path`` (budget+1, 2) receives the
-    cell after every action (row 0 = start) and ``curve`` (budget+1,) the cleaned count.
+    ``program`` = (codes, go, alt, root): the program threaded by :func:`thread_programs`.
+    ``case`` = (grid, sense, r0, c0, h0, budget): ``grid`` uint8 (rows+2, cols+2), 1 =
+    obstacle, padded; ``sense`` its :func:`sense_table`; ``(r0, c0)`` the start in padded
+    coordinates, ``h0`` the heading; ``budget`` the actions. ``sensing`` = (noise, rng): the
+    flip probability and the case's stream. ``scratch`` = (cleaned, goto): ``cleaned`` uint8
+    of the grid's shape (zeroed here), ``goto`` ``goto_uncleaned``'s scratch. ``trace`` =
+    (record, path, curve) (``_grid_goto.no_trace`` to record nothing): with ``record``,
+    ``path`` (budget+1, 2) receives the cell after every action (row 0 = start) and ``curve``
+    (budget+1,) the cleaned count.
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve).
 
     The walk keeps the current node in ``i``: a motor node acts and goes on to ``go[i]`` (the
@@ -189,17 +193,21 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     ``turn_random`` draws from ``rng``, which is then part of the state: the first one
     switches the fast-forward off for the rest of the run.
 
-    vacuum-2's ``forward_until_obstacle`` is a loop of forwards (one action, and one path
-    row, per cell) that stops before an obstacle, after ``RUN_CELLS`` cells or when the
-    budget is spent; into an obstacle it is a bump, as ``forward``. ``turn_random`` draws the
-    case stream once: three equal ranges of the 32-bit value give left, right, around.
-    vacuum-3's ``goto_uncleaned`` is ``_grid_goto.grid_goto`` (its turns and moves, one action
-    and one path row each); it reads the cleaned set, which the cycle skip's state holds.
-    ``goto`` is its scratch (``_grid_goto.goto_scratch`` of at least the grid's size when the
-    program has one; of any size otherwise). vacuum-4's ``lane_forward`` is
-    ``_grid_goto.grid_lane``; its ``if_cleaned_left`` / ``_right`` read the cleaned map beside
-    the robot (the two cells across the heading).
+    ``forward``, vacuum-2's ``forward_until_obstacle`` (one action, and one path row, per
+    cell; it stops before an obstacle, after ``RUN_CELLS`` cells or when the budget is spent;
+    into an obstacle it is a bump) and vacuum-4's ``lane_forward`` are
+    ``_grid_goto.grid_walk``. ``turn_random`` draws the case stream once: three equal ranges
+    of the 32-bit value give left, right, around. vacuum-3's ``goto_uncleaned`` is
+    ``_grid_goto.grid_goto`` (its turns and moves, one action and one path row each); it
+    reads the cleaned set, which the cycle skip's state holds (``goto`` of at least the grid's
+    size when the program has one; of any size otherwise). vacuum-4's ``if_cleaned_left`` /
+    ``_right`` read the cleaned map beside the robot (the two cells across the heading).
     """
+    codes, go, alt, root = program
+    grid, sense, r0, c0, h0, budget = case
+    noise, rng = sensing
+    cleaned, goto = scratch
+    record, path, curve = trace
     width = grid.shape[1]
     flat = grid.ravel()
     seen = cleaned.ravel()
@@ -209,6 +217,7 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
     step[1] = 1
     step[2] = width
     step[3] = -1
+    room = (flat, seen, step, width)
     pos = r0 * width + c0
     h = h0
     seen[pos] = 1
@@ -235,32 +244,18 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
         while True:
             op = codes[i]
             if op < MOTOR_BELOW:
-                if op == RUN and not flat[pos + step[h]]:
-                    moved = 0
-                    while True:  # one action (and one path row) per cell
-                        actions += 1
-                        pos += step[h]
-                        if seen[pos] == 0:
-                            seen[pos] = 1
-                            n_clean += 1
-                        moved += 1
-                        auc += n_clean
-                        if record:
-                            path[actions, 0] = pos // width
-                            path[actions, 1] = pos % width
-                            curve[actions] = n_clean
-                        if actions >= budget or moved >= RUN_CELLS or flat[pos + step[h]]:
-                            break
+                if op == RUN:
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, False)
                 elif op == GOTO:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
-                        flat, seen, pos, h, step, budget, actions, bumps, turns, n_clean, auc, goto[0], goto[1],
-                        goto[2], goto[3], record, path, curve, width)
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
                 elif op == LANE:
-                    pos, actions, bumps, n_clean, auc = grid_lane(flat, seen, pos, step[h], budget, actions, bumps,
-                                                                  n_clean, auc, record, path, curve, width)
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
                 else:
                     actions += 1
-                    if op == FORWARD or op == RUN:  # a run into an obstacle is a bump
+                    if op == FORWARD:
                         nxt = pos + step[h]
                         if flat[nxt]:
                             bumps += 1
@@ -269,18 +264,17 @@ def run_vacuum(codes, go, alt, root, grid, sense, r0, c0, h0, budget, noise, rng
                             if seen[pos] == 0:
                                 seen[pos] = 1
                                 n_clean += 1
-                    elif op == TURN_LEFT:
-                        h = (h + 3) & 3
+                    else:
+                        if op == TURN_LEFT:
+                            h = (h + 3) & 3
+                        elif op == TURN_RIGHT:
+                            h = (h + 1) & 3
+                        else:  # TURN_RANDOM
+                            rng[0] = xorshift32(rng[0])
+                            k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                            h = (h + (3 if k == 0 else k)) & 3
+                            skip_cycles = False
                         turns += 1
-                    elif op == TURN_RIGHT:
-                        h = (h + 1) & 3
-                        turns += 1
-                    else:  # TURN_RANDOM
-                        rng[0] = xorshift32(rng[0])
-                        k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
-                        h = (h + (3 if k == 0 else k)) & 3
-                        turns += 1
-                        skip_cycles = False
                     auc += n_clean
                     if record:
                         path[actions, 0] = pos // width
@@ -323,8 +317,7 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
     n_prog = offsets.shape[0] - 1
     n_case = starts.shape[0]
     skip = skip_cycles and noise == 0.0
-    dummy_path = np.zeros((1, 2), dtype=np.int32)
-    dummy_curve = np.zeros(1, dtype=np.int32)
+    trace = no_trace()
     rng = np.zeros(1, dtype=np.int64)
     go, alt, roots = thread_programs(codes, ends, offsets)
     largest = 0
@@ -340,8 +333,7 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
         s = case_seed(seed, j)
         for k in range(n_prog):
             rng[0] = s
-            res = run_vacuum(codes, go, alt, roots[k], grid, sense, starts[j, 0], starts[j, 1],
-                             starts[j, 2], budgets[j], noise, rng, scratch, False, dummy_path, dummy_curve,
-                             skip, goto)
+            res = run_vacuum((codes, go, alt, roots[k]), (grid, sense, starts[j, 0], starts[j, 1], starts[j, 2],
+                                                           budgets[j]), (noise, rng), skip, (scratch, goto), trace)
             for q in range(5):
                 out[k, j, q] = res[q]

@@ -198,8 +198,8 @@ def run_program(program: Program, room: Room, start: int = 0, budget_factor: flo
     p = case.pose
     go, alt, roots = K.thread_programs(batch.codes, batch.ends, batch.offsets)
     cleaned, actions, bumps, turns, _ = K.run_vacuum(
-        batch.codes, go, alt, roots[0], grid, K.sense_table(grid), p.row + 1, p.col + 1, p.heading,
-        budget, float(noise), rng, scratch, True, path, curve, False, G.goto_scratch(grid.size))
+        (batch.codes, go, alt, roots[0]), (grid, K.sense_table(grid), p.row + 1, p.col + 1, p.heading, budget),
+        (float(noise), rng), False, (scratch, G.goto_scratch(grid.size)), (True, path, curve))
     return RunResult(room.name, case.reachable, int(cleaned), int(actions), int(bumps), int(turns), budget,
                      path[: actions + 1] - 1, curve[: actions + 1].copy(), scratch[1:-1, 1:-1].astype(bool))
 
