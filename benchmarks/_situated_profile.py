@@ -91,8 +91,9 @@ def _corrector(p, m, s, cone, times, poses, vw, sonar, lights, mounts, sonar_max
     """The corrector alone over a run's recorded inputs (as the kernel calls it)."""
     acc = 0.0
     for c in range(times.shape[0]):
-        x, y, th, _ = LK.correct(p, m, s, cone, times[c], c, poses[c, 0], poses[c, 1], poses[c, 2], vw[c, 0], vw[c, 1],
-                                 sonar[c], mounts, sonar_max, lights[c], reach, log)
+        x, y, th, _ = LK.correct(p, m, s, cone, LK.LocRobot(mounts, sonar_max, reach),
+                                 LK.LocCycle(times[c], c, poses[c, 0], poses[c, 1], poses[c, 2], vw[c, 0], vw[c, 1],
+                                             sonar[c], lights[c]), log)
         acc += x + y + th
     return acc
 

@@ -18,16 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LONGEST_FUNCTION = 150
 MOST_KERNEL_PARAMETERS = 12
 #: (file, kernel) -> parameters, for the kernels over the bound today. Only shrink it.
-WIDE_KERNELS = {
-    # the numba pose corrector (round 7): its state is already in records; the sensor
-    # readings of a cycle still travel as separate arrays and scalars
-    ("gpvac/robot/_localize_kernel.py", "_echo_point"): 13,
-    ("gpvac/robot/_localize_kernel.py", "_match"): 13,
-    ("gpvac/robot/_localize_kernel.py", "_observe"): 16,
-    ("gpvac/robot/_localize_kernel.py", "_touch"): 13,
-    ("gpvac/robot/_localize_kernel.py", "_scan"): 15,
-    ("gpvac/robot/_localize_kernel.py", "correct"): 17,
-}
+WIDE_KERNELS: dict[tuple[str, str], int] = {}
 
 
 def _is_kernel(node) -> bool:

@@ -13,6 +13,9 @@ Everything is a pure function of arrays and scalars. A corrector is three record
   every sonar's track of echo points (placed with the raw odometry) and scan matching's ring
   of recent echoes; :func:`loc_state` allocates it.
 
+Two more records travel with each call: :data:`LocRobot`, the robot's sonar mountings and
+reach, and :data:`LocCycle`, one control cycle's odometry, velocities and readings.
+
 :func:`correct` runs one control cycle (the module docstring of ``gpvac.robot.localize`` says
 what each part does) and returns the corrected pose; each correction it makes is written to
 a log row (time, kind, value; kinds ``K_*``). ``gpvac/robot/_localize_reference.py`` is the
@@ -54,6 +57,14 @@ LocCone = namedtuple("LocCone", "cone offsets poses predicted")
 #: range), ``track_n`` and ``fresh`` (points since the last fit) per sonar, ``echoes``
 #: (SCAN_MAX_POINTS, 3) a ring of (time, x, y), and scratch rows for the fits.
 LocState = namedtuple("LocState", "vec tracks track_n fresh echoes work")
+#: The robot as the corrector sees it (fixed per robot): its sonar mountings ``sonar_poses``
+#: (rows x, y, theta), the sonar's range ``sonar_max`` (m) and the front lights' ``reach``
+#: (robot radius + light range, m).
+LocRobot = namedtuple("LocRobot", "sonar_poses sonar_max reach")
+#: One control cycle's input: the time ``now`` (s) and ``cycle`` number, the raw odometry pose
+#: (``x``, ``y``, ``th``), the velocities ``v`` and ``w``, the latest ``sonar`` ranges and the
+#: ``lights`` bit mask.
+LocCycle = namedtuple("LocCycle", "now cycle x y th v w sonar lights")
 
 V_A, V_TX, V_TY, V_LIT, V_HEAD, V_COUNT, V_PRED = range(7)
 VEC_SIZE = 7
@@ -298,27 +309,29 @@ def cone_echo_offset(r, beam, offsets, predicted, base, has_map, tolerance):
 
 
 @njit(cache=True)
-def _echo_point(m, vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_poses, sonar_max):
+def _echo_point(m, vec, cone, robot, c, ct, st, r, i):
     """Where (raw odometry frame) sonar ``i``'s echo of range ``r`` came from: (known, x, y).
     A single ray echoes from its axis. A cone's echo is the nearest surface anywhere within it:
     with a map, the cone ray along which the map (cast from the estimate, once per cycle) is
     nearest, when the range agrees with it within CONE_TOLERANCE; without one, the foot of
-    the perpendicular to a wall across a room axis within the cone; else unknown."""
+    the perpendicular to a wall across a room axis within the cone; else unknown. ``ct``,
+    ``st``: the cosine and sine of the raw heading ``c.th``."""
+    sonar_poses = robot.sonar_poses
     pth = sonar_poses[i, 2]
     if cone.cone > 0:
         has_map = m.occp.shape[0] > 1
-        if has_map and vec[V_PRED] != now:
-            ex, ey, eth = _apply(vec, raw_x, raw_y, raw_th)
-            K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, sonar_max, cone.predicted)
-            vec[V_PRED] = now
-        known, off = cone_echo_offset(r, raw_th + vec[V_A] + pth, cone.offsets, cone.predicted,
+        if has_map and vec[V_PRED] != c.now:
+            ex, ey, eth = _apply(vec, c.x, c.y, c.th)
+            K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, robot.sonar_max, cone.predicted)
+            vec[V_PRED] = c.now
+        known, off = cone_echo_offset(r, c.th + vec[V_A] + pth, cone.offsets, cone.predicted,
                                       i * cone.offsets.shape[0], has_map, CONE_TOLERANCE)
         if not known:
             return False, 0.0, 0.0
         pth = pth + off
     lx = sonar_poses[i, 0] + r * math.cos(pth)
     ly = sonar_poses[i, 1] + r * math.sin(pth)
-    return True, raw_x + ct * lx - st * ly, raw_y + st * lx + ct * ly
+    return True, c.x + ct * lx - st * ly, c.y + st * lx + ct * ly
 
 
 # ---------------------------------------------------------------------- wall lines
@@ -338,8 +351,11 @@ def _nearest_two(off, found, b0, b1):
     return b0, b1
 
 @njit(cache=True)
-def _match(p, segs, vec, here_x, here_y, axis_angle, cx, cy, lo, hi, now, log, n_log):
-    """Move the estimate onto the one map face the line (centre, [lo, hi] along its axis) lies on."""
+def _match(p, segs, vec, here, axis_angle, line, now, log, n_log):
+    """Move the estimate (at ``here``, (x, y)) onto the one map face the line ``line`` (centre
+    cx, cy; [lo, hi] along its axis) lies on."""
+    here_x, here_y = here
+    cx, cy, lo, hi = line
     horizontal = abs(math.sin(axis_angle)) < 0.5  # the line runs along x
     axis = 0 if horizontal else 1
     pos = cy if horizontal else cx
@@ -376,7 +392,7 @@ def _match(p, segs, vec, here_x, here_y, axis_angle, cx, cy, lo, hi, now, log, n
 
 
 @njit(cache=True)
-def _fit(p, segs, s, i, raw_x, raw_y, raw_th, now, log, n_log):
+def _fit(p, segs, s, i, c, log, n_log):
     """A sonar's track is due a fit: heading from its line, then position against the map."""
     vec = s.vec
     n = s.track_n[i]
@@ -418,7 +434,8 @@ def _fit(p, segs, s, i, raw_x, raw_y, raw_th, now, log, n_log):
     dev = wrap(phi - axis_angle)
     if abs(dev) > p.axis_tolerance:
         return n_log
-    here_x, here_y, _ = _apply(vec, raw_x, raw_y, raw_th)
+    here_x, here_y, _ = _apply(vec, c.x, c.y, c.th)
+    now = c.now
     if p.heading and abs(dev) > 1e-4:
         delta = -dev * p.heading_gain
         _rotate_about(vec, delta, here_x, here_y)
@@ -444,24 +461,24 @@ def _fit(p, segs, s, i, raw_x, raw_y, raw_th, now, log, n_log):
             a_min = min(a_min, a)
             a_max = max(a_max, a)
     if p.position:
-        n_log = _match(p, segs, vec, here_x, here_y, axis_angle, cx, cy, a_min, a_max, now, log, n_log)
+        n_log = _match(p, segs, vec, (here_x, here_y), axis_angle, (cx, cy, a_min, a_max), now, log, n_log)
     return n_log
 
 
 @njit(cache=True)
-def _observe(p, m, s, cone, raw_x, raw_y, raw_th, v, w, sonar, sonar_poses, sonar_max, limit, now, log, n_log):
+def _observe(p, m, s, cone, robot, c, limit, log, n_log):
     """Grow each sonar's track while the robot drives straight; fit the tracks that are due."""
-    if not (abs(w) < p.straight_w and abs(v) > 0.03):
+    if not (abs(c.w) < p.straight_w and abs(c.v) > 0.03):
         s.track_n[:] = 0
         return n_log
-    ct = math.cos(raw_th)
-    st = math.sin(raw_th)
+    sonar = c.sonar
+    ct = math.cos(c.th)
+    st = math.sin(c.th)
     for i in range(sonar.shape[0]):
         r = sonar[i]
         if not (r < limit) or r < 0.05:
             continue
-        known, ptx, pty = _echo_point(m, s.vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_poses,
-                                      sonar_max)
+        known, ptx, pty = _echo_point(m, s.vec, cone, robot, c, ct, st, r, i)
         if not known:
             continue
         track = s.tracks[i]
@@ -487,7 +504,7 @@ def _observe(p, m, s, cone, raw_x, raw_y, raw_th, v, w, sonar, sonar_poses, sona
         s.fresh[i] += 1
         if n >= p.min_points and s.fresh[i] >= p.refit_every:
             s.fresh[i] = 0
-            n_log = _fit(p, m.segments, s, i, raw_x, raw_y, raw_th, now, log, n_log)
+            n_log = _fit(p, m.segments, s, i, c, log, n_log)
     return n_log
 
 
@@ -495,15 +512,16 @@ def _observe(p, m, s, cone, raw_x, raw_y, raw_th, v, w, sonar, sonar_poses, sona
 
 
 @njit(cache=True)
-def _touch(p, segs, vec, raw_x, raw_y, raw_th, v, w, lights, reach, now, log, n_log):
+def _touch(p, segs, vec, c, reach, log, n_log):
     """A front light coming on while driving straight at a map face puts that face the
-    light's reach ahead of the robot's front (see ``Localizer._touch``)."""
-    lit = (lights & 0b11) != 0
+    light's ``reach`` ahead of the robot's front (see ``Localizer._touch``)."""
+    lit = (c.lights & 0b11) != 0
     onset = lit and vec[V_LIT] == 0.0
     vec[V_LIT] = 1.0 if lit else 0.0
-    if not onset or v < 0.03 or abs(w) > p.straight_w:
+    if not onset or c.v < 0.03 or abs(c.w) > p.straight_w:
         return n_log
-    x, y, th = _apply(vec, raw_x, raw_y, raw_th)
+    now = c.now
+    x, y, th = _apply(vec, c.x, c.y, c.th)
     axis_angle = np.rint(th / (math.pi / 2)) * (math.pi / 2)
     if abs(wrap(th - axis_angle)) > p.axis_tolerance:
         return n_log
@@ -628,20 +646,21 @@ def best_shift(field, res, pts, n, search, cx, cy, angles, rot):
 
 
 @njit(cache=True)
-def _scan(p, m, s, cone, raw_x, raw_y, raw_th, sonar, sonar_poses, sonar_max, limit, now, cycle, log, n_log):
+def _scan(p, m, s, cone, robot, c, limit, log, n_log):
     """Collect echoes; every ``scan_every`` cycles shift the estimate onto the map."""
+    now = c.now
+    sonar = c.sonar
     vec = s.vec
     ring = s.echoes
     cap = ring.shape[0]
     head = int(vec[V_HEAD])  # the next slot
     count = int(vec[V_COUNT])
-    ct = math.cos(raw_th)
-    st = math.sin(raw_th)
+    ct = math.cos(c.th)
+    st = math.sin(c.th)
     for i in range(sonar.shape[0]):
         r = sonar[i]
         if r < limit and r >= 0.05:
-            known, ex, ey = _echo_point(m, vec, cone, now, raw_x, raw_y, raw_th, ct, st, r, i, sonar_poses,
-                                        sonar_max)
+            known, ex, ey = _echo_point(m, vec, cone, robot, c, ct, st, r, i)
             if not known:
                 continue
             ring[head, 0] = now
@@ -653,7 +672,7 @@ def _scan(p, m, s, cone, raw_x, raw_y, raw_th, sonar, sonar_poses, sonar_max, li
         count -= 1
     vec[V_HEAD] = head
     vec[V_COUNT] = count
-    if cycle % p.scan_every or count < SCAN_MIN_POINTS:
+    if c.cycle % p.scan_every or count < SCAN_MIN_POINTS:
         return n_log
     n = min(count, SCAN_MAX_POINTS)
     raw = s.work[0]
@@ -663,7 +682,7 @@ def _scan(p, m, s, cone, raw_x, raw_y, raw_th, sonar, sonar_poses, sonar_max, li
         raw[k, 1] = ring[q, 2]
     pts = s.work[1]
     _to_points(vec, raw, n, pts)
-    hx, hy, _ = _apply(vec, raw_x, raw_y, raw_th)
+    hx, hy, _ = _apply(vec, c.x, c.y, c.th)
     found, sx, sy, angle = best_shift(m.field, m.res, pts, n, p.scan_search, hx, hy, p.turn_angles, s.work[2])
     if not found:
         return n_log
@@ -682,18 +701,15 @@ def _scan(p, m, s, cone, raw_x, raw_y, raw_th, sonar, sonar_poses, sonar_max, li
 
 
 @njit(cache=True)
-def correct(p, m, s, cone, now, cycle, raw_x, raw_y, raw_th, v, w, sonar, sonar_poses, sonar_max, lights, reach,
-            log):
+def correct(p, m, s, cone, robot, c, log):
     """One control cycle of the corrector: the records (settings, map, carried state, sonar
-    cone), the raw odometry pose, velocities, the latest sonar readings and their mountings
-    (rows x, y, theta), the sonar's range, the light mask and the front lights' reach (robot
-    radius + light range). Returns (x, y, theta, log rows written)."""
-    limit = min(p.max_range, sonar_max * ECHO_FRACTION)
-    n_log = _observe(p, m, s, cone, raw_x, raw_y, raw_th, v, w, sonar, sonar_poses, sonar_max, limit, now, log, 0)
+    cone, the robot's :data:`LocRobot`) and the cycle's :data:`LocCycle` (raw odometry pose,
+    velocities, latest sonar readings, light mask). Returns (x, y, theta, log rows written)."""
+    limit = min(p.max_range, robot.sonar_max * ECHO_FRACTION)
+    n_log = _observe(p, m, s, cone, robot, c, limit, log, 0)
     if p.contact:
-        n_log = _touch(p, m.segments, s.vec, raw_x, raw_y, raw_th, v, w, lights, reach, now, log, n_log)
+        n_log = _touch(p, m.segments, s.vec, c, robot.reach, log, n_log)
     if p.scan:
-        n_log = _scan(p, m, s, cone, raw_x, raw_y, raw_th, sonar, sonar_poses, sonar_max, limit, now, cycle, log,
-                      n_log)
-    x, y, th = _apply(s.vec, raw_x, raw_y, raw_th)
+        n_log = _scan(p, m, s, cone, robot, c, limit, log, n_log)
+    x, y, th = _apply(s.vec, c.x, c.y, c.th)
     return x, y, th, n_log

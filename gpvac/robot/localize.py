@@ -106,8 +106,9 @@ def _warm_up() -> None:
         return
     p = LK.corrector_params(False)
     mounts = np.zeros((1, 3))
-    LK.correct(p, LK.loc_map(None, False), LK.loc_state(1, p), LK.loc_cone(0.0, mounts), 0.0, 0, 0.0, 0.0, 0.0,
-               0.0, 0.0, np.zeros(1), mounts, 5.0, 0, 0.3, np.zeros((LK.log_rows(1), 3)))
+    LK.correct(p, LK.loc_map(None, False), LK.loc_state(1, p), LK.loc_cone(0.0, mounts),
+               LK.LocRobot(mounts, 5.0, 0.3), LK.LocCycle(0.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(1), 0),
+               np.zeros((LK.log_rows(1), 3)))
     _WARM.append(True)
 
 
@@ -207,11 +208,10 @@ class KernelLocalizer:
             self._state.vec[LK.V_PRED] = -math.inf  # the map's cone ranges are cast again
         x, y, th = state.pose
         sonar = np.asarray(state.sonar, dtype=np.float64)
-        cx, cy, cth, n = LK.correct(self.params, self.map, self._state, self._cone, float(state.time),
-                                    int(state.cycle),
-                                    float(x), float(y), float(th), float(state.v), float(state.w), sonar, mounts,
-                                    float(state.sonar_max_range), int(state.lights),
-                                    state.radius + state.light_range, self._log)
+        robot = LK.LocRobot(mounts, float(state.sonar_max_range), float(state.radius + state.light_range))
+        cycle = LK.LocCycle(float(state.time), int(state.cycle), float(x), float(y), float(th), float(state.v),
+                            float(state.w), sonar, int(state.lights))
+        cx, cy, cth, n = LK.correct(self.params, self.map, self._state, self._cone, robot, cycle, self._log)
         for k in range(n):
             row = self._log[k]
             self.corrections.append((float(row[0]), LK.KIND_NAMES[int(row[1])], float(row[2])))

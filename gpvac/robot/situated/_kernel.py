@@ -205,8 +205,8 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
             slot = (win_pos + 2) % 3  # this cycle's readings
             for k in range(n_s):
                 latest[k] = window[slot, k]
-            px, py, pth, _ = LK.correct(loc_p, loc_m, loc_s, loc_cone, now, cyc, px, py, pth, vel, st[K.S_W], latest,
-                                        sonar_poses, sonar_max, lights, reach, loc_log)
+            px, py, pth, _ = LK.correct(loc_p, loc_m, loc_s, loc_cone, LK.LocRobot(sonar_poses, sonar_max, reach),
+                                        LK.LocCycle(now, cyc, px, py, pth, vel, st[K.S_W], latest, lights), loc_log)
         _echo_points(recent, sonar_table, sonar_max * ECHO_FRACTION, seen, ex, ey)
         # ---------------------------------------------------------------- Escape (110)
         esc_on, esc_v, esc_w = _escape(esc, hist, stall_any, recent, sonar_th, sonar_max, lights, (px, py, pth),
