@@ -228,16 +228,21 @@ def _mean_pairwise(col, n):
 
 
 @njit(cache=True)
-def principal(pts, n):
-    """Centre (x, y), direction angle and the smaller second moment of ``pts[:n]`` (closed-form
-    2x2 principal axes)."""
+def _centre(pts, n):
+    """The mean (x, y) of ``pts[:n]``, summed in order."""
     mx = 0.0
     my = 0.0
     for k in range(n):
         mx += pts[k, 0]
         my += pts[k, 1]
-    mx /= n
-    my /= n
+    return mx / n, my / n
+
+
+@njit(cache=True)
+def principal(pts, n):
+    """Centre (x, y), direction angle and the smaller second moment of ``pts[:n]`` (closed-form
+    2x2 principal axes)."""
+    mx, my = _centre(pts, n)
     sxx = 0.0
     syy = 0.0
     sxy = 0.0
@@ -392,6 +397,20 @@ def _match(p, segs, vec, here, axis_angle, line, now, log, n_log):
 
 
 @njit(cache=True)
+def _extent(pts, n, ux, uy, along):
+    """The least and greatest of ``pts[:n]`` measured along the direction (ux, uy); each
+    point's measure goes to ``along[:n]``."""
+    a_min = math.inf
+    a_max = -math.inf
+    for k in range(n):
+        a = pts[k, 0] * ux + pts[k, 1] * uy
+        along[k] = a
+        a_min = min(a_min, a)
+        a_max = max(a_max, a)
+    return a_min, a_max
+
+
+@njit(cache=True)
 def _fit(p, segs, s, i, c, log, n_log):
     """A sonar's track is due a fit: heading from its line, then position against the map."""
     vec = s.vec
@@ -405,19 +424,13 @@ def _fit(p, segs, s, i, c, log, n_log):
         return n_log
     dx = math.cos(angle)
     dy = math.sin(angle)
-    along = np.empty(m)
-    a_min = math.inf
-    a_max = -math.inf
-    for k in range(m):
-        a = pts[k, 0] * dx + pts[k, 1] * dy
-        along[k] = a
-        a_min = min(a_min, a)
-        a_max = max(a_max, a)
+    along = np.empty(n)
+    a_min, a_max = _extent(pts, m, dx, dy, along)
     if a_max - a_min < p.min_length:
         return n_log
     half = m // 2
     if half >= 6:  # a straight surface, not a corner: both halves point the same way
-        order = np.argsort(along)
+        order = np.argsort(along[:m])
         part = s.work[2]
         for k in range(half):
             part[k, 0] = pts[order[k], 0]
@@ -445,21 +458,8 @@ def _fit(p, segs, s, i, c, log, n_log):
         n_log += 1
         # the whole track again, in the turned frame, measured along the room axis
         _to_points(vec, track, n, pts)
-        cx = 0.0
-        cy = 0.0
-        for k in range(n):
-            cx += pts[k, 0]
-            cy += pts[k, 1]
-        cx /= n
-        cy /= n
-        ux = math.cos(axis_angle)
-        uy = math.sin(axis_angle)
-        a_min = math.inf
-        a_max = -math.inf
-        for k in range(n):
-            a = pts[k, 0] * ux + pts[k, 1] * uy
-            a_min = min(a_min, a)
-            a_max = max(a_max, a)
+        cx, cy = _centre(pts, n)
+        a_min, a_max = _extent(pts, n, math.cos(axis_angle), math.sin(axis_angle), along)
     if p.position:
         n_log = _match(p, segs, vec, (here_x, here_y), axis_angle, (cx, cy, a_min, a_max), now, log, n_log)
     return n_log
@@ -576,6 +576,18 @@ def _cost(field, res, pts, n, sx, sy):
 
 
 @njit(cache=True)
+def _turn_about(src, n, cx, cy, a, dst):
+    """``dst[:n]`` = the points ``src[:n]`` turned by ``a`` about (cx, cy) (``dst`` may be ``src``)."""
+    c = math.cos(a)
+    s_ = math.sin(a)
+    for k in range(n):
+        dx = src[k, 0] - cx
+        dy = src[k, 1] - cy
+        dst[k, 0] = dx * c + dy * -s_ + cx
+        dst[k, 1] = dx * s_ + dy * c + cy
+
+
+@njit(cache=True)
 def best_shift(field, res, pts, n, search, cx, cy, angles, rot):
     """The shift that lays ``pts[:n]`` on the map best (a coarse grid; then the best of
     ``angles`` about (cx, cy); then a fine grid) and that turn: (found, sx, sy, angle), found
@@ -594,13 +606,7 @@ def best_shift(field, res, pts, n, search, cx, cy, angles, rot):
             cbest = math.inf
             for q in range(angles.shape[0]):
                 a = angles[q]
-                c = math.cos(a)
-                s_ = math.sin(a)
-                for k in range(n):
-                    dx = pts[k, 0] - cx
-                    dy = pts[k, 1] - cy
-                    rot[k, 0] = dx * c + dy * -s_ + cx
-                    rot[k, 1] = dx * s_ + dy * c + cy
+                _turn_about(pts, n, cx, cy, a, rot)
                 cost = _cost(field, res, rot, n, bx, by)[0] + SCAN_TURN_PULL * a * a
                 if cost < cbest:
                     cbest = cost
@@ -608,13 +614,7 @@ def best_shift(field, res, pts, n, search, cx, cy, angles, rot):
             if cbest < best_cost:
                 angle = angles[kbest]
                 best_cost = cbest
-                c = math.cos(angle)
-                s_ = math.sin(angle)
-                for k in range(n):
-                    dx = pts[k, 0] - cx
-                    dy = pts[k, 1] - cy
-                    pts[k, 0] = dx * c + dy * -s_ + cx
-                    pts[k, 1] = dx * s_ + dy * c + cy
+                _turn_about(pts, n, cx, cy, angle, pts)
             continue
         step = 0.04 if stage == 0 else 0.01
         span = search if stage == 0 else 0.04

@@ -170,21 +170,10 @@ class KernelLocalizer:
         _warm_up()
         self.corrections: list[tuple[float, str, float]] = []
 
-    @property
-    def heading(self) -> bool:
-        return self.params.heading
-
-    @property
-    def position(self) -> bool:
-        return self.params.position
-
-    @property
-    def contact(self) -> bool:
-        return self.params.contact
-
-    @property
-    def scan(self) -> bool:
-        return self.params.scan
+    heading = property(lambda self: self.params.heading, doc="Whether headings are corrected.")
+    position = property(lambda self: self.params.position, doc="Whether positions are corrected (with a map).")
+    contact = property(lambda self: self.params.contact, doc="Whether a front light's touch corrects (with a map).")
+    scan = property(lambda self: self.params.scan, doc="Whether scan matching corrects (with a map).")
 
     @property
     def a(self) -> float:

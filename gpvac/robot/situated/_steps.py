@@ -18,6 +18,7 @@ from gpvac.robot.behaviors import (
     CREEP, CRUISE, DECEL, ECHO_FRACTION, GRAZE_RANGE, HEADING_GAIN, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
     TURN_TOLERANCE,
 )
+from gpvac.robot._localize_kernel import wrap as _wrap  # an angle in (-pi, pi], the corrector's
 from gpvac.sim.continuous import kernels as K
 
 # opcodes of vacuum-1, -2 and -3 (gpvac.primitives.vacuum)
@@ -68,14 +69,6 @@ R_COVERAGE, R_AUC, R_COLLISIONS, R_DISTANCE, R_ACTIONS, R_CYCLES = range(6)
 N_RESULTS = 6
 
 INF = math.inf
-
-
-@njit(cache=True)
-def _wrap(a):
-    a = math.atan2(math.sin(a), math.cos(a))
-    if a <= -math.pi + 1e-12:
-        return math.pi
-    return a
 
 
 @njit(cache=True)
