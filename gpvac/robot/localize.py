@@ -106,8 +106,9 @@ def _warm_up() -> None:
         return
     p = LK.corrector_params(False)
     mounts = np.zeros((1, 3))
-    LK.correct(p, LK.loc_map(None, False), LK.loc_state(1, p), LK.loc_cone(0.0, mounts), 0.0, 0, 0.0, 0.0, 0.0,
-               0.0, 0.0, np.zeros(1), mounts, 5.0, 0, 0.3, np.zeros((LK.log_rows(1), 3)))
+    LK.correct(p, LK.loc_map(None, False), LK.loc_state(1, p), LK.loc_cone(0.0, mounts),
+               LK.LocRobot(mounts, 5.0, 0.3), LK.LocCycle(0.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(1), 0),
+               np.zeros((LK.log_rows(1), 3)))
     _WARM.append(True)
 
 
@@ -169,21 +170,10 @@ class KernelLocalizer:
         _warm_up()
         self.corrections: list[tuple[float, str, float]] = []
 
-    @property
-    def heading(self) -> bool:
-        return self.params.heading
-
-    @property
-    def position(self) -> bool:
-        return self.params.position
-
-    @property
-    def contact(self) -> bool:
-        return self.params.contact
-
-    @property
-    def scan(self) -> bool:
-        return self.params.scan
+    heading = property(lambda self: self.params.heading, doc="Whether headings are corrected.")
+    position = property(lambda self: self.params.position, doc="Whether positions are corrected (with a map).")
+    contact = property(lambda self: self.params.contact, doc="Whether a front light's touch corrects (with a map).")
+    scan = property(lambda self: self.params.scan, doc="Whether scan matching corrects (with a map).")
 
     @property
     def a(self) -> float:
@@ -207,11 +197,10 @@ class KernelLocalizer:
             self._state.vec[LK.V_PRED] = -math.inf  # the map's cone ranges are cast again
         x, y, th = state.pose
         sonar = np.asarray(state.sonar, dtype=np.float64)
-        cx, cy, cth, n = LK.correct(self.params, self.map, self._state, self._cone, float(state.time),
-                                    int(state.cycle),
-                                    float(x), float(y), float(th), float(state.v), float(state.w), sonar, mounts,
-                                    float(state.sonar_max_range), int(state.lights),
-                                    state.radius + state.light_range, self._log)
+        robot = LK.LocRobot(mounts, float(state.sonar_max_range), float(state.radius + state.light_range))
+        cycle = LK.LocCycle(float(state.time), int(state.cycle), float(x), float(y), float(th), float(state.v),
+                            float(state.w), sonar, int(state.lights))
+        cx, cy, cth, n = LK.correct(self.params, self.map, self._state, self._cone, robot, cycle, self._log)
         for k in range(n):
             row = self._log[k]
             self.corrections.append((float(row[0]), LK.KIND_NAMES[int(row[1])], float(row[2])))
