@@ -12,8 +12,8 @@ from numba import njit
 
 from gpvac.primitives import vacuum as V
 # The behaviors' own constants (defined once, in gpvac.robot.behaviors): this kernel is their
-# numba twin. numba freezes them at compile time and its cache keys on this file only, so after
-# changing one there, clear gpvac's __pycache__ (the twin tests fail on a stale cache).
+# numba twin. numba freezes them at compile time; gpvac keys numba's cache folder on every
+# source a kernel can reach (gpvac/_numba_cache.py), so a change there compiles afresh.
 from gpvac.robot.behaviors import (
     CREEP, CRUISE, DECEL, ECHO_FRACTION, GRAZE_RANGE, HEADING_GAIN, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
     TURN_TOLERANCE,
