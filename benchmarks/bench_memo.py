@@ -23,21 +23,16 @@ sys.path.insert(0, str(ROOT))
 
 from gpvac.evolve.config.run_config import load_config  # noqa: E402
 from gpvac.evolve.evaluation.problem import Problem  # noqa: E402
-from gpvac.evolve.run import evolver as E  # noqa: E402
+from gpvac.evolve.run.evolver import Evolver  # noqa: E402
 
 
 def _run(cfg, scorer, memo: bool):
-    limit = E.MEMO_LIMIT
-    E.MEMO_LIMIT = limit if memo else 0
-    try:
-        ev, simulated, t0 = E.Evolver(cfg), 0, time.perf_counter()
-        while not ev.done:
-            programs = ev.ask()
-            simulated += len(programs)
-            ev.tell(scorer.fitness(programs.encoded, ev.eval_seed, "robot") if len(programs) else [])
-        seconds = time.perf_counter() - t0
-    finally:
-        E.MEMO_LIMIT = limit
+    ev, simulated, t0 = Evolver(cfg, memo=memo), 0, time.perf_counter()
+    while not ev.done:
+        programs = ev.ask()
+        simulated += len(programs)
+        ev.tell(scorer.fitness(programs.encoded, ev.eval_seed, "robot") if len(programs) else [])
+    seconds = time.perf_counter() - t0
     rows = [{k: v for k, v in r.items() if k != "seconds"} for r in ev.logbook]
     return rows, ev.best, simulated, ev.memo_hits, seconds
 
@@ -57,7 +52,7 @@ def main(argv=None) -> int:
         f"run.generations={args.generations}", "parallel.workers=1", f"rooms.train=[{rooms}]",
         "rooms.held_out=[]"])
     scorer = Problem(cfg).evaluator()
-    warm = E.Evolver(cfg).ask()  # load numba's cached kernels before timing
+    warm = Evolver(cfg).ask()  # load numba's cached kernels before timing
     scorer.fitness(warm.encoded.take(0, 2), 0, "robot")
     off = _run(cfg, scorer, memo=False)
     on = _run(cfg, scorer, memo=True)

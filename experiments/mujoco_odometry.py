@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from gpvac.robot.simulation import simulate  # noqa: E402
 from gpvac.science import load_compare_config  # noqa: E402
-from gpvac.science.compare import DEFAULT_ODOMETRY_ERROR as DRIFT  # noqa: E402  (the continuous world's)
+from gpvac.sim.continuous import ODOMETRY_ERROR as DRIFT  # noqa: E402  (the continuous world's)
 from gpvac.sim.rooms import load_room  # noqa: E402
 
 NONE = (0.0, 0.0, 0.0)

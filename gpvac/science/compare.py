@@ -229,8 +229,6 @@ def coverage_at(curve, minute: float) -> float:
 #: Per-run metrics carried from ``simulate`` into every record (gpvac.robot.metrics).
 METRICS = ("minutes_to_90", "overlap", "path_length_m", "rotation_rad", "rotations", "pose_error_m",
            "pose_error_mean_m")
-#: The world's default odometry error (scale, random, heading), which a sweep multiplies.
-DEFAULT_ODOMETRY_ERROR = ODOMETRY_ERROR
 
 
 def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start: int,
@@ -238,7 +236,7 @@ def _sim_job(index: int, what: str, spec: str, seed: int, minutes: float, start:
              world: str = "continuous") -> tuple[int, dict]:
     from gpvac.robot.simulation import simulate
 
-    odo = None if odometry == 1.0 else tuple(e * odometry for e in DEFAULT_ODOMETRY_ERROR)
+    odo = None if odometry == 1.0 else tuple(e * odometry for e in ODOMETRY_ERROR)  # a sweep multiplies the default
     result, _robot, _plan, _stats = simulate(what, _room(spec), minutes=minutes, seed=seed, start=start,
                                              lighting=lighting, odometry_error=odo, world=world)
     record = {k: result[k] for k in ("coverage", "minutes", "distance_m", "collisions") + METRICS}

@@ -190,23 +190,18 @@ def test_closing_table_has_a_robot_column_for_held_out_rooms(tmp_path):
     assert np.isfinite(float(cells["Concentric Squares"]))
 
 
-def _run_in_process(cfg, evolver_module, memo: bool):
+def _run_in_process(cfg, memo: bool):
     """(timeless logbook, best, programs scored, memo hits) of ``cfg`` run by ask/tell here."""
     from gpvac.evolve.evaluation.problem import Problem
+    from gpvac.evolve.run.evolver import Evolver
 
     scorer = Problem(cfg).evaluator()
-    limit = evolver_module.MEMO_LIMIT
-    evolver_module.MEMO_LIMIT = limit if memo else 0
-    try:
-        ev = evolver_module.Evolver(cfg)
-        scored = 0
-        while not ev.done:
-            programs = ev.ask()
-            scored += len(programs)
-            fitness = scorer.fitness(programs.encoded, ev.eval_seed, "robot") if len(programs) else []
-            ev.tell(fitness)
-    finally:
-        evolver_module.MEMO_LIMIT = limit
+    ev = Evolver(cfg, memo=memo)
+    scored = 0
+    while not ev.done:
+        programs = ev.ask()
+        scored += len(programs)
+        ev.tell(scorer.fitness(programs.encoded, ev.eval_seed, "robot") if len(programs) else [])
     rows = [{k: v for k, v in r.items() if k != "seconds"} for r in ev.logbook]
     return rows, ev.best, scored, ev.memo_hits
 
@@ -215,13 +210,11 @@ def test_robot_runs_score_a_program_once_and_give_the_run_without_the_memo(tmp_p
     """A child identical to a program scored earlier in the run is not simulated again: the run
     simulates fewer programs and its logbook (evaluation counts included) and best are those
     of the run that simulates every one."""
-    from gpvac.evolve.run import evolver
-
     path = tmp_path / "memo.toml"
     path.write_text(TINY.format(world="robot", generations=6, workers=1, size=30))
     cfg = load_config(path, ["fitness.primitive_set=vacuum-4", "fitness.robot_minutes=1"])
-    with_memo = _run_in_process(cfg, evolver, memo=True)
-    without = _run_in_process(cfg, evolver, memo=False)
+    with_memo = _run_in_process(cfg, memo=True)
+    without = _run_in_process(cfg, memo=False)
     assert with_memo[0] == without[0] and with_memo[1] == without[1]
     assert without[3] == 0 and with_memo[3] > 0
     assert with_memo[2] + with_memo[3] == without[2]

@@ -28,11 +28,12 @@ function of the program (fixed world seeds), so it is kept while the program sur
 
 Fitness memo: where a program's fitness is a pure function of its text (the robot world,
 whose world seeds are fixed), ``ask`` leaves out the programs this Evolver has
-scored before (a child identical to an earlier program: 23-34 % of a vacuum-4 run's asks) and
-``tell`` fills their fitness in from the memo. The logbook's ``evals`` still counts every
+scored before (a child identical to an earlier program: 20-26 % of a vacuum-4 robot run's new
+programs) and ``tell`` fills their fitness in from the memo. The logbook's ``evals`` still counts every
 distinct new program of the generation, so budgets, results and logbooks are those of a run
 without the memo; only time is saved. The memo is not checkpointed: a resumed run scores its
-first repeats again and gets the same floats. :attr:`memo_hits` counts the programs left out.
+first repeats again and gets the same floats. :attr:`memo_hits` counts the programs left out;
+``Evolver(config, memo=False)`` scores every one (the benchmark and the test compare the two).
 """
 
 from __future__ import annotations
@@ -86,7 +87,7 @@ def _wvalues(ind):
 
 #: The weights of a fitness to maximise (whose ``wvalues`` are its ``values``).
 _UNIT = (1.0,)
-#: Programs the fitness memo holds at most (about 100 MB of texts at paper scale x 10).
+#: Programs the fitness memo holds at most (a bound on its memory: texts of a few hundred bytes).
 MEMO_LIMIT = 300_000
 
 
@@ -126,7 +127,7 @@ class _Pending:
 class Evolver:
     """One run's evolution: ``programs = ask()``; evaluate; ``tell(fitness)``; repeat until ``done``."""
 
-    def __init__(self, config, state: RunState | None = None):
+    def __init__(self, config, state: RunState | None = None, *, memo: bool = True):
         self.config = config
         self.toolbox, self.deap_set = build_toolbox(config)
         self.pset = config.primitive_set
@@ -135,6 +136,9 @@ class Evolver:
         self.nsga2 = config.selection.method == "nsga2"  # fitness = (fitness, collisions per minute)
         self._pending: _Pending | None = None
         self._memo: dict[str, object] = {}  # text -> fitness told earlier in this process
+        # a robot fitness is a pure function of the program (fixed world seeds); a grid one is
+        # not (turn_random and sensor noise draw from each generation's seed), staged keeps its own
+        self._memo_on = memo and self.world == "robot"
         self.memo_hits = 0
         self._hof = tools.HallOfFame(config.elitism.hall_of_fame, similar=operator.eq)
         self.logbook = tools.Logbook()
@@ -320,7 +324,7 @@ class Evolver:
         if self.staged:  # a new tree has no robot fitness yet
             for ind in fresh:
                 ind.robot = None
-        memo = self._memo if self._memo_exact else {}
+        memo = self._memo if self._memo_on else {}
         chosen, texts, seen, remembered = [], [], set(), {}
         for k, ind in enumerate(invalid):
             if ind.text not in seen:
@@ -341,13 +345,6 @@ class Evolver:
                                  world="robot" if self.world == "robot" else "grid",
                                  remembered=remembered)
         return programs
-
-    @property
-    def _memo_exact(self) -> bool:
-        """Whether a program's fitness is a pure function of its text: in the robot world (fixed
-        world seeds). Not on the grid, where ``turn_random`` and sensor noise draw from each
-        generation's evaluation seed, and not staged (which keeps its own robot fitness)."""
-        return self.world == "robot"
 
     def _robot_stage(self, p: _Pending) -> dict:
         """Staged, after the grid: ask for the best staged_k distinct programs by grid fitness
@@ -386,7 +383,7 @@ class Evolver:
         if not np.all(np.isfinite(values)):
             raise ValueError("tell() got a non-finite fitness")
         by_text = dict(zip(p.texts, values.tolist()))
-        if self._memo_exact and len(self._memo) < MEMO_LIMIT:
+        if self._memo_on and len(self._memo) < MEMO_LIMIT:
             self._memo.update(by_text)
         self.memo_hits += len(p.remembered)
         by_text.update(p.remembered)
