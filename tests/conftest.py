@@ -1,8 +1,10 @@
-"""Shared test settings: where the shared maps are, and a helper to run the CLI."""
+"""Shared test settings: where the shared maps are, Ctrl-C for the processes the tests start,
+and a helper to run the CLI."""
 
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -10,6 +12,14 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# A suite started in the background of a non-interactive shell (``cmd &``, nohup, some CI
+# runners) inherits SIGINT ignored, and so would every process it starts: the tests that
+# press Ctrl-C on a real gpvac (a run that checkpoints, an emulator that stops) would then
+# wait for nothing. A handler (unlike "ignored") is reset to the default at exec, so the
+# processes started below get an ordinary Ctrl-C whatever shell started the suite.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture

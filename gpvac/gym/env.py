@@ -42,6 +42,7 @@ from gymnasium import spaces
 from gpvac.errors import GpvacError
 from gpvac.gym.actions import ACTION_MODES, MACRO_CYCLES, MACROS, macro_behavior
 from gpvac.gym.observations import CellMap, observation_space, observe, room_extent
+from gpvac.robot.situated import MAX_MINUTES
 
 
 def _load_rooms(rooms):
@@ -77,8 +78,8 @@ class VacuumEnv(gym.Env):
 
         if action_mode not in ACTION_MODES:
             raise GpvacError(f"gpvac/Vacuum-v0: action_mode = {action_mode!r}; use one of {', '.join(ACTION_MODES)}")
-        if not (math.isfinite(minutes) and 0 < minutes <= 24 * 60):
-            raise GpvacError(f"gpvac/Vacuum-v0: minutes = {minutes!r}; use a time limit in (0, 1440] minutes")
+        if not (math.isfinite(minutes) and 0 < minutes <= MAX_MINUTES):
+            raise GpvacError(f"gpvac/Vacuum-v0: minutes = {minutes!r}; use a time limit in (0, {MAX_MINUTES}] minutes")
         if not (math.isfinite(collision_penalty) and collision_penalty >= 0):
             raise GpvacError(f"gpvac/Vacuum-v0: collision_penalty = {collision_penalty!r}; use m2 >= 0 per collision")
         if not 0 < done_coverage <= 1:

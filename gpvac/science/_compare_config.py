@@ -17,6 +17,7 @@ from pathlib import Path
 from gpvac.configfile import check_value, key, nearest, read_toml, resolve_room
 from gpvac.errors import ConfigError
 from gpvac.robot.simulation import DEFAULT_WORLD, WORLDS
+from gpvac.robot.situated import MAX_MINUTES
 from gpvac.sim import DEFAULT_BUDGET_FACTOR
 
 SECTION = "compare"
@@ -32,7 +33,7 @@ DEFAULT_ROOMS = ("empty_rectangle", "living_room", "l_shaped")
 class CompareConfig:
     strategies: tuple = key(DEFAULT_STRATEGIES, "Strategy names and program files / best.json paths.")
     rooms: tuple = key(DEFAULT_ROOMS, "Built-in names, room files, gen:KIND:SEED, ipa:MAP#room=K.")
-    minutes: float = key(20.0, "Simulated minutes per run.", low=0.01, high=24 * 60)
+    minutes: float = key(20.0, "Simulated minutes per run.", low=0.01, high=MAX_MINUTES)
     seeds: int = key(3, "Seeds per strategy and room (seeds first_seed .. first_seed + seeds - 1).",
                      low=1, high=10_000)
     first_seed: int = key(0, "The first seed.", low=0, high=2**31 - 1)

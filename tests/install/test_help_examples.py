@@ -5,7 +5,8 @@ The examples are read from the help texts themselves (each line ``  gpvac ...`` 
 empty folder, in the order of the commands' help, after the Quick start's ``gpvac evolve
 quickstart`` (whose run folder later examples read). Each one must either finish with exit 0
 or, if it is a long job (a paper-scale run, an emulator that serves until Ctrl-C), still be
-running without an error line after ``BUDGET_S`` seconds. Examples that talk to a robot on a
+running without an error line after ``BUDGET_S`` seconds, and then stop within ``STOP_S``
+seconds of a Ctrl-C. Examples that talk to a robot on a
 port no empty folder has (a serial device, a pty of an emulator started elsewhere, a TCP
 port nobody serves) must give the one-line error that names the port (``robot drive``, which
 needs a keyboard, says that it needs a terminal).
@@ -25,6 +26,8 @@ pytestmark = pytest.mark.slow
 
 #: Seconds an example may run before a long one counts as started well (and is stopped).
 BUDGET_S = 12
+#: Seconds a long example may take to stop after Ctrl-C (a run writes its checkpoint first).
+STOP_S = 30
 #: Commands whose examples connect to a robot (real, MobileSim, or an emulator elsewhere).
 ROBOT_COMMANDS = ("robot", "deploy")
 #: Examples run to their end before the others, which read the folders they write.
@@ -46,8 +49,9 @@ def _examples(gpvac) -> list[str]:
     return found
 
 
-def _run(example: str, cwd, env) -> tuple[int | None, str]:
-    """(exit code, or None if still running after BUDGET_S; stderr) of one example in a shell."""
+def _run(example: str, cwd, env) -> tuple[int | None | str, str]:
+    """(exit code, or None if still running after BUDGET_S, or "killed" if it then did not stop
+    on Ctrl-C; stderr) of one example in a shell."""
     proc = subprocess.Popen(["bash", "-c", example], cwd=cwd, env=env, stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -57,10 +61,11 @@ def _run(example: str, cwd, env) -> tuple[int | None, str]:
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C: a run checkpoints, an emulator stops
         try:
-            _, err = proc.communicate(timeout=30)
+            _, err = proc.communicate(timeout=STOP_S)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             _, err = proc.communicate()
+            return "killed", err
         return None, err
 
 
@@ -80,7 +85,9 @@ def test_every_help_example_works_from_the_wheel(installed, tmp_path):
     for example in examples:
         code, err = _run(example, empty, env)
         errors = [line for line in err.splitlines() if line.startswith("gpvac: error:")]
-        if "Traceback" in err:
+        if code == "killed":
+            failures.append(f"{example}: still running {STOP_S} s after Ctrl-C\n{err[-400:]}")
+        elif "Traceback" in err:
             failures.append(f"{example}: traceback\n{err[-600:]}")
         elif example.split()[1] in ROBOT_COMMANDS:
             port = example.split("--port ")[1].split()[0]

@@ -41,7 +41,7 @@ from gpvac._lazy import lazy_names
 _NAMES = {
     "_cases": ("SituatedCase", "SituatedResults", "situated_cases"),
     "_evaluator": ("SituatedEvaluator",),
-    "_reference": ("reference_run", "check_minutes", "world_options"),
+    "_reference": ("reference_run", "check_minutes", "world_options", "MAX_MINUTES"),
 }
 
 

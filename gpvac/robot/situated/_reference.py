@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import math
 
+#: The longest simulated run anything here accepts (minutes): a day.
+MAX_MINUTES = 24 * 60
+
 
 def world_options(noise: bool) -> dict:
     """ContinuousWorld keywords: noise off means no sonar noise and no odometry error (the
@@ -16,9 +19,9 @@ def world_options(noise: bool) -> dict:
 
 def check_minutes(minutes: float) -> float:
     minutes = float(minutes)
-    if not (math.isfinite(minutes) and 0 < minutes <= 24 * 60):
+    if not (math.isfinite(minutes) and 0 < minutes <= MAX_MINUTES):
         raise ValueError(f"minutes must be a positive number of simulated minutes, at most a day "
-                         f"(1440), got {minutes!r}")
+                         f"({MAX_MINUTES}), got {minutes!r}")
     return minutes
 
 
