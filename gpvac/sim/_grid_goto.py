@@ -106,15 +106,8 @@ def grid_goto(room, walk, budget, scratch, trace):
         turns += 1
         auc += n_clean
         _row(trace, width, actions, pos, n_clean)
-    for _ in range(n):  # the leg's cells are free
-        if actions >= budget:
-            break
-        pos += step[h]
-        if seen[pos] == 0:
-            seen[pos] = 1
-            n_clean += 1
-        actions += 1
-        auc += n_clean
-        _row(trace, width, actions, pos, n_clean)
-    return pos, h, actions, bumps, turns, n_clean, auc
+    if actions >= budget:
+        return pos, h, actions, bumps, turns, n_clean, auc
+    # the leg: its n cells are free, so a walk of at most n cells moves along all of them
+    return grid_walk(room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, n, False)
 
