@@ -8,12 +8,12 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "_table": ("CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "Primitive", "PrimitiveSet"),
+    "_table": ("CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "GUARDS", "Primitive", "PrimitiveSet"),
     "registry": ("get_primitive_set", "primitive_set_ids"),
     "lawnmower": ("LAWNMOWER",),
     "text": ("MAX_DEPTH", "Node", "Program", "format_program", "load_program_file", "parse_program",
         "prefix_height", "program_file_text"),
-    "vacuum": ("VACUUM", "VACUUM2", "VACUUM3", "VACUUM4"),
+    "vacuum": ("VACUUM", "VACUUM2", "VACUUM3", "VACUUM4", "VACUUM5"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -37,17 +37,30 @@ class ConstantSpec:
     doc: str
 
 
+#: The speed guards a vacuum program runs under on the robot (``PrimitiveSet.guard``): the
+#: sonar fan alone, or the full guard that also reads the front light modules, remembers
+#: wheel stalls and recalls the last seconds of echoes (``Avoid(lights, bumps, recall)``).
+GUARDS = ("sonar", "full")
+
+
 @dataclass(frozen=True)
 class PrimitiveSet:
-    """A versioned pool of primitives, e.g. ``vacuum-1``."""
+    """A versioned pool of primitives, e.g. ``vacuum-1``.
+
+    ``guard`` (:data:`GUARDS`) is the speed guard its programs run under on the robot; it is
+    part of the set, so a program runs the same way wherever it goes (simulate, compare,
+    deploy, the situated kernel) with nothing else to pass."""
 
     name: str
     version: int
     primitives: tuple[Primitive, ...]
     doc: str
     constant: ConstantSpec | None = None
+    guard: str = "sonar"
 
     def __post_init__(self):
+        if self.guard not in GUARDS:
+            raise ValueError(f"primitive set {self.name}: guard must be one of {GUARDS}, got {self.guard!r}")
         names = [p.name for p in self.primitives]
         codes = [p.opcode for p in self.primitives]
         if self.constant is not None:

@@ -94,7 +94,7 @@ def branched_set(base: PrimitiveSet, arities) -> BranchedSet:
               for j in range(max(arities))]
     pset = BranchedSet(name=base.name, version=base.version, primitives=base.primitives + tuple(extra),
                        doc=f"{base.doc} With ADFs of arities {arities}.", constant=base.constant,
-                       base=base, arities=arities)
+                       guard=base.guard, base=base, arities=arities)
     _BUILT[(base.id, arities)] = pset
     return pset
 
@@ -158,4 +158,4 @@ def branch_subset(pset: BranchedSet, branch: int, names) -> PrimitiveSet:
     prims = tuple(pset[n] for n in names if n in pset)
     constant = pset.constant if pset.constant is not None and pset.constant.name in names else None
     return PrimitiveSet(name=f"{pset.base.name}_{label}", version=pset.version, primitives=prims,
-                        doc=f"Branch {label} of {pset.id}.", constant=constant)
+                        doc=f"Branch {label} of {pset.id}.", constant=constant, guard=pset.guard)

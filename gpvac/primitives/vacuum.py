@@ -14,6 +14,13 @@
   ``if_cleaned_left`` / ``if_cleaned_right`` (the neighbouring lane, one cell across, is in
   the cleaned-cell map). A boustrophedon sweep is four of them and two turns; the hand-written
   programs ``experiments/programs/*vacuum4*`` measure what such compositions are worth.
+- ``vacuum-5`` is vacuum-4's primitives (same names, opcodes and grid meaning) run on the
+  robot under the full speed guard (``guard = "full"``): the Avoid that keeps every macro off
+  obstacles also reads the front light modules, remembers a wheel stall where it happened and
+  recalls the echoes of the last two seconds, as the hand strategies' guards do. Under the
+  sonar-only guard of vacuum-1..4, ``goto_uncleaned`` alone touches an obstacle about 25 times
+  in 20 minutes; a pool whose parts collide that often rewards whatever avoids the collisions,
+  not what covers the floor (docs/study.md).
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
@@ -22,8 +29,8 @@ from its own pose estimate.
 The ``robot`` sentence of each primitive is what ``gpvac.robot.strategies.evolved``
 (``ProgramBehavior``) and its numba twin ``gpvac.robot.situated`` do; the numbers in those
 sentences are the constants below, which both executors import (one fact, one place).
-Execution on the robot (both pools): each motor primitive is a macro run under Escape and
-an Avoid speed guard; a macro ends with a settle of ``SETTLE_CYCLES`` cycles standing still
+Execution on the robot (every pool): each motor primitive is a macro run under Escape and
+an Avoid speed guard (the set's ``guard``); a macro ends with a settle of ``SETTLE_CYCLES`` cycles standing still
 unless the next motor node is reached reading no sonar sensor (then it starts at once), and
 a ``forward`` that follows a ``forward`` with no sonar read between extends the drive by a
 cell without braking (flow); half a cell before a ``forward`` ends, the walk reads the next
@@ -214,4 +221,13 @@ VACUUM4 = PrimitiveSet(
         Primitive("if_cleaned_right", 2, IF_CLEANED_RIGHT, SENSOR, _SIDE_CLEANED_GRID.format(side="right"),
                   _SIDE_CLEANED_ROBOT.format(side="right")),
     ) + VACUUM3.primitives[12:],
+)
+
+VACUUM5 = PrimitiveSet(
+    name="vacuum",
+    version=5,
+    doc="vacuum-4's primitives under the full speed guard on the robot (front lights, stall memory, "
+        "two seconds of recalled echoes).",
+    primitives=VACUUM4.primitives,
+    guard="full",
 )

@@ -69,6 +69,7 @@ class RobotSpec:
     stop_window: float = 60.0
     objectives: int = 1         # 2 with selection.method = "nsga2": fitness and collisions per minute
     localize: bool = False      # the pose corrector in the kernel ([fitness] robot_localize)
+    guard: str = "sonar"        # the speed guard: the primitive set's (vacuum-5: "full")
 
     def __repr__(self) -> str:  # without the defaults of later keys: a run's digest is what it was
         text = (f"RobotSpec(minutes={self.minutes!r}, seeds={self.seeds!r}, starts={self.starts!r}, "
@@ -80,6 +81,8 @@ class RobotSpec:
             text += f", objectives={self.objectives!r}"
         if self.localize:
             text += ", localize=True"
+        if self.guard != "sonar":
+            text += f", guard={self.guard!r}"
         return text + ")"
 
     def cases(self, rooms: Sequence[Room]) -> list:
@@ -146,7 +149,7 @@ class SpecScorer:
 
             self._robot = SituatedEvaluator(r.cases(self.rooms), minutes=r.minutes, noise=r.noise,
                                             early_stop=r.early_stop, stop_window=r.stop_window,
-                                            localize=r.localize)
+                                            localize=r.localize, guard=r.guard)
         return self._robot
 
     def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid") -> np.ndarray:
@@ -255,7 +258,7 @@ class Problem:
                 robot = RobotSpec(fit.robot_minutes, fit.robot_seeds, fit.robot_starts, fit.robot_noise,
                                   fit.function, fit.robot_bump_penalty, r.seed, fit.robot_early_stop,
                                   fit.robot_early_stop_window, 2 if config.selection.method == "nsga2" else 1,
-                                  fit.robot_localize)
+                                  fit.robot_localize, config.primitive_set.guard)
             self.spec = EvalSpec("vacuum", tuple(PackedRoom.pack(x) for x in self.train_rooms),
                                  fit.budget_factor, fit.sensor_noise, fit.function, fit.bump_penalty,
                                  robot=robot)

@@ -91,7 +91,8 @@ def robot_rooms(problem: Problem, program: Program, rooms) -> dict:
     if not rooms:
         return {"world": "robot", "minutes": r.minutes, "mean_coverage": None, "rooms": {}}
     cases = r.cases(rooms)
-    res = SituatedEvaluator(cases, minutes=r.minutes, noise=r.noise, localize=r.localize).evaluate([program])
+    res = SituatedEvaluator(cases, minutes=r.minutes, noise=r.noise, localize=r.localize,
+                            guard=r.guard).evaluate([program])
     per_room: dict = {}
     for j, case in enumerate(cases):
         entry = per_room.setdefault(case.room.name, {"cov": [], "bumps": []})

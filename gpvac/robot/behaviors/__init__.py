@@ -23,7 +23,7 @@ _NAMES = {
     # what strategies build on: reading the sensors, steering helpers
     "_sensing": ("ECHO_FRACTION", "GRAZE_RANGE", "LIGHTS_LEFT", "LIGHTS_RIGHT", "LIGHTS_BACK", "LightMemory",
         "clearance_ahead", "clearance_side", "echo_points_world", "heading_error", "keep_off", "snap_heading",
-        "sonar_pose_table", "wrap"),
+        "sonar_pose_table", "wrap", "LIGHT_TURNED", "RECALL_KEEP", "RECALL_NEAR", "Recall", "light_point_table"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -28,6 +28,11 @@ INF = math.inf
 GRAZE_RANGE = 0.12
 #: A reading at or above this fraction of the maximum range is "no echo" (NaN too).
 ECHO_FRACTION = 0.98
+#: LightMemory: a turn of more than this (rad) since a front light came on starts its count again.
+LIGHT_TURNED = 0.3
+#: Recall: how long (s) and how near the robot (m) a seen point is remembered.
+RECALL_KEEP = 2.0
+RECALL_NEAR = 0.6
 
 
 def wrap(angle: float) -> float:
@@ -114,7 +119,7 @@ class LightMemory:
     what its lights see even where the sonar is blind (within a foot). A turn of more than
     ``turned`` radians since the onset points the lights elsewhere: the count starts again."""
 
-    def __init__(self, turned: float = 0.3):
+    def __init__(self, turned: float = LIGHT_TURNED):
         self.turned = turned
         self._onset = None
 
@@ -195,6 +200,26 @@ def keep_off(state, angle: float = 0.08) -> float:
     return -angle if left else angle
 
 
+_LIGHT_POINTS: dict = {}
+
+
+def light_point_table(radius: float, light_range: float) -> np.ndarray:
+    """Robot-frame (x, y) of the point :class:`Recall` stores for each light module when it is
+    lit (half its range out from the module), rows in ``state.lights`` bit order. Computed once
+    per (radius, range) and shared with the situated kernel, so both store the same floats."""
+    key = (float(radius), float(light_range))
+    table = _LIGHT_POINTS.get(key)
+    if table is None:
+        from gpvac.sim.continuous import light_poses_for  # the mountings, one definition
+
+        t = np.asarray(light_poses_for(key[0]), dtype=float)
+        d = 0.5 * key[1]
+        table = np.ascontiguousarray(np.column_stack((t[:, 0] + d * np.cos(t[:, 2]), t[:, 1] + d * np.sin(t[:, 2]))))
+        table.flags.writeable = False
+        _LIGHT_POINTS[key] = table
+    return table
+
+
 class Recall:
     """A short memory of what was seen near the robot (Saphira's local perceptual space).
 
@@ -207,25 +232,17 @@ class Recall:
     dropped. :meth:`clearance` is the room free ahead against these points (the disc plus
     ``margin`` at the sides), :meth:`pressure` their (left, right) nearness in front."""
 
-    def __init__(self, keep: float = 2.0, near: float = 0.6, margin: float = 0.0):
+    def __init__(self, keep: float = RECALL_KEEP, near: float = RECALL_NEAR, margin: float = 0.0):
         self.keep, self.near, self.margin = keep, near, margin
         self._pts = np.empty((0, 2))
         self._t = np.empty(0)
         self._cycle = None
-        self._light_table = None
 
     def _lights(self, state) -> np.ndarray:
-        from gpvac.sim.continuous import light_poses_for  # the mountings, one definition
-
-        if self._light_table is None or self._light_table[0] != state.radius:
-            self._light_table = (state.radius, np.asarray(light_poses_for(state.radius), dtype=float))
-        table = self._light_table[1]
         lit = [k for k in range(8) if state.lights >> k & 1]
         if not lit:
             return np.empty((0, 2))
-        t = table[lit]
-        d = 0.5 * state.light_range
-        return np.column_stack((t[:, 0] + d * np.cos(t[:, 2]), t[:, 1] + d * np.sin(t[:, 2])))
+        return light_point_table(state.radius, state.light_range)[lit]
 
     def update(self, state) -> None:
         if self._cycle is not None and self._cycle == (state.time, state.pose):

@@ -6,13 +6,13 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from gpvac.primitives import Node, Program, get_primitive_set
+from gpvac.primitives import GUARDS, Node, Program, get_primitive_set
 from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
 from gpvac.primitives.vacuum import ROBOT_CELL
 from gpvac.robot import _localize_kernel as LK
-from gpvac.robot.behaviors import CRUISE, sonar_pose_table
+from gpvac.robot.behaviors import CRUISE, light_point_table, sonar_pose_table
 from gpvac.robot.interface import CYCLE
 from gpvac.robot.situated import _kernel as KS
 from gpvac.robot.situated._cases import SituatedCase, SituatedResults
@@ -22,16 +22,21 @@ from gpvac.sim.continuous import LIGHT_RANGES, ContinuousWorld
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
-VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4")
+VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5")
 KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
 
 
-def program_params(flow: bool, predict: bool, map_shape, sonar_table) -> KS.ProgramParams:
+def program_params(flow: bool, predict: bool, map_shape, sonar_table, guard: str = "sonar",
+                   light_points=None) -> KS.ProgramParams:
     """ProgramBehavior's defaults (``gpvac.robot.strategies.evolved``), its execution (``flow``;
-    ``predict`` only with flow) and a case's cell maps, as the kernel takes them."""
+    ``predict`` only with flow), a case's cell maps and the speed guard (``guard``, with
+    ``light_points``: the robot's ``behaviors.light_point_table``), as the kernel takes them."""
+    if guard not in GUARDS:
+        raise ValueError(f"guard must be one of {', '.join(map(repr, GUARDS))}, got {guard!r}")
+    points = np.zeros((8, 2)) if light_points is None else np.ascontiguousarray(light_points, dtype=np.float64)
     return KS.ProgramParams(ROBOT_CELL, CRUISE, int(V.SETTLE_CYCLES), float(V.AHEAD_CLEARANCE),
                             float(V.SIDE_GAP), bool(flow), bool(flow and predict), int(MAP_MARGIN),
-                            map_shape, sonar_table)
+                            map_shape, sonar_table, guard == "full", points)
 
 
 class CaseRecord(NamedTuple):
@@ -58,6 +63,7 @@ class _Prepared:
         self.odometry_error = w.odometry_error
         self.wheel_base = w.body.wheel_base
         self.sonar_table = sonar_pose_table(w.body.sonar_poses)
+        self.light_points = light_point_table(w.body.radius, w.sensors().light_range)
         cell = ROBOT_CELL
         self.map_shape = np.array(robot_map_shape(case.room, cell, MAP_MARGIN), dtype=np.int64)
         # goto_uncleaned's map of cells it may not enter (ProgramBehavior's GridMaps.obstacle)
@@ -97,8 +103,8 @@ class _Prepared:
             self._clock = (key, KS.Clock(times, n, self.record.nsub, CYCLE, bool(saturated), int(window)))
         return self._clock[1]
 
-    def params(self, flow: bool, predict: bool) -> KS.ProgramParams:
-        return program_params(flow, predict, self.map_shape, self.sonar_table)
+    def params(self, flow: bool, predict: bool, guard: str = "sonar") -> KS.ProgramParams:
+        return program_params(flow, predict, self.map_shape, self.sonar_table, guard, self.light_points)
 
     def generators(self):
         """The odometry vector and the generators, drawn exactly as SimRobot and program_strategy do."""
@@ -184,13 +190,19 @@ class SituatedEvaluator:
     on. It is False by default (see the package docstring). ``flow`` is
     ``ProgramBehavior``'s execution (True: continuous forwards, no settle before a macro
     that needs no sonar; False: stop-and-go), ``predict`` its look-ahead (the next sensors
-    read half a cell before a drive ends, for its end point).
+    read half a cell before a drive ends, for its end point). ``guard`` is the speed guard
+    (``"sonar"`` or ``"full"``, see ``strategies.evolved.program_guard``); None (default) runs
+    each program under its primitive set's own (an encoded batch, which has no set, under
+    ``"sonar"``).
     """
 
     def __init__(self, cases: Sequence[SituatedCase], minutes: float = 10.0, lighting: str = "standard",
                  noise: bool = True, localize: bool = False, flow: bool = True, predict: bool = True,
-                 early_stop: str = "off", stop_window: float = 60.0):
+                 early_stop: str = "off", stop_window: float = 60.0, guard: str | None = None):
         self.cases = list(cases)
+        if guard is not None and guard not in GUARDS:
+            raise ValueError(f"guard must be one of {', '.join(map(repr, GUARDS))}, got {guard!r}")
+        self.guard = guard
         if not self.cases:
             raise ValueError("SituatedEvaluator needs at least one case")
         self.minutes = check_minutes(minutes)
@@ -224,7 +236,11 @@ class SituatedEvaluator:
 
     def evaluate(self, programs) -> SituatedResults:
         """Every program on every case: arrays (n_programs, n_cases)."""
-        batch = programs if isinstance(programs, EncodedBatch) else encode_programs(list(programs))
+        if isinstance(programs, EncodedBatch):
+            batch, guards = programs, [self.guard or "sonar"] * programs.n_programs
+        else:
+            programs = list(programs)
+            batch, guards = encode_programs(programs), [self.guard or p.pset.guard for p in programs]
         self._check_codes(batch)
         n, m = batch.n_programs, self.n_cases
         res = np.zeros((n, m, KS.N_RESULTS))
@@ -235,10 +251,10 @@ class SituatedEvaluator:
             locs = [_LOC_MAP_PROGRAM if (codes[batch.offsets[i]:batch.offsets[i + 1]] == KS.GOTO).any()
                     else _LOC_DEFAULT for i in range(n)]
         for j, prep in enumerate(self.prepared):
-            params = prep.params(self.flow, self.predict)
+            params = {g: prep.params(self.flow, self.predict, g) for g in set(guards)}
             clock = prep.clock(self.minutes, *self._stop)
             for i in range(n):
-                _run(prep, codes, ends, int(batch.offsets[i]), clock, params, res[i, j], locs[i])
+                _run(prep, codes, ends, int(batch.offsets[i]), clock, params[guards[i]], res[i, j], locs[i])
         return SituatedResults(coverage=res[:, :, KS.R_COVERAGE], auc=res[:, :, KS.R_AUC],
                                collisions=res[:, :, KS.R_COLLISIONS].astype(np.int64),
                                distance=res[:, :, KS.R_DISTANCE],
@@ -252,15 +268,18 @@ class SituatedEvaluator:
 
     def evaluate_reference(self, programs) -> SituatedResults:
         """The same, through the Python twin (slow; what the kernel is tested against)."""
-        if isinstance(programs, EncodedBatch):
+        if isinstance(programs, EncodedBatch):  # decoded as vacuum-1..4: the batch's guard is the evaluator's
+            guards = [self.guard or "sonar"] * programs.n_programs
             programs = decode_batch(programs)
-        programs = list(programs)
+        else:
+            programs = list(programs)
+            guards = [self.guard or p.pset.guard for p in programs]
         n, m = len(programs), self.n_cases
         out = {f: np.zeros((n, m), dtype=np.int64 if f in ("collisions", "actions") else float) for f in FIELDS}
         for i, prog in enumerate(programs):
             for j, case in enumerate(self.cases):
                 r = reference_run(prog, case, self.minutes, lighting=self.lighting, noise=self.noise,
-                                  localize=self.localize, flow=self.flow, predict=self.predict)
+                                  localize=self.localize, flow=self.flow, predict=self.predict, guard=guards[i])
                 for f in FIELDS:
                     out[f][i, j] = r[f]
         return SituatedResults(minutes=self.minutes, **out)

@@ -2,7 +2,8 @@
 
 It runs, operation for operation, what ``reference_run`` runs in Python -- SimRobot stepped in
 lockstep (``gpvac.robot.interface``), the control loop (``gpvac.robot.control``), the
-priority arbiter over Escape (110), ``Avoid(turn=False)`` (100) and ``ProgramBehavior`` (50)
+priority arbiter over Escape (110), ``Avoid(turn=False)`` (100; with the set's ``guard = "full"``
+also its lights, bumps and Recall) and ``ProgramBehavior`` (50)
 (``gpvac.robot.strategies.evolved``), the behaviors DriveDistance, TurnTo, Settle
 (``gpvac.robot.behaviors._basic``) and the sensor readings of ``behaviors._sensing`` -- so that
 the two give the same floats. The world's own kernels (``gpvac.sim.continuous.kernels``) move
@@ -34,7 +35,7 @@ from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records ar
     TURN_HI, TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, TURN_TOLERANCE, WALK_ALL, WALK_NONE, WALK_QUICK, Clock,
     Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
-    _read_sonar,
+    _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall,
 )
 
 
@@ -112,6 +113,13 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     last_y = 0.0
     last_th = 0.0
 
+    # Avoid's memories (the full guard)
+    full_guard = prog.full_guard
+    light_points = prog.light_points
+    guard_mem = np.zeros(GUARD_SIZE)
+    rec_pts = np.empty((RECALL_SIZE, 2))
+    rec_t = np.empty(RECALL_SIZE)
+    rec_n = 0
     # Escape
     hist = np.zeros(10, dtype=np.bool_)
     esc = np.zeros(ESC_SIZE)
@@ -208,11 +216,18 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
 
         # ---------------------------------------------------------------- Avoid (100), speed guard
         clear = _clearance_ahead(ex, ey, seen, lights, stall_any, vel, radius, light_range)
+        guard_clear = clear
+        if full_guard:  # Avoid(lights=True, bumps=True, recall=True)
+            guard_clear = _light_memory(guard_mem, clear, lights, px, py, pth, light_range)
+            rc, rec_n = _recall(rec_pts, rec_t, rec_n, now, (px, py, pth), echo, lights, light_points, radius)
+            guard_clear = min(guard_clear, rc)
+            if _bump_memory(guard_mem, stall_any, vel, px, py, pth):
+                guard_clear = 0.0
         avoid_on = False
         avoid_limit = 0.0
-        if clear < 0.45:
+        if guard_clear < 0.45:
             avoid_on = True
-            avoid_limit = _approach_speed(clear, CRUISE, STOP_CLEARANCE)
+            avoid_limit = _approach_speed(guard_clear, CRUISE, STOP_CLEARANCE)
 
         # ---------------------------------------------------------------- the program (50)
         # maps from the pose estimate

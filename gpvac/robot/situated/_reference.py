@@ -27,8 +27,9 @@ def check_minutes(minutes: float) -> float:
 
 def reference_run(program, case, minutes: float = 10.0, *, lighting: str = "standard",
                   noise: bool = True, localize: bool = False, flow: bool = True,
-                  predict: bool = True) -> dict:
-    """Run ``program`` on SimRobot for ``case``; the same fields as :class:`SituatedResults`."""
+                  predict: bool = True, guard: str | None = None) -> dict:
+    """Run ``program`` on SimRobot for ``case``; the same fields as :class:`SituatedResults`.
+    ``guard``: the speed guard (None: the program's primitive set's)."""
     from gpvac.robot.control import run_loop
     from gpvac.robot.interface import SimRobot
     from gpvac.robot.localize import Localizer
@@ -37,7 +38,7 @@ def reference_run(program, case, minutes: float = 10.0, *, lighting: str = "stan
 
     minutes = check_minutes(minutes)
     robot = SimRobot(case.room, seed=case.seed, start=case.start, lighting=lighting, **world_options(noise))
-    arb = program_strategy(program, seed=case.seed, flow=flow, predict=predict, room=case.room)
+    arb = program_strategy(program, seed=case.seed, guard=guard, flow=flow, predict=predict, room=case.room)
     behavior = arb.behaviors[-1][0]
     loc = Localizer(case.room, **program_localizer_settings(program, case.room)) if localize else None
     run_loop(robot, arb, duration=minutes * 60.0, localizer=loc)

@@ -15,8 +15,8 @@ from gpvac.primitives import vacuum as V
 # numba twin. numba freezes them at compile time; gpvac keys numba's cache folder on every
 # source a kernel can reach (gpvac/_numba_cache.py), so a change there compiles afresh.
 from gpvac.robot.behaviors import (
-    CREEP, CRUISE, DECEL, ECHO_FRACTION, GRAZE_RANGE, HEADING_GAIN, STOP_CLEARANCE, TURN_DECEL, TURN_RATE,
-    TURN_TOLERANCE,
+    CREEP, CRUISE, DECEL, ECHO_FRACTION, GRAZE_RANGE, HEADING_GAIN, LIGHT_TURNED, RECALL_KEEP, RECALL_NEAR,
+    STOP_CLEARANCE, TURN_DECEL, TURN_RATE, TURN_TOLERANCE, Avoid,
 )
 from gpvac.robot._localize_kernel import wrap as _wrap  # an angle in (-pi, pi], the corrector's
 from gpvac.sim.continuous import kernels as K
@@ -41,10 +41,21 @@ TURN_LO, TURN_HI = V.RANDOM_TURN
 
 #: ProgramBehavior's keywords and its cell maps' geometry, as the kernel takes them (frozen):
 #: the cell (m), cruise speed, settle cycles, ahead clearance and side gap (m), flow and
-#: predict (bools), the cell maps' margin (cells) and shape (int64 (2,)), and the sonar pose
-#: table of ``behaviors.sonar_pose_table`` (the echo points' geometry).
+#: predict (bools), the cell maps' margin (cells) and shape (int64 (2,)), the sonar pose
+#: table of ``behaviors.sonar_pose_table`` (the echo points' geometry), the speed guard (True:
+#: the set's ``guard = "full"``, ``Avoid(lights, bumps, recall)``) and the points its Recall
+#: stores for lit light modules (``behaviors.light_point_table``).
 ProgramParams = namedtuple("ProgramParams", "cell speed settle ahead side_gap flow predict margin map_shape "
-                                            "sonar_table")
+                                            "sonar_table full_guard light_points")
+#: Avoid's stall memory (``Avoid.bump_reach``, ``Avoid.bump_turn``): the way ahead stays
+#: blocked until the robot has moved this far (m) or turned this much (rad) from the stall.
+BUMP_REACH = Avoid.bump_reach
+BUMP_TURN = Avoid.bump_turn
+#: Recall's store in the kernel: at most this many points (2 s of cycles x 15 points is 315).
+RECALL_SIZE = 512
+#: The full guard's carried state: LightMemory's onset (on, x, y, cos, sin, heading), the
+#: stall memory (on, x, y, heading).
+GUARD_SIZE = 10
 #: The control loop's clock: robot time per cycle as SimRobot gives it, the cycles the loop
 #: runs, the world's sub-steps per cycle and the cycle (s); early stop: ``saturated`` ends a
 #: case once all its reachable floor is vacuumed, ``window`` (cycles; 0 = none) once that many
@@ -339,3 +350,76 @@ def _escape(esc, hist, stall_any, recent, sonar_th, sonar_max, lights, pose, now
             v = 0.0
             w = _turn_rate_for(err, TURN_RATE)
     return True, v, w
+
+
+# ------------------------------------------------------------------ the full speed guard
+@njit(cache=True)
+def _light_memory(mem, best, lights, px, py, pth, light_range):
+    """``LightMemory.clearance``: ``best`` (``_clearance_ahead``) against a front light's onset;
+    ``mem[0:6]`` is the onset (on, x, y, cos, sin, heading)."""
+    if not lights & 0b00000011:
+        mem[0] = 0.0
+        return best
+    if mem[0] == 0.0 or abs(_wrap(pth - mem[5])) > LIGHT_TURNED:
+        mem[0] = 1.0
+        mem[1] = px
+        mem[2] = py
+        mem[3] = math.cos(pth)
+        mem[4] = math.sin(pth)
+        mem[5] = pth
+    driven = max(0.0, (px - mem[1]) * mem[3] + (py - mem[2]) * mem[4])
+    return min(best, max(0.0, light_range - driven))
+
+
+@njit(cache=True)
+def _bump_memory(mem, stall_any, vel, px, py, pth):
+    """``Avoid._bumped``: whether a stall while driving forward still blocks the way;
+    ``mem[6:10]`` is the stall (on, x, y, heading)."""
+    if stall_any and vel >= -1e-3:
+        mem[6] = 1.0
+        mem[7] = px
+        mem[8] = py
+        mem[9] = pth
+    if mem[6] != 0.0:
+        if math.hypot(px - mem[7], py - mem[8]) > BUMP_REACH or abs(_wrap(pth - mem[9])) > BUMP_TURN:
+            mem[6] = 0.0
+    return mem[6] != 0.0
+
+
+@njit(cache=True)
+def _recall(pts, tms, n, now, pose, echo, lights, light_points, radius):
+    """``Recall.update`` then ``Recall.clearance`` (margin 0): store this cycle's near echoes
+    and lit light modules' points in the pose-estimate frame, drop the old, far and inside
+    ones, and return (the room free ahead against them, the points kept)."""
+    px, py, pth = pose
+    ex, ey, seen = echo
+    c = math.cos(pth)
+    s = math.sin(pth)
+    for k in range(ex.shape[0]):
+        if seen[k] and math.hypot(ex[k], ey[k]) < RECALL_NEAR and n < pts.shape[0]:
+            pts[n, 0] = px + c * ex[k] - s * ey[k]
+            pts[n, 1] = py + s * ex[k] + c * ey[k]
+            tms[n] = now
+            n += 1
+    for k in range(light_points.shape[0]):
+        if lights >> k & 1 and n < pts.shape[0]:
+            pts[n, 0] = px + c * light_points[k, 0] - s * light_points[k, 1]
+            pts[n, 1] = py + s * light_points[k, 0] + c * light_points[k, 1]
+            tms[n] = now
+            n += 1
+    m = 0
+    best = INF
+    for q in range(n):
+        dx = pts[q, 0] - px
+        dy = pts[q, 1] - py
+        d = math.hypot(dx, dy)
+        if now - tms[q] <= RECALL_KEEP and d < RECALL_NEAR and d > radius - 0.01:
+            pts[m, 0] = pts[q, 0]
+            pts[m, 1] = pts[q, 1]
+            tms[m] = tms[q]
+            m += 1
+            lx = c * dx + s * dy
+            ly = -s * dx + c * dy
+            if lx > 0 and abs(ly) < radius:
+                best = min(best, max(lx - math.sqrt(radius * radius - ly * ly), 0.0))
+    return best, m

@@ -13,7 +13,9 @@ Rules:
   below implement exactly those sentences, and a program whose set has a primitive without a
   robot implementation is refused.
 
-Macro actions (each a behavior, run under a higher-priority speed guard, Avoid):
+Macro actions (each a behavior, run under a higher-priority speed guard, Avoid: on the sonar
+fan, or with the set's ``guard = "full"`` (vacuum-5) also on the front lights, stalls and
+recalled echoes; :func:`program_guard`):
 ``forward`` drives one cell (0.40 m) along the nearest room axis with heading hold, stopped
 short by obstacles (a stall or a move under half a cell counts as a bump); ``turn_left`` /
 ``turn_right`` turn in place to the next room axis (+-90 degrees, odometry heading).
@@ -63,7 +65,7 @@ import math
 import numpy as np
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import Program
+from gpvac.primitives import GUARDS, Program
 from gpvac.primitives.goto_plan import robot_free_map
 from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
                                      RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
@@ -333,11 +335,22 @@ class ProgramBehavior(Behavior):
             self.current.end(interrupted)
 
 
-def program_strategy(program: Program, seed: int = 0, **kwargs) -> PriorityArbiter:
-    """The arbiter for an evolved program: Escape, Avoid (speed guard), the program
-    (``room``: the map that ``goto_uncleaned`` plans on)."""
+def program_guard(program: Program, guard: str | None = None) -> Avoid:
+    """The speed guard a program runs under: its primitive set's ``guard`` (or ``guard``) --
+    ``"sonar"``, Avoid on the sonar fan; ``"full"``, Avoid that also reads the front lights,
+    remembers stalls and recalls the last seconds of echoes. Neither turns the robot."""
+    guard = program.pset.guard if guard is None else guard
+    if guard not in GUARDS:
+        raise ProgramError(f"guard must be one of {', '.join(GUARDS)}, got {guard!r}")
+    full = guard == "full"
+    return Avoid(turn=False, lights=full, bumps=full, recall=full)
+
+
+def program_strategy(program: Program, seed: int = 0, guard: str | None = None, **kwargs) -> PriorityArbiter:
+    """The arbiter for an evolved program: Escape, Avoid (speed guard, :func:`program_guard`),
+    the program (``room``: the map that ``goto_uncleaned`` plans on)."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
     kwargs.setdefault("rng", turn_random_generator(seed))
-    arb = PriorityArbiter([(Escape(rng), 110), (Avoid(turn=False), 100),
+    arb = PriorityArbiter([(Escape(rng), 110), (program_guard(program, guard), 100),
                            (ProgramBehavior(program, **kwargs), 50)])
     return arb
