@@ -39,7 +39,8 @@ class ConstantSpec:
 
 #: The speed guards a vacuum program runs under on the robot (``PrimitiveSet.guard``): the
 #: sonar fan alone, or the full guard that also reads the front light modules, remembers
-#: wheel stalls and recalls the last seconds of echoes (``Avoid(lights, bumps, recall)``).
+#: wheel stalls and recalls the last seconds of echoes (``Avoid(lights, bumps, recall)``);
+#: under the full guard ``goto_uncleaned``'s lanes through doors run near their middle.
 GUARDS = ("sonar", "full")
 
 

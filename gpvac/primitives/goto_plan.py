@@ -121,28 +121,39 @@ def robot_steps(axis: int, ny: int) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def goto_point(obstacle, start, unit, n, ny, margin, cell, offset):
+def goto_point(obstacle, start, unit, n, ny, margin, cell, offset, door=0.0):
     """Where the robot drives for the leg of ``n`` cells from map element ``start`` (``i * ny
     + j``) by flat step ``unit``: the last cell's centre, moved ``offset`` sideways away from
     the side where the map has an obstacle beside some cell of the leg (its start included),
     when the other side has none -- so that the body (wider than a cell) clears the wall,
-    furniture or door frame that it passes. The lane of the drive is the line through this
-    point along the leg."""
+    furniture or door frame that it passes. With ``door`` (> 0), where some cell of the leg
+    also has an obstacle two cells over on the free side (a passage two cells wide, as a door
+    is), the move is ``door`` instead: towards the passage's middle. The lane of the drive is
+    the line through this point along the leg."""
     side = 1 if unit == ny or unit == -ny else ny  # the flat step across the leg
     plus = False
     minus = False
+    plus_door = False  # a two-cell passage whose free side is +side
+    minus_door = False
     for k in range(n + 1):
         el = start + k * unit
-        plus = plus or obstacle[el + side] != 0
-        minus = minus or obstacle[el - side] != 0
+        p1 = obstacle[el + side] != 0
+        m1 = obstacle[el - side] != 0
+        plus = plus or p1
+        minus = minus or m1
+        if door > 0.0:  # the free neighbour is inside the map's margin ring, so two over is in it
+            if p1 and not m1 and obstacle[el - 2 * side] != 0:
+                minus_door = True
+            if m1 and not p1 and obstacle[el + 2 * side] != 0:
+                plus_door = True
     el = start + n * unit
     x = (el // ny - margin + 0.5) * cell
     y = (el % ny - margin + 0.5) * cell
     shift = 0.0
     if plus and not minus:
-        shift = -offset
+        shift = -(door if minus_door else offset)
     elif minus and not plus:
-        shift = offset
+        shift = door if plus_door else offset
     if side == 1:
         y += shift
     else:

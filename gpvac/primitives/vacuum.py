@@ -17,7 +17,9 @@
 - ``vacuum-5`` is vacuum-4's primitives (same names, opcodes and grid meaning) run on the
   robot under the full speed guard (``guard = "full"``): the Avoid that keeps every macro off
   obstacles also reads the front light modules, remembers a wheel stall where it happened and
-  recalls the echoes of the last two seconds, as the hand strategies' guards do. Under the
+  recalls the echoes of the last two seconds, as the hand strategies' guards do; and, since
+  that guard stops at a touch, ``goto_uncleaned`` drives through a two-cell passage (a door)
+  on a lane near its middle (``GOTO_DOOR_SHIFT``) instead of 0.04 m off one frame. Under the
   sonar-only guard of vacuum-1..4, ``goto_uncleaned`` alone touches an obstacle about 25 times
   in 20 minutes; a pool whose parts collide that often rewards whatever avoids the collisions,
   not what covers the floor (docs/study.md).
@@ -85,6 +87,11 @@ GOTO_TURN = 0.25
 #: furniture without rubbing them.
 GOTO_CLEARANCE = 0.04
 GOTO_OFFSET = RADIUS + GOTO_CLEARANCE - CELL / 2
+#: Under the full guard (vacuum-5) a leg through a passage two cells wide (a door) runs this far
+#: from the cell centre towards the passage's middle instead (half a cell, less 0.02 m so that
+#: the robot's centre stays in its cell): 0.18 m clear of both frames instead of 0.04 m of one,
+#: because the full guard stops at a touch where the sonar guard scraped through.
+GOTO_DOOR_SHIFT = CELL / 2 - 0.02
 #: ``goto_uncleaned``'s drive on the robot holds its room axis and steers onto its lane (the
 #: line through its target along the axis): this many rad per metre off the lane, at most
 #: ``LANE_MAX`` rad.
@@ -223,11 +230,17 @@ VACUUM4 = PrimitiveSet(
     ) + VACUUM3.primitives[12:],
 )
 
+_GOTO5 = Primitive(
+    _GOTO.name, _GOTO.arity, _GOTO.opcode, _GOTO.kind, _GOTO.doc,
+    _GOTO.robot + f" Under the full guard (vacuum-5), where a cell of the leg also has an obstacle two cells "
+    f"over on its free side (a passage two cells wide, as a door is), the lane moves {GOTO_DOOR_SHIFT:.2f} m "
+    "towards the passage's middle instead.")
+
 VACUUM5 = PrimitiveSet(
     name="vacuum",
     version=5,
     doc="vacuum-4's primitives under the full speed guard on the robot (front lights, stall memory, "
-        "two seconds of recalled echoes).",
-    primitives=VACUUM4.primitives,
+        "two seconds of recalled echoes), goto_uncleaned's lanes centred in doors.",
+    primitives=tuple(_GOTO5 if p.name == _GOTO.name else p for p in VACUUM4.primitives),
     guard="full",
 )

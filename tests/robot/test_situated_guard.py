@@ -110,3 +110,33 @@ def test_evolution_in_vacuum5_scores_fitness_under_the_full_guard(tmp_path):
     np.testing.assert_array_equal(got, want)
     with EvaluationPool(v4.spec, 1) as pool:
         assert pool.evaluate([Program(VACUUM4, prog.nodes)], 0, "robot")[0] != got[0]
+
+
+def test_goto_lanes_through_a_two_cell_passage_run_near_its_middle():
+    """goto_point: 0.06 m off a lone wall; under the full guard's door shift, 0.18 m towards
+    the middle of a passage two cells wide; the map's margin makes two cells over safe to read."""
+    from gpvac.primitives.goto_plan import goto_point
+    from gpvac.primitives.vacuum import CELL, GOTO_DOOR_SHIFT, GOTO_OFFSET
+
+    ny = 7
+    wall = np.ones((5, ny), dtype=np.uint8)
+    wall[1:4, 1:6] = 0          # free cells j = 1..5 in rows i = 1..3
+    door = wall.copy()
+    door[1:4, 3:6] = 1          # now j = 1, 2 free: a passage two cells wide
+    start, unit = 1 * ny + 2, ny  # cell (1, 2), driving +i for two cells: the wall at j = 3 is on its +side
+    centre = (2 + 0.5) * CELL   # y of the cell centre (margin 0)
+    _, y = goto_point(door.ravel(), start, unit, 2, ny, 0, CELL, GOTO_OFFSET)
+    assert y == pytest.approx(centre - GOTO_OFFSET)
+    _, y = goto_point(door.ravel(), start, unit, 2, ny, 0, CELL, GOTO_OFFSET, GOTO_DOOR_SHIFT)
+    assert y == pytest.approx(centre - GOTO_DOOR_SHIFT)
+    _, y = goto_point(wall.ravel(), 1 * ny + 5, unit, 2, ny, 0, CELL, GOTO_OFFSET, GOTO_DOOR_SHIFT)
+    assert y == pytest.approx((5 + 0.5) * CELL - GOTO_OFFSET)  # a lone wall: the plain offset
+
+
+def test_under_the_full_guard_goto_gets_through_the_doors_of_a_home():
+    """gen:home:7's doors are two cells wide: on the lane 0.04 m off one frame the full guard
+    stops at every touch and half the home is never reached; near the door's middle it is."""
+    case = SituatedCase(load_room("gen:home:7"), 0, 0)
+    ev = SituatedEvaluator([case], minutes=20.0, localize=True)  # with the corrector, as gpvac simulate
+    v5 = ev.evaluate([parse_program("goto_uncleaned", VACUUM5)])
+    assert v5.coverage[0, 0] > 0.75 and v5.collisions[0, 0] <= 5

@@ -35,7 +35,7 @@ from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records ar
     TURN_HI, TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, TURN_TOLERANCE, WALK_ALL, WALK_NONE, WALK_QUICK, Clock,
     Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
-    _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall,
+    _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall, GOTO_DOOR_SHIFT,
 )
 
 
@@ -115,6 +115,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
 
     # Avoid's memories (the full guard)
     full_guard = prog.full_guard
+    door = GOTO_DOOR_SHIFT if full_guard else 0.0  # goto_uncleaned's lanes through doors (vacuum-5)
     light_points = prog.light_points
     guard_mem = np.zeros(GUARD_SIZE)
     rec_pts = np.empty((RECALL_SIZE, 2))
@@ -308,7 +309,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                         g_on = True
                         new_axis = (axis + (0, 1, 3, 2)[q]) % 4
                         gx, gy = goto_point(plan_obst, i0 * ny + j0, unit[new_axis], n_leg, ny, margin, cell,
-                                            GOTO_OFFSET)
+                                            GOTO_OFFSET, door)
                         lane = _wrap(new_axis * math.pi / 2)
                         if abs(_wrap(lane - pth)) > GOTO_TURN:
                             g_turning = True

@@ -25,6 +25,7 @@ from gpvac.sim.continuous import kernels as K
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM
 GOTO, GOTO_TURN, GOTO_OFFSET = V.GOTO_UNCLEANED, V.GOTO_TURN, V.GOTO_OFFSET  # vacuum-3
+GOTO_DOOR_SHIFT = V.GOTO_DOOR_SHIFT  # vacuum-5
 LANE_GAIN, LANE_MAX = V.LANE_GAIN, V.LANE_MAX
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
@@ -43,7 +44,8 @@ TURN_LO, TURN_HI = V.RANDOM_TURN
 #: the cell (m), cruise speed, settle cycles, ahead clearance and side gap (m), flow and
 #: predict (bools), the cell maps' margin (cells) and shape (int64 (2,)), the sonar pose
 #: table of ``behaviors.sonar_pose_table`` (the echo points' geometry), the speed guard (True:
-#: the set's ``guard = "full"``, ``Avoid(lights, bumps, recall)``) and the points its Recall
+#: the set's ``guard = "full"``, ``Avoid(lights, bumps, recall)``, and goto_uncleaned's lanes
+#: through doors near their middle, ``GOTO_DOOR_SHIFT``) and the points its Recall
 #: stores for lit light modules (``behaviors.light_point_table``).
 ProgramParams = namedtuple("ProgramParams", "cell speed settle ahead side_gap flow predict margin map_shape "
                                             "sonar_table full_guard light_points")

@@ -21,8 +21,10 @@ class GridMaps:
     """The robot's own cell maps, kept from the pose estimate: cleaned cells and cells where
     sonar echoes landed (obstacle evidence)."""
 
-    def __init__(self, cell: float = CELL, evidence_range: float = 1.2, free: np.ndarray | None = None):
+    def __init__(self, cell: float = CELL, evidence_range: float = 1.2, free: np.ndarray | None = None,
+                 door: float = 0.0):
         self.cell = cell
+        self.door = door  # goto_point's shift through two-cell passages (0: none)
         self.evidence_range = evidence_range
         self.cleaned: set[tuple[int, int]] = set()
         self.evidence: dict[tuple[int, int], int] = {}
@@ -80,7 +82,7 @@ class GridMaps:
         (``i * ny + j``) along room axis ``axis`` (``goto_point``)."""
         ny = self.free.shape[1]
         return goto_point(self.obstacle.ravel(), start, (ny, 1, -ny, -1)[axis], n, ny, MAP_MARGIN, self.cell,
-                          GOTO_OFFSET)
+                          GOTO_OFFSET, self.door)
 
     def key(self, x: float, y: float) -> tuple[int, int]:
         return (int(math.floor(x / self.cell)), int(math.floor(y / self.cell)))

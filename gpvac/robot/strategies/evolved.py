@@ -67,7 +67,7 @@ import numpy as np
 from gpvac.errors import ProgramError
 from gpvac.primitives import GUARDS, Program
 from gpvac.primitives.goto_plan import robot_free_map
-from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_DOOR_SHIFT, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
                                      RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
@@ -122,7 +122,7 @@ class ProgramBehavior(Behavior):
     def __init__(self, program: Program, *, cell: float = CELL, speed: float = CRUISE,
                  settle: int = SETTLE_CYCLES, ahead: float = AHEAD_CLEARANCE, side: float = SIDE_GAP,
                  max_actions: int | None = None, flow: bool = True, predict: bool = True,
-                 rng: np.random.Generator | None = None, room=None):
+                 rng: np.random.Generator | None = None, room=None, guard: str | None = None):
         check_robot_support(program)
         plans = plans_on_map(program)
         if plans and room is None:
@@ -138,7 +138,9 @@ class ProgramBehavior(Behavior):
         self.flow = flow
         self.predict = predict
         self.rng = rng if rng is not None else turn_random_generator(0)
-        self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None)
+        # under the full guard goto_uncleaned's lanes through doors run near their middle
+        door = GOTO_DOOR_SHIFT if (program.pset.guard if guard is None else guard) == "full" else 0.0
+        self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None, door=door)
         self.actions = 0
         self.bumps = 0
         self.turns = 0
@@ -352,5 +354,5 @@ def program_strategy(program: Program, seed: int = 0, guard: str | None = None, 
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE5]))
     kwargs.setdefault("rng", turn_random_generator(seed))
     arb = PriorityArbiter([(Escape(rng), 110), (program_guard(program, guard), 100),
-                           (ProgramBehavior(program, **kwargs), 50)])
+                           (ProgramBehavior(program, guard=guard, **kwargs), 50)])
     return arb
