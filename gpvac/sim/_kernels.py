@@ -253,28 +253,21 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
                 elif op == LANE:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
+                elif op == FORWARD:  # a walk of one cell (into an obstacle, a bump)
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, 1, False)
                 else:
                     actions += 1
-                    if op == FORWARD:
-                        nxt = pos + step[h]
-                        if flat[nxt]:
-                            bumps += 1
-                        else:
-                            pos = nxt
-                            if seen[pos] == 0:
-                                seen[pos] = 1
-                                n_clean += 1
-                    else:
-                        if op == TURN_LEFT:
-                            h = (h + 3) & 3
-                        elif op == TURN_RIGHT:
-                            h = (h + 1) & 3
-                        else:  # TURN_RANDOM
-                            rng[0] = xorshift32(rng[0])
-                            k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
-                            h = (h + (3 if k == 0 else k)) & 3
-                            skip_cycles = False
-                        turns += 1
+                    if op == TURN_LEFT:
+                        h = (h + 3) & 3
+                    elif op == TURN_RIGHT:
+                        h = (h + 1) & 3
+                    else:  # TURN_RANDOM
+                        rng[0] = xorshift32(rng[0])
+                        k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                        h = (h + (3 if k == 0 else k)) & 3
+                        skip_cycles = False
+                    turns += 1
                     auc += n_clean
                     if record:
                         path[actions, 0] = pos // width
