@@ -19,17 +19,10 @@ behind SimRobot's ``Localizer`` (``gpvac.robot._localize_kernel``), with the set
 simulate`` gives the program (``strategies.program_localizer_settings``: touches too for a
 program that plans on the map); its twin is then a SimRobot run with the corrector on
 (``reference_run(..., localize=True)``, what ``gpvac simulate PROGRAM`` runs), float for float.
-``localize=False`` stays the default, and its twin is ``gpvac simulate --no-localize``. Measured
-on SimRobot before the corrector moved to numba (stop-and-go execution, 10 simulated minutes,
-living_room / bedroom / kitchen_island x seeds 0-1): the quickstart's evolved best covers
-73.5 % with the corrector and 69.9 % without; the grid North/South program 68.2 % and 65.9 %.
-
-vacuum-3's ``goto_uncleaned`` plans on the robot's own maps, so its programs lean on the pose
-estimate: without the corrector and with drift on (the kernel's noisy world) the move alone
-covers 79.6 % of the six situated training rooms in 10 minutes against 94.0 % drift-free
-(seeds 0-1), while SimRobot with the corrector gives 87.9 % at 10 minutes over the ten compare
-rooms (docs/results.md section 7, round 4). So vacuum-3 is evolved drift-free, the closer twin
-of the corrected robot.
+``localize=False`` stays the default, and its twin is ``gpvac simulate --no-localize``. A
+program that plans on the map (vacuum-3's ``goto_uncleaned``) leans on the pose estimate, so
+it scores far lower where drift goes uncorrected; what the corrector is worth in the fitness
+world is measured in docs/speed.md and docs/study.md.
 
 Names load on first use (gpvac._lazy).
 """
