@@ -146,8 +146,10 @@ def test_study_configs_in_experiments_load():
     from gpvac.paths import experiments_dir
     from gpvac.science.study import plan_runs
 
-    for name in ("study-reactive.toml", "study.toml"):
-        study = load_study_config(experiments_dir() / name)
+    paths = sorted(experiments_dir().glob("study*.toml"))  # the study of record, the reactive study, the pilots
+    assert {"study.toml", "study-reactive.toml", "study-guard.toml"} <= {p.name for p in paths}
+    for path in paths:
+        study = load_study_config(path)
         assert len(study.rooms.test) >= 30
         assert not set(study.rooms.test) & (set(study.rooms.train) | set(study.rooms.validation))
         plans = plan_runs(study, study.folder)
