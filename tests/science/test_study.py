@@ -106,6 +106,11 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path, capsys):
     out_dir = ["--out", str(tmp_path / "out")]
     assert main(["study", str(path), "--no-progress", "--record", str(tmp_path / "rec.json"), *out_dir]) == 0
     out = capsys.readouterr().out
+    # each stage says what it starts on, for a log read without a progress bar
+    stages = ["validation: each run's best", "controls: random search,", "controls: the best of generation 0",
+              "validation: the record of main is", "test: 2 sealed test rooms"]
+    assert all(line in out for line in stages), out
+    assert [out.index(line) for line in stages] == sorted(out.index(line) for line in stages)
     folder = tmp_path / "out" / "study"
     for name in ("summary.md", "summary.json", "test_rooms.md", "runs.csv", "test_curve.png",
                  "validation.json", "runs/main-run00/best.json", "runs/main-run01/checkpoint-000000.json"):

@@ -120,6 +120,7 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         bar.close()
 
     # 2. validation picks
+    echo(f"validation: each run's best {k} programs on {len(study.rooms.validation)} validation rooms")
     scorers = {}
     records, per_variant = {}, {}
     for plan in plans:
@@ -150,6 +151,7 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     cfg = study.controls
     if cfg.random_search:
         total = sum(final_state(p.folder).evaluations for p in first)
+        echo(f"controls: random search, {total:,} programs ({len(first)} runs' evaluations); saved as it goes")
         rbar = _bar(total, "random search", show, unit="program")
         picks = []
         for p in first:
@@ -159,6 +161,8 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         if rbar is not None:
             rbar.close()
         ctrl["random-search"] = _best_of(picks, budget, "random search, equal evaluations per run")
+    if cfg.generation0 or prims or hand:
+        echo("controls: the best of generation 0, each primitive alone, the hand-written programs")
     if cfg.generation0:
         picks = [_pick(scorer, [t for t, _ in C.generation0(checkpoints_of(p.folder))[:k]], budget, {"run": p.index})
                  for p in first]
@@ -181,8 +185,12 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     notes = [f"{n}: {r['note']}" for n, r in {**records, **ctrl}.items() if r.get("note")]
     for n in notes:
         echo(f"note: {n}")
+    for v, rec in variant_records.items():
+        echo(f"validation: the record of {v} is {rec['run']}'s pick, fitness {rec['validation_fitness']:.4f}")
     if not test:
         return {"validation": validation}
+    echo(f"test: {len(study.rooms.test)} sealed test rooms, {study.test.minutes:g} simulated min, "
+         f"{study.test.seeds} seed(s) a room")
 
     # 4. the sealed test
     entries = []
