@@ -8,7 +8,7 @@ from __future__ import annotations
 from gpvac._lazy import lazy_names
 
 _NAMES = {
-    "_table": ("CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "GUARDS", "Primitive", "PrimitiveSet"),
+    "_table": ("CONTROL", "MOTOR", "SENSOR", "VALUE", "ConstantSpec", "GUARDS", "Primitive", "PrimitiveSet", "check_guard"),
     "registry": ("get_primitive_set", "primitive_set_ids"),
     "lawnmower": ("LAWNMOWER",),
     "text": ("MAX_DEPTH", "Node", "Program", "format_program", "load_program_file", "parse_program",

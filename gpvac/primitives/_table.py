@@ -44,6 +44,13 @@ class ConstantSpec:
 GUARDS = ("sonar", "full")
 
 
+def check_guard(guard: str) -> str:
+    """``guard`` if it is one of :data:`GUARDS`; ValueError naming the choices otherwise."""
+    if guard not in GUARDS:
+        raise ValueError(f"guard must be one of {', '.join(map(repr, GUARDS))}, got {guard!r}")
+    return guard
+
+
 @dataclass(frozen=True)
 class PrimitiveSet:
     """A versioned pool of primitives, e.g. ``vacuum-1``.
@@ -60,8 +67,7 @@ class PrimitiveSet:
     guard: str = "sonar"
 
     def __post_init__(self):
-        if self.guard not in GUARDS:
-            raise ValueError(f"primitive set {self.name}: guard must be one of {GUARDS}, got {self.guard!r}")
+        check_guard(self.guard)
         names = [p.name for p in self.primitives]
         codes = [p.opcode for p in self.primitives]
         if self.constant is not None:

@@ -32,8 +32,8 @@ The ``robot`` sentence of each primitive is what ``gpvac.robot.strategies.evolve
 (``ProgramBehavior``) and its numba twin ``gpvac.robot.situated`` do; the numbers in those
 sentences are the constants below, which both executors import (one fact, one place).
 Execution on the robot (every pool): each motor primitive is a macro run under Escape and
-an Avoid speed guard (the set's ``guard``); a macro ends with a settle of ``SETTLE_CYCLES`` cycles standing still
-unless the next motor node is reached reading no sonar sensor (then it starts at once), and
+an Avoid speed guard (the set's ``guard``); a macro ends with a settle of ``SETTLE_CYCLES``
+cycles standing still unless the next motor node is reached reading no sonar sensor (then it starts at once), and
 a ``forward`` that follows a ``forward`` with no sonar read between extends the drive by a
 cell without braking (flow); half a cell before a ``forward`` ends, the walk reads the next
 sensors as predicted for the drive's end point (predict). The program's grid meaning is

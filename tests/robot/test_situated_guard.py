@@ -13,7 +13,7 @@ from gpvac.robot.situated import SituatedCase, SituatedEvaluator, reference_run
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies.evolved import program_guard
 from gpvac.sim.rooms import load_room
-from tests.robot.test_situated_twin import FIELDS, _programs, _rooms
+from tests.robot.test_situated_twin import FIELDS, _programs, assert_kernel_is_twin
 
 LANE_BOUNCE = "prog2(lane_forward, if_cleaned_right(turn_left, if_obstacle_ahead(turn_random, turn_right)))"
 
@@ -33,12 +33,7 @@ def test_vacuum5_is_vacuum4_under_the_full_guard():
 def test_kernel_equals_simrobot_under_the_full_guard_on_random_programs(localize, monkeypatch):
     monkeypatch.setenv("GPVAC_CORRECTOR", "numba")
     programs = _programs(20, 8, VACUUM5)
-    cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
-    ev = SituatedEvaluator(cases, minutes=0.5, localize=localize)
-    kernel = ev.evaluate(programs)
-    twin = ev.evaluate_reference(programs)
-    for f in FIELDS:
-        assert np.array_equal(getattr(kernel, f), getattr(twin, f)), f
+    cases, kernel = assert_kernel_is_twin(programs, 0.5, localize=localize)
     assert kernel.coverage.max() > 0.05 and kernel.actions.min() >= 1
     # the same programs under the sonar guard touch obstacles many times more often
     sonar = SituatedEvaluator(cases, minutes=0.5, localize=localize, guard="sonar").evaluate(programs)

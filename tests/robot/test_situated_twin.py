@@ -52,15 +52,21 @@ def _programs(n: int, seed: int, pset=VACUUM):
     return [random_program(pset, rng, max_height=6, min_height=2) for _ in range(n)]
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
-def test_kernel_equals_python_twin_on_random_programs(pset):
-    programs = _programs(20, 8, pset)
+def assert_kernel_is_twin(programs, minutes: float, **options):
+    """The kernel and SimRobot on ``programs`` x the small rooms (two world seeds each, starts
+    alternating): every field the same; returns (cases, the kernel's results)."""
     cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
-    ev = SituatedEvaluator(cases, minutes=0.25)
+    ev = SituatedEvaluator(cases, minutes=minutes, **options)
     kernel = ev.evaluate(programs)
     twin = ev.evaluate_reference(programs)
     for f in FIELDS:
         assert np.array_equal(getattr(kernel, f), getattr(twin, f)), f
+    return cases, kernel
+
+
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
+def test_kernel_equals_python_twin_on_random_programs(pset):
+    _, kernel = assert_kernel_is_twin(_programs(20, 8, pset), 0.25)
     # the runs did what the comparison needs to mean something: moves, turns, bumps
     assert kernel.coverage.max() > 0.05 and kernel.actions.min() >= 1
     assert kernel.collisions.sum() > 0
@@ -198,13 +204,7 @@ def test_kernel_with_the_pose_corrector_equals_simrobot_with_it(pset, monkeypatc
     settings gpvac simulate gives each program; SimRobot on the kernel's corrector,
     GPVAC_CORRECTOR=numba): the same floats on random programs."""
     monkeypatch.setenv("GPVAC_CORRECTOR", "numba")
-    programs = _programs(10, 21, pset)
-    cases = [SituatedCase(r, k % 2, seed) for k, r in enumerate(_rooms()) for seed in (0, 11)]
-    ev = SituatedEvaluator(cases, minutes=0.5, localize=True)
-    kernel = ev.evaluate(programs)
-    twin = ev.evaluate_reference(programs)
-    for f in FIELDS:
-        assert np.array_equal(getattr(kernel, f), getattr(twin, f)), f
+    _, kernel = assert_kernel_is_twin(_programs(10, 21, pset), 0.5, localize=True)
     assert kernel.coverage.max() > 0.05 and kernel.collisions.sum() > 0
 
 

@@ -30,9 +30,9 @@ Fitness memo: where a program's fitness is a pure function of its text (the robo
 whose world seeds are fixed), ``ask`` leaves out the programs this Evolver has scored before
 (a child identical to an earlier program; how often: docs/speed.md) and ``tell`` fills their
 fitness in from the memo. The logbook's ``evals`` still counts every distinct new program of
-the generation, so budgets, results and logbooks are those of a run
-without the memo; only time is saved. The memo is not checkpointed: a resumed run scores its
-first repeats again and gets the same floats. :attr:`memo_hits` counts the programs left out;
+the generation, so budgets, results and logbooks are those of a run without the memo; only
+time is saved. The memo is not checkpointed: a resumed run scores its first repeats again and
+gets the same floats. :attr:`memo_hits` counts the programs left out;
 ``Evolver(config, memo=False)`` scores every one (the benchmark and the test compare the two).
 """
 

@@ -6,7 +6,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from gpvac.primitives import GUARDS, Node, Program, get_primitive_set
+from gpvac.primitives import Node, Program, check_guard, get_primitive_set
 from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
@@ -31,8 +31,7 @@ def program_params(flow: bool, predict: bool, map_shape, sonar_table, guard: str
     """ProgramBehavior's defaults (``gpvac.robot.strategies.evolved``), its execution (``flow``;
     ``predict`` only with flow), a case's cell maps and the speed guard (``guard``, with
     ``light_points``: the robot's ``behaviors.light_point_table``), as the kernel takes them."""
-    if guard not in GUARDS:
-        raise ValueError(f"guard must be one of {', '.join(map(repr, GUARDS))}, got {guard!r}")
+    check_guard(guard)
     points = np.zeros((8, 2)) if light_points is None else np.ascontiguousarray(light_points, dtype=np.float64)
     return KS.ProgramParams(ROBOT_CELL, CRUISE, int(V.SETTLE_CYCLES), float(V.AHEAD_CLEARANCE),
                             float(V.SIDE_GAP), bool(flow), bool(flow and predict), int(MAP_MARGIN),
@@ -200,9 +199,7 @@ class SituatedEvaluator:
                  noise: bool = True, localize: bool = False, flow: bool = True, predict: bool = True,
                  early_stop: str = "off", stop_window: float = 60.0, guard: str | None = None):
         self.cases = list(cases)
-        if guard is not None and guard not in GUARDS:
-            raise ValueError(f"guard must be one of {', '.join(map(repr, GUARDS))}, got {guard!r}")
-        self.guard = guard
+        self.guard = None if guard is None else check_guard(guard)
         if not self.cases:
             raise ValueError("SituatedEvaluator needs at least one case")
         self.minutes = check_minutes(minutes)
@@ -236,11 +233,10 @@ class SituatedEvaluator:
 
     def evaluate(self, programs) -> SituatedResults:
         """Every program on every case: arrays (n_programs, n_cases)."""
-        if isinstance(programs, EncodedBatch):
-            batch, guards = programs, [self.guard or "sonar"] * programs.n_programs
-        else:
+        if not isinstance(programs, EncodedBatch):
             programs = list(programs)
-            batch, guards = encode_programs(programs), [self.guard or p.pset.guard for p in programs]
+        guards = self._guards(programs)
+        batch = programs if isinstance(programs, EncodedBatch) else encode_programs(programs)
         self._check_codes(batch)
         n, m = batch.n_programs, self.n_cases
         res = np.zeros((n, m, KS.N_RESULTS))
@@ -261,6 +257,13 @@ class SituatedEvaluator:
                                actions=res[:, :, KS.R_ACTIONS].astype(np.int64), minutes=self.minutes,
                                cycles=res[:, :, KS.R_CYCLES].astype(np.int64))
 
+    def _guards(self, programs) -> list[str]:
+        """Each program's guard: the evaluator's, else its set's (an encoded batch has none:
+        ``"sonar"``)."""
+        if isinstance(programs, EncodedBatch):
+            return [self.guard or "sonar"] * programs.n_programs
+        return [self.guard or p.pset.guard for p in programs]
+
     def _check_codes(self, batch: EncodedBatch) -> None:
         bad = sorted(set(np.unique(batch.codes).tolist()) - KNOWN_OPCODES)
         if bad:
@@ -268,12 +271,11 @@ class SituatedEvaluator:
 
     def evaluate_reference(self, programs) -> SituatedResults:
         """The same, through the Python twin (slow; what the kernel is tested against)."""
-        if isinstance(programs, EncodedBatch):  # decoded as vacuum-1..4: the batch's guard is the evaluator's
-            guards = [self.guard or "sonar"] * programs.n_programs
-            programs = decode_batch(programs)
-        else:
+        if not isinstance(programs, EncodedBatch):
             programs = list(programs)
-            guards = [self.guard or p.pset.guard for p in programs]
+        guards = self._guards(programs)  # before decoding: a batch decodes as vacuum-1..4
+        if isinstance(programs, EncodedBatch):
+            programs = decode_batch(programs)
         n, m = len(programs), self.n_cases
         out = {f: np.zeros((n, m), dtype=np.int64 if f in ("collisions", "actions") else float) for f in FIELDS}
         for i, prog in enumerate(programs):

@@ -65,10 +65,11 @@ import math
 import numpy as np
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import GUARDS, Program
+from gpvac.primitives import Program, check_guard
 from gpvac.primitives.goto_plan import robot_free_map
-from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_DOOR_SHIFT, GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL,
-                                     RUN_CELLS, SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_DOOR_SHIFT, GOTO_TURN, NORTH_TOLERANCE,
+                                     RANDOM_TURN, ROBOT_CELL, RUN_CELLS, SETTLE_CYCLES, SIDE_GAP,
+                                     turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
@@ -139,7 +140,7 @@ class ProgramBehavior(Behavior):
         self.predict = predict
         self.rng = rng if rng is not None else turn_random_generator(0)
         # under the full guard goto_uncleaned's lanes through doors run near their middle
-        door = GOTO_DOOR_SHIFT if (program.pset.guard if guard is None else guard) == "full" else 0.0
+        door = GOTO_DOOR_SHIFT if guard_of(program, guard) == "full" else 0.0
         self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None, door=door)
         self.actions = 0
         self.bumps = 0
@@ -337,14 +338,16 @@ class ProgramBehavior(Behavior):
             self.current.end(interrupted)
 
 
+def guard_of(program: Program, guard: str | None = None) -> str:
+    """The guard ``program`` runs under: ``guard`` when given (checked), else its set's."""
+    return program.pset.guard if guard is None else check_guard(guard)
+
+
 def program_guard(program: Program, guard: str | None = None) -> Avoid:
-    """The speed guard a program runs under: its primitive set's ``guard`` (or ``guard``) --
-    ``"sonar"``, Avoid on the sonar fan; ``"full"``, Avoid that also reads the front lights,
-    remembers stalls and recalls the last seconds of echoes. Neither turns the robot."""
-    guard = program.pset.guard if guard is None else guard
-    if guard not in GUARDS:
-        raise ProgramError(f"guard must be one of {', '.join(GUARDS)}, got {guard!r}")
-    full = guard == "full"
+    """The speed guard a program runs under (:func:`guard_of`): ``"sonar"``, Avoid on the
+    sonar fan; ``"full"``, Avoid that also reads the front lights, remembers stalls and
+    recalls the last seconds of echoes. Neither turns the robot."""
+    full = guard_of(program, guard) == "full"
     return Avoid(turn=False, lights=full, bumps=full, recall=full)
 
 

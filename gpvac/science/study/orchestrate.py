@@ -161,8 +161,10 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
         if rbar is not None:
             rbar.close()
         ctrl["random-search"] = _best_of(picks, budget, "random search, equal evaluations per run")
-    if cfg.generation0 or prims or hand:
-        echo("controls: the best of generation 0, each primitive alone, the hand-written programs")
+    others = [n for n, on in (("the best of generation 0", cfg.generation0), ("each primitive alone", prims),
+                              ("the hand-written programs", hand)) if on]
+    if others:
+        echo(f"controls: {', '.join(others)}")
     if cfg.generation0:
         picks = [_pick(scorer, [t for t, _ in C.generation0(checkpoints_of(p.folder))[:k]], budget, {"run": p.index})
                  for p in first]
