@@ -90,7 +90,8 @@ class EvaluationPool:
         if self.backend == "dask":
             self._open_dask()
         elif self.workers > 1:
-            self.cold_start = not evaluation_kernels_cached(self.spec.kind)
+            # a robot run's kernel is the situated one: a cache warm for the grid alone is cold for it
+            self.cold_start = not evaluation_kernels_cached(self.spec.kind, robot=self.spec.robot is not None)
             self._executor = _local_executor(self.workers - 1)
             # each worker builds its evaluator while we breed
             self._preparing = [self._executor.submit(prepare, self.spec, self.spec.kind)

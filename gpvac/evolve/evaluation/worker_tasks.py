@@ -14,17 +14,22 @@ from gpvac.evolve.evaluation.orphan import watch_parent
 _BUILT: dict = {}
 
 
-def evaluation_kernels_cached(kind: str = "vacuum") -> bool:
-    """Whether numba's on-disk cache holds ``kind``'s evaluation kernels (False: the first
-    process that calls them compiles them, seconds). Asks numba's cache index, without
-    compiling or loading anything."""
+def evaluation_kernels_cached(kind: str = "vacuum", robot: bool = False) -> bool:
+    """Whether numba's on-disk cache holds ``kind``'s evaluation kernels, and with ``robot``
+    the situated kernel too (False: the first process that calls them compiles them, seconds
+    to tens of seconds). Asks numba's cache index, without compiling or loading anything."""
     import os
 
     if kind != "vacuum":
         return True
     from gpvac.sim.evaluate import NOISE_FREE_KERNELS
 
-    for kernel in NOISE_FREE_KERNELS:
+    kernels = NOISE_FREE_KERNELS
+    if robot:
+        from gpvac.robot.situated import SITUATED_KERNELS
+
+        kernels = kernels + SITUATED_KERNELS
+    for kernel in kernels:
         cache = getattr(kernel, "_cache", None)
         index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
         if index is None:
@@ -46,8 +51,9 @@ def evaluate_chunk(spec, batch, seed: int, world: str = "grid") -> np.ndarray:
 
 
 def prepare(spec, kind: str = "vacuum") -> None:
-    """Load ``kind``'s numba kernels (from their on-disk cache) and build ``spec``'s evaluator,
-    so that the first chunk finds the worker ready. ``spec`` may be None (kernels only)."""
+    """Load ``kind``'s numba kernels (from their on-disk cache; with robot fitness the
+    situated kernel too) and build ``spec``'s evaluator, so that the first chunk finds the
+    worker ready. ``spec`` may be None (kernels only)."""
     watch_parent()  # this is the worker's first call now: it starts watching its run here
     from gpvac.primitives import get_primitive_set, parse_program
     from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
@@ -58,10 +64,24 @@ def prepare(spec, kind: str = "vacuum") -> None:
     else:
         tiny = Room("warm-up", np.zeros((2, 2), dtype=bool), (Pose(0, 0, 0),), DEFAULT_CELL_SIZE, source="warm-up")
         GridEvaluator(cases_for([tiny])).evaluate([parse_program("forward", get_primitive_set("vacuum"))])
+    if spec is not None and spec.robot is not None:
+        _warm_situated(spec)
     if spec is not None and spec.digest not in _BUILT:
         if len(_BUILT) > 4:
             _BUILT.clear()
         _BUILT[spec.digest] = spec.build()
+
+
+def _warm_situated(spec) -> None:
+    """Load (on a cold cache, compile) the situated kernel as ``spec``'s robot fitness calls
+    it: one program for a few cycles of its first training case."""
+    from gpvac.primitives import get_primitive_set, parse_program
+    from gpvac.robot.situated import SituatedEvaluator
+
+    r = spec.robot
+    cases = r.cases([spec.rooms[0].unpack()])[:1]
+    SituatedEvaluator(cases, minutes=0.01, noise=r.noise, localize=r.localize, guard=r.guard).evaluate(
+        [parse_program("forward", get_primitive_set("vacuum"))])
 
 
 def prepare_report(robot: bool = True) -> None:

@@ -33,7 +33,7 @@ from gpvac._lazy import lazy_names
 
 _NAMES = {
     "_cases": ("SituatedCase", "SituatedResults", "situated_cases"),
-    "_evaluator": ("SituatedEvaluator",),
+    "_evaluator": ("SituatedEvaluator", "SITUATED_KERNELS"),
     "_reference": ("reference_run", "check_minutes", "world_options", "MAX_MINUTES"),
 }
 

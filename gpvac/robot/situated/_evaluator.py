@@ -21,6 +21,9 @@ from gpvac.robot.strategies import MAP_PROGRAM_LOCALIZER
 from gpvac.sim.continuous import LIGHT_RANGES, ContinuousWorld
 
 FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
+#: The kernels a situated evaluation compiles on a cold numba cache (a robot run's cold start
+#: asks their cache index: gpvac.evolve.evaluation.worker_tasks.evaluation_kernels_cached).
+SITUATED_KERNELS = (KS.run_program,)
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
 VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5")
 KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
