@@ -3,7 +3,8 @@ minutes, once over the serial protocol and once on SimRobot.
 
 Each pair runs `gpvac deploy WHAT` (the driver over a real pseudo-terminal) against a
 VirtualPioneer of the room and seed, and reads the true coverage from the emulator's world; then
-`gpvac simulate WHAT --room ROOM --seed S --minutes M --json` in the same process. The script
+`gpvac simulate`'s run (``simulate()``) for the same room, seed and minutes in the same process,
+sensing with the emulator's sonar beam (the model's +-15 degrees), so both worlds are one. The script
 prints both per pair and the mean over pairs (docs/results.md section 5 quotes it):
 
     python experiments/emulate_vs_simulate.py experiments/programs/situated_best.json
@@ -35,8 +36,8 @@ ROOMS = ["living_room", "empty_rectangle", "l_shaped", "two_rooms_door"]
 
 def one_pair(what: str, room_name: str, seed: int, minutes: float, speed: float, log: Path) -> tuple:
     room = load_room(room_name)
-    sim = simulate(what, room, minutes=minutes, seed=seed)[0]
     emu = VirtualPioneer(room, "pioneer1", seed=seed, speed=speed)
+    sim = simulate(what, room, minutes=minutes, seed=seed, sonar_cone=emu.world.sonar_cone)[0]
     try:
         url = emu.start_pty()
         out = deploy(what, url, model="pioneer1", room=room, minutes=minutes, seed=seed, log_path=log)

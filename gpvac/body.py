@@ -29,6 +29,10 @@ LENGTH = 0.50
 #: Top translational and rotational speed (m/s, rad/s).
 MAX_SPEED = 0.40
 MAX_TURN_SPEED = math.radians(100)
+#: Half-angle of a sonar transducer's beam (rad): +-15 degrees, the usual figure for the
+#: Polaroid 6500 transducers Pioneers carry. The driver tells the pose corrector this beam, the
+#: virtual Pioneer and MuJoCo sense with it; the continuous world's default is one ray (0).
+SONAR_BEAM = math.radians(15.0)
 
 # ---------------------------------------------------------------- how gpvac drives it
 #: Cruise speed of the strategies and of the evolved programs' drives (m/s).
@@ -43,3 +47,14 @@ CELL = WIDTH
 #: The spacing of coverage lanes (North/South, Concentric Squares, boustrophedon): one robot
 #: width, so neighbouring lanes just meet.
 LANE = WIDTH
+
+
+def check_sonar_cone(value, what: str = "sonar_cone") -> float:
+    """``value`` as a sonar beam's half-angle (rad, in [0, pi/2)); ValueError naming ``what``."""
+    try:
+        cone = float(value)
+    except (TypeError, ValueError):
+        cone = math.nan
+    if not (math.isfinite(cone) and 0 <= cone < math.pi / 2):
+        raise ValueError(f"{what} must be a half-angle in [0, pi/2) radians, got {value!r}")
+    return cone

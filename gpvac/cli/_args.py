@@ -269,3 +269,14 @@ def add_model(p, help: str = "robot model") -> None:
 
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
                    help=f"{help} (default: {DEFAULT_MODEL})")
+
+
+def add_sonar_cone(p, help: str) -> None:
+    """``--sonar-cone DEG``: a sonar beam's half-angle in degrees (None: the model's)."""
+    p.add_argument("--sonar-cone", type=number(0, 90, hi_open=True, what="a half-angle in degrees"), default=None,
+                   metavar="DEG", help=help + " (default: the model's beam, +-15 degrees; 0: one ray per transducer)")
+
+
+def sonar_cone_rad(degrees: float | None) -> float | None:
+    """``--sonar-cone``'s value in radians (None stays None: the model's beam)."""
+    return None if degrees is None else math.radians(degrees)

@@ -48,6 +48,7 @@ def register(sub) -> None:
     A.add_start(p, "the room's start pose number K")
     p.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="light-sensor range: standard 4 in, half light 12 in")
+    A.add_sonar_cone(p, "the sonar beam's half-angle the world senses with")
     p.add_argument("--trace", metavar="FILE", type=A.output_file, help="write the paths and coverage to FILE (JSON)")
     p.add_argument("--trace-png", metavar="FILE", type=A.output_png,
                    help="draw the true and odometry paths and the coverage to FILE (PNG)")
@@ -66,7 +67,8 @@ def _emulate(args) -> int:
     room = load_room(args.room)
     room.start_pose(args.start)
     emu = VirtualPioneer(room, model=args.model, seed=args.seed, speed=args.speed, start=args.start,
-                         lighting=args.lighting, trace=args.trace, trace_png=args.trace_png)
+                         lighting=args.lighting, trace=args.trace, trace_png=args.trace_png,
+                         sonar_cone=A.sonar_cone_rad(args.sonar_cone))
     url = emu.open_pty() if args.pty else emu.open_tcp(args.tcp if args.tcp is not None else 8101)
     print(url, flush=True)
     print(f"gpvac emulate: {emu.model.description} in room {emu.room.name!r} at {emu.speed:g}x real time; "

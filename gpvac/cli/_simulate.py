@@ -87,6 +87,7 @@ def register(sub) -> None:
     d.add_argument("--lighting", choices=("standard", "half"), default="standard",
                    help="the room's lighting, which sets the light sensors' range (default standard)")
     d.add_argument("--no-localize", action="store_true", help="do not correct the odometry from sonar lines")
+    A.add_sonar_cone(d, "the robot's sonar beam, which the pose correction places echoes by")
     d.add_argument("--log", metavar="FILE", type=A.output_file,
                    help="run log path (default deploy-<what>-<time>.jsonl here); an existing file "
                         "is refused unless --force")
@@ -185,7 +186,7 @@ def _deploy(args) -> int:
     progress = _Progress(args.quiet)
     done = deploy(args.what, args.port, model=args.model, room=room, start=args.start, minutes=args.minutes,
                   seed=args.seed, localize=not args.no_localize, log_path=args.log, lighting=args.lighting,
-                  on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
+                  sonar_cone=A.sonar_cone_rad(args.sonar_cone), on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
                   on_start=lambda line: print(line, file=sys.stderr, flush=True))
     if done.stats is None:
         print("gpvac deploy: interrupted while connecting", file=sys.stderr)

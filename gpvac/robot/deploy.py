@@ -45,13 +45,14 @@ def default_log_path(what: str) -> Path:
 
 def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minutes: float = 20.0,
            seed: int = 0, localize: bool = True, log_path: Path | None = None, lighting: str = "standard",
-           on_progress: Callable | None = None, on_start: Callable[[str], None] | None = None) -> Deployment:
+           sonar_cone: float | None = None, on_progress: Callable | None = None, on_start: Callable[[str], None] | None = None) -> Deployment:
     """Connect to the robot at ``port``, run ``what`` for ``minutes`` of robot time or until
     Ctrl-C, stop the robot, and write a JSON-lines run log (commands, poses, sonar).
 
     ``on_progress(state, distance_m, coverage_or_None, final)`` is called every cycle. The
     robot must stand at the room's start pose ``start`` (its odometry is mapped onto it).
-    ``lighting`` ("standard" / "half") tells the behaviors the light sensors' range.
+    ``lighting`` ("standard" / "half") tells the behaviors the light sensors' range, and
+    ``sonar_cone`` the pose corrector the sonar beam's half-angle (rad; default the model's).
     A Ctrl-C while connecting returns a Deployment with ``stats=None``.
     """
     robot_model = get_model(model)
@@ -68,7 +69,7 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
 
     old = signal.signal(signal.SIGINT, on_sigint)
     try:
-        robot = PioneerRobot(port, model=model, start_pose=start_pose, lighting=lighting)
+        robot = PioneerRobot(port, model=model, start_pose=start_pose, lighting=lighting, sonar_cone=sonar_cone)
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, old)
         return Deployment(None, estimate, log_path, plan.label)
@@ -80,7 +81,8 @@ def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minut
             on_start(f"deploy  {plan.label} on {robot.driver!r} for {minutes:g} min; Ctrl-C stops")
         log = RunLog(log_path, {"what": what, "strategy": plan.name, "port": port, "model": robot_model.name,
                                 "room": room.name if room else None, "start_pose": list(start_pose),
-                                "minutes": minutes, "seed": seed, "lighting": lighting})
+                                "minutes": minutes, "seed": seed, "lighting": lighting,
+                                "sonar_cone": robot.sonar_cone})
         distance = {"m": 0.0, "last": None}
 
         def on_cycle(state, command):

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gpvac.body import check_sonar_cone
 from gpvac.errors import RobotConnectionError
 from gpvac.sim.continuous import LIGHT_RANGES, PIONEER1_BODY, wrap_angle
 
@@ -209,13 +210,19 @@ class PioneerRobot(RobotInterface):
     """The Pioneer driver behind the robot interface (see the module docstring for frames).
 
     ``robot`` may be an open :class:`gpvac.robot.pioneer.driver.Pioneer` or a URL to open one.
+    ``sonar_cone`` is the sonar beam's half-angle (rad) that the states report (the pose
+    corrector places echoes by it): default the model's ``sonar_beam`` (+-15 degrees, as the
+    real transducers and the virtual Pioneer have); 0 for a robot or simulator whose sonar is
+    one ray per transducer.
     """
 
     def __init__(self, robot, *, model: str = "pioneer1", start_pose=None, sip_timeout: float = 1.0,
-                 lighting: str = "standard", **driver_kwargs):
+                 lighting: str = "standard", sonar_cone: float | None = None, **driver_kwargs):
         super().__init__()
         if lighting not in LIGHT_RANGES:
             raise ValueError(f"lighting must be one of {', '.join(map(repr, LIGHT_RANGES))}, got {lighting!r}")
+        if sonar_cone is not None:
+            check_sonar_cone(sonar_cone)
         self.lighting = lighting
         self.light_range = LIGHT_RANGES[lighting]
         if isinstance(robot, str):
@@ -224,6 +231,7 @@ class PioneerRobot(RobotInterface):
             robot = Pioneer(robot, model=model, **driver_kwargs)
         self.driver = robot
         self.model = robot.model
+        self.sonar_cone = float(self.model.sonar_beam if sonar_cone is None else sonar_cone)
         self.start_pose = tuple(start_pose) if start_pose is not None else (0.0, 0.0, math.pi / 2)
         self.sip_timeout = sip_timeout
         self._to_room = None
@@ -241,7 +249,7 @@ class PioneerRobot(RobotInterface):
             sonar=np.asarray(s.sonar, dtype=float), sonar_poses=m.sonar_poses, lights=int(s.digital_inputs),
             stall=(bool(s.stall_left), bool(s.stall_right)), radius=m.radius,
             sonar_max_range=m.sonar_max_range, battery=float(s.battery), cycle=cycle,
-            light_range=self.light_range)
+            light_range=self.light_range, sonar_cone=self.sonar_cone)
 
     def _send(self, v: float, w: float) -> None:
         self.driver.drive(v, w)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from gpvac.body import SONAR_BEAM
 from gpvac.cli._simulate import simulate
 from gpvac.robot.control import run_loop
 from gpvac.robot.pioneer.emulator import VirtualPioneer
@@ -51,7 +52,7 @@ def test_the_emulator_lands_within_a_few_percent_of_simrobot(emulator, what):
     minutes = 2.0
     # SimRobot first: it also loads the world's numba kernels, whose first load would otherwise
     # stall this process (client and emulator share it) while the emulator's clock runs on.
-    sim = simulate(what, room, minutes=minutes, seed=0)[0]["coverage"]
+    sim = simulate(what, room, minutes=minutes, seed=0, sonar_cone=SONAR_BEAM)[0]["coverage"]
     # Speed 10 (100 SIPs a second of wall time): fast enough for a short test, slow enough that a
     # loaded 2-core CI machine keeps up; at speed 20 it missed a fifth of the SIPs under load.
     emu, url = emulator("empty_rectangle", speed=10, seed=0)

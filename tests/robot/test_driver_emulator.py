@@ -97,13 +97,20 @@ def test_a_90_degree_turn(emulator):
     assert turned == pytest.approx(90.0, abs=3.0)
 
 
-def test_sonar_sees_the_wall_at_the_right_distance(emulator):
-    emu, url = emulator
-    with Pioneer(url, reply_timeout=0.3) as robot:
-        for _ in range(5):
-            s = robot.wait_sip()
-    with emu.lock:
-        x, y, th = emu.world.true_pose
+@pytest.mark.parametrize("link", ["pty", "tcp"])
+def test_sonar_sees_the_wall_at_the_right_distance(link):
+    # one ray per transducer, so each range is the wall along its axis (with the model's
+    # +-15 degree beam the front sonar's nearest surface is a side wall: tests/robot/test_sonar_beam.py)
+    emu = VirtualPioneer(ROOM, model="pioneer1", seed=3, speed=SPEED, sonar_cone=0.0)
+    try:
+        url = emu.start_pty() if link == "pty" else emu.start_tcp(port=0)
+        with Pioneer(url, reply_timeout=0.3) as robot:
+            for _ in range(5):
+                s = robot.wait_sip()
+        with emu.lock:
+            x, y, th = emu.world.true_pose
+    finally:
+        emu.shutdown()
     # sonar #3 looks straight ahead (east) from 0.13 m in front of the centre; east wall at x = 3.6
     expected_front = 3.6 - (x + 0.13)
     assert s.sonar[3] == pytest.approx(expected_front, rel=0.05)

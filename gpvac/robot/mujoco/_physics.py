@@ -16,8 +16,8 @@ whose Pioneer 1 geometry is ``PIONEER1_BODY``); the encoder resolution is the mo
 - chassis against walls and furniture: friction 0.3 (plastic and aluminium on paint);
 - each wheel motor: a velocity servo with gain 1 N m per rad/s, limited to 1.6 N m (20 N at
   the tyre, about eight times what the 0.3 m/s^2 acceleration needs);
-- the sonar cone: +-15 degrees, the usual figure for the Polaroid 6500 transducers the Pioneer
-  1 carries, sampled by ``SONAR_RAYS`` rangefinder rays (0: a single ray, as the continuous
+- the sonar cone: +-15 degrees (``gpvac.body.SONAR_BEAM``, the usual figure for the Polaroid
+  6500 transducers the Pioneer 1 carries), sampled by ``SONAR_RAYS`` rangefinder rays (0: a single ray, as the continuous
   world's default; ``simulate(sonar_cone=...)`` sets it in either world).
 
 Time: 5 ms physics steps under MuJoCo's implicit-in-velocity integrator; the firmware's
@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from gpvac.body import SONAR_BEAM, check_sonar_cone
 
 #: Rangefinder rays per sonar, spread evenly over its cone.
 SONAR_RAYS = 5
@@ -56,7 +58,7 @@ class PioneerPhysics:
     light_height: float = 0.08
     motor_gain: float = 1.0
     motor_torque: float = 1.6
-    sonar_cone: float = math.radians(15.0)
+    sonar_cone: float = SONAR_BEAM
     timestep: float = 0.005
     wall_height: float = 0.5
 
@@ -64,9 +66,7 @@ class PioneerPhysics:
         for name, value in self.__dict__.items():
             if not (isinstance(value, (int, float)) and math.isfinite(value) and (value >= 0 or name == "caster_x")):
                 raise ValueError(f"PioneerPhysics.{name} must be a finite number >= 0, got {value!r}")
-        if not self.sonar_cone < math.pi / 2:
-            raise ValueError(f"PioneerPhysics.sonar_cone must be a half-angle in [0, pi/2) radians, "
-                             f"got {self.sonar_cone!r}")
+        check_sonar_cone(self.sonar_cone, "PioneerPhysics.sonar_cone")
         if self.timestep <= 0 or self.wheel_radius <= 0:
             raise ValueError("PioneerPhysics.timestep and wheel_radius must be positive")
 

@@ -17,12 +17,16 @@ and units), with the same codec the driver uses (robot side: :class:`ServerConne
   client that reconnects the moment it closed is served, not refused. A client that has not
   completed a handshake (OPEN) within ``handshake_timeout`` s of connecting or of its CLOSE
   is dropped.
+- The sonar senses over the model's beam (``sonar_beam``, +-15 degrees: each range is the
+  nearest surface within the cone, as a Polaroid transducer returns it), which the driver's
+  states report to the pose corrector; ``sonar_cone=0`` gives one ray per transducer, as
+  ``gpvac simulate`` senses by default.
 - ``trace`` / ``trace_png``: the true path, the odometry path and the coverage are written (as
   JSON to ``trace``, as a picture to ``trace_png``; only what is named) at the end of every
   session and on shutdown.
 
 Not modelled: serial latency and baud-rate timing, wheel slip beyond the world's odometry
-noise, sonar cross-talk and beam width, SETA/SETRA, the gripper, battery drain (see
+noise, sonar cross-talk, SETA/SETRA, the gripper, battery drain (see
 :mod:`gpvac.robot.pioneer._firmware`).
 
 Run it in a thread for tests::
@@ -57,7 +61,7 @@ SIP_PERIOD = 0.1  # s of simulated time
 OUTBOX_LIMIT = 8192  # bytes waiting for a slow reader before new packets are dropped
 
 
-def _warm_up_world_kernels(room, model) -> None:
+def _warm_up_world_kernels(room, model, sonar_cone: float) -> None:
     """Load the continuous world's numba kernels before the clock starts.
 
     Their first call in a process takes a few hundred milliseconds even from numba's cache;
@@ -67,7 +71,7 @@ def _warm_up_world_kernels(room, model) -> None:
     """
     from gpvac.sim.continuous import ContinuousWorld
 
-    scratch = ContinuousWorld(room, model.body(), seed=0)
+    scratch = ContinuousWorld(room, model.body(), seed=0, sonar_cone=sonar_cone)
     scratch.set_command(0.1, 0.1)
     scratch.step(0.1)
     scratch.sonar()
@@ -80,7 +84,8 @@ class VirtualPioneer(TcpLink):
     def __init__(self, room, model: "str | RobotModel" = "pioneer1", seed: int = 0, speed: float = 1.0, *,
                  start: int = 0, lighting: str = "standard", trace: "str | Path | None" = None,
                  trace_png: "str | Path | None" = None,
-                 watchdog: float = 2.0, world=None, handshake_timeout: float = HANDSHAKE_TIMEOUT):
+                 watchdog: float = 2.0, world=None, handshake_timeout: float = HANDSHAKE_TIMEOUT,
+                 sonar_cone: float | None = None):
         from gpvac.sim.continuous import ContinuousWorld
         from gpvac.sim.rooms import load_room
 
@@ -89,9 +94,10 @@ class VirtualPioneer(TcpLink):
         self.model = get_model(model)
         self.room = load_room(room) if isinstance(room, (str, Path)) else room
         self.speed = float(speed)
+        cone = self.model.sonar_beam if sonar_cone is None else sonar_cone
         self.world = world or ContinuousWorld(self.room, self.model.body(), seed=seed, lighting=lighting,
-                                              start=start)
-        _warm_up_world_kernels(self.room, self.model)
+                                              start=start, sonar_cone=cone)
+        _warm_up_world_kernels(self.room, self.model, self.world.sonar_cone)
         self.firmware = VirtualFirmware(self.world, self.model, watchdog=watchdog)
         self.trace = Path(trace) if trace else None
         self.trace_png = Path(trace_png) if trace_png else None

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field, replace
 from difflib import get_close_matches
 
-from gpvac.body import LENGTH, WIDTH
+from gpvac.body import LENGTH, SONAR_BEAM, WIDTH
 from gpvac.robot.pioneer.p2os import Cmd
 from gpvac.sim.continuous import PIONEER1_BODY, RobotBody, wrap_angle
 
@@ -53,7 +53,9 @@ class RobotModel:
     Sizes and limits are SI (m, m/s, rad/s, m/s^2, rad/s^2). Sonar poses are (x forward,
     y left, heading) in m and rad in the robot frame. The radius, wheel base, speed and
     acceleration limits and the sonar (poses, range) are the ``geometry``'s, a continuous-world
-    :class:`RobotBody`, and read as the model's own (``model.max_speed``).
+    :class:`RobotBody`, and read as the model's own (``model.max_speed``). ``sonar_beam`` is
+    the half-angle (rad) of a transducer's beam, which the driver reports to the pose corrector
+    and the virtual Pioneer senses with.
     """
 
     name: str
@@ -77,6 +79,7 @@ class RobotModel:
     baud: int = 9600
     switch_to_baud: int = 0
     subclass_aliases: tuple[str, ...] = ()
+    sonar_beam: float = SONAR_BEAM
 
     def __getattr__(self, name):
         if name in _BODY_FIELDS:

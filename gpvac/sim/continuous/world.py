@@ -43,6 +43,7 @@ import math
 
 import numpy as np
 
+from gpvac.body import check_sonar_cone
 from gpvac.sim.continuous import kernels as K
 from gpvac.sim.continuous._body import ODOMETRY_ERROR, PIONEER1_BODY, RobotBody, wrap_angle
 from gpvac.sim.continuous._front import WorldFront
@@ -127,9 +128,7 @@ class ContinuousWorld(RunRecord, WorldFront):
         self._odo, self.odometry_bias = odometry_model(self._odo_rng, self.odometry_error, body.wheel_base)
         self._body_vec = np.array([body.radius, body.wheel_base, body.max_speed, body.max_rot_speed,
                                    body.accel, body.rot_accel])
-        if not (math.isfinite(sonar_cone) and 0 <= sonar_cone < math.pi / 2):
-            raise ValueError(f"sonar_cone must be a half-angle in [0, pi/2) radians, got {sonar_cone!r}")
-        self.sonar_cone = float(sonar_cone)
+        self.sonar_cone = check_sonar_cone(sonar_cone)
         self._n_sonar = len(body.sonar_poses)
         self._sonar_poses = _cone_poses(body.sonar_poses, self.sonar_cone)
         self._light_poses = np.array(body.light_poses, dtype=np.float64).reshape(-1, 3)
