@@ -232,6 +232,9 @@ def _cross_checks(cfg: EvolveConfig, base: Path | None, branches=None) -> Evolve
         raise ConfigError(f"{src}: [genome] kind = \"network\" evolves a controller of the simulated "
                           f"Pioneer: it needs [fitness] world = \"robot\" and a vacuum primitive_set "
                           f"(for the rooms), got world = {fit.world!r}, primitive_set = {pset.id!r}")
+    if cfg.genome.kind == "network" and fit.robot_racing:
+        raise ConfigError(f"{src}: [fitness] robot_racing = true races GP programs; a [genome] kind = "
+                          f"\"network\" run scores every genome in full: set robot_racing = false")
     _nsga2_checks(src, sel, fit, pop)
     if not run.name:
         stem = Path(src).stem if src not in ("<dict>", "<text>") else "run"
@@ -258,6 +261,12 @@ def _world_checks(src: str, fit, pset, pop) -> None:
         raise ConfigError(f"{src}: [fitness] robot_early_stop_window = {fit.robot_early_stop_window:g} s: a "
                           f"case ends after this long without new floor, so it must be more than 0 and at "
                           f"most the case's robot_minutes x 60 = {fit.robot_minutes * 60:g} s")
+    if fit.robot_racing and fit.world != "robot":
+        raise ConfigError(f"{src}: [fitness] robot_racing = true races robot fitness, and world = "
+                          f"{fit.world!r}; set world = \"robot\" or robot_racing = false")
+    if fit.robot_racing and not fit.robot_racing_keep > 0:
+        raise ConfigError(f"{src}: [fitness] robot_racing_keep = {fit.robot_racing_keep:g}: no program "
+                          f"would be scored in full; give a share above 0 and below 1 (0.5: the median)")
     if fit.world == "staged" and fit.staged_k > pop.size:
         raise ConfigError(f"{src}: [fitness] staged_k = {fit.staged_k} is above [population] size = "
                           f"{pop.size}; it must be at most the population")
@@ -266,6 +275,9 @@ def _world_checks(src: str, fit, pset, pop) -> None:
 def _nsga2_checks(src: str, sel, fit, pop) -> None:
     """nsga2 needs two objectives, the robot (collisions are counted there) and a population
     that DEAP's crowded tournament takes (a multiple of 4)."""
+    if sel.method == "nsga2" and fit.robot_racing:
+        raise ConfigError(f"{src}: [fitness] robot_racing = true with [selection] method = \"nsga2\": the race "
+                          f"ranks one fitness, NSGA-II two objectives; set robot_racing = false")
     if sel.method != "nsga2":
         return
     if tuple(sel.objectives) != S.OBJECTIVES:

@@ -121,6 +121,14 @@ class FitnessSection:
                                                "at most robot_minutes x 60).", low=0.0)
     staged_k: int = key(20, "staged: how many of each generation's best by grid fitness are "
                             "scored on the robot.", low=1)
+    robot_racing: bool = key(False, "robot: score each new program on half the cases first, and on the "
+                                    "rest only if its mean there reaches the previous generation's "
+                                    "fitness quantile 1 - robot_racing_keep; the others keep that mean "
+                                    "(gpvac.evolve.evaluation.racing). Exact fitness for those that go on.")
+    robot_racing_keep: float = key(0.5, "robot_racing: the share of the previous generation whose "
+                                         "fitness a new program's first-half mean must reach to be scored "
+                                         "in full (between 0 and 1; 0.5: its median).", low=0.0, high=1.0,
+                                   high_open=True)
 
 
 @dataclass(frozen=True)

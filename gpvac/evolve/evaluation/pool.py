@@ -137,16 +137,18 @@ class EvaluationPool:
 
     # -- evaluation -----------------------------------------------------------------------
     def evaluate(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0,
-                 world: str = "grid") -> np.ndarray:
-        """Fitness (float64) of each program, in order, in ``world`` ("grid" or "robot")."""
-        return self.submit(programs, seed, world).result()
+                 world: str = "grid", cases=None) -> np.ndarray:
+        """Fitness (float64) of each program, in order, in ``world`` ("grid" or "robot");
+        with ``cases``, each program's scores on those robot cases (``SpecScorer.fitness``)."""
+        return self.submit(programs, seed, world, cases).result()
 
     def submit(self, programs: Sequence[Program] | EncodedBatch, seed: int = 0,
-               world: str = "grid") -> "PendingFitness":
+               world: str = "grid", cases=None) -> "PendingFitness":
         """Start evaluating; the caller may work meanwhile, then call ``.result()``.
 
         Programs are encoded here, in this process; with workers the chunks are on their way
         when this returns (in-process evaluation happens inside ``result``)."""
+        cases = None if cases is None else tuple(int(j) for j in cases)
         t0 = time.perf_counter()
         n = len(programs)
         remote = self._client is not None or self._executor is not None
@@ -155,18 +157,18 @@ class EvaluationPool:
         batch = (programs if isinstance(programs, EncodedBatch) else encode_programs(programs)) if n else None
         if n == 0 or not remote or (n_chunks < 2 and self._client is None):
             self.seconds["encode"] += time.perf_counter() - t0
-            return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world))
+            return PendingFitness(self, n, [(0, n)], local=(batch, int(seed), world, cases))
         if self._client is None and not self.workers_ready() and self.cold_start:  # all to the workers
             costs = batch.sizes if world == "grid" else np.ones(n)
             chunks = balanced_chunks(costs, max(1, min(self.workers - 1, n // per_worker)))
-            futures = [self._executor.submit(evaluate_chunk, self.spec, batch.take(a, b), int(seed), world)
+            futures = [self._executor.submit(evaluate_chunk, self.spec, batch.take(a, b), int(seed), world, cases)
                        for a, b in chunks]
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, chunks, futures=futures)
         if self._client is None and not self.workers_ready():  # all here, in the thread
             self.seconds["encode"] += time.perf_counter() - t0
             return PendingFitness(self, n, [(0, n)], futures=[
-                self._thread.submit(self._evaluate_here, batch, int(seed), world)])
+                self._thread.submit(self._evaluate_here, batch, int(seed), world, cases)])
         # expected cost: on the grid, program size x actions per case, summed over the cases
         # (the same budget for every program of a spec, so the split follows the sizes); on the
         # robot every program runs the same simulated minutes, so the split is by count
@@ -175,10 +177,10 @@ class EvaluationPool:
         parts = [batch.take(a, b) for a, b in chunks]
         self.seconds["encode"] += time.perf_counter() - t0
         if self._client is not None:
-            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, pure=False)
-                       for b in parts]
+            futures = [self._client.submit(evaluate_chunk, self._spec_future, b, int(seed), world, cases,
+                                           pure=False) for b in parts]
         else:  # this process's thread sends the workers' chunks, then evaluates its own
-            futures = [self._thread.submit(self._send_then_evaluate, parts, int(seed), world)]
+            futures = [self._thread.submit(self._send_then_evaluate, parts, int(seed), world, cases)]
             return PendingFitness(self, n, chunks, futures=futures, sending=True)
         return PendingFitness(self, n, chunks, futures=futures)
 
@@ -188,17 +190,17 @@ class EvaluationPool:
         if self._executor is not None and self.cold_start and self.spec.kind == "vacuum":
             self._executor.submit(prepare_report, robot)
 
-    def _send_then_evaluate(self, parts: list[EncodedBatch], seed: int, world: str):
+    def _send_then_evaluate(self, parts: list[EncodedBatch], seed: int, world: str, cases=None):
         """In this process's evaluation thread: hand ``parts[1:]`` to the workers, evaluate
         ``parts[0]``; (its fitness, the workers' futures). The caller goes on at once (to the
         run's bookkeeping) instead of waiting on loky's threads for the hand-over."""
-        sent = [self._executor.submit(evaluate_chunk, self.spec, b, seed, world) for b in parts[1:]]
-        return self._evaluate_here(parts[0], seed, world), sent
+        sent = [self._executor.submit(evaluate_chunk, self.spec, b, seed, world, cases) for b in parts[1:]]
+        return self._evaluate_here(parts[0], seed, world, cases), sent
 
-    def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str) -> np.ndarray:
+    def _evaluate_here(self, batch: EncodedBatch, seed: int, world: str, cases=None) -> np.ndarray:
         if self._local is None:
             self._local = self.spec.build()
-        return self._local.fitness(batch, seed, world)
+        return self._local.fitness(batch, seed, world, cases)
 
 
 class PendingFitness:
@@ -216,11 +218,11 @@ class PendingFitness:
         if self.n == 0:
             return np.zeros(0, dtype=np.float64)
         if self.local is not None:
-            batch, seed, world = self.local
+            batch, seed, world, cases = self.local
             if pool._local is None:
                 pool._local = pool.spec.build()
             t = time.perf_counter()
-            out = pool._local.fitness(batch, seed, world)
+            out = pool._local.fitness(batch, seed, world, cases)
             pool.seconds["evaluate"] += time.perf_counter() - t
             return out
         if pool._client is not None:
@@ -230,7 +232,7 @@ class PendingFitness:
             results = [first] + [f.result() for f in sent]
         else:
             results = [f.result() for f in self.futures]
-        out = np.empty((self.n,) + np.shape(results[0])[1:], dtype=np.float64)  # (n,) or (n, objectives)
+        out = np.empty((self.n,) + np.shape(results[0])[1:], dtype=np.float64)  # (n,), (n, objectives), (n, cases)
         for (a, b), res in zip(self.chunks, results):
             out[a:b] = res
         pool.seconds["evaluate"] += time.perf_counter() - self.started

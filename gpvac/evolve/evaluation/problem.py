@@ -90,6 +90,11 @@ class RobotSpec:
 
         return situated_cases(rooms, self.seeds, self.starts or None, base_seed=self.base_seed)
 
+    def n_cases(self, rooms: Sequence[Room]) -> int:
+        """How many cases :meth:`cases` gives for ``rooms`` (without building them)."""
+        starts = [len(r.starts) if not self.starts else min(self.starts, len(r.starts)) for r in rooms]
+        return sum(starts) * self.seeds
+
 
 @dataclass(frozen=True)
 class EvalSpec:
@@ -122,7 +127,9 @@ class SpecScorer:
     """The evaluator a spec describes: ``fitness(batch, seed, world)`` -> float64 (n_programs,).
 
     ``world`` is ``"grid"`` (the cell simulator; ``seed`` drives its sensor noise) or
-    ``"robot"`` (the situated evaluator, built on first use; its world seeds are the spec's)."""
+    ``"robot"`` (the situated evaluator, built on first use; its world seeds are the spec's).
+    With ``cases`` (robot only; indices into the spec's robot cases) it is each of those cases'
+    score instead, (n_programs, len(cases)), whose mean over all cases is the fitness (racing)."""
 
     def __init__(self, spec: EvalSpec):
         from gpvac.sim.evaluate import GridEvaluator, LawnEvaluator, cases_for
@@ -152,9 +159,14 @@ class SpecScorer:
                                             localize=r.localize, guard=r.guard)
         return self._robot
 
-    def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid") -> np.ndarray:
+    def fitness(self, batch: EncodedBatch, seed: int = 0, world: str = "grid", cases=None) -> np.ndarray:
         if world not in WORLDS:
             raise ValueError(f"world must be one of {WORLDS}, got {world!r}")
+        if cases is not None:
+            if world != "robot" or self.spec.robot.objectives != 1:
+                raise ValueError("per-case scores are for single-objective robot fitness only")
+            r = self.spec.robot
+            return self.robot().evaluate(batch, cases).case_scores(r.function, r.bump_penalty)
         if world == "robot":
             r = self.spec.robot
             results = self.robot().evaluate(batch)

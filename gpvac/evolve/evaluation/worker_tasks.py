@@ -39,15 +39,16 @@ def evaluation_kernels_cached(kind: str = "vacuum", robot: bool = False) -> bool
     return True
 
 
-def evaluate_chunk(spec, batch, seed: int, world: str = "grid") -> np.ndarray:
-    """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``, in ``world``."""
+def evaluate_chunk(spec, batch, seed: int, world: str = "grid", cases=None) -> np.ndarray:
+    """Fitness of every program of ``batch`` (an EncodedBatch) under ``spec``, in ``world``
+    (with ``cases``: the scores of those robot cases, ``SpecScorer.fitness``)."""
     fitness = _BUILT.get(spec.digest)
     if fitness is None:
         watch_parent()
         if len(_BUILT) > 4:
             _BUILT.clear()
         fitness = _BUILT[spec.digest] = spec.build()
-    return fitness.fitness(batch, seed, world)
+    return fitness.fitness(batch, seed, world, cases)
 
 
 def prepare(spec, kind: str = "vacuum") -> None:

@@ -34,6 +34,7 @@ from gpvac.evolve.run.front import FRONT_FILES, write_front
 from gpvac.evolve.evaluation.worker_processes import start_config_workers, stop_workers
 from gpvac.evolve.evaluation.pool import EvaluationPool
 from gpvac.evolve.evaluation.problem import Problem
+from gpvac.evolve.evaluation.racing import RacedFitness, Racer, race_threshold
 from gpvac.outputs import make_folder
 from gpvac.primitives import parse_program
 
@@ -307,13 +308,18 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
 
     files_due = False
     first = True
+    racer = Racer(problem.spec.robot.n_cases(problem.train_rooms)) if config.fitness.robot_racing else None
     try:
         with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
             while not evolver.done:
                 t0 = time.perf_counter()
                 programs = evolver.ask()
                 t1 = time.perf_counter()
-                pending = pool.submit(programs, evolver.eval_seed, evolver.pending_world)
+                if racer is not None:  # two rounds through the pool (the files are written between)
+                    threshold = race_threshold(evolver.previous_fitness(), config.fitness.robot_racing_keep)
+                    pending = RacedFitness(racer, pool, programs, evolver.pending_texts, threshold)
+                else:
+                    pending = pool.submit(programs, evolver.eval_seed, evolver.pending_world)
                 t2 = time.perf_counter()
                 if first and pool.cold_start:  # the workers compile the evaluation; we, the variation
                     pool.warm_report(robot=config.rooms.held_out_robot_minutes > 0)
@@ -358,8 +364,11 @@ def _drive(evolver: Evolver, config: EvolveConfig, problem: Problem, run_dir: Pa
     progress.close()
     if saved["gen"] != evolver.generation:
         _save(run_dir, evolver, config, problem)
+    if racer is not None:
+        echo(racer.summary())
     outcome = finish(run_dir, evolver, config, problem, echo)
     outcome.phases = phases
+    outcome.racing = racer.counts if racer is not None else None
     return outcome
 
 

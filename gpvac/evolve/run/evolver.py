@@ -34,6 +34,8 @@ the generation, so budgets, results and logbooks are those of a run without the 
 time is saved. The memo is not checkpointed: a resumed run scores its first repeats again and
 gets the same floats. :attr:`memo_hits` counts the programs left out;
 ``Evolver(config, memo=False)`` scores every one (the benchmark and the test compare the two).
+Under ``[fitness] robot_racing`` the memo is off: the fitness told then depends on the race's
+threshold, and the race keeps the pure scores itself (:mod:`gpvac.evolve.evaluation.racing`).
 """
 
 from __future__ import annotations
@@ -138,7 +140,8 @@ class Evolver:
         self._memo: dict[str, object] = {}  # text -> fitness told earlier in this process
         # a robot fitness is a pure function of the program (fixed world seeds); a grid one is
         # not (turn_random and sensor noise draw from each generation's seed), staged keeps its own
-        self._memo_on = memo and self.world == "robot"
+        # under racing the fitness told depends on the race's threshold: the race keeps its own scores
+        self._memo_on = memo and self.world == "robot" and not config.fitness.robot_racing
         self.memo_hits = 0
         self._hof = tools.HallOfFame(config.elitism.hall_of_fame, similar=operator.eq)
         self.logbook = tools.Logbook()
@@ -259,6 +262,18 @@ class Evolver:
         if self._pending is None:
             raise RuntimeError("eval_seed is known only between ask() and tell()")
         return self._pending.eval_seed
+
+    @property
+    def pending_texts(self) -> list[str]:
+        """The texts of the programs ``ask`` returned, in order."""
+        if self._pending is None:
+            raise RuntimeError("pending_texts is known only between ask() and tell()")
+        return self._pending.texts
+
+    def previous_fitness(self) -> np.ndarray:
+        """The fitness of the last told generation's population (empty before generation 0)."""
+        return np.array([ind.fitness.values[0] for ind in self._population if ind.fitness.valid],
+                        dtype=np.float64)
 
     @property
     def pending_world(self) -> str:

@@ -23,7 +23,7 @@ def python_state_from_json(data) -> tuple:
 class RunOutcome:
     """What ``evolve``/``resume`` (and ``evolve_network``) return: the run folder, the last
     generation, the best so far, whether it was interrupted, the closing table, and (GP runs)
-    the seconds per phase."""
+    the seconds per phase, and under racing its counts (``Racer.counts``)."""
 
     run_dir: Path
     generation: int
@@ -31,6 +31,7 @@ class RunOutcome:
     interrupted: bool = False
     table: str = ""
     phases: dict = field(default_factory=dict)
+    racing: dict | None = None
 
 
 @dataclass(frozen=True)

@@ -44,20 +44,28 @@ def check_shape(ck, config) -> None:
         raise CheckpointError(f"{path}: its numpy random state is malformed ({err!r})") from None
 
 
-def _add(found: dict, text: str, fit: float, path) -> None:
+def _add(found: dict, text: str, fit: float, path, raced: bool = False) -> None:
     if not math.isfinite(fit):
         raise CheckpointError(f"{path}: records a fitness of {fit} for a program")
+    if raced:  # under racing one program may hold its full fitness and its first-half mean
+        values = found.setdefault(text, set())
+        values.add(fit)
+        if len(values) > 2:
+            raise CheckpointError(f"{path}: records {len(values)} fitness values for one program "
+                                  f"({', '.join(map(repr, sorted(values)))}); a raced program has at most two")
+        return
     if text in found and abs(found[text] - fit) > TOLERANCE:
         raise CheckpointError(f"{path}: records two fitness values for one program "
                               f"({found[text]!r} and {fit!r})")
     found[text] = fit
 
 
-def recorded_fitness(ck, world: str = "grid") -> tuple[dict[str, float], dict[str, float], set[str]]:
+def recorded_fitness(ck, world: str = "grid", raced: bool = False) -> tuple[dict, dict, set[str]]:
     """What the checkpoint records: (program text -> grid fitness, text -> robot fitness, the
     texts of its hall of fame and best). Entries are (text, fitness) in the run's world, or
     under staged (text, grid, robot or None); the best record holds a robot fitness unless the
-    world is grid. Conflicting values for one program are refused."""
+    world is grid. Conflicting values for one program are refused; with ``raced`` (a robot run
+    under ``robot_racing``) the robot values are sets, of at most two values each."""
     state, path = ck.state, ck.path
     grid: dict[str, float] = {}
     robot: dict[str, float] = {}
@@ -68,7 +76,7 @@ def recorded_fitness(ck, world: str = "grid") -> tuple[dict[str, float], dict[st
         if k >= len(state.population):
             top.add(text)
         if len(entry) == 2:
-            _add(single, text, entry[1], path)
+            _add(single, text, entry[1], path, raced)
         else:
             _add(grid, text, entry[1], path)
             if entry[2] is not None:
@@ -78,7 +86,7 @@ def recorded_fitness(ck, world: str = "grid") -> tuple[dict[str, float], dict[st
             text, fit = str(state.best["program"]), float(state.best["fitness"])
         except (KeyError, TypeError, ValueError):
             raise CheckpointError(f"{path}: its 'best' record is malformed") from None
-        _add(single if world != "staged" else robot, text, fit, path)
+        _add(single if world != "staged" else robot, text, fit, path, raced)
         top.add(text)
     return grid, robot, top
 
@@ -94,13 +102,13 @@ def check_fitness(ck, evolver, pool, config) -> None:
     if config.selection.method == "nsga2":
         _check_pareto(ck, pool, config)
         return
-    grid, robot, top = recorded_fitness(ck, world)
+    grid, robot, top = recorded_fitness(ck, world, raced=world == "robot" and config.fitness.robot_racing)
     if config.fitness.sensor_noise == 0:
         _rescore(ck, pool, config, grid, "grid")
     _rescore(ck, pool, config, {t: v for t, v in robot.items() if t in top}, "robot")
 
 
-def _rescore(ck, pool, config, found: dict[str, float], world: str) -> None:
+def _rescore(ck, pool, config, found: dict, world: str) -> None:
     if not found:
         return
     from gpvac.primitives import parse_program
@@ -110,12 +118,31 @@ def _rescore(ck, pool, config, found: dict[str, float], world: str) -> None:
         programs = [parse_program(t, config.primitive_set) for t in texts]
     except Exception as err:  # noqa: BLE001 - any parse failure means the checkpoint is bad
         raise CheckpointError(f"{ck.path}: a program does not parse for {config.primitive_set.id}: {err}") from None
-    scores = pool.evaluate(programs, 0, world)
-    for text, recorded, score in zip(texts, (found[t] for t in texts), scores):
-        if not abs(float(score) - recorded) <= TOLERANCE:
+    if world == "robot" and config.fitness.robot_racing:  # a raced program may hold its first-half mean
+        scores, halves = _raced_scores(pool, programs)
+    else:
+        scores = pool.evaluate(programs, 0, world)
+        halves = scores
+    for text, score, half in zip(texts, scores, halves):
+        values = found[text] if isinstance(found[text], set) else {found[text]}
+        for recorded in values:
+            if abs(float(score) - recorded) <= TOLERANCE or abs(float(half) - recorded) <= TOLERANCE:
+                continue
             raise CheckpointError(f"{ck.path}: records {world} fitness {recorded!r} for a program that "
                                   f"scores {float(score)!r} (the checkpoint was edited or belongs to other "
                                   f"rooms): {text[:60]}{'...' if len(text) > 60 else ''}")
+
+
+def _raced_scores(pool, programs) -> tuple[np.ndarray, np.ndarray]:
+    """(full fitness, first-half mean) of each program, as a race scores them
+    (:mod:`gpvac.evolve.evaluation.racing`)."""
+    from gpvac.evolve.evaluation.racing import Racer
+
+    n_cases = pool.spec.robot.n_cases([r.unpack() for r in pool.spec.rooms])
+    per_case = pool.evaluate(programs, 0, "robot", cases=tuple(range(n_cases)))
+    first = list(Racer(n_cases).first)
+    halves = np.array([np.array(row[first], dtype=np.float64).mean() for row in per_case])
+    return per_case.mean(axis=1), halves
 
 
 def _check_pareto(ck, pool, config) -> None:

@@ -72,6 +72,10 @@ class SituatedResults:
         """(n_programs,) mean over cases of ``coverage`` or ``auc``, minus ``bump_penalty``
         per collision per simulated minute (so a penalty of 0.01 costs one coverage point
         for one collision a minute)."""
+        return self.case_scores(function, bump_penalty).mean(axis=1)
+
+    def case_scores(self, function: str = "coverage", bump_penalty: float = 0.0) -> np.ndarray:
+        """(n_programs, n_cases): each case's score, whose mean over cases is :meth:`fitness`."""
         if function not in FITNESS_FUNCTIONS:
             raise ValueError(f"fitness function must be one of {', '.join(FITNESS_FUNCTIONS)}, got {function!r}")
         base = self.coverage if function == "coverage" else self.auc
@@ -79,4 +83,4 @@ class SituatedResults:
         if bump_penalty:
             per_minute = self.collisions / self.minutes if self.minutes > 0 else self.collisions
             score = score - float(bump_penalty) * per_minute
-        return score.mean(axis=1)
+        return score

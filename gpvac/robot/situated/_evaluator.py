@@ -234,14 +234,18 @@ class SituatedEvaluator:
     def n_cases(self) -> int:
         return len(self.cases)
 
-    def evaluate(self, programs) -> SituatedResults:
-        """Every program on every case: arrays (n_programs, n_cases)."""
+    def evaluate(self, programs, cases: Sequence[int] | None = None) -> SituatedResults:
+        """Every program on every case (or on the cases of index ``cases``, in that order):
+        arrays (n_programs, n_cases). A case's results do not depend on which others run."""
         if not isinstance(programs, EncodedBatch):
             programs = list(programs)
         guards = self._guards(programs)
         batch = programs if isinstance(programs, EncodedBatch) else encode_programs(programs)
         self._check_codes(batch)
-        n, m = batch.n_programs, self.n_cases
+        which = range(self.n_cases) if cases is None else [int(j) for j in cases]
+        if any(not 0 <= j < self.n_cases for j in which):
+            raise ValueError(f"case indices must be in 0..{self.n_cases - 1}, got {list(cases)!r}")
+        n, m = batch.n_programs, len(which)
         res = np.zeros((n, m, KS.N_RESULTS))
         codes = batch.codes.astype(np.int64)
         ends = batch.ends.astype(np.int64)
@@ -249,7 +253,9 @@ class SituatedEvaluator:
         if self.localize:  # gpvac simulate's corrector for each program (strategies.program_localizer_settings)
             locs = [_LOC_MAP_PROGRAM if (codes[batch.offsets[i]:batch.offsets[i + 1]] == KS.GOTO).any()
                     else _LOC_DEFAULT for i in range(n)]
-        for j, prep in enumerate(self.prepared):
+        prepared = self.prepared
+        for j, case in enumerate(which):
+            prep = prepared[case]
             params = {g: prep.params(self.flow, self.predict, g) for g in set(guards)}
             clock = prep.clock(self.minutes, *self._stop)
             for i in range(n):
