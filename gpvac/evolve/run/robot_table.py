@@ -5,8 +5,8 @@ bounce) runs through :func:`gpvac.robot.simulation.simulate`, the run behind ``g
 simulate`` (SimRobot with sonar noise, odometry drift and the pose corrector), in worker
 processes, on the same cases: each held-out room from its first start, one world seed per room
 derived from ``[rooms] seed``, ``[rooms] held_out_robot_minutes`` simulated minutes. (The
-situated kernel, which fitness uses, has no corrector; a map-based vacuum-3 program scored
-there with drift on would be judged in a world the robot is not in.)
+situated kernel, which fitness uses, runs the corrector only with ``[fitness] robot_localize
+= true``; this table always runs it, as the robot does.)
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""Situated evaluation: vacuum programs (``vacuum-1``, ``vacuum-2`` and ``vacuum-3``) scored
-on the simulated Pioneer (the continuous world).
+"""Situated evaluation: vacuum programs (``vacuum-1`` to ``vacuum-5``) scored on the simulated
+Pioneer (the continuous world).
 
 :class:`SituatedEvaluator` runs a batch of programs x cases (room, start pose, world seed) in
 the numba kernel (``_kernel.py``); :func:`reference_run` is its Python twin -- ProgramBehavior
