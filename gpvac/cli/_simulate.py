@@ -186,7 +186,8 @@ def _deploy(args) -> int:
     progress = _Progress(args.quiet)
     done = deploy(args.what, args.port, model=args.model, room=room, start=args.start, minutes=args.minutes,
                   seed=args.seed, localize=not args.no_localize, log_path=args.log, lighting=args.lighting,
-                  sonar_cone=A.sonar_cone_rad(args.sonar_cone), on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
+                  sonar_cone=A.sonar_cone_rad(args.sonar_cone),
+                  on_progress=lambda state, dist, cov, final: progress.show(state, dist, cov, final=final),
                   on_start=lambda line: print(line, file=sys.stderr, flush=True))
     if done.stats is None:
         print("gpvac deploy: interrupted while connecting", file=sys.stderr)

@@ -45,7 +45,8 @@ def default_log_path(what: str) -> Path:
 
 def deploy(what: str, port: str, *, model: str, room=None, start: int = 0, minutes: float = 20.0,
            seed: int = 0, localize: bool = True, log_path: Path | None = None, lighting: str = "standard",
-           sonar_cone: float | None = None, on_progress: Callable | None = None, on_start: Callable[[str], None] | None = None) -> Deployment:
+           sonar_cone: float | None = None, on_progress: Callable | None = None,
+           on_start: Callable[[str], None] | None = None) -> Deployment:
     """Connect to the robot at ``port``, run ``what`` for ``minutes`` of robot time or until
     Ctrl-C, stop the robot, and write a JSON-lines run log (commands, poses, sonar).
 

@@ -91,9 +91,8 @@ class RobotSpec:
         return situated_cases(rooms, self.seeds, self.starts or None, base_seed=self.base_seed)
 
     def n_cases(self, rooms: Sequence[Room]) -> int:
-        """How many cases :meth:`cases` gives for ``rooms`` (without building them)."""
-        starts = [len(r.starts) if not self.starts else min(self.starts, len(r.starts)) for r in rooms]
-        return sum(starts) * self.seeds
+        """How many cases :meth:`cases` gives for ``rooms`` (cases are cheap: no world is built)."""
+        return len(self.cases(rooms))
 
 
 @dataclass(frozen=True)

@@ -68,12 +68,10 @@ class Racer:
         if threshold is None or self.n_cases < 2:  # nothing to race against: every case of every program
             todo = [i for i in range(n) if texts[i] not in full or texts[i] not in half]
             if todo:
-                every = tuple(range(self.n_cases))
-                scores = pool.evaluate(_take(programs, todo), 0, "robot", cases=every)
+                scores = pool.evaluate(_take(programs, todo), 0, "robot", cases=tuple(range(self.n_cases)))
                 self.case_runs += len(todo) * self.n_cases
-                means = scores.mean(axis=1)  # as SituatedResults.fitness averages
-                for i, row, mean in zip(todo, scores, means):
-                    half[texts[i]] = np.array(row[list(self.first)], dtype=np.float64)
+                for i, row, mean in zip(todo, *self.split(scores)):
+                    half[texts[i]] = row
                     full[texts[i]] = float(mean)
             return np.array([full[t] for t in texts], dtype=np.float64)
         self.raced += n
@@ -104,6 +102,13 @@ class Racer:
                 full[texts[i]] = float(mean)
                 out[i] = float(mean)
         return out
+
+    def split(self, scores: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+        """From every case's scores (n, n_cases): each program's first-round row and its full
+        fitness (averaged as ``SituatedResults.fitness`` does). Its first-half mean, which a
+        program that stops keeps, is ``row.mean()``."""
+        first = list(self.first)
+        return [np.array(row[first], dtype=np.float64) for row in scores], scores.mean(axis=1)
 
     @property
     def counts(self) -> dict:

@@ -139,10 +139,8 @@ def _raced_scores(pool, programs) -> tuple[np.ndarray, np.ndarray]:
     from gpvac.evolve.evaluation.racing import Racer
 
     n_cases = pool.spec.robot.n_cases([r.unpack() for r in pool.spec.rooms])
-    per_case = pool.evaluate(programs, 0, "robot", cases=tuple(range(n_cases)))
-    first = list(Racer(n_cases).first)
-    halves = np.array([np.array(row[first], dtype=np.float64).mean() for row in per_case])
-    return per_case.mean(axis=1), halves
+    rows, full = Racer(n_cases).split(pool.evaluate(programs, 0, "robot", cases=tuple(range(n_cases))))
+    return full, np.array([row.mean() for row in rows])
 
 
 def _check_pareto(ck, pool, config) -> None:

@@ -17,8 +17,9 @@ whose Pioneer 1 geometry is ``PIONEER1_BODY``); the encoder resolution is the mo
 - each wheel motor: a velocity servo with gain 1 N m per rad/s, limited to 1.6 N m (20 N at
   the tyre, about eight times what the 0.3 m/s^2 acceleration needs);
 - the sonar cone: +-15 degrees (``gpvac.body.SONAR_BEAM``, the usual figure for the Polaroid
-  6500 transducers the Pioneer 1 carries), sampled by ``SONAR_RAYS`` rangefinder rays (0: a single ray, as the continuous
-  world's default; ``simulate(sonar_cone=...)`` sets it in either world).
+  6500 transducers the Pioneer 1 carries), sampled by ``SONAR_RAYS`` rangefinder rays (0: a
+  single ray, as the continuous world's default; ``simulate(sonar_cone=...)`` sets it in
+  either world).
 
 Time: 5 ms physics steps under MuJoCo's implicit-in-velocity integrator; the firmware's
 acceleration ramp, the odometry and the vacuum are updated every ``SERVO_STEPS`` steps (20 ms,
