@@ -23,6 +23,14 @@
   sonar-only guard of vacuum-1..4, ``goto_uncleaned`` alone touches an obstacle about 25 times
   in 20 minutes; a pool whose parts collide that often rewards whatever avoids the collisions,
   not what covers the floor (docs/study.md).
+- ``vacuum-6`` is vacuum-5 (the same primitives, names and guard) with a ``goto_uncleaned``
+  that tries the cells its drives were blocked at again, up to ``GOTO_RETRIES`` times, before
+  it starts a new pass. On the robot a drive blocked in a door marks the cell beyond it
+  blocked; once the rest of the reachable floor is in the cleaned map, vacuum-5's move starts
+  a new pass, which forgets the cleaned map too and sends the robot over floor it has already
+  swept before it tries the door again. The grid meaning is vacuum-5's: the grid has no
+  blocked cells. It has its own opcode (``GOTO_RETRYING``) so that an encoded program says
+  which move it makes.
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
@@ -53,6 +61,7 @@ FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 GOTO_UNCLEANED = 5  # vacuum-3
 LANE_FORWARD = 6  # vacuum-4
+GOTO_RETRYING = 7  # vacuum-6: goto_uncleaned that retries blocked cells before a new pass
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
 IF_CLEANED_LEFT, IF_CLEANED_RIGHT = 16, 17  # vacuum-4
@@ -92,6 +101,11 @@ GOTO_OFFSET = RADIUS + GOTO_CLEARANCE - CELL / 2
 #: the robot's centre stays in its cell): 0.18 m clear of both frames instead of 0.04 m of one,
 #: because the full guard stops at a touch where the sonar guard scraped through.
 GOTO_DOOR_SHIFT = CELL / 2 - 0.02
+#: vacuum-6's ``goto_uncleaned`` on the robot: when no reachable cell is left uncleaned, the
+#: cells its drives were blocked at fewer than this many times since the last new pass are
+#: planned through again before a new pass forgets the cleaned map (screened on validation
+#: rooms with 2, 3, 5, 8 and no limit; docs/study.md, round 12).
+GOTO_RETRIES = 3
 #: ``goto_uncleaned``'s drive on the robot holds its room axis and steers onto its lane (the
 #: line through its target along the axis): this many rad per metre off the lane, at most
 #: ``LANE_MAX`` rad.
@@ -242,5 +256,19 @@ VACUUM5 = PrimitiveSet(
     doc="vacuum-4's primitives under the full speed guard on the robot (front lights, stall memory, "
         "two seconds of recalled echoes), goto_uncleaned's lanes centred in doors.",
     primitives=tuple(_GOTO5 if p.name == _GOTO.name else p for p in VACUUM4.primitives),
+    guard="full",
+)
+
+_GOTO6 = Primitive(
+    _GOTO.name, _GOTO.arity, GOTO_RETRYING, _GOTO.kind, _GOTO.doc,
+    _GOTO5.robot + f" When no reachable cell is left uncleaned, the cells where a drive was blocked fewer than "
+    f"{GOTO_RETRIES} times since the last new pass are free to the plan again, and the plan is made again "
+    "from the same cleaned-cell map; only if that finds nothing either does a new pass start.")
+
+VACUUM6 = PrimitiveSet(
+    name="vacuum",
+    version=6,
+    doc="vacuum-5 with a goto_uncleaned that tries the cells it was blocked at again before a new pass.",
+    primitives=tuple(_GOTO6 if p.name == _GOTO.name else p for p in VACUUM5.primitives),
     guard="full",
 )

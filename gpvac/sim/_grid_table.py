@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
-from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, IF_AHEAD, IF_CLEANED_LEFT, IF_CLEANED_RIGHT,
+from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT, IF_CLEANED_RIGHT,
                                 LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, sense_table, thread_programs,
                                 xorshift32)
 
@@ -135,7 +135,7 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
             bumps += 1
             actions += 1
             auc += n_clean
-        elif op == GOTO:
+        elif op == GOTO or op == GOTO6:
             pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
         elif op == LANE:
@@ -193,7 +193,7 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     side = (codes == IF_CLEANED_LEFT) | (codes == IF_CLEANED_RIGHT)  # vacuum-4's side bits
     table = np.zeros(longest * (WIDE_WORDS if side.any() else WORDS), dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
-    goto = goto_scratch(grids.shape[0] if (codes == GOTO).any() else 1)
+    goto = goto_scratch(grids.shape[0] if ((codes == GOTO) | (codes == GOTO6)).any() else 1)
     trace = no_trace()
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT

@@ -24,6 +24,7 @@ from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
 GOTO = V.GOTO_UNCLEANED  # vacuum-3
+GOTO6 = V.GOTO_RETRYING  # vacuum-6: on the grid the same move (the grid has no blocked cells)
 LANE, IF_CLEANED_LEFT, IF_CLEANED_RIGHT = V.LANE_FORWARD, V.IF_CLEANED_LEFT, V.IF_CLEANED_RIGHT  # vacuum-4
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
@@ -247,7 +248,7 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
                 if op == RUN:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, False)
-                elif op == GOTO:
+                elif op == GOTO or op == GOTO6:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
                 elif op == LANE:
@@ -316,7 +317,7 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
     largest = 0
     for j in range(n_case):
         largest = max(largest, shapes[j, 0] * shapes[j, 1])
-    goto = goto_scratch(largest if (codes == GOTO).any() else 0)
+    goto = goto_scratch(largest if ((codes == GOTO) | (codes == GOTO6)).any() else 0)
     for j in range(n_case):
         rows = shapes[j, 0]
         cols = shapes[j, 1]

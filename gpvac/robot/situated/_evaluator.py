@@ -10,7 +10,7 @@ from gpvac.primitives import Node, Program, check_guard, get_primitive_set
 from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
-from gpvac.primitives.vacuum import ROBOT_CELL
+from gpvac.primitives.vacuum import GOTO_RETRYING, ROBOT_CELL
 from gpvac.robot import _localize_kernel as LK
 from gpvac.robot.behaviors import CRUISE, light_point_table, sonar_pose_table
 from gpvac.robot.interface import CYCLE
@@ -25,8 +25,10 @@ FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: asks their cache index: gpvac.evolve.evaluation.worker_tasks.evaluation_kernels_cached).
 SITUATED_KERNELS = (KS.run_program,)
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
-VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5")
-KNOWN_OPCODES = {p.opcode for p in get_primitive_set(VACUUM_SETS[-1]).primitives}
+VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5", "vacuum-6")
+#: The opcodes of ``goto_uncleaned`` (vacuum-3..5, and vacuum-6's that retries blocked cells).
+PLANNING_OPCODES = np.array([KS.GOTO, GOTO_RETRYING])
+KNOWN_OPCODES = {p.opcode for i in VACUUM_SETS for p in get_primitive_set(i).primitives}
 
 
 def program_params(flow: bool, predict: bool, map_shape, sonar_table, guard: str = "sonar",
@@ -251,7 +253,7 @@ class SituatedEvaluator:
         ends = batch.ends.astype(np.int64)
         locs = [None] * n
         if self.localize:  # gpvac simulate's corrector for each program (strategies.program_localizer_settings)
-            locs = [_LOC_MAP_PROGRAM if (codes[batch.offsets[i]:batch.offsets[i + 1]] == KS.GOTO).any()
+            locs = [_LOC_MAP_PROGRAM if np.isin(codes[batch.offsets[i]:batch.offsets[i + 1]], PLANNING_OPCODES).any()
                     else _LOC_DEFAULT for i in range(n)]
         prepared = self.prepared
         for j, case in enumerate(which):

@@ -29,6 +29,7 @@ from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
 from gpvac.robot import _localize_kernel as LK
 from gpvac.sim.continuous import kernels as K
 from gpvac.robot.situated._vacuum4 import LANE, lane_target  # vacuum-4
+from gpvac.primitives.vacuum import GOTO_RETRIES, GOTO_RETRYING  # vacuum-6
 from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records are the evaluator's too)
     AXIS_SNAP, CRUISE, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, HEADING_GAIN, LANE_GAIN, LANE_MAX,
     N_RESULTS, RUN, RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_CYCLES, R_DISTANCE, STOP_CLEARANCE,
@@ -158,6 +159,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     gy = 0.0
     lane = 0.0
     plan_obst0 = plan_obst.copy()
+    blocked = np.zeros(plan_obst.shape[0], dtype=np.int64)  # drives blocked per cell since the last new pass
     cleaned_flat = cleaned_map.reshape(nx * ny)
     # the percepts' parts that stay put (see _steps._sense)
     echo = (ex, ey, seen)
@@ -281,9 +283,12 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                 h = _snap(pth)
                 g_on = False
                 g_turning = False
-                if pending == GOTO:
+                if pending == GOTO or pending == GOTO_RETRYING:
+                    retries = GOTO_RETRIES if pending == GOTO_RETRYING else 0  # vacuum-6
+                    pending = GOTO
                     axis = int(np.rint(h / (math.pi / 2))) % 4
-                    for attempt in range(2):  # the second after a new pass
+                    renewed = False
+                    while True:  # again after freeing blocked cells (vacuum-6) or after a new pass
                         kx = _key(px, cell)
                         ky = _key(py, cell)
                         i0 = kx + margin
@@ -298,11 +303,20 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                             gstamp += 1
                             q, n_leg = plan_uncleaned(plan_obst, cleaned_flat, i0 * ny + j0, gorder, RUN_CELLS,
                                                       gmark, gstamp, gcame, gqueue)
-                        if q >= 0 or attempt == 1:
+                        if q >= 0 or renewed:
                             break
+                        freed = False
+                        for e in range(plan_obst.shape[0]):  # GridMaps.retry_blocked
+                            if blocked[e] > 0 and blocked[e] < retries and plan_obst[e] != plan_obst0[e]:
+                                plan_obst[e] = plan_obst0[e]
+                                freed = True
+                        if freed:
+                            continue
                         cleaned_map[:, :] = False  # every reachable cell is in the map: a new pass
                         _map_set(cleaned_map, margin, kx, ky)
                         plan_obst[:] = plan_obst0
+                        blocked[:] = 0
+                        renewed = True
                     if q < 0:
                         pending = FORWARD
                     else:
@@ -424,6 +438,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                 bj = _key(py + cell * math.sin(d_heading), cell) + margin
                 if 0 <= bi < nx and 0 <= bj < ny:
                     plan_obst[bi * ny + bj] = 1
+                    blocked[bi * ny + bj] += 1
             if cur == 2:
                 cur = -1
                 break

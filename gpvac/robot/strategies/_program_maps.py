@@ -22,9 +22,13 @@ class GridMaps:
     sonar echoes landed (obstacle evidence)."""
 
     def __init__(self, cell: float = CELL, evidence_range: float = 1.2, free: np.ndarray | None = None,
-                 door: float = 0.0):
+                 door: float = 0.0, retries: int = 0):
         self.cell = cell
         self.door = door  # goto_point's shift through two-cell passages (0: none)
+        # vacuum-6: cells blocked fewer than this many times since the last new pass are tried
+        # again before a new pass (0: never)
+        self.retries = retries
+        self.blocked: dict[tuple[int, int], int] = {}  # map index -> drives blocked there
         self.evidence_range = evidence_range
         self.cleaned: set[tuple[int, int]] = set()
         self.evidence: dict[tuple[int, int], int] = {}
@@ -48,6 +52,7 @@ class GridMaps:
         self.cleaned.clear()
         self.cleaned_grid[:] = False
         self.obstacle[:] = ~self.free
+        self.blocked.clear()
         k = self.key(pose[0], pose[1])
         self.cleaned.add(k)
         ij = self._index(k)
@@ -59,6 +64,17 @@ class GridMaps:
         ij = self._index(self.key(x, y))
         if ij is not None:
             self.obstacle[ij] = 1
+            self.blocked[ij] = self.blocked.get(ij, 0) + 1
+
+    def retry_blocked(self) -> bool:
+        """vacuum-6: free the cells blocked fewer than ``retries`` times since the last new pass
+        (those the room map has as floor) for the plan again; True if any was freed."""
+        freed = False
+        for ij, times in self.blocked.items():
+            if times < self.retries and self.obstacle[ij] and self.free[ij]:
+                self.obstacle[ij] = 0
+                freed = True
+        return freed
 
     def plan(self, pose) -> tuple[int, int, int]:
         """goto_uncleaned's first leg from the cell of ``pose``: (room axis, cells, start

@@ -67,9 +67,9 @@ import numpy as np
 from gpvac.errors import ProgramError
 from gpvac.primitives import Program, check_guard
 from gpvac.primitives.goto_plan import robot_free_map
-from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_DOOR_SHIFT, GOTO_TURN, NORTH_TOLERANCE,
-                                     RANDOM_TURN, ROBOT_CELL, RUN_CELLS, SETTLE_CYCLES, SIDE_GAP,
-                                     turn_random_generator)
+from gpvac.primitives.vacuum import (AHEAD_CLEARANCE, AXIS_SNAP, GOTO_DOOR_SHIFT, GOTO_RETRIES, GOTO_RETRYING,
+                                     GOTO_TURN, NORTH_TOLERANCE, RANDOM_TURN, ROBOT_CELL, RUN_CELLS,
+                                     SETTLE_CYCLES, SIDE_GAP, turn_random_generator)
 from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa: F401  (the shared walk)
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
@@ -88,6 +88,13 @@ RUNS = ("forward_until_obstacle", "lane_forward")
 def plans_on_map(program: Program) -> bool:
     """Whether ``program`` plans on the room map (has vacuum-3's ``goto_uncleaned``)."""
     return any(n.name == "goto_uncleaned" for n in program.nodes)
+
+
+def goto_retries(program: Program) -> int:
+    """How often ``goto_uncleaned`` tries a blocked cell again before a new pass: vacuum-6's
+    ``GOTO_RETRIES`` (its opcode ``GOTO_RETRYING``), else 0."""
+    pset = program.pset
+    return GOTO_RETRIES if "goto_uncleaned" in pset and pset["goto_uncleaned"].opcode == GOTO_RETRYING else 0
 
 
 def check_robot_support(program: Program) -> None:
@@ -141,7 +148,8 @@ class ProgramBehavior(Behavior):
         self.rng = rng if rng is not None else turn_random_generator(0)
         # under the full guard goto_uncleaned's lanes through doors run near their middle
         door = GOTO_DOOR_SHIFT if guard_of(program, guard) == "full" else 0.0
-        self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None, door=door)
+        self.maps = GridMaps(cell, free=robot_free_map(room, cell) if plans else None, door=door,
+                             retries=goto_retries(program))
         self.actions = 0
         self.bumps = 0
         self.turns = 0
@@ -227,6 +235,8 @@ class ProgramBehavior(Behavior):
         map) and start the turn to the leg's axis, or its drive when the robot faces it
         already. False when there is nothing to plan."""
         axis, n, start = self.maps.plan(state.pose)
+        if axis < 0 and self.maps.retry_blocked():  # vacuum-6: the blocked cells again first
+            axis, n, start = self.maps.plan(state.pose)
         if axis < 0:
             self.maps.clear_cleaned(state.pose)
             axis, n, start = self.maps.plan(state.pose)
