@@ -92,6 +92,16 @@ def test_bad_studies_are_refused_before_anything_runs(tmp_path, capsys, old, new
     assert not (tmp_path / "out").exists()
 
 
+def test_a_start_pose_the_robot_does_not_fit_is_refused_before_anything_runs(tmp_path, capsys):
+    """With robot_starts = 2 every training and validation room must hold the robot at start 1
+    too; the study says which room does not, before a run spends minutes on it."""
+    text = STUDY.replace('validation = ["bedroom", "kitchen_island"]', 'validation = ["bedroom", "gen:home:8800001"]')
+    text = text.replace("runs = 2", 'runs = 2\nset = ["fitness.robot_starts=2"]')
+    _refused(capsys, ["study", str(_files(tmp_path, text)), "--out", str(tmp_path / "out")],
+             "[rooms] validation", "'gen:home:8800001'", "start 1", "robot_starts")
+    assert not (tmp_path / "out").exists()
+
+
 def test_collision_budget_none_met_names_the_closest():
     rec = pick_record(["a", "b", "c"], [0.9, 0.8, 0.7], [3.0, 1.5, 2.0], budget=1.0)
     assert rec["program"] == "b" and not rec["within_budget"]

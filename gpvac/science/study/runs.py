@@ -11,6 +11,7 @@ holds a different run.
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -67,6 +68,41 @@ def check_run_config(study, cfg) -> None:
     if cfg.fitness.world == "staged":
         raise ConfigError(f"{study.source}: [study] config: world = \"staged\" is not supported in a study "
                           f"(its programs of record are picked on the robot); use world = \"robot\"")
+    if cfg.fitness.world == "robot":
+        check_start_poses(study, cfg.fitness.robot_starts)
+
+
+def check_start_poses(study, starts: int) -> None:
+    """The robot must fit at every start pose the robot cases use (``robot_starts``; 0: all of
+    a room's) in every training and validation room: checked before a run spends minutes, not
+    when its validation cases are first built. ConfigError naming the room and the start."""
+    for part in ("train", "validation"):
+        for spec in getattr(study.rooms, part):
+            start, why = _first_start_that_does_not_fit(spec, starts)
+            if why:
+                raise ConfigError(f"{study.source}: [rooms] {part}: room {spec!r} has no room for the robot "
+                                  f"at start {start}, which fitness.robot_starts = {starts} uses ({why}); "
+                                  f"draw another room or lower robot_starts")
+
+
+@functools.lru_cache(maxsize=256)
+def _first_start_that_does_not_fit(spec: str, starts: int) -> tuple[int, str]:
+    """(start, why) for the first start pose of room ``spec`` that cannot hold the robot, or
+    (-1, "") (also for an IPA room whose floor plans are absent: the run says so itself)."""
+    from gpvac.errors import SimError
+    from gpvac.paths import shared_maps_dir
+    from gpvac.robot.interface import default_start_pose
+    from gpvac.sim.rooms import load_room
+
+    if spec.startswith("ipa:") and shared_maps_dir() is None:
+        return -1, ""
+    room = load_room(spec)
+    for start in range(starts if starts else len(room.starts)):
+        try:
+            default_start_pose(room, start)
+        except SimError as err:
+            return start, str(err)
+    return -1, ""
 
 
 def run_finished(folder: Path, cfg) -> bool:
