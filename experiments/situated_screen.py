@@ -6,9 +6,10 @@ default before round 12), from start 0 of each room, world seeds 0 .. N-1. The s
 for each program and each time mark, the mean coverage over rooms (each room's mean over
 seeds first) and the collisions per run; for every program after the first, its difference
 from the first with the room as the unit: mean and median, the paired Wilcoxon p (SciPy),
-Holm-adjusted over the programs compared, and Vargha-Delaney A12. It is a screen, about a
-tenth of a second of CPU per case and 20 minutes: the figures of record still come from
-``gpvac compare`` and ``gpvac study`` (SimRobot).
+Holm-adjusted over the programs compared, and Vargha-Delaney A12 (``--json`` also keeps the
+bootstrap CI of the median difference and the TOST p: ``gpvac.science.stats.compare_paired``).
+It is a screen, about a tenth of a second of CPU per case and 20 minutes: the figures of
+record still come from ``gpvac compare`` and ``gpvac study`` (SimRobot).
 
     python experiments/situated_screen.py --pset vacuum-5 --rooms validation-doors goto_uncleaned \\
         "if_cleaned_left(lane_forward, goto_uncleaned)"
@@ -34,14 +35,12 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gpvac.primitives import get_primitive_set, parse_program  # noqa: E402
 from gpvac.primitives.files import load_any_program  # noqa: E402
 from gpvac.robot.situated import SituatedCase, SituatedEvaluator  # noqa: E402
-from gpvac.science.stats import a12, holm, paired_wilcoxon  # noqa: E402
+from gpvac.science.stats import compare_paired, holm  # noqa: E402
 from gpvac.sim.rooms import load_room  # noqa: E402
 
 ROOMS = {
@@ -88,9 +87,10 @@ def screen(programs, rooms, seeds: int, marks, localize: bool = True) -> dict:
     """Per program and mark: each room's mean coverage over seeds (rooms x 1) and the mean
     collisions per run. ``programs`` are parsed Programs; ``rooms`` loaded Rooms."""
     cases = [SituatedCase(r, 0, s) for r in rooms for s in range(seeds)]
+    longest = SituatedEvaluator(cases, minutes=max(marks), localize=localize)
     out = {}
     for m in marks:
-        res = SituatedEvaluator(cases, minutes=m, localize=localize).evaluate(programs)
+        res = longest.for_minutes(m).evaluate(programs)  # the rooms are prepared once
         out[m] = {"coverage": res.coverage.reshape(len(programs), len(rooms), seeds).mean(axis=2),
                   "collisions": res.collisions.mean(axis=1)}
     return out
@@ -101,18 +101,15 @@ def report(names, room_names, result) -> list[dict]:
     against the first program (Holm over the programs after the first, per mark)."""
     rows = []
     for m, r in result.items():
-        cov = r["coverage"]
-        base = cov[0]
-        ps = [paired_wilcoxon(cov[i], base) for i in range(1, len(names))]
-        adj = [None] + holm(ps)
+        per_room = [dict(zip(room_names, map(float, c))) for c in r["coverage"]]
+        tests = [None] + [compare_paired(x, per_room[0]) for x in per_room[1:]]
+        adj = [None] + holm([t["p"] for t in tests[1:]])
         for i, name in enumerate(names):
-            d = cov[i] - base
-            rows.append({"program": name, "minutes": m, "coverage": float(cov[i].mean()),
-                         "collisions": float(r["collisions"][i]),
-                         "mean_diff": float(d.mean()), "median_diff": float(np.median(d)),
-                         "wins": int((d > 0).sum()), "losses": int((d < 0).sum()),
-                         "p_holm": adj[i], "a12": None if i == 0 else a12(cov[i], base),
-                         "per_room": {room: float(c) for room, c in zip(room_names, cov[i])}})
+            d = r["coverage"][i] - r["coverage"][0]
+            test = tests[i] or {"mean_diff": 0.0, "median_diff": 0.0, "a12": None}
+            rows.append({**test, "program": name, "minutes": m, "coverage": float(r["coverage"][i].mean()),
+                         "collisions": float(r["collisions"][i]), "wins": int((d > 0).sum()),
+                         "losses": int((d < 0).sum()), "p_holm": adj[i], "per_room": per_room[i]})
     return rows
 
 

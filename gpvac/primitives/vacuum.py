@@ -62,6 +62,8 @@ FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 GOTO_UNCLEANED = 5  # vacuum-3
 LANE_FORWARD = 6  # vacuum-4
 GOTO_RETRYING = 7  # vacuum-6: goto_uncleaned that retries blocked cells before a new pass
+#: ``goto_uncleaned``'s opcodes in any set (vacuum-3..5's, and vacuum-6's that retries blocked cells).
+GOTO_OPCODES = (GOTO_UNCLEANED, GOTO_RETRYING)
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
 IF_CLEANED_LEFT, IF_CLEANED_RIGHT = 16, 17  # vacuum-4

@@ -33,9 +33,9 @@ import numpy as np
 from numba import njit
 
 from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
-from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT, IF_CLEANED_RIGHT,
-                                LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, sense_table, thread_programs,
-                                xorshift32)
+from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT,
+                                IF_CLEANED_RIGHT, LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
+                                thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
 WIDE_WORDS = 256      # ... and vacuum-4's cleaned-left and cleaned-right bits
@@ -193,7 +193,7 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     side = (codes == IF_CLEANED_LEFT) | (codes == IF_CLEANED_RIGHT)  # vacuum-4's side bits
     table = np.zeros(longest * (WIDE_WORDS if side.any() else WORDS), dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
-    goto = goto_scratch(grids.shape[0] if ((codes == GOTO) | (codes == GOTO6)).any() else 1)
+    goto = goto_scratch(grids.shape[0] if plans(codes) else 1)
     trace = no_trace()
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT

@@ -94,6 +94,15 @@ def sense_table(grid):
 
 
 @njit(cache=True, nogil=True)
+def plans(codes):
+    """Whether a batch has a ``goto_uncleaned`` (either opcode): it needs the plan's scratch."""
+    for c in codes:
+        if c == GOTO or c == GOTO6:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
 def thread_programs(codes, ends, offsets):
     """Where control goes next, for every node of every program: (go, alt, roots).
 
@@ -317,7 +326,7 @@ def evaluate_vacuum_batch(codes, ends, offsets, grids, grid_offsets, shapes, sta
     largest = 0
     for j in range(n_case):
         largest = max(largest, shapes[j, 0] * shapes[j, 1])
-    goto = goto_scratch(largest if ((codes == GOTO) | (codes == GOTO6)).any() else 0)
+    goto = goto_scratch(largest if plans(codes) else 0)
     for j in range(n_case):
         rows = shapes[j, 0]
         cols = shapes[j, 1]

@@ -168,6 +168,21 @@ def test_cases_and_fitness():
     assert np.all(r.fitness("auc") <= base + 1e-12)
 
 
+def test_an_evaluator_for_other_minutes_gives_a_fresh_ones_floats_on_the_same_prepared_rooms():
+    """for_minutes (the screen's 10 and 20 minutes): the rooms are built once, the results are
+    those of an evaluator made for that duration, and a bad duration is refused."""
+    cases = situated_cases([load_room("living_room")], seeds=2, starts=1)
+    programs = _programs(3, 4, VACUUM3)
+    long = SituatedEvaluator(cases, minutes=0.6, localize=True)
+    short = long.for_minutes(0.3)
+    assert short.prepared is long.prepared and (short.minutes, long.minutes) == (0.3, 0.6)
+    for ev, minutes in ((short, 0.3), (long, 0.6)):
+        got, want = ev.evaluate(programs), SituatedEvaluator(cases, minutes=minutes, localize=True).evaluate(programs)
+        for f in FIELDS:
+            np.testing.assert_array_equal(getattr(got, f), getattr(want, f), f)
+    with pytest.raises(ValueError, match="minutes"):
+        long.for_minutes(0)
+
 
 def test_an_early_stop_fills_in_the_curve_with_the_floats_of_the_full_run():
     """A program that turns in place vacuums nothing after its first turn: the window stops it

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM6, get_primitive_set, parse_program
+from gpvac.primitives import (LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM6, get_primitive_set,
+                              parse_program)
 from gpvac.primitives.encode import encode_programs
 from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
@@ -43,7 +44,8 @@ def _reference(prog, case, budget, noise, seed, case_index):
     return reference_run(prog, case.room.grid, p.row, p.col, p.heading, budget, noise, seed, case_index)
 
 
-@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000), (VACUUM4, 1000), (VACUUM6, 300)],
+@pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000), (VACUUM4, 1000),
+                                    (VACUUM6, 300)],
                          ids=lambda x: getattr(x, "id", str(x)))
 def test_kernel_matches_reference_on_random_programs(pset, n):
     rng = np.random.default_rng(2024)

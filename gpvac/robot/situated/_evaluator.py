@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import NamedTuple, Sequence
 
 import numpy as np
@@ -10,7 +11,7 @@ from gpvac.primitives import Node, Program, check_guard, get_primitive_set
 from gpvac.primitives import vacuum as V
 from gpvac.primitives.goto_plan import MAP_MARGIN, robot_free_map, robot_map_shape
 from gpvac.primitives.encode import EncodedBatch, encode_programs
-from gpvac.primitives.vacuum import GOTO_RETRYING, ROBOT_CELL
+from gpvac.primitives.vacuum import ROBOT_CELL
 from gpvac.robot import _localize_kernel as LK
 from gpvac.robot.behaviors import CRUISE, light_point_table, sonar_pose_table
 from gpvac.robot.interface import CYCLE
@@ -26,8 +27,7 @@ FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 SITUATED_KERNELS = (KS.run_program,)
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
 VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5", "vacuum-6")
-#: The opcodes of ``goto_uncleaned`` (vacuum-3..5, and vacuum-6's that retries blocked cells).
-PLANNING_OPCODES = np.array([KS.GOTO, GOTO_RETRYING])
+PLANNING_OPCODES = np.array(V.GOTO_OPCODES)
 KNOWN_OPCODES = {p.opcode for i in VACUUM_SETS for p in get_primitive_set(i).primitives}
 
 
@@ -231,6 +231,15 @@ class SituatedEvaluator:
         if self._prepared is None:
             self._prepared = [_Prepared(case, self.lighting, self.noise) for case in self.cases]
         return self._prepared
+
+    def for_minutes(self, minutes: float) -> SituatedEvaluator:
+        """The same evaluator for ``minutes`` simulated minutes, sharing the prepared cases (a
+        room's rasters and maps, the costly part of a short run, are built once)."""
+        other = copy.copy(self)
+        other.minutes = check_minutes(minutes)
+        other._stop = check_early_stop(self.early_stop, self.stop_window, other.minutes)
+        other._prepared = self.prepared
+        return other
 
     @property
     def n_cases(self) -> int:

@@ -29,14 +29,14 @@ from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
 from gpvac.robot import _localize_kernel as LK
 from gpvac.sim.continuous import kernels as K
 from gpvac.robot.situated._vacuum4 import LANE, lane_target  # vacuum-4
-from gpvac.primitives.vacuum import GOTO_RETRIES, GOTO_RETRYING  # vacuum-6
 from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records are the evaluator's too)
     AXIS_SNAP, CRUISE, ECHO_FRACTION, FORWARD, GOTO, GOTO_OFFSET, GOTO_TURN, HEADING_GAIN, LANE_GAIN, LANE_MAX,
     N_RESULTS, RUN, RUN_CELLS, R_ACTIONS, R_AUC, R_COLLISIONS, R_COVERAGE, R_CYCLES, R_DISTANCE, STOP_CLEARANCE,
     TURN_HI, TURN_LEFT, TURN_LO, TURN_RANDOM, TURN_RATE, TURN_TOLERANCE, WALK_ALL, WALK_NONE, WALK_QUICK, Clock,
     Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
-    _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall, GOTO_DOOR_SHIFT,
+    _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall, GOTO_DOOR_SHIFT, GOTO_RETRIES,
+    GOTO_RETRYING,
 )
 
 
@@ -306,10 +306,11 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                         if q >= 0 or renewed:
                             break
                         freed = False
-                        for e in range(plan_obst.shape[0]):  # GridMaps.retry_blocked
-                            if blocked[e] > 0 and blocked[e] < retries and plan_obst[e] != plan_obst0[e]:
-                                plan_obst[e] = plan_obst0[e]
-                                freed = True
+                        if retries > 0:  # vacuum-6: GridMaps.retry_blocked
+                            for e in range(plan_obst.shape[0]):
+                                if 0 < blocked[e] < retries and plan_obst[e] != plan_obst0[e]:
+                                    plan_obst[e] = plan_obst0[e]
+                                    freed = True
                         if freed:
                             continue
                         cleaned_map[:, :] = False  # every reachable cell is in the map: a new pass
