@@ -37,6 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from gpvac.errors import GpvacError  # noqa: E402
 from gpvac.primitives import get_primitive_set, parse_program  # noqa: E402
 from gpvac.primitives.files import load_any_program  # noqa: E402
 from gpvac.robot.situated import SituatedCase, SituatedEvaluator  # noqa: E402
@@ -131,9 +132,12 @@ def main(argv=None) -> int:
     if args.seeds < 1:
         ap.error(f"--seeds must be at least 1, got {args.seeds}")
     names = room_list(args.rooms)
-    rooms = [load_room(r) for r in names]
-    pset = get_primitive_set(args.pset)
-    programs = [load_any_program(w) if _is_file(w) else parse_program(w, pset) for w in args.programs]
+    try:
+        rooms = [load_room(r) for r in names]
+        pset = get_primitive_set(args.pset)
+        programs = [load_any_program(w) if _is_file(w) else parse_program(w, pset) for w in args.programs]
+    except GpvacError as err:  # an unknown room, set or primitive: one line, exit 2
+        ap.error(str(err))
     if len({p.pset.id for p in programs}) > 1:
         ap.error("the programs are from different primitive sets: "
                  + ", ".join(sorted({p.pset.id for p in programs})))

@@ -51,6 +51,18 @@ def test_bad_options_are_refused_naming_the_option(bad, capsys):
     assert bad[0] in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("args, word", [(["--rooms", "nosuchroom", "forward"], "'nosuchroom'"),
+                                        (["--rooms", "empty_rectangle", "forwrd"], "'forwrd'"),
+                                        (["--pset", "vacuum-9", "--rooms", "empty_rectangle", "forward"],
+                                         "vacuum-9")])
+def test_an_unknown_room_primitive_or_set_is_one_line_naming_it(args, word, capsys):
+    with pytest.raises(SystemExit) as err:
+        screen.main(["--seeds", "1", *args])
+    assert err.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert word in lines[-1] and "Traceback" not in "".join(lines)
+
+
 def test_the_screens_validation_rooms_are_no_studys_test_rooms():
     """Rooms that screens decide on are validation rooms: no study config may test on them."""
     screened = set(screen.ROOMS["validation-doors"]) | set(screen.ROOMS["validation-60"])
