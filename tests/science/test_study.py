@@ -81,8 +81,9 @@ def _refused(capsys, args, *words):
     ('strategies = ["random-bounce"]', 'strategies = ["roomba"]', ["'roomba'", "hand strategy"]),
     ('runs = 2', 'runs = 2\nset = ["selection.method=nsga2", "selection.objectives=[\\"fitness\\"]"]',
      ["nsga2", "one objective"]),
+    ("[controls]\n", "[controls]\nrandom_search_racing = true\n", ["random_search_racing", "robot_racing is off"]),
 ], ids=["one-run", "validation-and-test", "train-and-validation", "empty-test", "unknown-primitive",
-        "program-of-another-pool", "unknown-strategy", "nsga2-one-objective"])
+        "program-of-another-pool", "unknown-strategy", "nsga2-one-objective", "raced-search-unraced-runs"])
 def test_bad_studies_are_refused_before_anything_runs(tmp_path, capsys, old, new, words):
     from gpvac.paths import programs_dir
 
@@ -238,3 +239,27 @@ def test_a_control_that_is_also_the_best_primitive_keeps_its_own_row(tmp_path, c
     assert rows["best-hand-written"]["reached_90"].endswith("/2")
     assert rows["primitive:forward_until_obstacle"]["reached_90"].endswith("/2")
     assert {c["versus"] for c in summary["comparisons"]} >= {"best-hand-written", "primitive:forward_until_obstacle"}
+
+
+def test_raced_random_search_scores_what_goes_on_as_in_full(tmp_path, monkeypatch):
+    """[controls] random_search_racing: the first chunk on every case, later chunks on half the
+    cases first; a program that goes on has the float it has without racing, one that stops
+    keeps its first-case mean (two cases here), and fewer cases are simulated."""
+    from gpvac.evolve import load_config
+    from gpvac.science.study import controls as C
+
+    (tmp_path / "evo.toml").write_text(EVO.replace("robot_noise = true", "robot_noise = true\nrobot_racing = true"))
+    cfg = load_config(tmp_path / "evo.toml")
+    monkeypatch.setattr(C, "RANDOM_CHUNK", 6)  # three chunks of the 18 programs
+    full = dict(C.random_search(cfg, 18, 0, 1, tmp_path / "full.json"))
+    raced = dict(C.random_search(cfg, 18, 0, 1, tmp_path / "raced.json", racing=True))
+    assert set(raced) == set(full) and len(full) > 12
+    saved = json.loads((tmp_path / "raced.json").read_text())
+    counts = saved["racing_counts"]
+    assert saved["racing"] and counts["stopped"] > 0 and counts["case_runs"] < counts["case_runs_full"]
+    went_on = [t for t in full if raced[t] == full[t]]
+    assert len(went_on) >= len(full) - counts["stopped"]
+    best = max(full, key=full.get)
+    assert raced[best] == full[best] and max(raced, key=raced.get) == best
+    # the cache knows which it holds: the unraced file is not taken for a raced search
+    assert not json.loads((tmp_path / "full.json").read_text()).get("racing")

@@ -60,6 +60,11 @@ class ValidationSection:
 @dataclass(frozen=True)
 class ControlsSection:
     random_search: bool = key(True, "Random programs of the pool, as many per run as the run evaluated.")
+    random_search_racing: bool = key(False, "Score random search as a racing run scores ([fitness] "
+                                            "robot_racing, which the runs must have on): each chunk of "
+                                            "programs on half the cases first, the other half only for "
+                                            "those at the previous chunk's median (robot_racing_keep). "
+                                            "Off: every random program on every case.")
     generation0: bool = key(True, "The best of each run's generation 0.")
     primitives: tuple = key(("all",), "One-primitive programs: terminal names of the pool, or all.", items=str)
     programs: tuple = key(("pool",), "Hand-written programs (files); pool = every file of "
@@ -104,10 +109,13 @@ class StudyConfig:
     def identity(self) -> dict:
         """What decides the study's results: everything but the output folder, the test's
         worker count, the peers (they change nothing else; a study may gain one later, see
-        :mod:`.peers`) and the evolution config's own text (its digest is added by the caller)."""
+        :mod:`.peers`), ``random_search_racing`` when it is off (so a study written before the
+        key resumes) and the evolution config's own text (its digest is added by the caller)."""
         d = self.to_dict()
         d["study"].pop("output", None)
         d["test"].pop("workers", None)
+        if not d["controls"].get("random_search_racing"):  # off: as studies were before the key
+            d["controls"].pop("random_search_racing", None)
         return d
 
     def digest(self, extra: str = "") -> str:

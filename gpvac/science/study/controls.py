@@ -2,7 +2,12 @@
 
 - random search: for run k, as many random programs of the pool (the run's own ramped
   half-and-half initialisation, from a seed of its own) as run k evaluated, scored on the
-  training rooms as evolution scores them; its best ``candidates`` go to validation.
+  training rooms as evolution scores them; its best ``candidates`` go to validation. With
+  ``[controls] random_search_racing`` it is raced as a racing run is
+  (:mod:`gpvac.evolve.evaluation.racing`): the first chunk of ``RANDOM_CHUNK`` programs on
+  every case, each later chunk on half the cases first and on the rest only for the programs
+  at the previous chunk's ``1 - robot_racing_keep`` fitness quantile (the others keep their
+  first-half mean). A program that goes on gets the same floats as without racing.
 - the best of generation 0: run k's initial population, as its first checkpoint recorded it.
 - one-primitive programs: each terminal of the pool alone (the executor repeats it).
 - hand-written programs of the pool (experiments/programs/ or the files named).
@@ -43,33 +48,46 @@ def random_programs(run_config, n: int, seed: int) -> list[str]:
     return [str(ds.to_program(t)) for t in trees]
 
 
-def random_search(run_config, evaluations: int, index: int, study_seed: int, path: Path, bar=None) -> list:
-    """[(text, training fitness)] of run ``index``'s random search, best first; cached in ``path``."""
+def random_search(run_config, evaluations: int, index: int, study_seed: int, path: Path, bar=None,
+                  racing: bool = False) -> list:
+    """[(text, training fitness)] of run ``index``'s random search, best first; cached in ``path``
+    (``racing``: raced, see the module docstring; the cache knows which)."""
     from gpvac.evolve import EvaluationPool, Problem
+    from gpvac.evolve.evaluation.racing import Racer, race_threshold
     from gpvac.evolve.run.checkpoint import write_atomic
     from gpvac.primitives import parse_program
 
     if path.is_file():
         data = json.loads(path.read_text())
-        if data.get("evaluations") == evaluations:
+        if data.get("evaluations") == evaluations and bool(data.get("racing", False)) == racing:
             return [tuple(e) for e in data["ranked"]]
     texts = random_programs(run_config, evaluations, _seed(study_seed, index, 0x5EA))
     distinct = list(dict.fromkeys(texts))
     problem = Problem(run_config)
     par = run_config.parallel
     world = "robot" if run_config.fitness.world == "robot" else "grid"
-    values = []
+    racer = Racer(problem.spec.robot.n_cases(problem.train_rooms)) if racing else None
+    values: list[float] = []
+    previous = np.zeros(0)
     with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
         for a in range(0, len(distinct), RANDOM_CHUNK):
-            part = [parse_program(t, run_config.primitive_set) for t in distinct[a:a + RANDOM_CHUNK]]
-            got = np.asarray(pool.evaluate(part, 0, world))
-            values += (got[:, 0] if got.ndim == 2 else got).tolist()
+            chunk = distinct[a:a + RANDOM_CHUNK]
+            part = [parse_program(t, run_config.primitive_set) for t in chunk]
+            if racer is not None:
+                threshold = race_threshold(previous, run_config.fitness.robot_racing_keep)
+                previous = racer.fitness(pool, part, chunk, threshold)
+                values += previous.tolist()
+            else:
+                got = np.asarray(pool.evaluate(part, 0, world))
+                values += (got[:, 0] if got.ndim == 2 else got).tolist()
             if bar is not None:
                 bar.update(len(part))
     ranked = sorted(zip(distinct, values), key=lambda e: -e[1])
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, json.dumps({"evaluations": evaluations, "distinct": len(distinct),
-                                   "ranked": [list(e) for e in ranked[:200]]}, indent=0))
+    saved = {"evaluations": evaluations, "distinct": len(distinct), "ranked": [list(e) for e in ranked[:200]]}
+    if racer is not None:
+        saved.update(racing=True, racing_counts=racer.counts)
+    write_atomic(path, json.dumps(saved, indent=0))
     return ranked[:200]
 
 

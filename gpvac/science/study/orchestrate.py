@@ -151,12 +151,14 @@ def run_study(study, progress: bool | None = None, echo=print, test: bool = True
     cfg = study.controls
     if cfg.random_search:
         total = sum(final_state(p.folder).evaluations for p in first)
-        echo(f"controls: random search, {total:,} programs ({len(first)} runs' evaluations); saved as it goes")
+        raced = ", raced as the runs are" if cfg.random_search_racing else ""
+        echo(f"controls: random search, {total:,} programs ({len(first)} runs' evaluations{raced}); saved as it goes")
         rbar = _bar(total, "random search", show, unit="program")
         picks = []
         for p in first:
             ranked = C.random_search(p.config, final_state(p.folder).evaluations, p.index,
-                                     study.study.first_seed, folder / "controls" / f"random-{p.index:02d}.json", rbar)
+                                     study.study.first_seed, folder / "controls" / f"random-{p.index:02d}.json", rbar,
+                                     racing=cfg.random_search_racing)
             picks.append(_pick(scorer, [t for t, _ in ranked[:k]], budget, {"run": p.index}))
         if rbar is not None:
             rbar.close()

@@ -70,6 +70,10 @@ def check_run_config(study, cfg) -> None:
                           f"(its programs of record are picked on the robot); use world = \"robot\"")
     if cfg.fitness.world == "robot":
         check_start_poses(study, cfg.fitness.robot_starts)
+    if study.controls.random_search and study.controls.random_search_racing and not cfg.fitness.robot_racing:
+        raise ConfigError(f"{study.source}: [controls] random_search_racing = true scores random search as "
+                          f"the runs race, and the runs do not ([fitness] robot_racing is off): set "
+                          f"\"fitness.robot_racing=true\" in [study] set, or random_search_racing = false")
 
 
 def check_start_poses(study, starts: int) -> None:
