@@ -18,7 +18,8 @@ optional [study.variants] name = [...overrides]), runs (independent seeds, at le
 three disjoint room sets: [rooms] train (fitness), validation (picks each run's program of
 record and the study's) and test (reported only). Each run is a normal run folder under
 STUDY/runs/ (resumable); the controls run at equal evaluations: random search (as many random
-programs of the pool as each run evaluated), the best of generation 0, every one-primitive
+programs of the pool as each run evaluated; raced as racing runs are with [controls]
+random_search_racing = true), the best of generation 0, every one-primitive
 program, the best hand-written program of the pool; all are picked on the validation rooms
 and then, with the hand strategies, run on the test rooms on SimRobot ([test] minutes, seeds).
 The study folder gets summary.md (median and IQR over runs, room-level Wilcoxon with Holm,
