@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from gpvac.cli import main
@@ -259,6 +260,16 @@ def test_raced_random_search_scores_what_goes_on_as_in_full(tmp_path, monkeypatc
     assert saved["racing"] and counts["stopped"] > 0 and counts["case_runs"] < counts["case_runs_full"]
     went_on = [t for t in full if raced[t] == full[t]]
     assert len(went_on) >= len(full) - counts["stopped"]
+    # a program that stopped keeps its score on the first round's case (case 0 of the two)
+    from gpvac.evolve import EvaluationPool, Problem
+    from gpvac.primitives import parse_program
+
+    stopped = [t for t in full if raced[t] != full[t]]
+    assert stopped
+    problem = Problem(cfg)
+    with EvaluationPool(problem.spec, 1) as pool:
+        first = pool.evaluate([parse_program(t, cfg.primitive_set) for t in stopped], 0, "robot", cases=(0,))
+    assert [raced[t] for t in stopped] == [float(np.mean(row)) for row in first]
     best = max(full, key=full.get)
     assert raced[best] == full[best] and max(raced, key=raced.get) == best
     # the cache knows which it holds: the unraced file is not taken for a raced search
