@@ -13,7 +13,7 @@ _NAMES = {
     "lawnmower": ("LAWNMOWER",),
     "text": ("MAX_DEPTH", "Node", "Program", "format_program", "load_program_file", "parse_program",
         "prefix_height", "program_file_text"),
-    "vacuum": ("VACUUM", "VACUUM2", "VACUUM3", "VACUUM4", "VACUUM5", "VACUUM6"),
+    "vacuum": ("VACUUM", "VACUUM2", "VACUUM3", "VACUUM4", "VACUUM5", "VACUUM6", "VACUUM7"),
 }
 
 __getattr__, __dir__, __all__ = lazy_names(__name__, _NAMES)

@@ -10,10 +10,10 @@ from gpvac.errors import ProgramError
 from gpvac.primitives._table import PrimitiveSet
 from gpvac.primitives.adf import branched_set, split_set_id
 from gpvac.primitives.lawnmower import LAWNMOWER
-from gpvac.primitives.vacuum import VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM5, VACUUM6
+from gpvac.primitives.vacuum import VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM5, VACUUM6, VACUUM7
 
 #: Every registered set, oldest version of each name first.
-SETS: tuple[PrimitiveSet, ...] = (LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM5, VACUUM6)
+SETS: tuple[PrimitiveSet, ...] = (LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM5, VACUUM6, VACUUM7)
 
 _BY_NAME: dict[str, PrimitiveSet] = {}
 for _pset in SETS:

@@ -31,6 +31,11 @@
   swept before it tries the door again. The grid meaning is vacuum-5's: the grid has no
   blocked cells. It has its own opcode (``GOTO_RETRYING``) so that an encoded program says
   which move it makes.
+- ``vacuum-7`` is vacuum-2 (the reactive pool: no map move, the sonar guard) plus
+  ``forward_to_opening``: ``forward_until_obstacle``'s run that also ends beside an opening
+  in a wall it was passing (a door, the end of a piece of furniture), so that a program can
+  turn through it. North/South's door rule, the part of its lead over a plain lane sweep
+  that a reactive program could not hold (docs/study.md, round 13), as a part to compose.
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
@@ -62,6 +67,7 @@ FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 GOTO_UNCLEANED = 5  # vacuum-3
 LANE_FORWARD = 6  # vacuum-4
 GOTO_RETRYING = 7  # vacuum-6: goto_uncleaned that retries blocked cells before a new pass
+FORWARD_TO_OPENING = 8  # vacuum-7
 #: ``goto_uncleaned``'s opcodes in any set (vacuum-3..5's, and vacuum-6's that retries blocked cells).
 GOTO_OPCODES = (GOTO_UNCLEANED, GOTO_RETRYING)
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
@@ -112,6 +118,11 @@ GOTO_RETRIES = 3
 #: line through its target along the axis): this many rad per metre off the lane, at most
 #: ``LANE_MAX`` rad.
 LANE_GAIN, LANE_MAX = 1.5, 0.35
+#: ``forward_to_opening`` on the robot (North/South's door watch, on both sides): a side whose
+#: gap is under ``OPENING_WALL`` (m) is a wall; once a wall has been beside the robot for
+#: ``OPENING_WALL_FOR`` of travel, the same side seeing nothing within ``OPENING_GAP`` for
+#: ``OPENING_FOR`` of travel is an opening, and the run ends there.
+OPENING_WALL, OPENING_WALL_FOR, OPENING_GAP, OPENING_FOR = 0.5, 0.30, 1.0, 0.35
 
 
 
@@ -273,4 +284,23 @@ VACUUM6 = PrimitiveSet(
     doc="vacuum-5 with a goto_uncleaned that tries the cells it was blocked at again before a new pass.",
     primitives=tuple(_GOTO6 if p.name == _GOTO.name else p for p in VACUUM5.primitives),
     guard="full",
+)
+
+_OPENING = Primitive(
+    "forward_to_opening", 0, FORWARD_TO_OPENING, MOTOR,
+    f"forward_until_obstacle's run (one action per cell, at most {RUN_CELLS} cells; into an "
+    "obstacle a bump) that also ends in the first cell with a free cell beside it on a side "
+    "that had an obstacle beside a cell the run moved from (beside an opening in a wall it "
+    "was passing).",
+    "forward_until_obstacle's drive, watching both sides as it drives (the side gap of "
+    f"if_obstacle_left/right): a side under {OPENING_WALL:.1f} m is a wall; after a wall for "
+    f"{OPENING_WALL_FOR:.2f} m of travel, the same side clear beyond {OPENING_GAP:.1f} m for "
+    f"{OPENING_FOR:.2f} m of travel (a gap between them starts that count again) is an "
+    "opening, and the drive ends there; one action per whole cell driven (at least one).")
+
+VACUUM7 = PrimitiveSet(
+    name="vacuum",
+    version=7,
+    doc="vacuum-2 plus forward_to_opening, a run that also ends beside an opening in a wall it passes.",
+    primitives=VACUUM2.primitives[:5] + (_OPENING,) + VACUUM2.primitives[5:],
 )

@@ -1,6 +1,7 @@
 """The moves on the grid, shared by both grid batch kernels (``_kernels.run_vacuum`` and
 ``_grid_table.run_table``): the straight walk of ``forward``, vacuum-2's
-``forward_until_obstacle`` and vacuum-4's ``lane_forward``, and vacuum-3's
+``forward_until_obstacle``, vacuum-4's ``lane_forward`` and vacuum-7's
+``forward_to_opening``, and vacuum-3's
 ``goto_uncleaned``, whose plan is :func:`gpvac.primitives.goto_plan.plan_uncleaned` (the
 robot's too).
 
@@ -76,6 +77,42 @@ def grid_walk(room, walk, budget, trace, most, lane):
         _row(trace, width, actions, pos, n_clean)
         nxt = pos + step_h
         if actions >= budget or moved >= most or flat[nxt] or (lane and seen[nxt]):
+            break
+    return pos, h, actions, bumps, turns, n_clean, auc
+
+
+@njit(cache=True, nogil=True)
+def grid_opening_walk(room, walk, budget, trace):
+    """vacuum-7's ``forward_to_opening``: ``forward_until_obstacle``'s walk that also stops in
+    the first cell with a free cell beside it on a side (left or right of the heading) that
+    had an obstacle beside a cell the walk moved from. Returns the walk after it."""
+    flat, seen, step, width = room
+    pos, h, actions, bumps, turns, n_clean, auc = walk
+    step_h = step[h]
+    left = step[(h + 3) & 3]
+    right = step[(h + 1) & 3]
+    wall_left = False
+    wall_right = False
+    moved = 0
+    while True:
+        actions += 1
+        nxt = pos + step_h
+        if flat[nxt]:
+            bumps += 1
+        else:
+            wall_left = wall_left or flat[pos + left] != 0
+            wall_right = wall_right or flat[pos + right] != 0
+            pos = nxt
+            if seen[pos] == 0:
+                seen[pos] = 1
+                n_clean += 1
+        moved += 1
+        auc += n_clean
+        _row(trace, width, actions, pos, n_clean)
+        nxt = pos + step_h
+        if actions >= budget or moved >= RUN_CELLS or flat[nxt]:
+            break
+        if (wall_left and not flat[pos + left]) or (wall_right and not flat[pos + right]):
             break
     return pos, h, actions, bumps, turns, n_clean, auc
 

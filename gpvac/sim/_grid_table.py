@@ -20,7 +20,8 @@ a few dozen actions per run.
 
 vacuum-4's ``if_cleaned_left`` / ``_right`` are two more bits of the word (8 bits, 256 entries
 per node), read only for a program that has one of them (``wide``), so that the other pools'
-tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_walk``.
+tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_walk``, vacuum-7's
+``forward_to_opening`` ``_grid_goto.grid_opening_walk``.
 
 Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
 the same passes, the same cycle skip. With sensor noise every if draws from the case's
@@ -32,9 +33,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_opening_walk, grid_walk, no_trace
 from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT,
-                                IF_CLEANED_RIGHT, LANE, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
+                                IF_CLEANED_RIGHT, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
                                 thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
@@ -43,7 +44,7 @@ LEFT_BIT, RIGHT_BIT = IF_CLEANED_LEFT - IF_AHEAD, IF_CLEANED_RIGHT - IF_AHEAD
 STAMP_SHIFT = 32      # a slot is (program + 1) << 32 | entry: other programs' entries are stale
 STAMP_MASK = -1 << STAMP_SHIFT
 ENTRY_MASK = (1 << STAMP_SHIFT) - 1
-OP_MASK, PASS_ENDS, ROW_SHIFT = 7, 8, 4  # entry = row << 4 | pass_ends << 3 | opcode
+OP_MASK, PASS_ENDS, ROW_SHIFT = 15, 16, 5  # entry = row << 5 | pass_ends << 4 | opcode
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -141,6 +142,9 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
         elif op == LANE:
             pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
+        elif op == OPENING:  # vacuum-7
+            pos, h, actions, bumps, turns, n_clean, auc = grid_opening_walk(
+                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace)
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around

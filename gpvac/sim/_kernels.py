@@ -19,13 +19,14 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_walk, no_trace
+from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_opening_walk, grid_walk, no_trace
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
 GOTO = V.GOTO_UNCLEANED  # vacuum-3
 GOTO6 = V.GOTO_RETRYING  # vacuum-6: on the grid the same move (the grid has no blocked cells)
 LANE, IF_CLEANED_LEFT, IF_CLEANED_RIGHT = V.LANE_FORWARD, V.IF_CLEANED_LEFT, V.IF_CLEANED_RIGHT  # vacuum-4
+OPENING = V.FORWARD_TO_OPENING  # vacuum-7
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
@@ -212,6 +213,7 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
     reads the cleaned set, which the cycle skip's state holds (``goto`` of at least the grid's
     size when the program has one; of any size otherwise). vacuum-4's ``if_cleaned_left`` /
     ``_right`` read the cleaned map beside the robot (the two cells across the heading).
+    vacuum-7's ``forward_to_opening`` is ``_grid_goto.grid_opening_walk``.
     """
     codes, go, alt, root = program
     grid, sense, r0, c0, h0, budget = case
@@ -263,6 +265,9 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
                 elif op == LANE:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
+                elif op == OPENING:
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_opening_walk(
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace)
                 elif op == FORWARD:  # a walk of one cell (into an obstacle, a bump)
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, 1, False)

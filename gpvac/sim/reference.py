@@ -134,7 +134,7 @@ class ReferenceWorld:
 
     def act(self, name: str) -> None:
         """Carry out motor primitive ``name``: one action, or (``forward_until_obstacle``)
-        one action per cell moved (``lane_forward`` too), or (``goto_uncleaned``) its turns and moves, never past
+        one action per cell moved (``lane_forward`` and ``forward_to_opening`` too), or (``goto_uncleaned``) its turns and moves, never past
         the budget."""
         if name == "forward":
             self._step()
@@ -150,6 +150,19 @@ class ReferenceWorld:
                 self._step()
                 moved += 1
             return
+        if name == "forward_to_opening":  # vacuum-7: ... or beside an opening in a wall passed
+            h = self.heading
+            sides = ((h - 1) % 4, (h + 1) % 4)
+            walls = [False, False]
+            moved = 0
+            while True:
+                if not self.blocked(*self.ahead(h)):
+                    walls = [w or self.blocked(*self.ahead(d)) for w, d in zip(walls, sides)]
+                self._step()  # into an obstacle: a bump, as forward
+                moved += 1
+                if (self.actions >= self.budget or moved >= RUN_CELLS or self.blocked(*self.ahead(h))
+                        or any(w and not self.blocked(*self.ahead(d)) for w, d in zip(walls, sides))):
+                    return
         if name == "forward_until_obstacle":
             self._step()  # into an obstacle: a bump, as forward
             moved = 1

@@ -8,12 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from gpvac.primitives import VACUUM, VACUUM2, parse_program
+from gpvac.primitives import VACUUM, VACUUM2, VACUUM7, parse_program
 from gpvac.primitives import vacuum as V
 from gpvac.robot.behaviors._basic import STOP_CLEARANCE
 from gpvac.robot.control import run_loop
 from gpvac.robot.interface import RobotState, SimRobot
 from gpvac.robot.strategies.evolved import ProgramBehavior, program_strategy
+from gpvac.sim.ascii_room import parse_ascii_room
 from gpvac.sim.rooms import load_room
 from gpvac.robot.situated._evaluator import program_params
 from gpvac.robot.situated._reference import world_options
@@ -69,10 +70,11 @@ def test_facing_north_is_room_frame_north_whatever_the_start_heading():
         assert _sense("if_facing_north", _state(th=th), start=east) is expected, th
 
 
-def _run(text, seed=0, seconds=20.0, room="empty_rectangle", start=0):
+def _run(text, seed=0, seconds=20.0, room="empty_rectangle", start=0, pset=VACUUM2):
     """One macro of ``text`` on SimRobot without noise: (start pose, end pose, behavior)."""
-    robot = SimRobot(load_room(room), seed=seed, start=start, **world_options(False))
-    arb = program_strategy(parse_program(text, VACUUM2), seed=seed, max_actions=1)
+    robot = SimRobot(room if hasattr(room, "grid") else load_room(room), seed=seed, start=start,
+                     **world_options(False))
+    arb = program_strategy(parse_program(text, pset), seed=seed, max_actions=1)
     beh = arb.behaviors[-1][0]
     before = robot.world.true_pose
     run_loop(robot, arb, duration=seconds, should_stop=beh.is_finished)
@@ -109,3 +111,36 @@ def test_forward_until_obstacle_drives_to_the_wall_one_action_per_cell():
     beh._state = state
     assert beh.sense("if_obstacle_ahead")  # it stopped where if_obstacle_ahead reads true
     assert robot.world.collisions == 0
+
+
+#: a corridor along a wall with a door two cells wide (columns 6-7) into a second room
+DOOR_ROOM = """
+##############
+#............#
+#............#
+######..######
+#............#
+#{east}..........{west}#
+##############
+"""
+
+
+@pytest.mark.parametrize("east", [True, False], ids=["wall-on-the-left", "wall-on-the-right"])
+def test_forward_to_opening_ends_beside_the_door_in_the_wall_it_passes(east):
+    room = parse_ascii_room(DOOR_ROOM.format(east=">" if east else ".", west="." if east else "<"), "door")
+    cell = room.cell_size
+    (x0, y0, _), (x1, y1, _), beh, robot = _run("forward_to_opening", room=room, seconds=40.0, pset=VACUUM7)
+    assert 6 * cell < x1 < 8 * cell  # it stopped with its centre in the door, on either side
+    assert beh.actions == math.floor(abs(x1 - x0) / V.ROBOT_CELL) and robot.world.collisions == 0
+    # forward_until_obstacle, in the same set, drives past the door to the far wall
+    _, (x2, _, _), _, _ = _run("forward_until_obstacle", room=room, seconds=40.0, pset=VACUUM7)
+    assert (x2 > 11 * cell) if east else (x2 < 3 * cell)
+
+
+def test_forward_to_openings_sentence_carries_the_watchs_numbers():
+    robot = VACUUM7["forward_to_opening"].robot
+    for value in (f"{V.OPENING_WALL:.1f} m", f"{V.OPENING_WALL_FOR:.2f} m", f"{V.OPENING_GAP:.1f} m",
+                  f"{V.OPENING_FOR:.2f} m"):
+        assert value in robot
+    for p in VACUUM2.primitives:  # everything else is vacuum-2's, meaning for meaning
+        assert VACUUM7[p.name] == p

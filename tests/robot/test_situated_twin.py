@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpvac.primitives import VACUUM, VACUUM2, VACUUM3, VACUUM4, parse_program
+from gpvac.primitives import VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM7, parse_program
 from gpvac.primitives.files import load_any_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.sim.ascii_room import parse_ascii_room
@@ -64,7 +64,7 @@ def assert_kernel_is_twin(programs, minutes: float, **options):
     return cases, kernel
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM7], ids=lambda p: p.id)
 def test_kernel_equals_python_twin_on_random_programs(pset):
     _, kernel = assert_kernel_is_twin(_programs(20, 8, pset), 0.25)
     # the runs did what the comparison needs to mean something: moves, turns, bumps
@@ -102,6 +102,35 @@ def test_vacuum2_kernel_equals_twin_over_minutes(text, flow):
     for f in FIELDS:
         assert getattr(k, f)[0, 0] == ref[f], f
     assert ref["distance"] > 5.0 and ref["actions"] > 10  # long straight runs, each many cells
+
+
+#: vacuum-7: runs that end beside openings, turning through them (and bouncing otherwise)
+DOORS = ("prog2(forward_to_opening, if_obstacle_ahead(turn_random, if_obstacle_left(turn_right, "
+         "if_obstacle_right(turn_left, turn_random))))")
+
+
+#: two rooms joined by a door, along a corridor (the run ends beside the door in either
+#: direction); bedroom's run ends beside an opening once in the two minutes, too
+TWO_ROOMS = """
+##############
+#............#
+#............#
+######..######
+#............#
+#>...........#
+##############
+"""
+
+
+@pytest.mark.parametrize("room,noise", [("two_rooms", True), ("bedroom", False)])
+def test_vacuum7_kernel_equals_twin_over_minutes(room, noise):
+    program = parse_program(DOORS, VACUUM7)
+    case = SituatedCase(parse_ascii_room(TWO_ROOMS, room) if room == "two_rooms" else load_room(room), 0, 2)
+    k = SituatedEvaluator([case], minutes=2.0, noise=noise).evaluate([program])
+    ref = reference_run(program, case, 2.0, noise=noise)
+    for f in FIELDS:
+        assert getattr(k, f)[0, 0] == ref[f], f
+    assert ref["distance"] > 5.0 and ref["actions"] > 10
 
 
 #: vacuum-3: the map-based move alone, and under a reactive bounce

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpvac.errors import ProgramError
-from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, load_program_file, parse_program
+from gpvac.primitives import LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM7, load_program_file, parse_program
 from gpvac.primitives.random_programs import random_program
 from gpvac.robot.strategies import build_strategy
 from gpvac.robot.strategies.evolved import CONTROLS, MACROS, SENSORS, ProgramBehavior, actions
@@ -19,12 +19,14 @@ from gpvac.cli._simulate import simulate
 
 
 def test_every_vacuum_primitive_has_a_robot_meaning_and_an_implementation():
-    assert set(VACUUM4.names()) == set(MACROS) | set(SENSORS) | set(CONTROLS)
+    assert set(VACUUM4.names()) | set(VACUUM7.names()) == set(MACROS) | set(SENSORS) | set(CONTROLS)
     assert set(VACUUM.names()) < set(VACUUM2.names()) < set(VACUUM3.names()) < set(VACUUM4.names())
-    assert all(p.robot for p in VACUUM4.primitives)
+    assert set(VACUUM2.names()) < set(VACUUM7.names())
+    assert all(p.robot for p in VACUUM4.primitives + VACUUM7.primitives)
     # later pools keep the earlier pools' opcodes: a vacuum-1, -2 or -3 program means the same
     for old in (VACUUM, VACUUM2, VACUUM3):
         assert all(VACUUM4[p.name] == p for p in old.primitives)
+    assert all(VACUUM7[p.name] == p for p in VACUUM2.primitives)
 
 
 def test_goto_uncleaned_needs_the_room_map():

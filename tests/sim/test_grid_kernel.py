@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gpvac.primitives import (LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM6, get_primitive_set,
+from gpvac.primitives import (LAWNMOWER, VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM6, VACUUM7, get_primitive_set,
                               parse_program)
 from gpvac.primitives.encode import encode_programs
 from gpvac.primitives.files import load_any_program
@@ -45,7 +45,7 @@ def _reference(prog, case, budget, noise, seed, case_index):
 
 
 @pytest.mark.parametrize("pset,n", [(VACUUM, 2000), (VACUUM2, 1000), (VACUUM3, 1000), (VACUUM4, 1000),
-                                    (VACUUM6, 300)],
+                                    (VACUUM6, 300), (VACUUM7, 1000)],
                          ids=lambda x: getattr(x, "id", str(x)))
 def test_kernel_matches_reference_on_random_programs(pset, n):
     rng = np.random.default_rng(2024)
@@ -61,7 +61,7 @@ def test_kernel_matches_reference_on_random_programs(pset, n):
                 assert got == (len(ref.cleaned), ref.actions, ref.bumps, ref.turns, ref.auc), (str(prog), case.label)
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM3, VACUUM4, VACUUM7], ids=lambda p: p.id)
 def test_recorded_path_matches_reference_path(pset):
     rng = np.random.default_rng(5)
     for _ in range(300):
@@ -140,7 +140,7 @@ def test_encoder_rejects_mixed_sets_and_empty_batches():
         encode_programs([parse_program("forward", VACUUM), parse_program("mow", LAWNMOWER)])
 
 
-@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM4], ids=lambda p: p.id)
+@pytest.mark.parametrize("pset", [VACUUM, VACUUM2, VACUUM4, VACUUM7], ids=lambda p: p.id)
 def test_cycle_skip_gives_identical_results_to_full_simulation(pset):
     rng = np.random.default_rng(77)
     programs = [random_program(pset, rng, max_height=8) for _ in range(1000)]
@@ -189,6 +189,37 @@ def test_turn_random_turns_left_right_and_around_from_the_case_stream():
         world.act("turn_random")
         counts[(world.heading - before) % 4] += 1
     assert counts[0] == 0 and all(900 < n < 1100 for n in counts[1:])
+
+
+def test_forward_to_opening_stops_beside_an_opening_in_a_wall_it_passed():
+    room = parse_ascii_room("""
+        #########
+        #.......#
+        ####.####
+        #.......#
+        #^......#
+        #########""".replace("        ", ""), name="door")
+    # start: the south-west corner facing north. Turned east, the run passes the wall of the
+    # upper row... here it first runs north: one cell, then the wall ahead
+    east = parse_program("prog2(turn_right, forward_to_opening)", VACUUM7)
+    run = run_program(east, room, start=0, budget_factor=1.0)
+    # east along row 4: the cells beside (row 3, to the left) are floor, so no wall was passed
+    # and the run goes to the east wall, as forward_until_obstacle does
+    assert [tuple(x) for x in run.path[:9].tolist()] == [(4, 1), (4, 1), (4, 2), (4, 3), (4, 4), (4, 5), (4, 6),
+                                                         (4, 7), (4, 7)]
+    # in row 3, the wall (row 2) is on the left until the door at column 4: the run stops there
+    world = ReferenceWorld([list(r) for r in room.grid], 3, 1, 1, 100)
+    world.act("forward_to_opening")
+    assert (world.row, world.col, world.actions) == (3, 4, 3)
+    # then a turn to the left and on through the door to the far wall
+    world.act("turn_left")
+    world.act("forward_to_opening")
+    assert (world.row, world.col) == (1, 4)
+    # into an obstacle it is a bump, one action, as forward
+    world.act("forward_to_opening")
+    assert (world.row, world.col, world.bumps) == (1, 4, 1)
+    assert set(VACUUM7.names()) - set(VACUUM2.names()) == {"forward_to_opening"}
+    assert VACUUM7.guard == VACUUM2.guard == "sonar"
 
 
 def test_lane_forward_stops_at_cleaned_floor_and_walls_one_action_per_cell():

@@ -1,4 +1,4 @@
-"""Situated evaluation: vacuum programs (``vacuum-1`` to ``vacuum-6``) scored on the simulated
+"""Situated evaluation: vacuum programs (``vacuum-1`` to ``vacuum-7``) scored on the simulated
 Pioneer (the continuous world).
 
 :class:`SituatedEvaluator` runs a batch of programs x cases (room, start pose, world seed) in

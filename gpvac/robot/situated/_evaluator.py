@@ -26,7 +26,7 @@ FIELDS = ("coverage", "auc", "collisions", "distance", "actions")
 #: asks their cache index: gpvac.evolve.evaluation.worker_tasks.evaluation_kernels_cached).
 SITUATED_KERNELS = (KS.run_program,)
 #: The vacuum sets the kernel runs, oldest first (a batch decodes as the first that has its opcodes).
-VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5", "vacuum-6")
+VACUUM_SETS = ("vacuum-1", "vacuum-2", "vacuum-3", "vacuum-4", "vacuum-5", "vacuum-6", "vacuum-7")
 PLANNING_OPCODES = np.array(V.GOTO_OPCODES)
 KNOWN_OPCODES = {p.opcode for i in VACUUM_SETS for p in get_primitive_set(i).primitives}
 

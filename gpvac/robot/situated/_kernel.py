@@ -36,7 +36,7 @@ from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records ar
     Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
     _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall, GOTO_DOOR_SHIFT, GOTO_RETRIES,
-    GOTO_RETRYING,
+    GOTO_RETRYING, OPENING, _opening_watch,
 )
 
 
@@ -137,6 +137,8 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     d_travelled = 0.0
     d_zero = 0
     d_run = False
+    d_open = False  # the run is vacuum-7's forward_to_opening ...
+    watch = np.zeros(6)  # ... and its watch (OpeningDrive)
     stalls = 0
     trail = np.empty((12, 2))
     trail_n = 0
@@ -332,7 +334,8 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                             t_target = _wrap(lane)
                         else:
                             g_drive_now = True
-                d_run = pending == RUN or pending == LANE  # vacuum-4: lane_forward is a run ...
+                d_open = pending == OPENING  # vacuum-7: a run that also ends beside an opening
+                d_run = pending == RUN or pending == LANE or d_open  # vacuum-4: lane_forward is a run ...
                 l_on = pending == LANE  # ... that steers onto its lane
                 if g_on:
                     pass
@@ -373,13 +376,17 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                 stalls = 0
                 trail_n = 0
                 d_zero = 0
+                watch[:] = 0.0
+                watch[0] = px
+                watch[1] = py
             done = False
             if cur == 0:
                 cd = math.cos(d_heading)
                 sd = math.sin(d_heading)
                 d_travelled = (px - d_sx) * cd + (py - d_sy) * sd
                 remaining = d_dist - d_travelled
-                if remaining <= 0.01:
+                # vacuum-7's forward_to_opening ends beside an opening (OpeningDrive's watch first)
+                if (d_open and _opening_watch(watch, px, py, echo, lights, radius, light_range)) or remaining <= 0.01:
                     done = True
                     prog_v = 0.0
                     prog_w = 0.0

@@ -34,6 +34,9 @@ IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = (V.IF_CLEANED_AHEAD
                                                               V.IF_FACING_NORTH)
 PROG2, PROG3 = V.PROG2, V.PROG3
 IF_CLEANED_LEFT = V.IF_CLEANED_LEFT  # vacuum-4 (and IF_CLEANED_RIGHT, the opcode after it)
+OPENING = V.FORWARD_TO_OPENING  # vacuum-7
+OPENING_WALL, OPENING_WALL_FOR, OPENING_GAP, OPENING_FOR = (V.OPENING_WALL, V.OPENING_WALL_FOR, V.OPENING_GAP,
+                                                            V.OPENING_FOR)
 # the robot meanings' numbers (the primitive table's)
 RUN_CELLS = V.RUN_CELLS
 AXIS_SNAP = V.AXIS_SNAP
@@ -204,6 +207,29 @@ def _offset_key(x, y, th, cell, forward, left):
 
 
 WALK_ALL, WALK_QUICK, WALK_NONE = 0, 1, 2
+
+
+@njit(cache=True)
+def _opening_watch(watch, px, py, echo, lights, radius, light_range):
+    """``OpeningDrive``'s watch for one cycle (vacuum-7's ``forward_to_opening``): ``watch`` is
+    (last x, last y, wall left, open left, wall right, open right), mutated; True once a side
+    has been open for ``OPENING_FOR`` after ``OPENING_WALL_FOR`` of wall."""
+    ex, ey, seen = echo
+    step = math.hypot(px - watch[0], py - watch[1])
+    watch[0] = px
+    watch[1] = py
+    opened = False
+    for k in range(2):
+        gap = _clearance_side(ex, ey, seen, lights, 1 if k == 0 else -1, radius, light_range)
+        if gap < OPENING_WALL:
+            watch[2 + 2 * k] += step
+            watch[3 + 2 * k] = 0.0
+        elif gap > OPENING_GAP and watch[2 + 2 * k] >= OPENING_WALL_FOR:
+            watch[3 + 2 * k] += step
+            opened = opened or watch[3 + 2 * k] >= OPENING_FOR
+        else:
+            watch[3 + 2 * k] = 0.0
+    return opened
 
 
 @njit(cache=True)

@@ -1,7 +1,7 @@
 """What a vacuum program needs on the robot beyond its sensors: its own cell maps (cleaned
-cells, sonar evidence, and for vacuum-3's ``goto_uncleaned`` the room map's plan arrays) and
-the lane drive ``goto_uncleaned`` steers along (:class:`~gpvac.robot.strategies.evolved.ProgramBehavior`
-uses both).
+cells, sonar evidence, and for vacuum-3's ``goto_uncleaned`` the room map's plan arrays),
+the lane drive ``goto_uncleaned`` steers along, and vacuum-7's drive that ends beside an
+opening (:class:`~gpvac.robot.strategies.evolved.ProgramBehavior` uses them).
 """
 
 from __future__ import annotations
@@ -11,8 +11,9 @@ import math
 import numpy as np
 
 from gpvac.primitives.goto_plan import MAP_MARGIN, goto_point, plan_uncleaned, robot_steps, scratch
-from gpvac.primitives.vacuum import GOTO_OFFSET, LANE_GAIN, LANE_MAX, ROBOT_CELL, RUN_CELLS
-from gpvac.robot.behaviors import DriveDistance, echo_points_world, snap_heading
+from gpvac.primitives.vacuum import (GOTO_OFFSET, LANE_GAIN, LANE_MAX, OPENING_FOR, OPENING_GAP, OPENING_WALL,
+                                     OPENING_WALL_FOR, ROBOT_CELL, RUN_CELLS)
+from gpvac.robot.behaviors import Desire, DriveDistance, clearance_side, echo_points_world, snap_heading
 
 CELL = ROBOT_CELL
 
@@ -154,3 +155,39 @@ class LaneDrive(DriveDistance):
         x, y, _ = state.pose
         off = (y - self.point[1]) * math.cos(self.heading) - (x - self.point[0]) * math.sin(self.heading)
         return max(-LANE_MAX, min(LANE_MAX, -LANE_GAIN * off))
+
+
+class OpeningDrive(DriveDistance):
+    """vacuum-7's ``forward_to_opening``: a run's drive that also ends beside an opening. Each
+    side's gap (``clearance_side``) under ``OPENING_WALL`` is wall, and adds the cycle's travel
+    to that side's wall count; once the wall count is ``OPENING_WALL_FOR``, a gap beyond
+    ``OPENING_GAP`` adds to its open count (a gap between the two resets it), and an open count
+    of ``OPENING_FOR`` ends the drive (``opened``). Travel is the pose estimate's step."""
+
+    def initialize(self, state) -> None:
+        super().initialize(state)
+        self._last = (state.pose[0], state.pose[1])
+        self._wall = [0.0, 0.0]
+        self._open = [0.0, 0.0]
+        self.opened = False
+
+    def update(self, state) -> Desire:
+        x, y, _ = state.pose
+        step = math.hypot(x - self._last[0], y - self._last[1])
+        self._last = (x, y)
+        for k, side in enumerate((1, -1)):
+            gap = clearance_side(state, side)
+            if gap < OPENING_WALL:
+                self._wall[k] += step
+                self._open[k] = 0.0
+            elif gap > OPENING_GAP and self._wall[k] >= OPENING_WALL_FOR:
+                self._open[k] += step
+                self.opened = self.opened or self._open[k] >= OPENING_FOR
+            else:
+                self._open[k] = 0.0
+        if not self.opened:
+            return super().update(state)
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        self.travelled = (x - self.start[0]) * c + (y - self.start[1]) * s
+        self._done = True
+        return Desire(speed=0.0, turn=0.0)

@@ -32,7 +32,9 @@ vacuum-4 adds ``lane_forward``, a :class:`LaneDrive` along the nearest room axis
 centre line of the robot's cell, to the centre of the last of the cells ahead that the
 cleaned-cell map shows uncleaned (:meth:`GridMaps.lane_target`: at least one, at most
 ``RUN_CELLS``), a run like ``forward_until_obstacle`` in every other respect, and the map
-sensors ``if_cleaned_left`` / ``if_cleaned_right``. A run never flows into the next macro
+sensors ``if_cleaned_left`` / ``if_cleaned_right``. vacuum-7 adds ``forward_to_opening``,
+``forward_until_obstacle``'s drive that also ends beside an opening in a wall it passes
+(:class:`OpeningDrive`, North/South's door watch on both sides). A run never flows into the next macro
 early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
@@ -74,15 +76,15 @@ from gpvac.primitives.walk import CONTROLS, Walk, actions, subtree_ends  # noqa:
 from gpvac.robot.behaviors import (CRUISE, Avoid, Behavior, Desire, DriveDistance, Escape, PriorityArbiter,
                                    Settle, TurnTo)
 from gpvac.robot.behaviors import clearance_ahead, clearance_side, snap_heading, wrap
-from gpvac.robot.strategies._program_maps import GridMaps, LaneDrive
+from gpvac.robot.strategies._program_maps import GridMaps, LaneDrive, OpeningDrive
 
 CELL = ROBOT_CELL
 MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned",
-          "lane_forward")
+          "lane_forward", "forward_to_opening")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
            "if_passed_obstacle_left", "if_facing_north", "if_cleaned_left", "if_cleaned_right")
 #: The runs: drives that end where they meet something (one action per whole cell driven).
-RUNS = ("forward_until_obstacle", "lane_forward")
+RUNS = ("forward_until_obstacle", "lane_forward", "forward_to_opening")
 
 
 def plans_on_map(program: Program) -> bool:
@@ -212,9 +214,10 @@ class ProgramBehavior(Behavior):
             x, y, _ = state.pose
             self._drive = LaneDrive((gx - x) * math.cos(h) + (gy - y) * math.sin(h), h, (gx, gy), self.speed)
             self.current = self._drive
-        elif self._run:
+        elif self._run:  # forward_until_obstacle, or vacuum-7's run that also ends beside an opening
             course = h if abs(wrap(th - h)) <= AXIS_SNAP else th
-            self._drive = DriveDistance(RUN_CELLS * self.cell, course, self.speed)
+            drive = OpeningDrive if name == "forward_to_opening" else DriveDistance
+            self._drive = drive(RUN_CELLS * self.cell, course, self.speed)
             self.current = self._drive
         else:
             self.turns += 1
