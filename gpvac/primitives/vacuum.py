@@ -31,11 +31,13 @@
   swept before it tries the door again. The grid meaning is vacuum-5's: the grid has no
   blocked cells. It has its own opcode (``GOTO_RETRYING``) so that an encoded program says
   which move it makes.
-- ``vacuum-7`` is vacuum-2 (the reactive pool: no map move, the sonar guard) plus
-  ``forward_to_opening``: ``forward_until_obstacle``'s run that also ends beside an opening
-  in a wall it was passing (a door, the end of a piece of furniture), so that a program can
-  turn through it. North/South's door rule, the part of its lead over a plain lane sweep
-  that a reactive program could not hold (docs/study.md, round 13), as a part to compose.
+- ``vacuum-7`` is vacuum-2 (the reactive pool: no map move, the sonar guard) plus the two
+  things a vacuum-2 program could not hold of North/South's lead over a plain lane sweep
+  (docs/study.md, round 13), as parts to compose: ``forward_to_opening``,
+  ``forward_until_obstacle``'s run that also ends beside an opening in a wall it was passing
+  (a door, the end of a piece of furniture), so that a program can turn through it; and one
+  bit of memory, ``flip`` and ``if_flag``, so that a program can hold a mode (which pass it is
+  on, which way its next lane turn goes).
 
 Nothing here needs an absolute map position: every sensor is something the Pioneer can
 sense with its sonar, its light sensors, its odometry heading, or a cleaned-cell map kept
@@ -67,12 +69,13 @@ FORWARD_UNTIL_OBSTACLE, TURN_RANDOM = 3, 4  # vacuum-2
 GOTO_UNCLEANED = 5  # vacuum-3
 LANE_FORWARD = 6  # vacuum-4
 GOTO_RETRYING = 7  # vacuum-6: goto_uncleaned that retries blocked cells before a new pass
-FORWARD_TO_OPENING = 8  # vacuum-7
+FORWARD_TO_OPENING, FLIP = 8, 9  # vacuum-7
 #: ``goto_uncleaned``'s opcodes in any set (vacuum-3..5's, and vacuum-6's that retries blocked cells).
 GOTO_OPCODES = (GOTO_UNCLEANED, GOTO_RETRYING)
 IF_OBSTACLE_AHEAD, IF_OBSTACLE_LEFT, IF_OBSTACLE_RIGHT = 10, 11, 12
 IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = 13, 14, 15
 IF_CLEANED_LEFT, IF_CLEANED_RIGHT = 16, 17  # vacuum-4
+IF_FLAG = 18  # vacuum-7
 PROG2, PROG3 = 20, 21
 MOTOR_OPCODES_BELOW = 10
 
@@ -298,9 +301,22 @@ _OPENING = Primitive(
     f"{OPENING_FOR:.2f} m of travel (a gap between them starts that count again) is an "
     "opening, and the drive ends there; one action per whole cell driven (at least one).")
 
+_FLIP = Primitive(
+    "flip", 0, FLIP, MOTOR,
+    "Flip the program's one bit of memory (clear when the run starts): one action, no move.",
+    "Flip the bit; the robot stands still: the macro ends at once, with a settle (it never flows "
+    "into the next macro, so a program of flips alone still gives each its cycles).")
+_IF_FLAG = Primitive(
+    "if_flag", 2, IF_FLAG, SENSOR,
+    "If the memory bit is set run the first branch, else the second (memory, not a sensor: "
+    "sensor noise never flips it).",
+    "The bit that flip last left (no sonar read, so it does not stop a flowing drive).")
+
 VACUUM7 = PrimitiveSet(
     name="vacuum",
     version=7,
-    doc="vacuum-2 plus forward_to_opening, a run that also ends beside an opening in a wall it passes.",
-    primitives=VACUUM2.primitives[:5] + (_OPENING,) + VACUUM2.primitives[5:],
+    doc="vacuum-2 plus forward_to_opening (a run that also ends beside an opening in a wall it passes) "
+        "and one bit of memory (flip, if_flag).",
+    primitives=VACUUM2.primitives[:5] + (_OPENING, _FLIP) + VACUUM2.primitives[5:11] + (_IF_FLAG,)
+    + VACUUM2.primitives[11:],
 )

@@ -21,7 +21,9 @@ a few dozen actions per run.
 vacuum-4's ``if_cleaned_left`` / ``_right`` are two more bits of the word (8 bits, 256 entries
 per node), read only for a program that has one of them (``wide``), so that the other pools'
 tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_walk``, vacuum-7's
-``forward_to_opening`` ``_grid_goto.grid_opening_walk``.
+``forward_to_opening`` ``_grid_goto.grid_opening_walk``; vacuum-7's bit of memory (``flip``,
+``if_flag``) is one more bit of the word (512 entries per node) for a program that reads it,
+and part of the state the cycle skip compares.
 
 Results are identical to ``run_vacuum`` (and so to the Python reference): the same actions,
 the same passes, the same cycle skip. With sensor noise every if draws from the case's
@@ -35,12 +37,13 @@ from numba import njit
 
 from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_opening_walk, grid_walk, no_trace
 from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT,
-                                IF_CLEANED_RIGHT, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
+                                IF_CLEANED_RIGHT, IF_FLAG, FLIP, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
                                 thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
 WIDE_WORDS = 256      # ... and vacuum-4's cleaned-left and cleaned-right bits
-LEFT_BIT, RIGHT_BIT = IF_CLEANED_LEFT - IF_AHEAD, IF_CLEANED_RIGHT - IF_AHEAD
+FLAG_WORDS = 512      # ... and vacuum-7's bit of memory
+LEFT_BIT, RIGHT_BIT, FLAG_BIT = IF_CLEANED_LEFT - IF_AHEAD, IF_CLEANED_RIGHT - IF_AHEAD, IF_FLAG - IF_AHEAD
 STAMP_SHIFT = 32      # a slot is (program + 1) << 32 | entry: other programs' entries are stale
 STAMP_MASK = -1 << STAMP_SHIFT
 ENTRY_MASK = (1 << STAMP_SHIFT) - 1
@@ -91,11 +94,14 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
     ref = (pos, h, n_clean, 0, 0, 0, 0, 1)
     passes = 1
     row = root - a
+    flag = 0  # vacuum-7's bit of memory (the cycle skip's state holds it, as run_vacuum's)
     while budget > 0:
         # int(): without the JIT, uint8 arithmetic would wrap
         word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
-        if words != WORDS:  # vacuum-4: the cleaned cells left and right
+        if words != WORDS:  # vacuum-4: the cleaned cells left and right (vacuum-7: and the bit)
             word |= (int(seen[pos + steps[(h + 3) & 3]]) << LEFT_BIT) | (int(seen[pos + steps[(h + 1) & 3]]) << RIGHT_BIT)
+            if words == FLAG_WORDS:
+                word |= int(np.uint8(flag)) << FLAG_BIT  # unsigned, as the word's other bits
         e = table[row * words + word]
         if e & STAMP_MASK == stamp:
             e &= ENTRY_MASK
@@ -145,6 +151,10 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
         elif op == OPENING:  # vacuum-7
             pos, h, actions, bumps, turns, n_clean, auc = grid_opening_walk(
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace)
+        elif op == FLIP:  # vacuum-7: one action, no move
+            flag ^= 1
+            actions += 1
+            auc += n_clean
         else:  # TURN_RANDOM
             rng[0] = xorshift32(rng[0])
             k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
@@ -158,7 +168,7 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
             break
         if skip_cycles and e & PASS_ENDS:  # a pass starts: the check of run_vacuum
             skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
-                pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref)
+                pos, h + 4 * flag, n_clean, actions, bumps, turns, auc, budget, passes, ref)
             if not skip_cycles and actions >= budget:
                 break
             passes += 1
@@ -195,13 +205,16 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     for k in range(n_prog):
         longest = max(longest, offsets[k + 1] - offsets[k])
     side = (codes == IF_CLEANED_LEFT) | (codes == IF_CLEANED_RIGHT)  # vacuum-4's side bits
-    table = np.zeros(longest * (WIDE_WORDS if side.any() else WORDS), dtype=np.int64)
+    memory = codes == IF_FLAG  # vacuum-7's bit
+    table = np.zeros(longest * (FLAG_WORDS if memory.any() else WIDE_WORDS if side.any() else WORDS),
+                     dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
     goto = goto_scratch(grids.shape[0] if plans(codes) else 1)
     trace = no_trace()
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT
-        words = WIDE_WORDS if side[offsets[k]:offsets[k + 1]].any() else WORDS
+        words = (FLAG_WORDS if memory[offsets[k]:offsets[k + 1]].any()
+                 else WIDE_WORDS if side[offsets[k]:offsets[k + 1]].any() else WORDS)
         for j in range(n_case):
             g = grid_offsets[j]
             width = shapes[j, 1]

@@ -26,7 +26,7 @@ RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CEL
 GOTO = V.GOTO_UNCLEANED  # vacuum-3
 GOTO6 = V.GOTO_RETRYING  # vacuum-6: on the grid the same move (the grid has no blocked cells)
 LANE, IF_CLEANED_LEFT, IF_CLEANED_RIGHT = V.LANE_FORWARD, V.IF_CLEANED_LEFT, V.IF_CLEANED_RIGHT  # vacuum-4
-OPENING = V.FORWARD_TO_OPENING  # vacuum-7
+OPENING, FLIP, IF_FLAG = V.FORWARD_TO_OPENING, V.FLIP, V.IF_FLAG  # vacuum-7
 MOTOR_BELOW = V.MOTOR_OPCODES_BELOW
 IF_AHEAD, IF_LEFT, IF_RIGHT = V.IF_OBSTACLE_AHEAD, V.IF_OBSTACLE_LEFT, V.IF_OBSTACLE_RIGHT
 IF_CLEANED, IF_PASSED, IF_NORTH = V.IF_CLEANED_AHEAD, V.IF_PASSED_OBSTACLE_LEFT, V.IF_FACING_NORTH
@@ -213,7 +213,8 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
     reads the cleaned set, which the cycle skip's state holds (``goto`` of at least the grid's
     size when the program has one; of any size otherwise). vacuum-4's ``if_cleaned_left`` /
     ``_right`` read the cleaned map beside the robot (the two cells across the heading).
-    vacuum-7's ``forward_to_opening`` is ``_grid_goto.grid_opening_walk``.
+    vacuum-7's ``forward_to_opening`` is ``_grid_goto.grid_opening_walk``; its ``flip`` flips a
+    bit of memory that ``if_flag`` reads (no noise) and the cycle skip's state holds.
     """
     codes, go, alt, root = program
     grid, sense, r0, c0, h0, budget = case
@@ -245,10 +246,11 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
     spent = budget <= 0
     ref = (-1, -1, -1, 0, 0, 0, 0, 1)  # cycle_check's reference: pos, h, cleaned, actions, bumps, turns, pass, window
     passes = 0
+    flag = 0  # vacuum-7's bit of memory, part of the state the cycle skip compares
     while not spent:
         if skip_cycles:
             skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
-                pos, h, n_clean, actions, bumps, turns, auc, budget, passes, ref)
+                pos, h + 4 * flag, n_clean, actions, bumps, turns, auc, budget, passes, ref)
             if not skip_cycles and actions >= budget:
                 break
         passes += 1
@@ -271,6 +273,14 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
                 elif op == FORWARD:  # a walk of one cell (into an obstacle, a bump)
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, 1, False)
+                elif op == FLIP:  # vacuum-7: one action, no move
+                    flag ^= 1
+                    actions += 1
+                    auc += n_clean
+                    if record:
+                        path[actions, 0] = pos // width
+                        path[actions, 1] = pos % width
+                        curve[actions] = n_clean
                 else:
                     actions += 1
                     if op == TURN_LEFT:
@@ -297,6 +307,9 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
             else:
                 # bit op - IF_AHEAD of: if_obstacle_ahead, _left, _right (the grid), if_cleaned_ahead
                 # (the cleaned map), if_passed_obstacle_left (the grid), if_facing_north (heading)
+                if op == IF_FLAG:  # vacuum-7: memory, which noise never flips
+                    i = go[i] if flag else alt[i]
+                    continue
                 if op >= IF_CLEANED_LEFT:  # vacuum-4: the cleaned map beside the robot
                     cond = seen[pos + step[(h + (3 if op == IF_CLEANED_LEFT else 1)) & 3]] != 0
                 else:

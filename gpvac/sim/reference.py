@@ -53,6 +53,7 @@ class ReferenceWorld:
     turns: int = 0
     auc: int = 0
     path: list = field(default_factory=list)
+    flag: bool = False  # vacuum-7's bit of memory
 
     def __post_init__(self):
         self.cleaned.add((self.row, self.col))
@@ -172,6 +173,11 @@ class ReferenceWorld:
                 moved += 1
             return
         self.actions += 1
+        if name == "flip":  # vacuum-7: one action, no move, no turn
+            self.flag = not self.flag
+            self.auc += len(self.cleaned)
+            self.path.append((self.row, self.col))
+            return
         if name == "turn_left":
             self.heading = (self.heading - 1) % 4
         elif name == "turn_right":
@@ -186,6 +192,8 @@ class ReferenceWorld:
         self.path.append((self.row, self.col))
 
     def sense(self, name: str) -> bool:
+        if name == "if_flag":  # vacuum-7: memory, never flipped by noise
+            return self.flag
         h = self.heading
         if name == "if_obstacle_ahead":
             value = self.blocked(*self.ahead(h))

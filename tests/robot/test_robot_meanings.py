@@ -144,3 +144,16 @@ def test_forward_to_openings_sentence_carries_the_watchs_numbers():
         assert value in robot
     for p in VACUUM2.primitives:  # everything else is vacuum-2's, meaning for meaning
         assert VACUUM7[p.name] == p
+
+
+def test_flip_flips_the_bit_if_flag_reads_and_the_robot_stands_for_a_settle():
+    robot = SimRobot(load_room("empty_rectangle"), seed=0, start=0, **world_options(False))
+    arb = program_strategy(parse_program("prog2(flip, if_flag(turn_left, turn_right))", VACUUM7), seed=0,
+                           max_actions=2)
+    beh = arb.behaviors[-1][0]
+    x0, y0, a = robot.world.true_pose
+    run_loop(robot, arb, duration=20.0, should_stop=beh.is_finished)
+    x1, y1, b = robot.world.true_pose
+    assert beh.flag and beh.actions == 2 and beh.turns == 1  # the flip, then the branch the bit chose
+    assert math.hypot(x1 - x0, y1 - y0) < 0.01
+    assert abs(math.atan2(math.sin(b - a), math.cos(b - a)) - math.pi / 2) < 0.05  # turn_left

@@ -122,9 +122,15 @@ TWO_ROOMS = """
 """
 
 
-@pytest.mark.parametrize("room,noise", [("two_rooms", True), ("bedroom", False)])
-def test_vacuum7_kernel_equals_twin_over_minutes(room, noise):
-    program = parse_program(DOORS, VACUUM7)
+#: vacuum-7's bit of memory: lanes whose U-turns alternate by the bit (a flip after each)
+FLAG_LANES = ("prog2(forward_until_obstacle, if_flag(prog3(turn_left, forward, prog2(turn_left, flip)), "
+              "prog3(turn_right, forward, prog2(turn_right, flip))))")
+
+
+@pytest.mark.parametrize("room,noise,text", [("two_rooms", True, DOORS), ("bedroom", False, DOORS),
+                                             ("bedroom", True, FLAG_LANES)])
+def test_vacuum7_kernel_equals_twin_over_minutes(room, noise, text):
+    program = parse_program(text, VACUUM7)
     case = SituatedCase(parse_ascii_room(TWO_ROOMS, room) if room == "two_rooms" else load_room(room), 0, 2)
     k = SituatedEvaluator([case], minutes=2.0, noise=noise).evaluate([program])
     ref = reference_run(program, case, 2.0, noise=noise)

@@ -218,8 +218,23 @@ def test_forward_to_opening_stops_beside_an_opening_in_a_wall_it_passed():
     # into an obstacle it is a bump, one action, as forward
     world.act("forward_to_opening")
     assert (world.row, world.col, world.bumps) == (1, 4, 1)
-    assert set(VACUUM7.names()) - set(VACUUM2.names()) == {"forward_to_opening"}
+    assert set(VACUUM7.names()) - set(VACUUM2.names()) == {"forward_to_opening", "flip", "if_flag"}
     assert VACUUM7.guard == VACUUM2.guard == "sonar"
+
+
+def test_flip_flips_the_bit_that_if_flag_reads_and_noise_never_does():
+    world = ReferenceWorld([[0] * 3] * 3, 1, 1, 0, 100, noise=0.4, rng=reference_case_seed(7, 0))
+    stream = world.rng
+    assert not any(world.sense("if_flag") for _ in range(200)) and world.rng == stream  # no draw
+    world.act("flip")
+    assert world.sense("if_flag") and (world.row, world.col, world.heading) == (1, 1, 0)
+    assert (world.actions, world.turns, world.bumps) == (1, 0, 0)
+    # alternating U-turns from the bit: a lane sweep of a bare room, as the heading version does
+    room = ROOMS[1]
+    by_flag = parse_program("prog2(forward_until_obstacle, if_flag(prog3(turn_left, forward, prog2(turn_left, flip)), "
+                            "prog3(turn_right, forward, prog2(turn_right, flip))))", VACUUM7)
+    run = run_program(by_flag, room, start=0)
+    assert run.cells_cleaned > 10 and run.turns > 4
 
 
 def test_lane_forward_stops_at_cleaned_floor_and_walls_one_action_per_cell():

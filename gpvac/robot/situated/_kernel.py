@@ -36,7 +36,7 @@ from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records ar
     Corrector, Generators, ProgramParams, StartState, _approach_speed, _clearance_ahead, _keep_off, _key, _map_set,
     _side_pressure, _snap, _stopping_speed, _turn_rate_for, _walk, _wrap, ESC_SIZE, _echo_points, _escape,
     _read_sonar, GUARD_SIZE, RECALL_SIZE, _bump_memory, _light_memory, _recall, GOTO_DOOR_SHIFT, GOTO_RETRIES,
-    GOTO_RETRYING, OPENING, _opening_watch,
+    GOTO_RETRYING, OPENING, _opening_watch, FLIP,
 )
 
 
@@ -126,7 +126,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     hist = np.zeros(10, dtype=np.bool_)
     esc = np.zeros(ESC_SIZE)
     # program macro
-    cur = -1  # -1 none, 0 drive, 1 turn, 2 settle
+    cur = -1  # -1 none, 0 drive, 1 turn, 2 settle, 3 flip (vacuum-7; ends at once)
     settle_left = 0
     d_dist = 0.0
     d_next = -1
@@ -137,6 +137,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     d_travelled = 0.0
     d_zero = 0
     d_run = False
+    flag = False  # vacuum-7's bit of memory (flip, if_flag)
     d_open = False  # the run is vacuum-7's forward_to_opening ...
     watch = np.zeros(6)  # ... and its watch (OpeningDrive)
     stalls = 0
@@ -251,7 +252,7 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
             _map_set(evidence, margin, _key(wx + (wx - px) * f, cell), _key(wy + (wy - py) * f, cell))
         pending = -1
         if cur < 0:
-            pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, echo, (lights, stall_any, vel),
+            pending, sp = _walk(codes, ends, root, stack, sp, WALK_ALL, echo, (lights, stall_any, vel, flag),
                                 (px, py, pth), ahead, look, maps)
         elif flow and cur == 0 and d_next < 0 and not d_run and not g_on:
             travelled = (px - d_sx) * math.cos(d_heading) + (py - d_sy) * math.sin(d_heading)
@@ -263,11 +264,11 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                     rem = d_dist - travelled
                     tx = d_sx + d_dist * math.cos(d_heading)
                     ty = d_sy + d_dist * math.sin(d_heading)
-                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_ALL, echo, (lights, stall_any, vel),
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_ALL, echo, (lights, stall_any, vel, flag),
                                      (tx, ty, pth), ahead + rem, look, maps)
                 else:
                     # a forward that follows with no sensor between moves the target on by a cell
-                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, echo, (lights, stall_any, vel),
+                    op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_NONE, echo, (lights, stall_any, vel, flag),
                                      (px, py, pth), ahead, look, maps)
                 if op2 >= 0 and (predict or op2 == FORWARD):
                     stack[:sp2] = trial[:sp2]
@@ -339,6 +340,9 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                 l_on = pending == LANE  # ... that steers onto its lane
                 if g_on:
                     pass
+                elif pending == FLIP:  # vacuum-7: the bit flips, the robot stands (Settle(0))
+                    flag = not flag
+                    cur = 3
                 elif pending == FORWARD or d_run:
                     cur = 0
                     if l_on:  # vacuum-4: to the lane's last uncleaned cell, on its centre line
@@ -422,6 +426,10 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
                     err = _wrap(d_heading + _keep_off(ex, ey, seen, lights, radius, light_range) + steer - pth)
                     prog_v = v
                     prog_w = max(-TURN_RATE, min(TURN_RATE, HEADING_GAIN * err))
+            elif cur == 3:  # flip's macro ends at once
+                done = True
+                prog_v = 0.0
+                prog_w = 0.0
             elif cur == 1:
                 err = _wrap(t_target - pth)
                 if abs(err) < TURN_TOLERANCE and abs(st[K.S_W]) < 0.15:
@@ -453,9 +461,9 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
             if d_next >= 0:  # decided during the drive
                 pending = d_next
                 continue
-            if flow:
+            if flow and cur != 3:  # a flip never flows on: a settle follows it
                 trial[:sp] = stack[:sp]
-                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, echo, (lights, stall_any, vel),
+                op2, sp2 = _walk(codes, ends, root, trial, sp, WALK_QUICK, echo, (lights, stall_any, vel, flag),
                                  (px, py, pth), ahead, look, maps)
                 if op2 >= 0:
                     stack[:sp2] = trial[:sp2]

@@ -34,7 +34,7 @@ IF_CLEANED_AHEAD, IF_PASSED_OBSTACLE_LEFT, IF_FACING_NORTH = (V.IF_CLEANED_AHEAD
                                                               V.IF_FACING_NORTH)
 PROG2, PROG3 = V.PROG2, V.PROG3
 IF_CLEANED_LEFT = V.IF_CLEANED_LEFT  # vacuum-4 (and IF_CLEANED_RIGHT, the opcode after it)
-OPENING = V.FORWARD_TO_OPENING  # vacuum-7
+OPENING, FLIP, IF_FLAG = V.FORWARD_TO_OPENING, V.FLIP, V.IF_FLAG  # vacuum-7
 OPENING_WALL, OPENING_WALL_FOR, OPENING_GAP, OPENING_FOR = (V.OPENING_WALL, V.OPENING_WALL_FOR, V.OPENING_GAP,
                                                             V.OPENING_FOR)
 # the robot meanings' numbers (the primitive table's)
@@ -235,10 +235,13 @@ def _opening_watch(watch, px, py, echo, lights, radius, light_range):
 @njit(cache=True)
 def _sense(op, echo, now, pose, ahead, look, maps):
     """ProgramBehavior.sense for sensor opcode ``op``: ``echo`` the echo points (ex, ey, seen),
-    ``now`` (lights, stall, v), ``pose`` the estimate (x, y, theta), ``look`` (radius, light
-    range, cell, side gap, map margin), ``maps`` (cleaned map, evidence map)."""
+    ``now`` (lights, stall, v, vacuum-7's bit of memory), ``pose`` the estimate (x, y, theta),
+    ``look`` (radius, light range, cell, side gap, map margin), ``maps`` (cleaned map, evidence
+    map)."""
     ex, ey, seen = echo
-    lights, stall_any, vel = now
+    lights, stall_any, vel, flag = now
+    if op == IF_FLAG:  # vacuum-7
+        return flag
     px, py, pth = pose
     radius, light_range, cell, side_gap, margin = look
     cleaned_map, evidence = maps

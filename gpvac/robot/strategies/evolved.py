@@ -34,7 +34,9 @@ cleaned-cell map shows uncleaned (:meth:`GridMaps.lane_target`: at least one, at
 ``RUN_CELLS``), a run like ``forward_until_obstacle`` in every other respect, and the map
 sensors ``if_cleaned_left`` / ``if_cleaned_right``. vacuum-7 adds ``forward_to_opening``,
 ``forward_until_obstacle``'s drive that also ends beside an opening in a wall it passes
-(:class:`OpeningDrive`, North/South's door watch on both sides). A run never flows into the next macro
+(:class:`OpeningDrive`, North/South's door watch on both sides), and one bit of memory:
+``flip`` flips it (the robot stands; the macro ends at once and, never flowing on, with a
+settle) and ``if_flag`` reads it (a quick sensor). A run never flows into the next macro
 early (it ends when it meets something, not at a known point). A macro
 ends with a settle of ``settle`` cycles standing still, so the sonar is fresh when the next
 sensor is read -- unless the walk reaches the next motor node reading no sonar sensor
@@ -80,9 +82,9 @@ from gpvac.robot.strategies._program_maps import GridMaps, LaneDrive, OpeningDri
 
 CELL = ROBOT_CELL
 MACROS = ("forward", "turn_left", "turn_right", "forward_until_obstacle", "turn_random", "goto_uncleaned",
-          "lane_forward", "forward_to_opening")
+          "lane_forward", "forward_to_opening", "flip")
 SENSORS = ("if_obstacle_ahead", "if_obstacle_left", "if_obstacle_right", "if_cleaned_ahead",
-           "if_passed_obstacle_left", "if_facing_north", "if_cleaned_left", "if_cleaned_right")
+           "if_passed_obstacle_left", "if_facing_north", "if_cleaned_left", "if_cleaned_right", "if_flag")
 #: The runs: drives that end where they meet something (one action per whole cell driven).
 RUNS = ("forward_until_obstacle", "lane_forward", "forward_to_opening")
 
@@ -165,6 +167,7 @@ class ProgramBehavior(Behavior):
         self._lane = 0.0  # ... and its room axis
         self._moving = False
         self._next: str | None = None
+        self.flag = False  # vacuum-7's bit of memory (flip, if_flag)
 
     # ------------------------------------------------------------------ sensors
     def sense(self, name: str, at: tuple[float, float] | None = None, ahead: float | None = None) -> bool:
@@ -189,6 +192,8 @@ class ProgramBehavior(Behavior):
             return self.maps.offset(pose, 0, 1) in self.maps.cleaned
         if name == "if_cleaned_right":
             return self.maps.offset(pose, 0, -1) in self.maps.cleaned
+        if name == "if_flag":  # vacuum-7: the bit flip last left
+            return self.flag
         raise ProgramError(f"no robot sensor for primitive {name!r}")
 
     def _budget_left(self) -> bool:
@@ -206,6 +211,10 @@ class ProgramBehavior(Behavior):
             name = "forward"  # nothing reachable is left to clean, even after a new pass
         if self._goto is not None:  # _start_goto set the turn or the drive
             pass
+        elif name == "flip":  # vacuum-7: the bit flips, the robot stands; a settle follows
+            self.flag = not self.flag
+            self._drive = None
+            self.current = Settle(0)
         elif name == "forward":
             self._drive = DriveDistance(self.cell, h, self.speed)
             self.current = self._drive
@@ -333,7 +342,7 @@ class ProgramBehavior(Behavior):
             elif d is not None and (d.blocked or d.travelled < d.distance - self.cell / 2):
                 self.bumps += 1
             nxt, self._next = self._next, None
-            if nxt is None and self.flow and self._budget_left():
+            if nxt is None and self.flow and self._budget_left() and self.last_action != "flip":
                 nxt = self._walk.try_next(self.sense, QUICK_SENSORS)
             if nxt is not None:
                 self._begin(nxt, state)
