@@ -51,41 +51,23 @@ def no_trace():
     return False, np.zeros((1, 2), dtype=np.int32), np.zeros(1, dtype=np.int32)
 
 
+#: Where a straight walk stops besides an obstacle ahead, the budget and its ``most`` cells
+#: (:func:`grid_walk`'s ``stop``): nowhere else (forward, forward_until_obstacle, a goto leg),
+#: before a cleaned cell (vacuum-4's lane_forward), beside an opening in a wall it passed
+#: (vacuum-7's forward_to_opening).
+STOP_OBSTACLE, STOP_CLEANED, STOP_OPENING = 0, 1, 2
+
+
 @njit(cache=True, nogil=True)
-def grid_walk(room, walk, budget, trace, most, lane):
+def grid_walk(room, walk, budget, trace, most, stop):
     """Straight ahead, one action per cell: a forward (into an obstacle, a bump), then on
-    while the cell ahead is free, at most ``most`` cells, none past the budget; with
-    ``lane`` it also stops before a cleaned cell. ``forward`` is ``most`` 1,
-    ``forward_until_obstacle`` ``RUN_CELLS``, ``lane_forward`` ``RUN_CELLS`` with ``lane``,
-    a ``goto_uncleaned`` leg its length. Returns the walk after it."""
-    flat, seen, step, width = room
-    pos, h, actions, bumps, turns, n_clean, auc = walk
-    step_h = step[h]
-    moved = 0
-    while True:
-        actions += 1
-        nxt = pos + step_h
-        if flat[nxt]:
-            bumps += 1
-        else:
-            pos = nxt
-            if seen[pos] == 0:
-                seen[pos] = 1
-                n_clean += 1
-        moved += 1
-        auc += n_clean
-        _row(trace, width, actions, pos, n_clean)
-        nxt = pos + step_h
-        if actions >= budget or moved >= most or flat[nxt] or (lane and seen[nxt]):
-            break
-    return pos, h, actions, bumps, turns, n_clean, auc
-
-
-@njit(cache=True, nogil=True)
-def grid_opening_walk(room, walk, budget, trace):
-    """vacuum-7's ``forward_to_opening``: ``forward_until_obstacle``'s walk that also stops in
-    the first cell with a free cell beside it on a side (left or right of the heading) that
-    had an obstacle beside a cell the walk moved from. Returns the walk after it."""
+    while the cell ahead is free, at most ``most`` cells, none past the budget; with ``stop``
+    ``STOP_CLEANED`` it also stops before a cleaned cell, with ``STOP_OPENING`` in the first
+    cell with a free cell beside it on a side (left or right of the heading) that had an
+    obstacle beside a cell the walk moved from. ``forward`` is ``most`` 1,
+    ``forward_until_obstacle`` ``RUN_CELLS``, ``lane_forward`` ``RUN_CELLS`` with
+    ``STOP_CLEANED``, ``forward_to_opening`` ``RUN_CELLS`` with ``STOP_OPENING``, a
+    ``goto_uncleaned`` leg its length. Returns the walk after it."""
     flat, seen, step, width = room
     pos, h, actions, bumps, turns, n_clean, auc = walk
     step_h = step[h]
@@ -100,8 +82,9 @@ def grid_opening_walk(room, walk, budget, trace):
         if flat[nxt]:
             bumps += 1
         else:
-            wall_left = wall_left or flat[pos + left] != 0
-            wall_right = wall_right or flat[pos + right] != 0
+            if stop == STOP_OPENING:
+                wall_left = wall_left or flat[pos + left] != 0
+                wall_right = wall_right or flat[pos + right] != 0
             pos = nxt
             if seen[pos] == 0:
                 seen[pos] = 1
@@ -110,9 +93,9 @@ def grid_opening_walk(room, walk, budget, trace):
         auc += n_clean
         _row(trace, width, actions, pos, n_clean)
         nxt = pos + step_h
-        if actions >= budget or moved >= RUN_CELLS or flat[nxt]:
+        if actions >= budget or moved >= most or flat[nxt] or (stop == STOP_CLEANED and seen[nxt]):
             break
-        if (wall_left and not flat[pos + left]) or (wall_right and not flat[pos + right]):
+        if stop == STOP_OPENING and ((wall_left and not flat[pos + left]) or (wall_right and not flat[pos + right])):
             break
     return pos, h, actions, bumps, turns, n_clean, auc
 
@@ -132,7 +115,7 @@ def grid_goto(room, walk, budget, scratch, trace):
     stamp[0] += 1
     q, n = plan_uncleaned(flat, seen, pos, order, RUN_CELLS, mark, stamp[0], came, queue)
     if q < 0:  # a forward (every cell it can reach is cleaned)
-        return grid_walk(room, walk, budget, trace, 1, False)
+        return grid_walk(room, walk, budget, trace, 1, STOP_OBSTACLE)
     quarter = 2 if q == 3 else (0 if q == 0 else 1)
     dh = 3 if q == 1 else 1
     for _ in range(quarter):
@@ -146,5 +129,5 @@ def grid_goto(room, walk, budget, scratch, trace):
     if actions >= budget:
         return pos, h, actions, bumps, turns, n_clean, auc
     # the leg: its n cells are free, so a walk of at most n cells moves along all of them
-    return grid_walk(room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, n, False)
+    return grid_walk(room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, n, STOP_OBSTACLE)
 

@@ -21,7 +21,7 @@ a few dozen actions per run.
 vacuum-4's ``if_cleaned_left`` / ``_right`` are two more bits of the word (8 bits, 256 entries
 per node), read only for a program that has one of them (``wide``), so that the other pools'
 tables and speed stay as they were; ``lane_forward`` is ``_grid_goto.grid_walk``, vacuum-7's
-``forward_to_opening`` ``_grid_goto.grid_opening_walk``; vacuum-7's bit of memory (``flip``,
+``forward_to_opening`` the same walk with ``STOP_OPENING``; vacuum-7's bit of memory (``flip``,
 ``if_flag``) is one more bit of the word (512 entries per node) for a program that reads it,
 and part of the state the cycle skip compares.
 
@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_opening_walk, grid_walk, no_trace
+from gpvac.sim._grid_goto import STOP_CLEANED, STOP_OPENING, goto_scratch, grid_goto, grid_walk, no_trace
 from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT,
                                 IF_CLEANED_RIGHT, IF_FLAG, FLIP, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
                                 thread_programs, xorshift32)
@@ -147,10 +147,10 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
         elif op == LANE:
             pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
-                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
+                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_CLEANED)
         elif op == OPENING:  # vacuum-7
-            pos, h, actions, bumps, turns, n_clean, auc = grid_opening_walk(
-                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace)
+            pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_OPENING)
         elif op == FLIP:  # vacuum-7: one action, no move
             flag ^= 1
             actions += 1

@@ -19,7 +19,8 @@ import numpy as np
 from numba import njit
 
 from gpvac.primitives import vacuum as V
-from gpvac.sim._grid_goto import goto_scratch, grid_goto, grid_opening_walk, grid_walk, no_trace
+from gpvac.sim._grid_goto import (STOP_CLEANED, STOP_OBSTACLE, STOP_OPENING, goto_scratch, grid_goto, grid_walk,
+                                  no_trace)
 
 FORWARD, TURN_LEFT, TURN_RIGHT = V.FORWARD, V.TURN_LEFT, V.TURN_RIGHT
 RUN, TURN_RANDOM, RUN_CELLS = V.FORWARD_UNTIL_OBSTACLE, V.TURN_RANDOM, V.RUN_CELLS  # vacuum-2
@@ -213,7 +214,7 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
     reads the cleaned set, which the cycle skip's state holds (``goto`` of at least the grid's
     size when the program has one; of any size otherwise). vacuum-4's ``if_cleaned_left`` /
     ``_right`` read the cleaned map beside the robot (the two cells across the heading).
-    vacuum-7's ``forward_to_opening`` is ``_grid_goto.grid_opening_walk``; its ``flip`` flips a
+    vacuum-7's ``forward_to_opening`` is ``grid_walk`` with ``STOP_OPENING``; its ``flip`` flips a
     bit of memory that ``if_flag`` reads (no noise) and the cycle skip's state holds.
     """
     codes, go, alt, root = program
@@ -260,39 +261,34 @@ def run_vacuum(program, case, sensing, skip_cycles, scratch, trace):
             if op < MOTOR_BELOW:
                 if op == RUN:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
-                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, False)
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_OBSTACLE)
                 elif op == GOTO or op == GOTO6:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_goto(
                         room, (pos, h, actions, bumps, turns, n_clean, auc), budget, goto, trace)
                 elif op == LANE:
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
-                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, True)
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_CLEANED)
                 elif op == OPENING:
-                    pos, h, actions, bumps, turns, n_clean, auc = grid_opening_walk(
-                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace)
+                    pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_OPENING)
                 elif op == FORWARD:  # a walk of one cell (into an obstacle, a bump)
                     pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
-                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, 1, False)
-                elif op == FLIP:  # vacuum-7: one action, no move
-                    flag ^= 1
+                        room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, 1, STOP_OBSTACLE)
+                else:  # a turn, or vacuum-7's flip (no move, no turn)
                     actions += 1
-                    auc += n_clean
-                    if record:
-                        path[actions, 0] = pos // width
-                        path[actions, 1] = pos % width
-                        curve[actions] = n_clean
-                else:
-                    actions += 1
-                    if op == TURN_LEFT:
-                        h = (h + 3) & 3
-                    elif op == TURN_RIGHT:
-                        h = (h + 1) & 3
-                    else:  # TURN_RANDOM
-                        rng[0] = xorshift32(rng[0])
-                        k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
-                        h = (h + (3 if k == 0 else k)) & 3
-                        skip_cycles = False
-                    turns += 1
+                    if op == FLIP:
+                        flag ^= 1
+                    else:
+                        if op == TURN_LEFT:
+                            h = (h + 3) & 3
+                        elif op == TURN_RIGHT:
+                            h = (h + 1) & 3
+                        else:  # TURN_RANDOM
+                            rng[0] = xorshift32(rng[0])
+                            k = (rng[0] * 3) >> 32  # 0 left, 1 right, 2 around
+                            h = (h + (3 if k == 0 else k)) & 3
+                            skip_cycles = False
+                        turns += 1
                     auc += n_clean
                     if record:
                         path[actions, 0] = pos // width
