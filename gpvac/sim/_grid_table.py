@@ -37,8 +37,8 @@ from numba import njit
 
 from gpvac.sim._grid_goto import STOP_CLEANED, STOP_OPENING, goto_scratch, grid_goto, grid_walk, no_trace
 from gpvac.sim._kernels import (CLEANED_BIT, cycle_check, FORWARD, GOTO, GOTO6, IF_AHEAD, IF_CLEANED_LEFT,
-                                IF_CLEANED_RIGHT, IF_FLAG, FLIP, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed, plans, sense_table,
-                                thread_programs, xorshift32)
+                                IF_CLEANED_RIGHT, IF_FLAG, FLIP, LANE, OPENING, RUN, RUN_CELLS, TURN_LEFT, case_seed,
+                                plans, sense_table, thread_programs, xorshift32)
 
 WORDS = 64            # 6 sensor bits
 WIDE_WORDS = 256      # ... and vacuum-4's cleaned-left and cleaned-right bits

@@ -135,8 +135,8 @@ class ReferenceWorld:
 
     def act(self, name: str) -> None:
         """Carry out motor primitive ``name``: one action, or (``forward_until_obstacle``)
-        one action per cell moved (``lane_forward`` and ``forward_to_opening`` too), or (``goto_uncleaned``) its turns and moves, never past
-        the budget."""
+        one action per cell moved (``lane_forward`` and ``forward_to_opening`` too), or
+        (``goto_uncleaned``) its turns and moves, never past the budget."""
         if name == "forward":
             self._step()
             return

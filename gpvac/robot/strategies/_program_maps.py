@@ -185,9 +185,8 @@ class OpeningDrive(DriveDistance):
                 self.opened = self.opened or self._open[k] >= OPENING_FOR
             else:
                 self._open[k] = 0.0
+        desire = super().update(state)  # the drive (and its travelled) as DriveDistance runs it
         if not self.opened:
-            return super().update(state)
-        c, s = math.cos(self.heading), math.sin(self.heading)
-        self.travelled = (x - self.start[0]) * c + (y - self.start[1]) * s
+            return desire
         self._done = True
         return Desire(speed=0.0, turn=0.0)
