@@ -70,7 +70,7 @@ def _fill(tab, program, row, word):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
+def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace, seven):
     """One noise-free run, as ``run_vacuum`` without noise or path. ``tab`` = (table, stamp,
     words): the program's table, its stamp and the words per row (``WORDS``, or
     ``WIDE_WORDS`` for a program that reads vacuum-4's side bits). ``program`` = (codes, go,
@@ -79,7 +79,10 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
     scratch of the same size (this case's part zeroed); cells are indices into them.
     ``case`` = (steps, pos, h, budget): the case's four moves, start cell, heading and
     actions. ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``), ``trace``
-    ``_grid_goto.no_trace()`` (nothing is recorded).
+    ``_grid_goto.no_trace()`` (nothing is recorded). ``seven``: the program has one of vacuum-7's
+    opcodes (``forward_to_opening``, ``flip``, ``if_flag``), a constant where it is inlined, so
+    that in the other pools' loop those branches, the bit and the third row width fold away
+    (with them in, a vacuum-1 program ran about 10 % slower: ``benchmarks/bench_grid.py``).
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
     table, stamp, words = tab
     a, root = program[3], program[4]
@@ -100,7 +103,7 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
         word = int(senses[pos * 4 + h] | (seen[pos + steps[h]] << CLEANED_BIT))
         if words != WORDS:  # vacuum-4: the cleaned cells left and right (vacuum-7: and the bit)
             word |= (int(seen[pos + steps[(h + 3) & 3]]) << LEFT_BIT) | (int(seen[pos + steps[(h + 1) & 3]]) << RIGHT_BIT)
-            if words == FLAG_WORDS:
+            if seven and words == FLAG_WORDS:
                 word |= int(np.uint8(flag)) << FLAG_BIT  # unsigned, as the word's other bits
         e = table[row * words + word]
         if e & STAMP_MASK == stamp:
@@ -148,10 +151,10 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
         elif op == LANE:
             pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_CLEANED)
-        elif op == OPENING:  # vacuum-7
+        elif seven and op == OPENING:  # vacuum-7
             pos, h, actions, bumps, turns, n_clean, auc = grid_walk(
                 room, (pos, h, actions, bumps, turns, n_clean, auc), budget, trace, RUN_CELLS, STOP_OPENING)
-        elif op == FLIP:  # vacuum-7: one action, no move
+        elif seven and op == FLIP:  # vacuum-7: one action, no move
             flag ^= 1
             actions += 1
             auc += n_clean
@@ -168,7 +171,7 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace):
             break
         if skip_cycles and e & PASS_ENDS:  # a pass starts: the check of run_vacuum
             skip_cycles, actions, bumps, turns, auc, ref = cycle_check(
-                pos, h + 4 * flag, n_clean, actions, bumps, turns, auc, budget, passes, ref)
+                pos, h + 4 * flag if seven else h, n_clean, actions, bumps, turns, auc, budget, passes, ref)
             if not skip_cycles and actions >= budget:
                 break
             passes += 1
@@ -188,11 +191,10 @@ def case_senses(grids, grid_offsets, shapes):
     return senses
 
 
-@njit(cache=True, nogil=True)
-def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts,
-                              budgets, seed, skip_cycles, out):
-    """``evaluate_vacuum_batch`` without noise (same arguments, less ``noise``, plus the grids'
-    ``case_senses``): program by program, each one's table kept over all its cases."""
+@njit(cache=True, nogil=True, inline="always")
+def _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
+                skip_cycles, out, seven):
+    """The body of ``evaluate_noise_free_batch``; ``seven``: the batch has vacuum-7's opcodes."""
     n_prog = offsets.shape[0] - 1
     n_case = starts.shape[0]
     go, alt, roots = thread_programs(codes, ends, offsets)
@@ -206,14 +208,16 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
         longest = max(longest, offsets[k + 1] - offsets[k])
     side = (codes == IF_CLEANED_LEFT) | (codes == IF_CLEANED_RIGHT)  # vacuum-4's side bits
     memory = codes == IF_FLAG  # vacuum-7's bit
-    table = np.zeros(longest * (FLAG_WORDS if memory.any() else WIDE_WORDS if side.any() else WORDS),
+    table = np.zeros(longest * (FLAG_WORDS if seven and memory.any() else WIDE_WORDS if side.any() else WORDS),
                      dtype=np.int64)
     rng = np.zeros(1, dtype=np.int64)
     goto = goto_scratch(grids.shape[0] if plans(codes) else 1)
     trace = no_trace()
     for k in range(n_prog):
         stamp = (k + 1) << STAMP_SHIFT
-        words = (FLAG_WORDS if memory[offsets[k]:offsets[k + 1]].any()
+        # with seven a False constant, words is one of two constants, as before vacuum-7 (a
+        # third value here, even one never taken, made the loop about 6 % slower)
+        words = (FLAG_WORDS if seven and memory[offsets[k]:offsets[k + 1]].any()
                  else WIDE_WORDS if side[offsets[k]:offsets[k + 1]].any() else WORDS)
         for j in range(n_case):
             g = grid_offsets[j]
@@ -222,6 +226,34 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
             rng[0] = case_seed(seed, j)
             res = run_table((table, stamp, words), (codes, go, alt, offsets[k], roots[k]), (grids, senses, seen),
                             (steps[j], g + starts[j, 0] * width + starts[j, 1], starts[j, 2], budgets[j]),
-                            rng, skip_cycles, goto, trace)
+                            rng, skip_cycles, goto, trace, seven)
             for q in range(5):
                 out[k, j, q] = res[q]
+
+
+@njit(cache=True, nogil=True)
+def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts,
+                              budgets, seed, skip_cycles, out):
+    """``evaluate_vacuum_batch`` without noise (same arguments, less ``noise``, plus the grids'
+    ``case_senses``): program by program, each one's table kept over all its cases. For a
+    batch without vacuum-7's opcodes (``noise_free_kernel`` picks): in this one their branches
+    are compiled out, and a forward_to_opening would run as a turn_random."""
+    _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
+                skip_cycles, out, False)
+
+
+@njit(cache=True, nogil=True)
+def evaluate_noise_free_batch_seven(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts,
+                                    budgets, seed, skip_cycles, out):
+    """``evaluate_noise_free_batch`` for a batch with vacuum-7's opcodes (compiled on its first
+    use, so that the other pools' first run does not wait for it)."""
+    _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
+                skip_cycles, out, True)
+
+
+def noise_free_kernel(codes: np.ndarray):
+    """The noise-free batch kernel for a batch's opcodes: ``evaluate_noise_free_batch``, or
+    ``evaluate_noise_free_batch_seven`` where one of vacuum-7's opcodes is in it (numpy.isin
+    took 0.33 ms, 4 % of a 500-program batch's kernel time)."""
+    seven = ((codes == OPENING) | (codes == FLIP) | (codes == IF_FLAG)).any()  # 13 us for 32,000 codes
+    return evaluate_noise_free_batch_seven if seven else evaluate_noise_free_batch

@@ -144,9 +144,9 @@ class GridEvaluator:
         if self.noise == 0.0:  # a table per program (gpvac.sim._grid_table)
             if self._senses is None:  # the grids' sense tables, once
                 self._senses = TK.case_senses(self.grids, self.grid_offsets, self.shapes)
-            TK.evaluate_noise_free_batch(batch.codes, batch.ends, batch.offsets, self.grids, self._senses,
-                                         self.grid_offsets, self.shapes, self.starts, self.budgets,
-                                         self.seed, self.skip_cycles, out)
+            TK.noise_free_kernel(batch.codes)(batch.codes, batch.ends, batch.offsets, self.grids, self._senses,
+                                              self.grid_offsets, self.shapes, self.starts, self.budgets,
+                                              self.seed, self.skip_cycles, out)
         else:
             K.evaluate_vacuum_batch(batch.codes, batch.ends, batch.offsets, self.grids, self.grid_offsets,
                                     self.shapes, self.starts, self.budgets, self.noise, self.seed,
