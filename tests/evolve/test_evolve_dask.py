@@ -1,5 +1,7 @@
 """The same evaluation on a dask.distributed LocalCluster (loopback only) gives the same run."""
 
+import os
+
 import pytest
 
 from gpvac.evolve import evolve, load_config
@@ -32,7 +34,17 @@ def rows(run_dir):
     return [line.rsplit(",", 1)[0] for line in (run_dir / "logbook.csv").read_text().splitlines()]
 
 
-def test_dask_local_cluster_equals_the_local_run(tmp_path):
+@pytest.fixture
+def environ_kept():
+    """A LocalCluster writes OPENBLAS_NUM_THREADS=1, PYTHONHASHSEED and more into the
+    environment of the process that starts it; later tests' subprocesses must not inherit them."""
+    saved = dict(os.environ)
+    yield
+    os.environ.clear()
+    os.environ.update(saved)
+
+
+def test_dask_local_cluster_equals_the_local_run(tmp_path, environ_kept):
     path = tmp_path / "tiny.toml"
     path.write_text(TINY)
     local = evolve(load_config(path, ["parallel.workers=1"]), tmp_path / "local", quiet=True)

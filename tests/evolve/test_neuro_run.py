@@ -49,8 +49,8 @@ def config_file(tmp_path, generations=3, minutes=0.3) -> Path:
     return path
 
 
-def gpvac(*args, wait=True):
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+def gpvac(*args, wait=True, **env_vars):
+    env = dict(os.environ, PYTHONPATH=str(ROOT), **env_vars)
     cmd = [sys.executable, "-m", "gpvac", *args]
     if wait:
         return subprocess.run(cmd, cwd=str(ROOT), env=env, capture_output=True, text=True, timeout=300)
@@ -78,6 +78,18 @@ def test_same_seed_same_bytes_with_one_or_two_workers(tmp_path):
     assert (tmp_path / "one" / "best.json").read_bytes() == (tmp_path / "two" / "best.json").read_bytes()
     last = list_checkpoints(tmp_path / "one")[0].name
     assert (tmp_path / "one" / last).read_bytes() == (tmp_path / "two" / last).read_bytes()
+
+
+def test_same_bytes_with_one_or_two_blas_threads(tmp_path):
+    # With two OpenBLAS threads the covariance's eigendecomposition rounds otherwise than with
+    # one: a run's floats followed the machine's cores (and a dask LocalCluster, which sets
+    # OPENBLAS_NUM_THREADS=1 in the process that starts it, made a resumed run differ).
+    path = config_file(tmp_path, generations=10, minutes=0.2)
+    here = evolve_network(load_config(path), tmp_path / "here", quiet=True)
+    for threads in ("1", "2"):
+        res = gpvac("evolve", str(path), "--out", str(tmp_path / threads), "--quiet", OPENBLAS_NUM_THREADS=threads)
+        assert res.returncode == 0, res.stderr
+        assert (tmp_path / threads / "best.json").read_bytes() == (tmp_path / "here" / "best.json").read_bytes()
 
 
 def timeless(run_dir: Path):

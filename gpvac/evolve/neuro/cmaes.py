@@ -4,6 +4,9 @@ Rules:
 - The sampler draws from one ``numpy.random.Generator`` seeded from the run's seed (cma's
   ``randn`` option), never from numpy's global generator, so a run is a pure function of its
   seed and of the fitness values it is told.
+- Its linear algebra (the covariance's eigendecomposition) runs on one BLAS thread: with two,
+  OpenBLAS rounds it otherwise, so a run's floats would depend on the machine's cores and on
+  OPENBLAS_NUM_THREADS (a dask LocalCluster sets it to 1 in the process that starts it).
 - Hence a checkpoint needs only the fitness values told so far: :func:`replay` rebuilds the
   strategy by asking and telling them again, and :func:`state_digest` (of the mean, the step
   size and the covariance) proves that the rebuilt state is the one that was saved.
@@ -13,18 +16,36 @@ from __future__ import annotations
 
 import hashlib
 import math
+from contextlib import contextmanager
 
 import numpy as np
 
-from gpvac.errors import CheckpointError
+from gpvac.errors import CheckpointError, ConfigError
 
 #: Mixed into the run seed for the sampler's stream.
 SAMPLER_STREAM = 0xC3A
 
 
+def _extra(module: str):
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError:
+        raise ConfigError(f"a network run needs the {module} package: pip install 'gpvac[neuro]' "
+                          f"(or -e '.[neuro]' from the project folder)") from None
+
+
+@contextmanager
+def one_blas_thread():
+    """Within it, BLAS and LAPACK calls run on one thread (threadpoolctl)."""
+    with _extra("threadpoolctl").threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 def new_strategy(n_weights: int, sigma: float, popsize: int, seed: int):
     """A CMA-ES of ``popsize`` offspring per generation from the all-zero network."""
-    import cma
+    cma = _extra("cma")
 
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), SAMPLER_STREAM]))
 
@@ -39,12 +60,14 @@ def new_strategy(n_weights: int, sigma: float, popsize: int, seed: int):
 
 def ask(es) -> np.ndarray:
     """One generation of genomes, (popsize, n_weights)."""
-    return np.array(es.ask(), dtype=np.float64)
+    with one_blas_thread():
+        return np.array(es.ask(), dtype=np.float64)
 
 
 def tell(es, genomes: np.ndarray, fitness) -> None:
     """Tell the fitness (higher is better; CMA-ES minimises its negative)."""
-    es.tell([g for g in genomes], [-float(f) for f in fitness])
+    with one_blas_thread():
+        es.tell([g for g in genomes], [-float(f) for f in fitness])
 
 
 def state_digest(es) -> str:
