@@ -192,9 +192,12 @@ def case_senses(grids, grid_offsets, shapes):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
-                skip_cycles, out, seven):
-    """The body of ``evaluate_noise_free_batch``; ``seven``: the batch has vacuum-7's opcodes."""
+def _noise_free(batch, cases, seed, skip_cycles, out, seven):
+    """The body of ``evaluate_noise_free_batch``: ``batch`` = (codes, ends, offsets), ``cases`` =
+    (grids, senses, grid_offsets, shapes, starts, budgets); ``seven``: the batch has vacuum-7's
+    opcodes."""
+    codes, ends, offsets = batch
+    grids, senses, grid_offsets, shapes, starts, budgets = cases
     n_prog = offsets.shape[0] - 1
     n_case = starts.shape[0]
     go, alt, roots = thread_programs(codes, ends, offsets)
@@ -238,8 +241,8 @@ def evaluate_noise_free_batch(codes, ends, offsets, grids, senses, grid_offsets,
     ``case_senses``): program by program, each one's table kept over all its cases. For a
     batch without vacuum-7's opcodes (``noise_free_kernel`` picks): in this one their branches
     are compiled out, and a forward_to_opening would run as a turn_random."""
-    _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
-                skip_cycles, out, False)
+    _noise_free((codes, ends, offsets), (grids, senses, grid_offsets, shapes, starts, budgets), seed, skip_cycles,
+                out, False)
 
 
 @njit(cache=True, nogil=True)
@@ -247,8 +250,8 @@ def evaluate_noise_free_batch_seven(codes, ends, offsets, grids, senses, grid_of
                                     budgets, seed, skip_cycles, out):
     """``evaluate_noise_free_batch`` for a batch with vacuum-7's opcodes (compiled on its first
     use, so that the other pools' first run does not wait for it)."""
-    _noise_free(codes, ends, offsets, grids, senses, grid_offsets, shapes, starts, budgets, seed,
-                skip_cycles, out, True)
+    _noise_free((codes, ends, offsets), (grids, senses, grid_offsets, shapes, starts, budgets), seed, skip_cycles,
+                out, True)
 
 
 def noise_free_kernel(codes: np.ndarray):
