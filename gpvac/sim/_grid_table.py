@@ -79,10 +79,11 @@ def run_table(tab, program, cases, case, rng, skip_cycles, goto, trace, seven):
     scratch of the same size (this case's part zeroed); cells are indices into them.
     ``case`` = (steps, pos, h, budget): the case's four moves, start cell, heading and
     actions. ``goto`` is ``goto_uncleaned``'s scratch (``_grid_goto.goto_scratch``), ``trace``
-    ``_grid_goto.no_trace()`` (nothing is recorded). ``seven``: the program has one of vacuum-7's
+    ``_grid_goto.no_trace()`` (nothing is recorded). ``seven``: the batch has one of vacuum-7's
     opcodes (``forward_to_opening``, ``flip``, ``if_flag``), a constant where it is inlined, so
     that in the other pools' loop those branches, the bit and the third row width fold away
-    (with them in, a vacuum-1 program ran about 10 % slower: ``benchmarks/bench_grid.py``).
+    (with them in, a vacuum-1 batch ran about 7 % slower, measured against the loop before
+    vacuum-7).
     Returns (cells cleaned, actions, bumps, turns, area under the cleaned-count curve)."""
     table, stamp, words = tab
     a, root = program[3], program[4]

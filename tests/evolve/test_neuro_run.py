@@ -85,7 +85,7 @@ def test_same_bytes_with_one_or_two_blas_threads(tmp_path):
     # one: a run's floats followed the machine's cores (and a dask LocalCluster, which sets
     # OPENBLAS_NUM_THREADS=1 in the process that starts it, made a resumed run differ).
     path = config_file(tmp_path, generations=10, minutes=0.2)
-    here = evolve_network(load_config(path), tmp_path / "here", quiet=True)
+    evolve_network(load_config(path), tmp_path / "here", quiet=True)
     for threads in ("1", "2"):
         res = gpvac("evolve", str(path), "--out", str(tmp_path / threads), "--quiet", OPENBLAS_NUM_THREADS=threads)
         assert res.returncode == 0, res.stderr

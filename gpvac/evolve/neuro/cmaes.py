@@ -36,10 +36,15 @@ def _extra(module: str):
                           f"(or -e '.[neuro]' from the project folder)") from None
 
 
+_BLAS = []  # threadpoolctl's controller of the BLAS numpy loaded, made once (0.3 ms a time)
+
+
 @contextmanager
 def one_blas_thread():
-    """Within it, BLAS and LAPACK calls run on one thread (threadpoolctl)."""
-    with _extra("threadpoolctl").threadpool_limits(limits=1, user_api="blas"):
+    """Within it, BLAS and LAPACK calls run on one thread (threadpoolctl; 0.01 ms a call)."""
+    if not _BLAS:
+        _BLAS.append(_extra("threadpoolctl").ThreadpoolController())
+    with _BLAS[0].limit(limits=1, user_api="blas"):
         yield
 
 
