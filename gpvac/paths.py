@@ -46,13 +46,19 @@ def programs_dir() -> Path:
     return experiments_dir() / "programs"
 
 
-def builtin_config_names() -> list[str]:
-    """Names of the built-in run configs (``gpvac evolve quickstart``)."""
+def config_kind(path: Path) -> str:
+    """What a config file is for: ``"compare"`` ([compare]), ``"study"`` ([study]) or ``"run"``."""
+    head = "\n" + path.read_text(encoding="utf-8", errors="replace")
+    return "compare" if "\n[compare]" in head else "study" if "\n[study]" in head else "run"
+
+
+def builtin_config_names(kind: str = "run") -> list[str]:
+    """Names of the built-in configs of one kind: run configs (``gpvac evolve quickstart``),
+    ``"study"`` configs (``gpvac study study``) or ``"compare"`` configs."""
     folder = experiments_dir()
     if not folder.is_dir():
         return []
-    return sorted(p.stem for p in folder.glob("*.toml")
-                  if "\n[compare]" not in "\n" + p.read_text(encoding="utf-8", errors="replace"))
+    return sorted(p.stem for p in folder.glob("*.toml") if config_kind(p) == kind)
 
 
 def builtin_config_path(name: str) -> Path | None:
@@ -62,6 +68,32 @@ def builtin_config_path(name: str) -> Path | None:
         return None
     path = experiments_dir() / f"{stem}.toml"
     return path if path.is_file() else None
+
+
+def resolve_config(spec: str, kind: str = "run", command: str = "evolve") -> str:
+    """A config file, or the name of a built-in config of ``kind`` (``quickstart``:
+    experiments/quickstart.toml). A missing ``experiments/NAME.toml`` outside the project
+    folder, where a built-in NAME exists, is a ConfigError that says how to run the built-in."""
+    from gpvac.errors import ConfigError
+
+    if os.path.exists(spec):
+        return spec
+    builtin = builtin_config_path(spec)
+    if builtin is not None and config_kind(builtin) == kind:
+        return str(builtin)
+    names = builtin_config_names(kind)
+    if builtin is not None:
+        other = config_kind(builtin)
+        use = {"run": "gpvac evolve", "study": "gpvac study", "compare": "gpvac compare"}[other]
+        raise ConfigError(f"{spec!r} is a built-in {other} config, not a {kind} config: {use} {builtin.stem}")
+    if "/" not in spec and not spec.endswith(".toml"):
+        raise ConfigError(f"{spec!r}: no such config file and no built-in {kind} config of that name "
+                          f"(built-in: {', '.join(names)})")
+    stem = os.path.splitext(os.path.basename(spec))[0]
+    if stem in names:  # e.g. experiments/quickstart.toml outside the project folder
+        raise ConfigError(f"{spec}: no such config file here; the built-in one of that name runs "
+                          f"from any folder: gpvac {command} {stem}")
+    return spec
 
 
 def shared_maps_dir() -> Path | None:

@@ -155,25 +155,9 @@ def _release_workers() -> None:
 
 def _config_path(spec: str) -> str:
     """A config file, or the name of a built-in one (``quickstart``: experiments/quickstart.toml)."""
-    import os
+    from gpvac.paths import resolve_config
 
-    from gpvac.paths import builtin_config_names, builtin_config_path
-
-    if os.path.exists(spec):
-        return spec
-    builtin = builtin_config_path(spec)
-    if builtin is not None:
-        return str(builtin)
-    from gpvac.errors import ConfigError
-
-    if "/" not in spec and not spec.endswith(".toml"):
-        raise ConfigError(f"{spec!r}: no such config file and no built-in config of that name "
-                          f"(built-in: {', '.join(builtin_config_names())})")
-    stem = os.path.splitext(os.path.basename(spec))[0]
-    if stem in builtin_config_names():  # e.g. experiments/quickstart.toml outside the project folder
-        raise ConfigError(f"{spec}: no such config file here; the built-in one of that name runs "
-                          f"from any folder: gpvac evolve {stem}")
-    return spec
+    return resolve_config(spec, "run", "evolve")
 
 
 def _check_run_dir(out: str | None, config) -> None:

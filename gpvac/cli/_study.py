@@ -8,11 +8,13 @@ from pathlib import Path
 from gpvac.cli import add_command
 
 EXAMPLES = """\
-  gpvac study experiments/study-reactive.toml            run (or resume) the whole study
-  gpvac study experiments/study-reactive.toml --no-test  runs, controls and validation only
-  gpvac study experiments/study-reactive.toml --record experiments/programs/evolved_reactive_record.json
-  gpvac study experiments/study.toml --out /data/studies  the study folder goes to /data/studies/NAME
+  gpvac study study-quickstart                       a whole study at toy scale (minutes; by name)
+  gpvac study study-quickstart --no-test             runs, controls and validation only
+  gpvac study study-quickstart --record record.json  and copy its program of record
+  gpvac study study-quickstart --out studies         the study folder goes to studies/NAME
 
+CONFIG is a study config file (e.g. experiments/study-reactive-scale.toml in a checkout; IPA
+rooms need ../shared/maps/ipa beside it or GPVAC_IPA_MAPS) or a built-in one's name.
 A study config names an evolution config ([study] config, with set = ["key=value", ...] and
 optional [study.variants] name = [...overrides]), runs (independent seeds, at least 2) and
 three disjoint room sets: [rooms] train (fitness), validation (picks each run's program of
@@ -38,7 +40,7 @@ def register(sub) -> None:
     p = add_command(sub, "study", help="a study: independent runs, sealed test rooms, controls, statistics",
                     description="Run or resume a study of evolution against its controls on sealed test rooms.",
                     examples=EXAMPLES)
-    p.add_argument("config", help="the study config (TOML), e.g. experiments/study-reactive.toml")
+    p.add_argument("config", help="the study config (TOML), or a built-in one by name, e.g. study")
     p.add_argument("--out", metavar="DIR", help="folder that holds the study folder (default [study] output)")
     p.add_argument("--no-test", action="store_true", help="stop after the runs, controls and validation picks")
     p.add_argument("--record", metavar="FILE", help="copy the study's program of record (JSON) here")
@@ -52,12 +54,20 @@ def _study(args) -> int:
     from gpvac.errors import ConfigError
     from gpvac.science.study import load_study_config, run_study
 
-    study = load_study_config(args.config)
+    from gpvac.paths import resolve_config
+
+    study = load_study_config(resolve_config(args.config, "study", "study"))
     if args.out:
         study = dataclasses.replace(study, study=dataclasses.replace(study.study, output=args.out))
     if args.record and Path(args.record).exists() and Path(args.record).is_dir():
         raise ConfigError(f"--record {args.record}: is a folder; name a file, e.g. evolved_record.json")
-    run_study(study, progress=False if args.no_progress else None, test=not args.no_test)
+    from gpvac.cli._evolve import _release_workers, _sigterm_as_interrupt
+
+    try:  # Ctrl-C or SIGTERM: the runs checkpoint, and the busy workers are ended, not waited for
+        with _sigterm_as_interrupt():
+            run_study(study, progress=False if args.no_progress else None, test=not args.no_test)
+    finally:
+        _release_workers()
     folder = study.folder
     first = study.variants[0][0]
     if args.record:

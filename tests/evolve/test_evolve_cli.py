@@ -65,6 +65,16 @@ def test_cli_refusals_exit_2_with_a_clear_message(tmp_path, capsys):
     assert main(["evolve", missing]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "gpvac evolve quickstart" in err and not (tmp_path / "checkpoints").exists()
+    # a built-in config of another kind names the command that runs it; a study by name too
+    assert main(["evolve", "study"]) == 2
+    assert "'study' is a built-in study config" in capsys.readouterr().err
+    assert main(["study", "quickstart"]) == 2
+    assert "gpvac evolve quickstart" in capsys.readouterr().err
+    assert main(["study", str(tmp_path / "experiments" / "study.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "gpvac study study" in err and not (tmp_path / "checkpoints").exists()
+    assert main(["study", "no-such-study"]) == 2
+    assert "study-reactive-scale" in capsys.readouterr().err  # the built-in studies are listed
     assert main(["evolve", "--list-keys"]) == 0
     listed = capsys.readouterr().out
     assert "[variation]" in listed and "max_height = 17" in listed and "[parallel]" in listed

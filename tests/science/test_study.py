@@ -153,6 +153,12 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path, capsys):
     assert main(["study", str(path), "--no-progress", *out_dir]) == 0
     assert "finished earlier" in capsys.readouterr().out
     assert (folder / "summary.json").read_bytes() == first
+    # the same configs in another folder (another checkout, an installed wheel) resume it too
+    moved = tmp_path / "elsewhere"
+    moved.mkdir()
+    assert main(["study", str(_files(moved)), "--no-progress", *out_dir]) == 0
+    assert "finished earlier" in capsys.readouterr().out
+    assert (folder / "summary.json").read_bytes() == first
     # a changed config is refused, naming the change; nothing is lost
     _refused(capsys, ["study", str(_files(tmp_path, STUDY.replace("seeds = 1", "seeds = 2"))), *out_dir],
              "another config", "test.seeds: 1 -> 2")
@@ -167,7 +173,7 @@ def test_study_configs_in_experiments_load():
     assert {"study.toml", "study-reactive.toml", "study-guard.toml"} <= {p.name for p in paths}
     for path in paths:
         study = load_study_config(path)
-        assert len(study.rooms.test) >= 30
+        assert len(study.rooms.test) >= (4 if path.stem == "study-quickstart" else 30)  # the toy one
         assert not set(study.rooms.test) & (set(study.rooms.train) | set(study.rooms.validation))
         plans = plan_runs(study, study.folder)
         assert len(plans) == study.study.runs * len(study.variants)

@@ -47,7 +47,8 @@ def _write(path: Path, text: str) -> None:
 
 
 def check_identity(study, folder: Path) -> dict:
-    """Write or check ``study.json``; a ConfigError naming the changes if it differs."""
+    """Write or check ``study.json``; a ConfigError naming the changes if it differs. Returns
+    the identity the study started with."""
     config_text = Path(study.study.config).read_bytes()
     ident = {"study": study.identity(), "evolution_config": hashlib.sha256(config_text).hexdigest()[:16]}
     path = folder / STUDY_FILE
@@ -56,16 +57,25 @@ def check_identity(study, folder: Path) -> dict:
             old = json.loads(path.read_text())["identity"]
         except (OSError, ValueError, KeyError):
             raise ConfigError(f"{path}: unreadable; it is not a study folder gpvac wrote (move it away)") from None
-        if old != ident:
+        if _where_free(old) != _where_free(ident):
             a, b = flat_keys(old), flat_keys(ident)
             diff = [f"{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
             raise ConfigError(f"{folder} holds a study with another config ({'; '.join(diff[:5])}). A study "
                               f"resumes only with the config it started with; give the new one another "
                               f"[study] name, or move {folder} away")
+        return old  # as the study started: its report does not change with where it resumed
     else:
         folder.mkdir(parents=True, exist_ok=True)
         _write(path, json.dumps({"identity": ident, "source": study.source}, indent=1))
     return ident
+
+
+def _where_free(ident: dict) -> dict:
+    """The identity without the evolution config's path: its text is in the identity (a digest),
+    so a study folder resumes from another checkout, an installed wheel or a moved project."""
+    out = json.loads(json.dumps(ident))
+    out.get("study", {}).get("study", {}).pop("config", None)
+    return out
 
 
 def _bar(total, desc, show, unit="run"):
