@@ -218,6 +218,27 @@ def test_workers_exit_soon_after_their_run_is_killed(tmp_path):
     assert not left, f"workers still alive 5 s after their run was killed: {left}"
 
 
+def _sigint_is_ignored() -> bool:
+    return signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+
+
+def test_local_workers_leave_a_ctrl_c_to_the_command_that_started_them():
+    """A Ctrl-C at the terminal reaches every process of the command. Its local workers
+    (evolve's pool, compare's and effort's Parallel, the network runs') ignore it, so that the
+    parent alone reacts (checkpoint, end the workers) and no worker prints a KeyboardInterrupt
+    traceback under the command's one line (the help test's `gpvac compare`, round 16)."""
+    from joblib import Parallel, delayed
+
+    from gpvac.evolve.evaluation.worker_processes import local_executor, loky_backend, release_workers
+
+    try:
+        assert local_executor(2).submit(_sigint_is_ignored).result(timeout=120)
+        assert all(Parallel(n_jobs=2, backend=loky_backend())(delayed(_sigint_is_ignored)() for _ in range(4)))
+    finally:
+        release_workers()
+    assert not _sigint_is_ignored()  # the command itself still stops on Ctrl-C
+
+
 def test_force_removes_only_what_gpvac_wrote(tmp_path):
     run = tmp_path / "run"
     evolve(tiny(tmp_path, "run.generations=1"), run, quiet=True)

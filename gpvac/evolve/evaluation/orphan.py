@@ -13,6 +13,7 @@ is watched from its first instant, not from its first task.
 from __future__ import annotations
 
 import os
+import signal
 import threading
 import time
 
@@ -42,7 +43,12 @@ def watch_parent() -> None:
 
 def worker_started(parent: int) -> None:
     """A local worker's initializer: exit at once if ``parent`` (the process that started the
-    executor) is already gone, else watch it for the rest of the worker's life."""
+    executor) is already gone, else watch it for the rest of the worker's life.
+
+    The worker ignores SIGINT. A Ctrl-C at the terminal reaches the whole process group; the
+    parent handles it (a run checkpoints, then ends its workers), and a worker that raised
+    KeyboardInterrupt mid-task printed a traceback under the command's one line."""
     if os.getppid() != parent:
         os._exit(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     watch_parent()

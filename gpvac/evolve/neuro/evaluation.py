@@ -60,6 +60,8 @@ class NeuroPool:
             return score(self.spec, genomes)
         from joblib import Parallel, delayed
 
+        from gpvac.evolve.evaluation.worker_processes import loky_backend
+
         chunks = [c for c in np.array_split(genomes, min(self.workers, genomes.shape[0])) if len(c)]
-        parts = Parallel(n_jobs=len(chunks), backend="loky")(delayed(score)(self.spec, c) for c in chunks)
+        parts = Parallel(n_jobs=len(chunks), backend=loky_backend())(delayed(score)(self.spec, c) for c in chunks)
         return np.concatenate(parts)
