@@ -54,7 +54,7 @@ def config_kind(path: Path) -> str:
 
 def builtin_config_names(kind: str = "run") -> list[str]:
     """Names of the built-in configs of one kind: run configs (``gpvac evolve quickstart``),
-    ``"study"`` configs (``gpvac study study``) or ``"compare"`` configs."""
+    ``"study"`` configs (``gpvac study study-quickstart``) or ``"compare"`` configs."""
     folder = experiments_dir()
     if not folder.is_dir():
         return []
@@ -79,13 +79,13 @@ def resolve_config(spec: str, kind: str = "run", command: str = "evolve") -> str
     if os.path.exists(spec):
         return spec
     builtin = builtin_config_path(spec)
-    if builtin is not None and config_kind(builtin) == kind:
-        return str(builtin)
-    names = builtin_config_names(kind)
     if builtin is not None:
         other = config_kind(builtin)
+        if other == kind:
+            return str(builtin)
         use = {"run": "gpvac evolve", "study": "gpvac study", "compare": "gpvac compare"}[other]
         raise ConfigError(f"{spec!r} is a built-in {other} config, not a {kind} config: {use} {builtin.stem}")
+    names = builtin_config_names(kind)
     if "/" not in spec and not spec.endswith(".toml"):
         raise ConfigError(f"{spec!r}: no such config file and no built-in {kind} config of that name "
                           f"(built-in: {', '.join(names)})")

@@ -198,18 +198,15 @@ def _builtin_compare(item: str) -> str | None:
     file here; None otherwise (a strategy name, a program, a config path)."""
     import os
 
-    from gpvac.paths import builtin_config_path
+    from gpvac.paths import builtin_config_path, config_kind
 
     if os.path.exists(item) or "/" in item:
         return None
     path = builtin_config_path(item)
-    if path is None:
-        return None
     try:
-        head = path.read_text(encoding="utf-8", errors="replace")
+        return str(path) if path is not None and config_kind(path) == "compare" else None
     except OSError:
         return None
-    return str(path) if "\n[compare]" in "\n" + head else None
 
 
 def _effort(args) -> int:

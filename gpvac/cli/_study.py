@@ -40,7 +40,7 @@ def register(sub) -> None:
     p = add_command(sub, "study", help="a study: independent runs, sealed test rooms, controls, statistics",
                     description="Run or resume a study of evolution against its controls on sealed test rooms.",
                     examples=EXAMPLES)
-    p.add_argument("config", help="the study config (TOML), or a built-in one by name, e.g. study")
+    p.add_argument("config", help="the study config (TOML), or a built-in one by name, e.g. study-quickstart")
     p.add_argument("--out", metavar="DIR", help="folder that holds the study folder (default [study] output)")
     p.add_argument("--no-test", action="store_true", help="stop after the runs, controls and validation picks")
     p.add_argument("--record", metavar="FILE", help="copy the study's program of record (JSON) here")
@@ -51,18 +51,16 @@ def register(sub) -> None:
 def _study(args) -> int:
     import dataclasses
 
+    from gpvac.cli._evolve import _release_workers, _sigterm_as_interrupt
     from gpvac.errors import ConfigError
-    from gpvac.science.study import load_study_config, run_study
-
     from gpvac.paths import resolve_config
+    from gpvac.science.study import load_study_config, run_study
 
     study = load_study_config(resolve_config(args.config, "study", "study"))
     if args.out:
         study = dataclasses.replace(study, study=dataclasses.replace(study.study, output=args.out))
     if args.record and Path(args.record).exists() and Path(args.record).is_dir():
         raise ConfigError(f"--record {args.record}: is a folder; name a file, e.g. evolved_record.json")
-    from gpvac.cli._evolve import _release_workers, _sigterm_as_interrupt
-
     try:  # Ctrl-C or SIGTERM: the runs checkpoint, and the busy workers are ended, not waited for
         with _sigterm_as_interrupt():
             run_study(study, progress=False if args.no_progress else None, test=not args.no_test)
