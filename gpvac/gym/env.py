@@ -21,7 +21,9 @@ Reset
     ``reset(seed=S)`` draws the room (from ``rooms``), its start pose and the world seed from
     the env's generator, so the same S gives the same episode. ``options`` may fix any of them:
     ``{"room": name or index, "start": index, "world_seed": int}``; a start index outside the
-    room's start poses is refused.
+    room's start poses, or one where the robot does not fit, is refused. A drawn start where
+    the robot does not fit gives way to the room's next start that fits (``info["start"]``
+    says which).
 Info
     ``coverage``, ``swept_m2``, ``collisions``, ``distance_m``, ``time_s``, ``room``, ``start``,
     ``world_seed``, ``cycles`` (control cycles this step).
@@ -135,7 +137,7 @@ class VacuumEnv(gym.Env):
         world_seed = int(rng.integers(2**31 - 1))
         if "world_seed" in options:
             world_seed = int(options["world_seed"])
-        self._robot = SimRobot(room, seed=world_seed, start=int(start), body=self.body, lighting=self.lighting)
+        self._robot, start = self._place(SimRobot, room, int(start), world_seed, drawn="start" not in options)
         w = self._robot.world
         self._room, self._start, self._world_seed = room, int(start), world_seed
         self._area = float(w.reachable_floor.sum()) * w.resolution ** 2
@@ -146,6 +148,24 @@ class VacuumEnv(gym.Env):
         self._state = self._robot.wait_state()
         self._mark()
         return self._obs(), self._info(0)
+
+    def _place(self, SimRobot, room, start: int, world_seed: int, drawn: bool):
+        """(robot, start): the robot at ``start``; a drawn start where the robot does not fit gives
+        way to the room's next start that fits (in order, so the same seed gives the same episode)."""
+        from gpvac.errors import SimError
+
+        n = len(room.starts)
+        tried = []
+        for k in range(n if drawn else 1):
+            at = (start + k) % n
+            try:
+                return SimRobot(room, seed=world_seed, start=at, body=self.body, lighting=self.lighting), at
+            except SimError as err:
+                tried.append(str(err))
+        if not drawn:
+            raise ValueError(f"gpvac/Vacuum-v0 reset: start = {start} in room {room.name!r}: {tried[0]}")
+        raise GpvacError(f"gpvac/Vacuum-v0: room {room.name!r} has no start pose where the robot fits "
+                         f"({len(tried)} tried; the first: {tried[0]})")
 
     def _room_index(self, which) -> int:
         names = [r.name for r in self.rooms]

@@ -124,3 +124,18 @@ def test_vector_env_runs_several_rooms_at_once():
     assert r.shape == (3,)
     v.close()
     assert flat_env(rooms=["bedroom"]).observation_space.shape == (7 + 8 + 1 + 2 + 3,)
+
+
+def test_a_drawn_start_where_the_robot_does_not_fit_gives_way_to_the_next_that_does():
+    # gen:room:8800156's start 1 leaves the robot disc no room (a training room of the reactive
+    # study: PPO's training crashed on it when a reset drew start 1)
+    env = VacuumEnv(rooms=["gen:room:8800156"], minutes=0.1)
+    with pytest.raises(ValueError, match="start = 1 in room 'gen:room:8800156': .*does not fit"):
+        env.reset(seed=0, options={"start": 1})
+    starts = {}
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        again = env.reset(seed=seed)[1]
+        assert (again["start"], again["world_seed"]) == (info["start"], info["world_seed"])
+        starts[seed] = info["start"]
+    assert set(starts.values()) == {0, 2}  # 1 gives way to 2; both others are drawn
