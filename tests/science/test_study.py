@@ -280,3 +280,36 @@ def test_raced_random_search_scores_what_goes_on_as_in_full(tmp_path, monkeypatc
     assert raced[best] == full[best] and max(raced, key=raced.get) == best
     # the cache knows which it holds: the unraced file is not taken for a raced search
     assert not json.loads((tmp_path / "full.json").read_text()).get("racing")
+
+
+def test_a_random_search_stopped_part_way_goes_on_from_its_last_chunk_to_the_same_floats(tmp_path, monkeypatch):
+    """Ctrl-C during a random search (here: raised by its progress bar after the second chunk)
+    keeps the chunks scored; the search goes on from there and ends as one that ran on,
+    racing threshold and counters included, and its partial file goes."""
+    from gpvac.evolve import load_config
+    from gpvac.science.study import controls as C
+
+    (tmp_path / "evo.toml").write_text(EVO.replace("robot_noise = true", "robot_noise = true\nrobot_racing = true"))
+    cfg = load_config(tmp_path / "evo.toml")
+    monkeypatch.setattr(C, "RANDOM_CHUNK", 6)  # three chunks of the 18 programs
+    whole = C.random_search(cfg, 18, 0, 1, tmp_path / "whole.json", racing=True)
+
+    class StopAfter:
+        def __init__(self, chunks):
+            self.left, self.seen = chunks, 0
+
+        def update(self, n):
+            self.seen += n
+            self.left -= 1
+            if self.left == 0:
+                raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        C.random_search(cfg, 18, 0, 1, tmp_path / "stopped.json", StopAfter(2), racing=True)
+    partial = tmp_path / "stopped.partial.json"
+    assert len(json.loads(partial.read_text())["values"]) == 12 and not (tmp_path / "stopped.json").exists()
+    bar = StopAfter(-1)
+    assert C.random_search(cfg, 18, 0, 1, tmp_path / "stopped.json", bar, racing=True) == whole
+    assert bar.seen == 18  # the bar starts at the programs already scored
+    saved = [json.loads((tmp_path / f).read_text()) for f in ("whole.json", "stopped.json")]
+    assert saved[0] == saved[1] and not partial.exists()

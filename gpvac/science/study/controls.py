@@ -17,6 +17,7 @@ Programs from another pool and unknown primitives are refused, naming the file o
 
 from __future__ import annotations
 
+import hashlib
 import json
 import random
 from pathlib import Path
@@ -51,7 +52,8 @@ def random_programs(run_config, n: int, seed: int) -> list[str]:
 def random_search(run_config, evaluations: int, index: int, study_seed: int, path: Path, bar=None,
                   racing: bool = False) -> list:
     """[(text, training fitness)] of run ``index``'s random search, best first; cached in ``path``
-    (``racing``: raced, see the module docstring; the cache knows which)."""
+    (``racing``: raced, see the module docstring; the cache knows which). A search stopped part
+    way goes on from its last whole chunk (``<path stem>.partial.json``)."""
     from gpvac.evolve import EvaluationPool, Problem
     from gpvac.evolve.evaluation.racing import Racer, race_threshold
     from gpvac.evolve.run.checkpoint import write_atomic
@@ -67,10 +69,14 @@ def random_search(run_config, evaluations: int, index: int, study_seed: int, pat
     par = run_config.parallel
     world = "robot" if run_config.fitness.world == "robot" else "grid"
     racer = Racer(problem.spec.robot.n_cases(problem.train_rooms)) if racing else None
-    values: list[float] = []
-    previous = np.zeros(0)
+    partial = path.with_name(path.stem + ".partial.json")
+    key = {"evaluations": evaluations, "racing": racing, "chunk": RANDOM_CHUNK,
+           "programs": hashlib.sha256("\n".join(distinct).encode()).hexdigest()[:16]}
+    values, previous = _resume_partial(partial, key, racer)
+    if bar is not None and values:
+        bar.update(len(values))
     with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
-        for a in range(0, len(distinct), RANDOM_CHUNK):
+        for a in range(len(values), len(distinct), RANDOM_CHUNK):
             chunk = distinct[a:a + RANDOM_CHUNK]
             part = [parse_program(t, run_config.primitive_set) for t in chunk]
             if racer is not None:
@@ -80,6 +86,8 @@ def random_search(run_config, evaluations: int, index: int, study_seed: int, pat
             else:
                 got = np.asarray(pool.evaluate(part, 0, world))
                 values += (got[:, 0] if got.ndim == 2 else got).tolist()
+            if a + RANDOM_CHUNK < len(distinct):  # a stop loses at most the chunk in progress
+                write_atomic(partial, json.dumps({**key, "values": values, "counts": racer.counts if racer else None}))
             if bar is not None:
                 bar.update(len(part))
     ranked = sorted(zip(distinct, values), key=lambda e: -e[1])
@@ -88,7 +96,25 @@ def random_search(run_config, evaluations: int, index: int, study_seed: int, pat
     if racer is not None:
         saved.update(racing=True, racing_counts=racer.counts)
     write_atomic(path, json.dumps(saved, indent=0))
+    partial.unlink(missing_ok=True)
     return ranked[:200]
+
+
+def _resume_partial(partial: Path, key: dict, racer) -> tuple[list[float], np.ndarray]:
+    """(fitness values so far, the last chunk's values) from a random search stopped part way
+    (``partial``, written after each chunk), with the racer's counters as they were; nothing
+    when there is none or it is of another search. The programs are distinct, so the racer
+    needs no memo of the programs before: a resumed search gives the floats of one that ran on."""
+    if not partial.is_file():
+        return [], np.zeros(0)
+    data = json.loads(partial.read_text())
+    if any(data.get(k) != v for k, v in key.items()):
+        return [], np.zeros(0)
+    values = [float(v) for v in data["values"]]
+    if racer is not None:
+        for k, v in data["counts"].items():
+            setattr(racer, k, v)
+    return values, np.asarray(values[-RANDOM_CHUNK:], dtype=np.float64)
 
 
 def generation0(checkpoints) -> list:
