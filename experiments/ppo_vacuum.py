@@ -206,6 +206,8 @@ def baselines(base, rooms, args):
 def main(argv=None) -> int:
     args = _parse(argv)
     _need_sb3()
+    from gpvac.gym.observations import room_extent
+
     base, rooms, notes = _rooms(args.config, args.rooms)
     if not rooms:
         raise SystemExit(f"ppo_vacuum.py: none of the test rooms could be loaded: {'; '.join(notes)}")
@@ -218,8 +220,8 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     model.save(out / "ppo.zip")
     venv.save(str(out / "vecnormalize.pkl"))
-    extent = (max(extent[0], *(r.cols * r.cell_size for _, r in rooms)),
-              max(extent[1], *(r.rows * r.cell_size for _, r in rooms)))
+    test_extent = room_extent([r for _, r in rooms])
+    extent = (max(extent[0], test_extent[0]), max(extent[1], test_extent[1]))
     episodes = test_policy(model, venv, extent, rooms, args)
     hand = baselines(base, rooms, args)
     record = {"steps": args.steps, "train_rooms": train_rooms, "episode_minutes": args.episode_minutes,

@@ -118,7 +118,6 @@ class VacuumEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         from gpvac.robot.behaviors import Escape, PriorityArbiter
-        from gpvac.robot.interface import SimRobot
 
         options = dict(options or {})
         unknown = sorted(set(options) - {"room", "start", "world_seed"})
@@ -137,7 +136,7 @@ class VacuumEnv(gym.Env):
         world_seed = int(rng.integers(2**31 - 1))
         if "world_seed" in options:
             world_seed = int(options["world_seed"])
-        self._robot, start = self._place(SimRobot, room, int(start), world_seed, drawn="start" not in options)
+        self._robot, start = self._place(room, int(start), world_seed, drawn="start" not in options)
         w = self._robot.world
         self._room, self._start, self._world_seed = room, int(start), world_seed
         self._area = float(w.reachable_floor.sum()) * w.resolution ** 2
@@ -149,10 +148,11 @@ class VacuumEnv(gym.Env):
         self._mark()
         return self._obs(), self._info(0)
 
-    def _place(self, SimRobot, room, start: int, world_seed: int, drawn: bool):
+    def _place(self, room, start: int, world_seed: int, drawn: bool):
         """(robot, start): the robot at ``start``; a drawn start where the robot does not fit gives
         way to the room's next start that fits (in order, so the same seed gives the same episode)."""
         from gpvac.errors import SimError
+        from gpvac.robot.interface import SimRobot
 
         n = len(room.starts)
         tried = []

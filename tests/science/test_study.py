@@ -304,12 +304,13 @@ def test_a_random_search_stopped_part_way_goes_on_from_its_last_chunk_to_the_sam
             if self.left == 0:
                 raise KeyboardInterrupt
 
+    stopped = tmp_path / "controls" / "stopped.json"  # a study's first search: its folder is not there yet
     with pytest.raises(KeyboardInterrupt):
-        C.random_search(cfg, 18, 0, 1, tmp_path / "stopped.json", StopAfter(2), racing=True)
-    partial = tmp_path / "stopped.partial.json"
-    assert len(json.loads(partial.read_text())["values"]) == 12 and not (tmp_path / "stopped.json").exists()
+        C.random_search(cfg, 18, 0, 1, stopped, StopAfter(2), racing=True)
+    partial = tmp_path / "controls" / "stopped.partial.json"
+    assert len(json.loads(partial.read_text())["values"]) == 12 and not stopped.exists()
     bar = StopAfter(-1)
-    assert C.random_search(cfg, 18, 0, 1, tmp_path / "stopped.json", bar, racing=True) == whole
+    assert C.random_search(cfg, 18, 0, 1, stopped, bar, racing=True) == whole
     assert bar.seen == 18  # the bar starts at the programs already scored
-    saved = [json.loads((tmp_path / f).read_text()) for f in ("whole.json", "stopped.json")]
+    saved = [json.loads(f.read_text()) for f in (tmp_path / "whole.json", stopped)]
     assert saved[0] == saved[1] and not partial.exists()

@@ -73,6 +73,7 @@ def random_search(run_config, evaluations: int, index: int, study_seed: int, pat
     key = {"evaluations": evaluations, "racing": racing, "chunk": RANDOM_CHUNK,
            "programs": hashlib.sha256("\n".join(distinct).encode()).hexdigest()[:16]}
     values, previous = _resume_partial(partial, key, racer)
+    path.parent.mkdir(parents=True, exist_ok=True)
     if bar is not None and values:
         bar.update(len(values))
     with EvaluationPool(problem.spec, par.workers, par.backend, par.address) as pool:
@@ -91,7 +92,6 @@ def random_search(run_config, evaluations: int, index: int, study_seed: int, pat
             if bar is not None:
                 bar.update(len(part))
     ranked = sorted(zip(distinct, values), key=lambda e: -e[1])
-    path.parent.mkdir(parents=True, exist_ok=True)
     saved = {"evaluations": evaluations, "distinct": len(distinct), "ranked": [list(e) for e in ranked[:200]]}
     if racer is not None:
         saved.update(racing=True, racing_counts=racer.counts)
