@@ -51,6 +51,11 @@ def _need_sb3():
         raise SystemExit(2) from None
 
 
+def _fail(message: str):
+    print(f"ppo_vacuum.py: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def _parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -89,8 +94,7 @@ def _rooms(config, subset):
         wanted = [r.strip() for r in subset.split(",") if r.strip()]
         missing = [r for r in wanted if r not in base.rooms]
         if missing:
-            raise SystemExit(f"ppo_vacuum.py: --rooms: {', '.join(missing)} not among {config}'s rooms "
-                             f"({', '.join(base.rooms)})")
+            _fail(f"--rooms: {', '.join(missing)} not among {config}'s rooms ({', '.join(base.rooms)})")
         base = base.replace(rooms=wanted)
     notes: list[str] = []
     rooms = [(r["spec"], load_room(r["spec"])) for r in _rooms_to_run(base, notes)]
@@ -210,7 +214,7 @@ def main(argv=None) -> int:
 
     base, rooms, notes = _rooms(args.config, args.rooms)
     if not rooms:
-        raise SystemExit(f"ppo_vacuum.py: none of the test rooms could be loaded: {'; '.join(notes)}")
+        _fail(f"none of the test rooms could be loaded: {'; '.join(notes)}")
     train_rooms = [r.strip() for r in args.train.split(",") if r.strip()]
     t0 = time.perf_counter()
     model, venv, extent, train_s = train(args, train_rooms)
@@ -246,4 +250,9 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from gpvac.errors import GpvacError
+
+    try:
+        raise SystemExit(main())
+    except GpvacError as err:  # a bad room or config: one line, nothing trained
+        _fail(str(err))

@@ -39,6 +39,16 @@ def test_without_stable_baselines3_it_names_what_to_install_and_exits_2(tmp_path
 
 
 @pytest.mark.skipif(not HAVE_SB3, reason="needs stable-baselines3 and torch (not gpvac dependencies)")
+def test_an_unknown_room_is_one_error_line_and_exit_2(tmp_path):
+    out = run("--train", "no_such_room", "--out", str(tmp_path / "ppo"))
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "no_such_room" in out.stderr.strip().splitlines()[-1]
+    out = run("--rooms", "kitchen", "--out", str(tmp_path / "ppo"))
+    assert out.returncode == 2 and "--rooms: kitchen not among" in out.stderr
+    assert not (tmp_path / "ppo").exists()
+
+
+@pytest.mark.skipif(not HAVE_SB3, reason="needs stable-baselines3 and torch (not gpvac dependencies)")
 def test_a_short_training_run_writes_the_model_and_a_row_per_strategy(tmp_path):
     out = run("--steps", "256", "--envs", "2", "--rooms", "living_room", "--seeds", "1", "--minutes", "1",
               "--baselines", "north-south", "--out", str(tmp_path / "ppo"), timeout=300)
