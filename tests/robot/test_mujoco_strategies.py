@@ -30,7 +30,8 @@ STATED = {
     ("empty_rectangle", "situated_vacuum1_best.json"): 0.30, ("living_room", "situated_vacuum1_best.json"): 0.30,
     ("empty_rectangle", "situated_vacuum3_best.json"): 0.45, ("living_room", "situated_vacuum3_best.json"): 0.30,
     ("empty_rectangle", "situated_vacuum4_best.json"): 0.45, ("living_room", "situated_vacuum4_best.json"): 0.35,
-    ("empty_rectangle", "evolved_reactive_record.json"): 0.30, ("living_room", "evolved_reactive_record.json"): 0.20,
+    ("empty_rectangle", "evolved_reactive_round6.json"): 0.30, ("living_room", "evolved_reactive_round6.json"): 0.20,
+    ("empty_rectangle", "evolved_reactive_record.json"): 0.45, ("living_room", "evolved_reactive_record.json"): 0.25,
     ("empty_rectangle", "evolved_record.json"): 0.50, ("living_room", "evolved_record.json"): 0.30,
     ("empty_rectangle", "neuro_best.json"): 0.0, ("living_room", "neuro_best.json"): 0.0,
 }
