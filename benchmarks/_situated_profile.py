@@ -5,8 +5,10 @@ and clipped command are recorded. Each world component is then replayed alone in
 loop over exactly that run's inputs -- the sonar and light rays at every cycle's true pose,
 the body step (with contact) over the recorded commands drawn from the run's own odometry
 generator, the coverage raster over the same sub-step segments, the noise draws -- and timed.
-What the whole kernel takes beyond their sum is the control loop itself: the behaviours,
-the arbiter, the program walk, the robot's cell maps and the map plan. With ``localize`` the
+The replays use borrowed arrays, as the kernel does (gpvac._borrow), so none pays for
+reference counting that the kernel does not do. What the whole kernel takes beyond their sum
+is the control loop itself: the behaviours, the arbiter, the program walk, the robot's cell
+maps and the map plan. With ``localize`` the
 run has the pose corrector on (in the kernel and on SimRobot, with the settings gpvac simulate
 gives the program); the corrector is then replayed alone too, in numba over the recorded
 states (its share of the kernel), and in both cases it is timed as SimRobot runs it (the
@@ -21,6 +23,7 @@ import time
 import numpy as np
 from numba import njit
 
+from gpvac._borrow import borrow
 from gpvac.robot import _localize_kernel as LK
 from gpvac.robot._localize_reference import ReferenceLocalizer
 from gpvac.robot.control import run_loop
@@ -34,6 +37,7 @@ from gpvac.sim.continuous import kernels as K
 
 @njit(cache=False)
 def _rays(occp, res, poses, mounts, max_range, out):
+    occp, poses, mounts, out = borrow(occp), borrow(poses), borrow(mounts), borrow(out)  # as the kernel
     for c in range(poses.shape[0]):
         if c > 0 and poses[c, 0] == poses[c - 1, 0] and poses[c, 1] == poses[c - 1, 1] and poses[c, 2] == poses[c - 1, 2]:
             continue  # the kernel casts again only where the robot moved
@@ -47,6 +51,11 @@ def _body(world, cleaned, st, body, odo, cmds, noise, dt):
     segs = np.empty((cmds.shape[0] * nsub, 4))
     h = dt / nsub
     one = np.empty((1, 2))
+    owned = (segs, one)  # as the kernel: borrowed arrays, no reference counting (gpvac._borrow)
+    world = K.borrowed_world(world)
+    cleaned, st, body, odo = borrow(cleaned), borrow(st), borrow(body), borrow(odo)
+    cmds, noise = borrow(cmds), borrow(noise)
+    segs, one = borrow(segs), borrow(one)
     n = 0
     for c in range(cmds.shape[0]):
         for k in range(nsub):
@@ -60,11 +69,12 @@ def _body(world, cleaned, st, body, odo, cmds, noise, dt):
             segs[n, 2] = st[K.S_X]
             segs[n, 3] = st[K.S_Y]
             n += 1
-    return segs
+    return owned[0]  # the array itself, not the borrowed view
 
 
 @njit(cache=False)
 def _marks(cleaned, floor, res, segs, radius):
+    cleaned, floor, segs = borrow(cleaned), borrow(floor), borrow(segs)
     new = 0
     for n in range(segs.shape[0]):
         x0, y0, x1, y1 = segs[n, 0], segs[n, 1], segs[n, 2], segs[n, 3]
@@ -89,6 +99,9 @@ def _draws(odo_rng, sonar_rng, cycles, nsub, n_sonar):
 @njit(cache=False)
 def _corrector(p, m, s, cone, times, poses, vw, sonar, lights, mounts, sonar_max, reach, log):
     """The corrector alone over a run's recorded inputs (as the kernel calls it)."""
+    p, m, s, cone = LK.borrowed_records(p, m, s, cone)
+    times, poses, vw, sonar, lights = borrow(times), borrow(poses), borrow(vw), borrow(sonar), borrow(lights)
+    mounts, log = borrow(mounts), borrow(log)
     acc = 0.0
     for c in range(times.shape[0]):
         x, y, th, _ = LK.correct(p, m, s, cone, LK.LocRobot(mounts, sonar_max, reach),

@@ -31,6 +31,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from gpvac._borrow import borrow
 from gpvac.robot._scan_match import (SCAN_CAP, SCAN_GAIN, SCAN_MAX_POINTS, SCAN_MIN_POINTS, SCAN_ON,  # noqa: F401
                                      SCAN_PULL, SCAN_RES, SCAN_SHARE, SCAN_TURN_PULL, SCAN_TURN_STEP,
                                      distance_field, map_segments)
@@ -146,6 +147,21 @@ def loc_state(n_sonar: int, params: LocParams) -> LocState:
 
 
 # ---------------------------------------------------------------------- small pieces
+
+
+@njit(cache=True)
+def borrowed_records(p, m, s, cone):
+    """The corrector's records (:data:`LocParams`, :data:`LocMap`, :data:`LocState`,
+    :data:`LocCone`) with every array borrowed (:mod:`gpvac._borrow`: no reference counting in
+    a drive loop); the caller must hold the originals while it uses them."""
+    B = borrow
+    return (LocParams(p.heading, p.position, p.contact, p.scan, p.heading_gain, p.position_gain, p.axis_tolerance,
+                      p.max_range, p.gap, p.min_points, p.min_length, p.max_points, p.refit_every, p.rms_base,
+                      p.rms_per_m, p.halves_agree, p.keep, p.max_offset, p.straight_w, p.contact_offset,
+                      p.scan_every, p.scan_window, p.scan_search, B(p.turn_angles)),
+            LocMap(B(m.segments), B(m.field), m.res, B(m.occp), m.cell),
+            LocState(B(s.vec), B(s.tracks), B(s.track_n), B(s.fresh), B(s.echoes), B(s.work)),
+            LocCone(cone.cone, B(cone.offsets), B(cone.poses), B(cone.predicted)))
 
 
 @njit(cache=True)

@@ -25,6 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
+from gpvac._borrow import borrow, keep
 from gpvac.primitives.goto_plan import goto_point, plan_uncleaned
 from gpvac.robot import _localize_kernel as LK
 from gpvac.sim.continuous import kernels as K
@@ -52,6 +53,14 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     (:data:`Corrector`: on or off, its settings, the room's map, its carried state, mutated,
     and a log scratch), run on each cycle's odometry pose and latest sonar readings as
     ``Localizer.correct`` runs on SimRobot's. ``out`` gets the ``R_*`` results."""
+    # The arguments, and below every array the run allocates, are used through borrowed views
+    # (gpvac._borrow): no reference counting in the loop. The caller holds the arguments.
+    B = borrow
+    world, sensors = K.borrowed_world(world), K.borrowed_sensors(sensors)
+    start = StartState(B(start.state), B(start.cleaned), start.count, B(start.odo))
+    codes, ends, plan_obst = B(codes), B(ends), B(plan_obst)
+    loc_p, loc_m, loc_s, loc_cone = LK.borrowed_records(loc.params, loc.map, loc.state, loc.cone)
+    loc_on, loc_log = loc.on, B(loc.log)
     body = sensors.body
     radius = body[0]
     max_v = body[2]
@@ -83,7 +92,6 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     sonar_rng = rngs.sonar
     esc_rng = rngs.escape
     turn_rng = rngs.turn
-    loc_on, loc_p, loc_m, loc_s, loc_cone, loc_log = loc
     reach = radius + light_range
 
     st = start.state.copy()
@@ -163,6 +171,17 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     lane = 0.0
     plan_obst0 = plan_obst.copy()
     blocked = np.zeros(plan_obst.shape[0], dtype=np.int64)  # drives blocked per cell since the last new pass
+    # every array the run allocates, held in ``owned`` to its end (keep), used through a borrowed view
+    owned = (st, noise, true_s, reading, light_r, latest, window, recent, ex, ey, seen, cleaned_map, evidence,
+             stack, trial, guard_mem, rec_pts, rec_t, hist, esc, watch, trail, gmark, gcame, gqueue, gorder, unit,
+             plan_obst0, blocked)
+    st, noise, true_s, reading, light_r = B(st), B(noise), B(true_s), B(reading), B(light_r)
+    latest, window, recent, ex, ey, seen = B(latest), B(window), B(recent), B(ex), B(ey), B(seen)
+    cleaned_map, evidence, stack, trial = B(cleaned_map), B(evidence), B(stack), B(trial)
+    guard_mem, rec_pts, rec_t, hist = B(guard_mem), B(rec_pts), B(rec_t), B(hist)
+    esc, watch, trail = B(esc), B(watch), B(trail)
+    gmark, gcame, gqueue, gorder, unit = B(gmark), B(gcame), B(gqueue), B(gorder), B(unit)
+    plan_obst0, blocked = B(plan_obst0), B(blocked)
     cleaned_flat = cleaned_map.reshape(nx * ny)
     # the percepts' parts that stay put (see _steps._sense)
     echo = (ex, ey, seen)
@@ -486,3 +505,4 @@ def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, pla
     out[R_DISTANCE] = st[K.S_DIST]
     out[R_ACTIONS] = actions
     out[R_CYCLES] = simulated
+    keep(owned)

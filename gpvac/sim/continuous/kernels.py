@@ -16,6 +16,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from gpvac._borrow import borrow
 from gpvac.sim.continuous._rays import cast_ray_padded, pad_raster, sense_padded  # noqa: F401 (one import path)
 
 # state vector of :func:`advance` (float64)
@@ -38,6 +39,23 @@ WorldArrays = namedtuple("WorldArrays", "occ occp safe rows floor res floor_cell
 #: relative noise, the light modules' range under the world's lighting.
 SensorParams = namedtuple("SensorParams", "body sonar_poses light_poses sonar_max sonar_min_rel sonar_noise "
                                           "light_range")
+
+
+@njit(cache=True)
+def borrowed_world(world):
+    """``world`` (:data:`WorldArrays`) with its arrays borrowed (:mod:`gpvac._borrow`: no
+    reference counting in a drive loop); the caller must hold ``world`` while it uses them."""
+    B = borrow
+    return WorldArrays(B(world.occ), B(world.occp), B(world.safe), B(world.rows), B(world.floor), world.res,
+                       world.floor_cells, B(world.light_free))
+
+
+@njit(cache=True)
+def borrowed_sensors(sensors):
+    """``sensors`` (:data:`SensorParams`) with its arrays borrowed, as :func:`borrowed_world`."""
+    B = borrow
+    return SensorParams(B(sensors.body), B(sensors.sonar_poses), B(sensors.light_poses), sensors.sonar_max,
+                        sensors.sonar_min_rel, sensors.sonar_noise, sensors.light_range)
 
 
 @njit(cache=True)
