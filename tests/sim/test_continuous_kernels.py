@@ -79,6 +79,30 @@ def test_footprint_marking_agrees(seed):
 
 
 @pytest.mark.parametrize("seed", range(3))
+def test_footprint_marking_agrees_at_the_radius_and_in_sub_steps(seed):
+    """mark_capsule passes over cells far from the segment's bounding box without its full test;
+    the cells it keeps are the reference's where it matters most: centres exactly at the radius
+    (segments and radii on the cell-centre lattice) and sub-step-sized capsules in a chain."""
+    occ, rng = random_raster(seed)
+    reach = rng.random(occ.shape) < 0.7
+    ck = np.zeros(occ.shape, dtype=bool)
+    cr = ck.copy()
+    for _ in range(60):
+        x0, y0 = (rng.integers(-4, 40, size=2) + 0.5) * RES
+        x1, y1 = (x0, y0) if rng.random() < 0.3 else (rng.integers(-4, 40, size=2) + 0.5) * RES
+        r = rng.integers(1, 10) * RES
+        assert K.mark_capsule(ck, reach, RES, x0, y0, x1, y1, r) == R.mark_capsule(cr, reach, RES, x0, y0, x1, y1, r)
+        assert np.array_equal(ck, cr)
+    x, y = 0.4, 0.4
+    for _ in range(200):
+        dx, dy = rng.normal(0.0, 0.004, 2) * rng.choice([0.0, 1.0])
+        nk = K.mark_capsule(ck, reach, RES, x, y, x + dx, y + dy, 0.22)
+        assert nk == R.mark_capsule(cr, reach, RES, x, y, x + dx, y + dy, 0.22)
+        x, y = min(max(x + dx, -0.1), 1.1), min(max(y + dy, -0.1), 1.1)
+    assert np.array_equal(ck, cr)
+
+
+@pytest.mark.parametrize("seed", range(3))
 def test_cspace_fill_and_dilation_agree(seed):
     occ, _ = random_raster(seed, shape=(20, 22), density=0.04)
     r = 0.12

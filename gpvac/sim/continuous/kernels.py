@@ -84,13 +84,28 @@ def mark_capsule(cleaned, reach, res, x0, y0, x1, y1, r):
     sy = y1 - y0
     ss = sx * sx + sy * sy
     r2 = r * r
+    # A cell farther than r from the segment's bounding box is farther than r from the segment,
+    # so the test below would reject it: it is passed over without the test (and its division).
+    # far2 is r^2 grown far beyond any rounding, so that no cell the test keeps is passed over.
+    far2 = r2 * (1.0 + 1e-9) + 1e-18
+    x_lo = min(x0, x1)
+    x_hi = max(x0, x1)
+    y_lo = min(y0, y1)
+    y_hi = max(y0, y1)
     new = 0
     for i in range(i0, i1 + 1):
         cy = (i + 0.5) * res
+        by = max(y_lo - cy, 0.0, cy - y_hi)
+        by2 = by * by
+        if by2 > far2:
+            continue
         for j in range(j0, j1 + 1):
             if cleaned[i, j]:
                 continue
             cx = (j + 0.5) * res
+            bx = max(x_lo - cx, 0.0, cx - x_hi)
+            if bx * bx + by2 > far2:
+                continue
             u = 0.0
             if ss > 0.0:
                 u = ((cx - x0) * sx + (cy - y0) * sy) / ss
