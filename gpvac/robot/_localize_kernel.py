@@ -52,8 +52,9 @@ LocParams = namedtuple("LocParams", "heading position contact scan heading_gain 
 LocMap = namedtuple("LocMap", "segments field res occp cell")
 #: A sonar cone as the corrector takes it (per robot; :func:`loc_cone`): its half-angle (rad,
 #: 0 = a single ray), the ray offsets over it (CONE_RAYS), every sonar's rays as sensor poses
-#: (n_sonar x CONE_RAYS rows x, y, theta) and a buffer for the map's range along each.
-LocCone = namedtuple("LocCone", "cone offsets poses predicted")
+#: (n_sonar x CONE_RAYS rows x, y, theta) and a buffer for the map's range along each; ``axes``
+#: the cosine and sine of each transducer's axis (n_sonar x 2), where a single ray echoes from.
+LocCone = namedtuple("LocCone", "cone offsets poses predicted axes")
 #: The carried state: ``vec`` (``V_*``), ``tracks`` (n_sonar, max_points, 3) rows (x, y,
 #: range), ``track_n`` and ``fresh`` (points since the last fit) per sonar, ``echoes``
 #: (SCAN_MAX_POINTS, 3) a ring of (time, x, y), and scratch rows for the fits.
@@ -129,11 +130,13 @@ def loc_map(room, scan: bool) -> LocMap:
 def loc_cone(cone: float, sonar_poses) -> LocCone:
     """The cone record for half-angle ``cone`` (0: single rays) and the mountings (rows x, y, theta)."""
     mounts = np.asarray(sonar_poses, dtype=np.float64).reshape(-1, 3)
+    # math's cosine and sine, as _echo_point would take them of each axis every cycle
+    axes = np.array([(math.cos(pth), math.sin(pth)) for pth in mounts[:, 2]], dtype=np.float64).reshape(-1, 2)
     if not cone:
-        return LocCone(0.0, np.zeros(1), np.zeros((0, 3)), np.zeros(0))
+        return LocCone(0.0, np.zeros(1), np.zeros((0, 3)), np.zeros(0), axes)
     offsets = np.linspace(-cone, cone, CONE_RAYS)
     poses = np.array([(px, py, pth + o) for px, py, pth in mounts for o in offsets], dtype=np.float64)
-    return LocCone(float(cone), offsets, poses, np.zeros(len(poses)))
+    return LocCone(float(cone), offsets, poses, np.zeros(len(poses)), axes)
 
 
 def loc_state(n_sonar: int, params: LocParams) -> LocState:
@@ -161,7 +164,7 @@ def borrowed_records(p, m, s, cone):
                       p.scan_every, p.scan_window, p.scan_search, B(p.turn_angles)),
             LocMap(B(m.segments), B(m.field), m.res, B(m.occp), m.cell),
             LocState(B(s.vec), B(s.tracks), B(s.track_n), B(s.fresh), B(s.echoes), B(s.work)),
-            LocCone(cone.cone, B(cone.offsets), B(cone.poses), B(cone.predicted)))
+            LocCone(cone.cone, B(cone.offsets), B(cone.poses), B(cone.predicted), B(cone.axes)))
 
 
 @njit(cache=True)
@@ -338,6 +341,10 @@ def _echo_point(m, vec, cone, robot, c, ct, st, r, i):
     the perpendicular to a wall across a room axis within the cone; else unknown. ``ct``,
     ``st``: the cosine and sine of the raw heading ``c.th``."""
     sonar_poses = robot.sonar_poses
+    if cone.cone <= 0:  # a single ray: its axis' cosine and sine are the cone record's
+        lx = sonar_poses[i, 0] + r * cone.axes[i, 0]
+        ly = sonar_poses[i, 1] + r * cone.axes[i, 1]
+        return True, c.x + ct * lx - st * ly, c.y + st * lx + ct * ly
     pth = sonar_poses[i, 2]
     if cone.cone > 0:
         has_map = m.occp.shape[0] > 1

@@ -167,6 +167,7 @@ class KernelLocalizer:
         self._state = None
         self._log = None
         self._cone = None
+        self._cone_mounts = None  # the mountings self._cone was made for
         _warm_up()
         self.corrections: list[tuple[float, str, float]] = []
 
@@ -191,9 +192,9 @@ class KernelLocalizer:
             self._state = LK.loc_state(len(mounts), self.params)
             self._log = np.zeros((LK.log_rows(len(mounts)), 3))
         cone = float(getattr(state, "sonar_cone", 0.0) or 0.0)
-        if self._cone is None or self._cone.cone != cone or len(self._cone.poses) != (len(mounts) * LK.CONE_RAYS
-                                                                                       if cone else 0):
+        if self._cone is None or self._cone.cone != cone or not np.array_equal(self._cone_mounts, mounts):
             self._cone = LK.loc_cone(cone, mounts)
+            self._cone_mounts = mounts
             self._state.vec[LK.V_PRED] = -math.inf  # the map's cone ranges are cast again
         x, y, th = state.pose
         sonar = np.asarray(state.sonar, dtype=np.float64)
