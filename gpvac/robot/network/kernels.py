@@ -74,7 +74,7 @@ def forward(weights, n_in, n_hidden, recurrent, x, h, out):
         out[o] = math.tanh(s)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_network(weights, shape, world, sensors, odo, cleaned, count0, start, timing, rngs, out):
     """One network on one case; ``cleaned`` (the fine raster with the start already swept) is
     mutated; ``out`` gets the results (R_*). ``shape`` is (inputs, hidden, recurrent),

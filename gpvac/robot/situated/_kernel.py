@@ -41,7 +41,7 @@ from gpvac.robot.situated._steps import (  # noqa: F401  (R_* and the records ar
 )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_program(codes, ends, root, world, sensors, start, clock, prog, rngs, plan_obst, loc, out):
     """One program (prefix ``codes[root:]`` with subtree ``ends``) on one case; see the module
     docstring. The records: ``world`` (``kernels.WorldArrays``) and ``sensors``
