@@ -346,17 +346,16 @@ def _echo_point(m, vec, cone, robot, c, ct, st, r, i):
         ly = sonar_poses[i, 1] + r * cone.axes[i, 1]
         return True, c.x + ct * lx - st * ly, c.y + st * lx + ct * ly
     pth = sonar_poses[i, 2]
-    if cone.cone > 0:
-        has_map = m.occp.shape[0] > 1
-        if has_map and vec[V_PRED] != c.now:
-            ex, ey, eth = _apply(vec, c.x, c.y, c.th)
-            K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, robot.sonar_max, cone.predicted)
-            vec[V_PRED] = c.now
-        known, off = cone_echo_offset(r, c.th + vec[V_A] + pth, cone.offsets, cone.predicted,
-                                      i * cone.offsets.shape[0], has_map, CONE_TOLERANCE)
-        if not known:
-            return False, 0.0, 0.0
-        pth = pth + off
+    has_map = m.occp.shape[0] > 1
+    if has_map and vec[V_PRED] != c.now:
+        ex, ey, eth = _apply(vec, c.x, c.y, c.th)
+        K.sense_padded(m.occp, m.cell, ex, ey, eth, cone.poses, robot.sonar_max, cone.predicted)
+        vec[V_PRED] = c.now
+    known, off = cone_echo_offset(r, c.th + vec[V_A] + pth, cone.offsets, cone.predicted,
+                                  i * cone.offsets.shape[0], has_map, CONE_TOLERANCE)
+    if not known:
+        return False, 0.0, 0.0
+    pth = pth + off
     lx = sonar_poses[i, 0] + r * math.cos(pth)
     ly = sonar_poses[i, 1] + r * math.sin(pth)
     return True, c.x + ct * lx - st * ly, c.y + st * lx + ct * ly
