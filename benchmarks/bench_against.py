@@ -54,7 +54,8 @@ def export(rev: str, into: Path) -> Path:
         subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", "-o", str(archive), rev],
                        check=True, capture_output=True, text=True)
     except subprocess.CalledProcessError as err:
-        sys.exit(f"gpvac: error: git archive {rev!r}: {err.stderr.strip() or err}")
+        print(f"gpvac: error: git archive {rev!r}: {err.stderr.strip() or err}", file=sys.stderr)
+        sys.exit(2)
     tree = into / "tree"
     with tarfile.open(archive) as tar:
         tar.extractall(tree, filter="data")
@@ -69,8 +70,9 @@ def timed(tree: Path, args) -> dict:
                           "1" if args.localize else "0", str(args.repeat)],
                          cwd=tree, env=env, capture_output=True, text=True)
     if out.returncode != 0:
-        tail = "\n".join(out.stderr.strip().splitlines()[-5:])
-        sys.exit(f"gpvac: error: the kernel of {tree} failed (exit {out.returncode}):\n{tail}")
+        last = (out.stderr.strip().splitlines() or ["(no message)"])[-1]
+        print(f"gpvac: error: the kernel of {tree} failed: {last}", file=sys.stderr)
+        sys.exit(2)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
